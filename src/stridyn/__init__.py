@@ -1,0 +1,14 @@
+"""stridyn: legged-robot models checked against Pinocchio.
+
+Sub-packages: :mod:`stridyn.wright` (Wright's four-link walking-vehicle leg), :mod:`stridyn.strider`
+(the STriDER tripod as a 3-SRRR parallel manipulator); shared pieces: :mod:`stridyn.descriptions`
+(Xacro/URDF loading), :mod:`stridyn.errors`, :mod:`stridyn.errata`, :mod:`stridyn.viz`,
+:mod:`stridyn.cli`.
+"""
+
+from stridyn.descriptions import load, load_example_robot
+from stridyn.errors import StridynError
+
+__version__ = "0.1.0"
+
+__all__ = ["StridynError", "__version__", "load", "load_example_robot"]

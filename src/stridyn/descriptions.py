@@ -1,0 +1,280 @@
+"""Robot descriptions: bundled Xacro robots and example-robot-data robots loaded into Pinocchio.
+
+A description is expanded from Xacro with the xacro Python API (no ROS: includes are by relative
+path), then built into a Pinocchio ``Model`` whose root is a ``JointModelFreeFlyer`` (the floating
+base: ``q[:7]`` = position [m] of the base frame in the world frame and its unit quaternion
+``(x, y, z, w)``; ``v[:6]`` = linear and angular velocity of the base in the base frame), plus its
+visual and collision ``GeometryModel``\\ s and, on demand, the yourdfpy model of the same text.
+"""
+
+from __future__ import annotations
+
+import functools
+import io
+import math
+import xml.dom.minidom
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import pinocchio as pin
+
+from stridyn.errors import DescriptionError, UnknownRobotError, XacroArgumentError
+
+#: Bundled robots: short name -> Xacro file name under ``robots/urdf/``.
+BUNDLED = {"wright": "wright_leg.urdf.xacro", "strider": "strider.urdf.xacro"}
+
+#: example-robot-data robots: name -> (description folder, URDF path inside it).
+EXAMPLE_ROBOTS = {
+    "solo12": ("solo_description", "robots/solo12.urdf"),
+    "solo": ("solo_description", "robots/solo.urdf"),
+    "anymal": ("anymal_b_simple_description", "robots/anymal.urdf"),
+    "anymal_c": ("anymal_c_simple_description", "urdf/anymal.urdf"),
+    "go1": ("go1_description", "urdf/go1.urdf"),
+    "go2": ("go2_description", "urdf/go2.urdf"),
+    "a1": ("a1_description", "urdf/a1.urdf"),
+    "hyq": ("hyq_description", "robots/hyq_no_sensors.urdf"),
+}
+
+
+def urdf_dir() -> Path:
+    """Folder holding the bundled ``*.urdf.xacro`` files (``robots/urdf/`` of the source tree,
+    or the copy installed inside the package)."""
+    here = Path(__file__).resolve().parent
+    for candidate in (here / "robots" / "urdf", here.parents[1] / "robots" / "urdf"):
+        if candidate.is_dir():
+            return candidate
+    raise DescriptionError(f"bundled robot descriptions not found next to {here}", here)
+
+
+def bundled_robots() -> tuple[str, ...]:
+    """Names accepted by :func:`load` and :func:`expand_xacro` (besides a file path)."""
+    return tuple(BUNDLED)
+
+
+def _resolve(name_or_path: str | Path) -> Path:
+    if isinstance(name_or_path, str) and name_or_path in BUNDLED:
+        return urdf_dir() / BUNDLED[name_or_path]
+    path = Path(name_or_path)
+    if isinstance(name_or_path, str) and path.suffix == "" and not path.exists():
+        raise UnknownRobotError(
+            f"unknown robot {name_or_path!r}: bundled robots are {', '.join(BUNDLED)}; "
+            f"example-robot-data robots are {', '.join(EXAMPLE_ROBOTS)}", name_or_path)
+    if not path.is_file():
+        raise DescriptionError(f"robot description file not found: {str(path)!r}", str(path))
+    return path
+
+
+def xacro_arguments(name_or_path: str | Path) -> dict[str, str | None]:
+    """Declared ``<xacro:arg>`` names of a description with their default values (as text).
+
+    Args:
+        name_or_path: bundled robot name (``"wright"``, ``"strider"``) or a path to a Xacro file.
+
+    Returns:
+        Mapping argument name -> default text (``None`` when the argument has no default).
+    """
+    path = _resolve(name_or_path)
+    return dict(_declared_args(str(path)))
+
+
+@functools.lru_cache(maxsize=32)
+def _declared_args(path: str) -> tuple[tuple[str, str | None], ...]:
+    try:
+        dom = xml.dom.minidom.parse(path)
+    except Exception as exc:  # noqa: BLE001 - any parse failure is a description error
+        raise DescriptionError(f"cannot parse {path!r}: {exc}", path) from exc
+    out = []
+    for el in dom.getElementsByTagName("xacro:arg"):
+        out.append((el.getAttribute("name"), el.getAttribute("default") if el.hasAttribute("default") else None))
+    return tuple(out)
+
+
+def _format_override(name: str, value: Any) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, (int, float)):
+        if not math.isfinite(value):
+            raise XacroArgumentError(f"xacro argument {name}={value!r} must be finite", value)
+        return repr(float(value)) if isinstance(value, float) else str(value)
+    if isinstance(value, str):
+        return value
+    raise XacroArgumentError(f"xacro argument {name}={value!r} must be a number, bool or string", value)
+
+
+def _check_overrides(path: Path, overrides: Mapping[str, Any]) -> dict[str, str]:
+    declared = dict(_declared_args(str(path)))
+    mappings = {}
+    for key, value in overrides.items():
+        if key not in declared:
+            raise XacroArgumentError(
+                f"unknown xacro argument {key!r} for {path.name}; declared: {', '.join(sorted(declared))}", key)
+        text = _format_override(key, value)
+        default = declared[key]
+        if default is not None and _is_number(default):
+            if not _is_number(text):
+                raise XacroArgumentError(f"xacro argument {key}={text!r} must be a number (default {default})", value)
+            if not math.isfinite(float(text)):
+                raise XacroArgumentError(f"xacro argument {key}={text!r} must be finite", value)
+        mappings[key] = text
+    return mappings
+
+
+def _is_number(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
+
+
+def expand_xacro(name_or_path: str | Path, overrides: Mapping[str, Any] | None = None) -> str:
+    """Expand a Xacro description to URDF text.
+
+    Args:
+        name_or_path: bundled robot name or path to a ``.xacro`` file.
+        overrides: ``<xacro:arg>`` values, e.g. ``{"L3": 0.6}`` (lengths in [m], masses in [kg],
+            angles in [rad], as each description documents).
+
+    Returns:
+        The expanded URDF as a string.
+
+    Raises:
+        UnknownRobotError: ``name_or_path`` is neither a bundled name nor an existing file.
+        DescriptionError: the file is missing or does not expand.
+        XacroArgumentError: an override is not declared by the file, or is not a valid value.
+    """
+    import xacro  # heavy import kept local
+
+    path = _resolve(name_or_path)
+    mappings = _check_overrides(path, dict(overrides or {}))
+    try:
+        doc = xacro.parse(None, str(path))
+        xacro.init_stacks(str(path))
+        xacro.process_doc(doc, mappings=mappings)
+    except XacroArgumentError:
+        raise
+    except Exception as exc:  # xacro raises its own XacroException, NameError, ...
+        raise XacroArgumentError(f"xacro failed on {path.name} with overrides {mappings}: {exc}", mappings) from exc
+    return doc.toprettyxml(indent="  ")
+
+
+@dataclass
+class RobotDescription:
+    """A robot loaded into Pinocchio.
+
+    Attributes:
+        name: robot name.
+        urdf: the URDF text the models were built from.
+        model: Pinocchio kinematic/inertial model (free-flyer root unless loaded fixed).
+        visual_model: visual geometry.
+        collision_model: collision geometry.
+        package_dirs: folders used to resolve ``package://`` mesh paths.
+        overrides: the xacro arguments that were set (bundled robots only).
+    """
+
+    name: str
+    urdf: str
+    model: pin.Model
+    visual_model: pin.GeometryModel
+    collision_model: pin.GeometryModel
+    package_dirs: list[str] = field(default_factory=list)
+    overrides: dict[str, Any] = field(default_factory=dict)
+
+    def yourdfpy(self):
+        """The same URDF as a :class:`yourdfpy.URDF` (meshes not loaded), for validation and FK."""
+        import yourdfpy
+
+        return yourdfpy.URDF.load(io.StringIO(self.urdf), load_meshes=False, build_collision_scene_graph=False,
+                                  load_collision_meshes=False)
+
+    def data(self) -> pin.Data:
+        """A fresh ``pin.Data`` for :attr:`model`."""
+        return self.model.createData()
+
+
+def build_models(urdf: str, *, free_flyer: bool = True, package_dirs: list[str] | None = None,
+                 name: str = "robot") -> tuple[pin.Model, pin.GeometryModel, pin.GeometryModel]:
+    """Build Pinocchio model, visual and collision geometry from URDF text.
+
+    Raises:
+        DescriptionError: Pinocchio cannot parse the URDF.
+    """
+    try:
+        if free_flyer:
+            model = pin.buildModelFromXML(urdf, pin.JointModelFreeFlyer(), "root_joint")
+        else:
+            model = pin.buildModelFromXML(urdf)
+        dirs = list(package_dirs or [])
+        visual = pin.buildGeomFromUrdfString(model, urdf, pin.GeometryType.VISUAL, package_dirs=dirs)
+        collision = pin.buildGeomFromUrdfString(model, urdf, pin.GeometryType.COLLISION, package_dirs=dirs)
+    except Exception as exc:  # noqa: BLE001 - Pinocchio raises plain RuntimeError/ValueError
+        raise DescriptionError(f"Pinocchio cannot build {name!r} from its URDF: {exc}", name) from exc
+    return model, visual, collision
+
+
+def load(name_or_path: str | Path, overrides: Mapping[str, Any] | None = None, *,
+         free_flyer: bool = True) -> RobotDescription:
+    """Load a bundled Xacro robot (or any Xacro/URDF file) into Pinocchio.
+
+    Args:
+        name_or_path: ``"wright"``, ``"strider"``, or a path to a ``.xacro`` / ``.urdf`` file.
+        overrides: xacro argument values (see :func:`expand_xacro`).
+        free_flyer: root the model on a ``JointModelFreeFlyer`` (default) instead of fixing it.
+
+    Returns:
+        The :class:`RobotDescription`.
+
+    Raises:
+        UnknownRobotError, DescriptionError, XacroArgumentError: as :func:`expand_xacro`.
+    """
+    path = _resolve(name_or_path)
+    if path.suffix == ".xacro":
+        urdf = expand_xacro(path, overrides)
+    else:
+        if overrides:
+            raise XacroArgumentError(f"overrides {dict(overrides)} given for a plain URDF {path.name}", overrides)
+        urdf = path.read_text()
+    name = name_or_path if isinstance(name_or_path, str) and name_or_path in BUNDLED else path.name.split(".")[0]
+    model, visual, collision = build_models(urdf, free_flyer=free_flyer, package_dirs=[str(path.parent)], name=name)
+    return RobotDescription(name, urdf, model, visual, collision, [str(path.parent)], dict(overrides or {}))
+
+
+def example_robot_data_share() -> Path:
+    """The ``share`` folder of the installed example-robot-data (parent of ``example-robot-data/``)."""
+    import site
+    import sysconfig
+
+    roots = [sysconfig.get_paths()["purelib"], *site.getsitepackages()]
+    candidates = [Path(root) / "cmeel.prefix" / "share" for root in roots]
+    for share in candidates:
+        if (share / "example-robot-data" / "robots").is_dir():
+            return share
+    raise DescriptionError("example-robot-data is not installed (pip install example-robot-data)", candidates)
+
+
+def load_example_robot(name: str, *, free_flyer: bool = True) -> RobotDescription:
+    """Load a robot shipped by the ``example-robot-data`` package, without ROS.
+
+    Args:
+        name: one of :data:`EXAMPLE_ROBOTS` (``"solo12"``, ``"anymal"``, ``"go2"``, ...).
+        free_flyer: root the model on a free-flyer joint (default).
+
+    Raises:
+        UnknownRobotError: ``name`` is not known.
+        DescriptionError: the package or the file is missing, or Pinocchio cannot parse it.
+    """
+    if name not in EXAMPLE_ROBOTS:
+        raise UnknownRobotError(f"unknown example-robot-data robot {name!r}; known: {', '.join(EXAMPLE_ROBOTS)}",
+                                name)
+    share = example_robot_data_share()
+    folder, rel = EXAMPLE_ROBOTS[name]
+    path = share / "example-robot-data" / "robots" / folder / rel
+    if not path.is_file():
+        raise DescriptionError(f"example-robot-data has no file {str(path)!r} for robot {name!r}", str(path))
+    urdf = path.read_text()
+    # package://<folder>/... resolves against share/example-robot-data/robots
+    dirs = [str(share / "example-robot-data" / "robots"), str(share)]
+    model, visual, collision = build_models(urdf, free_flyer=free_flyer, package_dirs=dirs, name=name)
+    return RobotDescription(name, urdf, model, visual, collision, dirs)
