@@ -186,7 +186,7 @@ class RobotDescription:
         """The same URDF as a :class:`yourdfpy.URDF` (meshes not loaded), for validation and FK."""
         import yourdfpy
 
-        return yourdfpy.URDF.load(io.StringIO(self.urdf), load_meshes=False, build_collision_scene_graph=False,
+        return yourdfpy.URDF.load(io.BytesIO(self.urdf.encode()), load_meshes=False, build_collision_scene_graph=False,
                                   load_collision_meshes=False)
 
     def data(self) -> pin.Data:

@@ -1,0 +1,5 @@
+import sys
+
+from stridyn.cli import main
+
+sys.exit(main())

@@ -1,0 +1,54 @@
+"""The bad-input table: every public function and CLI command fails loudly on bad input.
+
+Rows live in ``tests/bad_input_cases/<area>.py``; each must raise a :class:`stridyn.errors.StridynError`
+subclass whose message names the offending value. CLI rows must exit with status 2 and print one line
+(no traceback).
+"""
+
+from __future__ import annotations
+
+import importlib
+import pkgutil
+import subprocess
+import sys
+
+import pytest
+
+import bad_input_cases
+from bad_input_cases import Case, CliCase
+from stridyn.errors import StridynError
+
+
+def _collect(kind):
+    rows = []
+    for info in sorted(pkgutil.iter_modules(bad_input_cases.__path__), key=lambda m: m.name):
+        mod = importlib.import_module(f"bad_input_cases.{info.name}")
+        rows += [c for c in getattr(mod, "CASES", []) if isinstance(c, kind)]
+    return rows
+
+
+API_CASES = _collect(Case)
+CLI_CASES = _collect(CliCase)
+
+
+def test_table_is_not_empty():
+    assert len(API_CASES) >= 10 and len(CLI_CASES) >= 3
+
+
+@pytest.mark.parametrize("case", API_CASES, ids=[c.id for c in API_CASES])
+def test_api_bad_input(case: Case):
+    assert issubclass(case.error, StridynError)
+    with pytest.raises(case.error) as info:
+        case.call()
+    assert case.fragment in str(info.value), f"message {str(info.value)!r} does not name {case.fragment!r}"
+
+
+@pytest.mark.parametrize("case", CLI_CASES, ids=[c.id for c in CLI_CASES])
+def test_cli_bad_input(case: CliCase):
+    proc = subprocess.run([sys.executable, "-m", "stridyn", *case.argv], capture_output=True, text=True,
+                          timeout=120)
+    assert proc.returncode == 2, proc.stderr
+    lines = [ln for ln in proc.stderr.splitlines() if ln.strip()]
+    assert "Traceback" not in proc.stderr
+    assert case.fragment in proc.stderr, proc.stderr
+    assert len(lines) <= 2, proc.stderr  # argparse prints usage + one error line; ours one line

@@ -1,0 +1,85 @@
+"""Loading descriptions: example-robot-data robots and the bundled Xacro robots.
+
+Joint counts are checked against yourdfpy's independent parse of the same URDF text; the CLI's
+expanded URDF must rebuild the very same Pinocchio model.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from stridyn import descriptions
+from stridyn.cli import main
+
+EXAMPLES = ["solo12", "anymal", "go2"]
+
+
+@pytest.mark.parametrize("name", EXAMPLES)
+def test_example_robot_joint_counts_match_yourdfpy(name):
+    robot = descriptions.load_example_robot(name)
+    urdf = robot.yourdfpy()
+    actuated = [j for j in urdf.robot.joints if j.type in ("revolute", "continuous", "prismatic")]
+    # free flyer: 7 configuration and 6 velocity coordinates, then one per 1-dof joint
+    assert robot.model.nq == 7 + len(actuated)
+    assert robot.model.nv == 6 + len(actuated)
+    assert robot.model.names[1] == "root_joint"
+    assert sorted(robot.model.names[2:]) == sorted(j.name for j in actuated)
+    assert robot.model.nq == 19  # all three are 12-joint quadrupeds
+
+
+@pytest.mark.parametrize("name", EXAMPLES)
+def test_example_robot_frames_match_yourdfpy(name):
+    """Pinocchio and yourdfpy place every link identically (base fixed at the origin)."""
+    robot = descriptions.load_example_robot(name)
+    urdf = robot.yourdfpy()
+    model, data = robot.model, robot.data()
+    rng = np.random.default_rng(1)
+    for _ in range(20):
+        q = pin.neutral(model)
+        cfg = {}
+        for jid in range(2, model.njoints):
+            j = model.joints[jid]
+            lo, hi = model.lowerPositionLimit[j.idx_q], model.upperPositionLimit[j.idx_q]
+            lo, hi = (max(lo, -np.pi), min(hi, np.pi)) if np.isfinite([lo, hi]).all() and hi > lo else (-np.pi, np.pi)
+            q[j.idx_q] = cfg[model.names[jid]] = rng.uniform(lo, hi)
+        urdf.update_cfg(cfg)
+        pin.framesForwardKinematics(model, data, q)
+        root = urdf.base_link
+        for link in urdf.robot.links:
+            if not model.existFrame(link.name):
+                continue
+            T = urdf.get_transform(link.name, root)
+            oMf = data.oMf[model.getFrameId(link.name)]
+            assert np.allclose(oMf.homogeneous, T, atol=1e-12), link.name
+
+
+def test_bundled_robot_names():
+    assert set(descriptions.bundled_robots()) == {"wright", "strider"}
+    for name in descriptions.bundled_robots():
+        assert descriptions.xacro_arguments(name), name
+
+
+@pytest.mark.parametrize("name", ["wright", "strider"])
+def test_cli_urdf_rebuilds_same_model(name, tmp_path):
+    out = tmp_path / f"{name}.urdf"
+    assert main(["urdf", name, "-o", str(out)]) == 0
+    direct = descriptions.load(name)
+    again = descriptions.load(str(out))
+    assert again.model.nq == direct.model.nq and again.model.nv == direct.model.nv
+    assert list(again.model.names) == list(direct.model.names)
+    q = pin.randomConfiguration(direct.model, -np.ones(direct.model.nq), np.ones(direct.model.nq))
+    q[3:7] = q[3:7] / np.linalg.norm(q[3:7])
+    d1, d2 = direct.data(), again.data()
+    assert np.allclose(pin.crba(direct.model, d1, q), pin.crba(again.model, d2, q), atol=1e-14)
+
+
+@pytest.mark.parametrize("name", ["wright", "strider"])
+def test_cli_urdf_override_changes_text(name, capsys):
+    args = descriptions.xacro_arguments(name)
+    key = next(k for k, v in args.items() if v is not None and k.startswith("L") and float(v) > 0)
+    assert main(["urdf", name, "--set", f"{key}={float(args[key]) * 2}"]) == 0
+    doubled = capsys.readouterr().out
+    assert main(["urdf", name]) == 0
+    assert doubled != capsys.readouterr().out
