@@ -79,7 +79,11 @@ def as_positive(value: Any, name: str, *, allow_zero: bool = False) -> float:
 def check_option(value: Any, name: str, allowed: Iterable[Any]) -> Any:
     """Return ``value`` if it is one of ``allowed``, else raise :class:`UnknownOptionError`."""
     allowed = tuple(allowed)
-    if value not in allowed:
+    try:
+        ok = any(type(value) is type(a) and value == a for a in allowed)
+    except (TypeError, ValueError):  # arrays and other values without a plain == bool
+        ok = False
+    if not ok:
         raise UnknownOptionError(f"{name} must be one of {', '.join(map(repr, allowed))}; got {value!r}",
                                  value)
     return value
