@@ -1,0 +1,132 @@
+"""Sensing patterns of STriDER's forward displacement problem (paper §3.2).
+
+A pattern says which of the nine joint angles (Θ2, Θ3, Θ4 of legs 1-3) are measured. The paper names
+it by the per-leg counts ``n1-n2-n3`` sorted descending ("3-3-2", "2-2-2", ...); at least six joints
+and at least one per leg are needed. For 3-3-1 and 3-2-1 the leg with one sensed joint has two
+unsensed ones, and their axes decide the locus of its foot: Θ2 & Θ3 unsensed intersect (sphere),
+Θ2 & Θ4 skew (torus), Θ3 & Θ4 parallel (plane, the paper's "circular plane").
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass
+
+from stridyn.errors import SensingError
+
+LEGS = (1, 2, 3)
+JOINTS = (2, 3, 4)
+
+#: Locus of a foot whose leg has exactly these two joints unsensed (paper §3.2.3).
+SUBCASES = {(2, 3): "sphere", (2, 4): "torus", (3, 4): "plane"}
+
+#: Upper bounds on the number of real solutions per case (paper §3.2); 3-2-1 depends on the subcase.
+MAX_SOLUTIONS = {"3-3-3": 1, "3-3-2": 2, ("3-3-1", "sphere"): 2, ("3-3-1", "torus"): 4, ("3-3-1", "plane"): 2,
+                 "3-2-2": 4, ("3-2-1", "sphere"): 4, ("3-2-1", "torus"): 8, ("3-2-1", "plane"): 4, "2-2-2": 16}
+
+
+@dataclass(frozen=True)
+class SensingPattern:
+    """A validated sensing pattern.
+
+    Attributes:
+        case: per-leg sensed counts sorted descending, joined by "-" (e.g. ``"3-3-2"``).
+        counts: sensed joints per leg, ``(n1, n2, n3)`` for legs 1, 2, 3.
+        sensed: ``{(leg, joint): angle [rad]}`` in leg-then-joint order.
+        unsensed: ``{leg: tuple of unsensed joint indices}`` (every leg present, maybe empty).
+        subcase: ``"sphere"``, ``"torus"`` or ``"plane"`` for 3-3-1 / 3-2-1 (by the leg with one sensed
+            joint), else ``None``.
+    """
+
+    case: str
+    counts: tuple[int, int, int]
+    sensed: dict
+    unsensed: dict
+    subcase: str | None
+
+    @property
+    def max_solutions(self) -> int:
+        """The paper's bound on the number of real solutions of this pattern."""
+        return MAX_SOLUTIONS.get(self.case, MAX_SOLUTIONS.get((self.case, self.subcase)))
+
+    @property
+    def n_sensed(self) -> int:
+        """Number of sensed joints (6..9)."""
+        return len(self.sensed)
+
+    def is_sensed(self, leg: int, joint: int) -> bool:
+        """Whether joint ``joint`` (2, 3, 4) of leg ``leg`` (1, 2, 3) is sensed."""
+        return (leg, joint) in self.sensed
+
+
+def _check_key(key) -> tuple[int, int]:
+    if not isinstance(key, tuple) or len(key) != 2:
+        raise SensingError(f"sensed key must be a (leg, joint) pair, got {key!r}", key)
+    leg, joint = key
+    for name, val, allowed in (("leg", leg, LEGS), ("joint", joint, JOINTS)):
+        if isinstance(val, bool) or not isinstance(val, int) and not hasattr(val, "__index__"):
+            raise SensingError(f"sensed key {key!r}: {name} must be an integer in {allowed}, got {val!r}", key)
+        if int(val) not in allowed:
+            raise SensingError(f"sensed key {key!r}: {name} must be one of {allowed}, got {val!r}", key)
+    return int(leg), int(joint)
+
+
+def classify(sensed: Mapping) -> SensingPattern:
+    """Validate a sensing map and name its case.
+
+    Args:
+        sensed: ``{(leg, joint): angle}`` with leg in {1, 2, 3}, joint in {2, 3, 4}, angle [rad] finite.
+
+    Returns:
+        The :class:`SensingPattern`.
+
+    Raises:
+        SensingError: not a mapping, bad keys, non-finite angles, fewer than 6 sensed joints, or a leg
+            with no sensed joint (the message names the offending key, value or leg).
+    """
+    if not isinstance(sensed, Mapping):
+        raise SensingError(f"sensed must be a mapping {{(leg, joint): angle}}, got {type(sensed).__name__}: "
+                           f"{sensed!r}", sensed)
+    norm = {}
+    for key, value in sensed.items():
+        leg, joint = _check_key(key)
+        try:
+            angle = float(value)
+        except (TypeError, ValueError):
+            raise SensingError(f"sensed angle for {key!r} must be a number [rad], got {value!r}", value) from None
+        if isinstance(value, bool) or not math.isfinite(angle):
+            raise SensingError(f"sensed angle for {key!r} must be a finite number [rad], got {value!r}", value)
+        if (leg, joint) in norm:
+            raise SensingError(f"sensed key {key!r} given twice", key)
+        norm[(leg, joint)] = angle
+    counts = tuple(sum((leg, j) in norm for j in JOINTS) for leg in LEGS)
+    if len(norm) < 6:
+        raise SensingError(f"at least 6 sensed joints are needed for the 6-dof body, got {len(norm)}: "
+                           f"{sorted(norm)}", sorted(norm))
+    for leg, n in zip(LEGS, counts):
+        if n == 0:
+            raise SensingError(f"leg {leg} has no sensed joint (each leg needs at least one); sensed: "
+                               f"{sorted(norm)}", leg)
+    ordered = {k: norm[k] for k in sorted(norm)}
+    unsensed = {leg: tuple(j for j in JOINTS if (leg, j) not in norm) for leg in LEGS}
+    case = "-".join(str(n) for n in sorted(counts, reverse=True))
+    subcase = None
+    if case in ("3-3-1", "3-2-1"):
+        leg1 = next(leg for leg, n in zip(LEGS, counts) if n == 1)
+        subcase = SUBCASES[unsensed[leg1]]
+    return SensingPattern(case, counts, ordered, unsensed, subcase)
+
+
+def sensed_from_angles(angles, unsensed) -> dict:
+    """Build a sensing map from a full (3, 3) angle array [rad] by leaving out ``unsensed``.
+
+    Args:
+        angles: (3, 3) rows legs 1-3, columns Θ2, Θ3, Θ4 [rad].
+        unsensed: iterable of ``(leg, joint)`` pairs to leave out.
+
+    Returns:
+        ``{(leg, joint): angle}`` of the remaining joints.
+    """
+    drop = {_check_key(tuple(k)) for k in unsensed}
+    return {(leg, j): float(angles[leg - 1][j - 2]) for leg in LEGS for j in JOINTS if (leg, j) not in drop}
