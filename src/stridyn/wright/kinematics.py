@@ -1,0 +1,388 @@
+"""Forward and inverse kinematics of Wright's four-link leg (eqs 11-17, 40-43).
+
+The foot point is the end of link 4, ``x1 + x2 + x3 + x4`` (eq 40), written in body components e0 by
+eq 42. Eq 43 inverts it given a fourth, orientation-like input; it is kept here exactly as printed
+(``form="published"``) next to a corrected form that agrees with the frames of eqs 13/15 and with
+Pinocchio. Every function takes a batch of configurations or targets along the leading axis.
+
+Conventions (eqs 13-16): joint 1 turns about e11 = e03 (the body's lateral axis); joints 2-4 turn about
+e13 = e23 = e33 = e43, the normal of the *leg plane* spanned by e11 and e12. In frame 1 the foot is
+``(L1 + L2 c2 + L3 c23 + L4 c234, L2 s2 + L3 s23 + L4 s234, 0)``.
+"""
+
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass
+
+import numpy as np
+
+from stridyn._validation import as_float_array, check_option
+from stridyn.errors import InputError, SingularityError, SolverError, UnknownOptionError, UnreachableError
+from stridyn.wright.params import LegParameters
+
+FORMS = ("corrected", "published")
+
+#: Branch labels of the corrected inverse kinematics, in the order ``branch=None`` tries them.
+#: ``reach+`` / ``reach-``: q1 = atan2(-X_d1, X_d2) (the foot on the +e12 side of the shoulder axis,
+#: ``b = L2 s2 + L3 s23 + L4 s234 >= 0``) or that angle + pi (``b <= 0``); ``knee+`` / ``knee-``: the
+#: sign of q3 (the two roots of the cos(q3) line of eq 43).
+BRANCHES = ("reach+ knee+", "reach+ knee-", "reach- knee+", "reach- knee-")
+
+#: Published eq 43 reads tan(q1) and tan(q2), whose solutions repeat every pi: its candidates are all
+#: combinations q1 in {arctan, arctan + pi} x q3 in {+arccos, -arccos} x q2 in {arctan, arctan + pi}.
+PUBLISHED_BRANCHES = tuple(f"q1{a} q3{b} q2{c}" for a in ("", "+pi") for b in ("+", "-") for c in ("", "+pi"))
+
+#: Position [m] and foot-angle [rad] tolerance under which a branch "reaches" its target.
+REACH_TOL = 1e-9
+#: |sin q3| below this flags the knee as (nearly) stretched or folded: q3 is then ill-conditioned.
+KNEE_SINGULAR_TOL = 1e-6
+
+
+class SingularityWarning(UserWarning):
+    """An inverse-kinematics solution lies at (or next to) a singular configuration."""
+
+
+def _wrap(angle: np.ndarray) -> np.ndarray:
+    """Angles wrapped to (-pi, pi] [rad]."""
+    out = np.remainder(angle + np.pi, 2 * np.pi) - np.pi
+    return np.where(out == -np.pi, np.pi, out)
+
+
+def _q(q) -> np.ndarray:
+    return as_float_array(q, "q", (4,), batch=True)
+
+
+def _params(params) -> LegParameters:
+    if not isinstance(params, LegParameters):
+        raise InputError(f"params must be a LegParameters, got {params!r}", params)
+    return params
+
+
+# --- frames of eqs 13 and 15 -------------------------------------------------------------------
+
+
+def _A10(q1: np.ndarray) -> np.ndarray:
+    """[A]_10 of eq 13, shape (..., 3, 3): body components -> frame-1 components."""
+    s, c = np.sin(q1), np.cos(q1)
+    z, o = np.zeros_like(q1), np.ones_like(q1)
+    return np.stack([np.stack([z, z, o], -1),
+                     np.stack([-s, c, z], -1),
+                     np.stack([-c, -s, z], -1)], -2)  # eq 13
+
+
+def _Ai(qi: np.ndarray) -> np.ndarray:
+    """[A]_{i,i-1} of eq 15 (i = 2, 3, 4), shape (..., 3, 3)."""
+    s, c = np.sin(qi), np.cos(qi)
+    z, o = np.zeros_like(qi), np.ones_like(qi)
+    return np.stack([np.stack([c, s, z], -1),
+                     np.stack([-s, c, z], -1),
+                     np.stack([z, z, o], -1)], -2)  # eq 15
+
+
+def _T(a: np.ndarray) -> np.ndarray:
+    return np.swapaxes(a, -1, -2)
+
+
+def _mv(a: np.ndarray, v: np.ndarray) -> np.ndarray:
+    return np.einsum("...ij,...j->...i", a, v)
+
+
+# --- forward kinematics -------------------------------------------------------------------------
+
+
+def foot_position(params: LegParameters, q) -> np.ndarray:
+    """Foot point (end of link 4) relative to the shoulder joint, by eq 42.
+
+    Eq 42 is consistent with the frames of eqs 13 and 15 (checked against Pinocchio's ``foot``
+    frame in ``tests/wright/test_kinematics.py`` and recorded as ``ik:eq42`` in the errata), so it
+    has a single form.
+
+    Args:
+        params: the leg.
+        q: joint angles ``(q1, q2, q3, q4)`` [rad], shape (4,) or (..., 4).
+
+    Returns:
+        ``X_d = x1 + x2 + x3 + x4`` in body components e0 [m], shape (3,) or (..., 3).
+
+    Raises:
+        InputError: ``q`` has the wrong shape or is not finite.
+    """
+    p = _params(params)
+    q = _q(q)
+    A10, A21, A32, A43 = _A10(q[..., 0]), _Ai(q[..., 1]), _Ai(q[..., 2]), _Ai(q[..., 3])
+    e = np.zeros(q.shape[:-1] + (3,))
+    e[..., 0] = 1.0
+    L1, L2, L3, L4 = p.L
+    # eq 42: [A]_10^T ( L1 e + [A]_21^T L2 e + [A]_21^T [A]_32^T L3 e + [A]_21^T [A]_32^T [A]_43^T L4 e )
+    R21 = _T(A21)
+    R31 = R21 @ _T(A32)
+    R41 = R31 @ _T(A43)
+    inner = L1 * e + L2 * _mv(R21, e) + L3 * _mv(R31, e) + L4 * _mv(R41, e)
+    return _mv(_T(A10), inner)  # eq 42
+
+
+_fk = foot_position  # inverse kinematics takes an argument of the same name
+
+
+def foot_orientation(params: LegParameters, q) -> np.ndarray:
+    """Orientation of the foot (link 4) frame: columns e41, e42, e43 in body components e0.
+
+    Args:
+        params: the leg.
+        q: joint angles [rad], shape (4,) or (..., 4).
+
+    Returns:
+        Rotation matrix ``R_04 = ([A]_43 [A]_32 [A]_21 [A]_10)^T`` (eqs 13, 15), shape (..., 3, 3).
+        Its column 0 is the foot axis ``n_d = e41``; the paper's ``n_d3`` is ``R_04[..., 2, 0]``.
+
+    Raises:
+        InputError: ``q`` has the wrong shape or is not finite.
+    """
+    _params(params)
+    q = _q(q)
+    A40 = _Ai(q[..., 3]) @ _Ai(q[..., 2]) @ _Ai(q[..., 1]) @ _A10(q[..., 0])
+    return _T(A40)
+
+
+def foot_angle(params: LegParameters, q) -> np.ndarray:
+    """The foot angle phi = q2 + q3 + q4, the fourth input of the inverse kinematics.
+
+    Definition: phi is the angle from e11 (= e03, the shoulder axis) to the foot axis e41, measured
+    about the leg-plane normal e13 (eqs 13, 15), wrapped to (-pi, pi]; equivalently
+    ``phi = atan2(e41 . e12, e41 . e11)``. It is the angle that lines 3-4 of eq 43 use (through
+    cos and sin of q2 + q3 + q4), and the paper's "global angle of the foot" ``n_d3`` is its
+    cosine, ``n_d3 = cos(phi) = e41 . e03`` (the third body component of the foot axis). Eq 43
+    prints that line as ``cos(q1 + q2 + q3) = n_d3``, which mixes q1 (about e11) with q2, q3 (about
+    e13) and is no component of any frame: a typo for ``q2 + q3 + q4`` (see the ``ik:cos(q1+q2+q3)``
+    errata record). Taking phi rather than its cosine fixes the sign of sin(phi) that ``n_d3`` leaves
+    open, so that position + phi give a finite set of branches (:data:`BRANCHES`).
+
+    Args:
+        params: the leg.
+        q: joint angles [rad], shape (4,) or (..., 4).
+
+    Returns:
+        phi [rad], shape () or (...,).
+
+    Raises:
+        InputError: ``q`` has the wrong shape or is not finite.
+    """
+    _params(params)
+    q = _q(q)
+    return _wrap(q[..., 1] + q[..., 2] + q[..., 3])
+
+
+# --- inverse kinematics -------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class IKSolutions:
+    """Every branch of the inverse kinematics for a batch of targets.
+
+    Attributes:
+        q: joint angles [rad], shape (..., n_branches, 4), each wrapped to (-pi, pi]. A branch that
+            cannot reach the target holds the closest configuration of that branch (knee clipped to
+            stretched or folded), flagged by ``reached``.
+        reached: (..., n_branches) bool: FK of ``q`` matches the target position within
+            :data:`REACH_TOL` [m] and the foot angle within :data:`REACH_TOL` [rad].
+        position_error: (..., n_branches) distance [m] between FK of ``q`` and the target position.
+        angle_error: (..., n_branches) wrapped difference [rad] between the foot angle of ``q`` and
+            the target.
+        gap: (..., n_branches) distance [m] by which the knee (links 2-3) falls short of (or
+            overshoots) the point it has to reach on that branch; 0 when reachable.
+        singular: (..., n_branches) bool: knee nearly stretched or folded (|sin q3| <
+            :data:`KNEE_SINGULAR_TOL`) or the target on the shoulder axis (q1 undetermined; the
+            solution then uses q1 = 0 or pi).
+        branches: labels of the branches (:data:`BRANCHES` or :data:`PUBLISHED_BRANCHES`).
+        form: ``"corrected"`` or ``"published"``.
+    """
+
+    q: np.ndarray
+    reached: np.ndarray
+    position_error: np.ndarray
+    angle_error: np.ndarray
+    gap: np.ndarray
+    singular: np.ndarray
+    branches: tuple[str, ...]
+    form: str
+
+
+def _target(foot_position, foot_angle):
+    X = as_float_array(foot_position, "foot_position", (3,), batch=True)
+    phi = as_float_array(foot_angle, "foot_angle", None)
+    try:
+        X, phi = np.broadcast_arrays(X, phi[..., None])
+    except ValueError:
+        raise InputError(f"foot_angle of shape {phi.shape} does not match foot_position of shape {X.shape} "
+                         "(one angle per target)", foot_angle) from None
+    return np.array(X), np.array(phi[..., 0])
+
+
+def _knee(p: LegParameters, rho1, rho2, sign3):
+    """Lines 5-6 of eq 43 (with atan2) for a knee sign; also the gap [m] and clipped cos q3."""
+    L2, L3 = p.L[1], p.L[2]
+    dist = np.hypot(rho1, rho2)
+    gap = np.maximum(np.maximum(dist - (L2 + L3), abs(L2 - L3) - dist), 0.0)
+    c3 = np.clip((rho1**2 + rho2**2 - L2**2 - L3**2) / (2 * L2 * L3), -1.0, 1.0)  # eq 43 line 5
+    q3 = sign3 * np.arccos(c3)
+    k1, k2 = L3 * np.cos(q3) + L2, L3 * np.sin(q3)
+    return q3, k1, k2, gap
+
+
+def _solve_corrected(p: LegParameters, X, phi):
+    L1, L4 = p.L[0], p.L[3]
+    X1, X2, X3 = X[..., 0], X[..., 1], X[..., 2]
+    on_axis = np.hypot(X1, X2) <= REACH_TOL * max(1.0, float(p.L.sum()))
+    q1_base = np.where(on_axis, 0.0, np.arctan2(-X1, X2))  # eq 43 line 1, quadrant fixed (b >= 0)
+    out, gaps, sing = [], [], []
+    for q1 in (q1_base, q1_base + np.pi):
+        rho1 = X3 - L1 - L4 * np.cos(phi)  # eq 43 line 3
+        rho2 = np.cos(q1) * X2 - np.sin(q1) * X1 - L4 * np.sin(phi)  # eq 43 line 4, corrected: X_d1 <-> X_d2
+        for sign3 in (1.0, -1.0):
+            q3, k1, k2, gap = _knee(p, rho1, rho2, sign3)
+            q2 = np.arctan2(k1 * rho2 - k2 * rho1, k1 * rho1 + k2 * rho2)  # eq 43 line 6, quadrant by atan2
+            q4 = phi - q2 - q3  # phi = q2 + q3 + q4 (corrected line 2)
+            out.append(np.stack([q1, q2, q3, q4], -1))
+            gaps.append(gap)
+            sing.append(on_axis | (np.abs(np.sin(q3)) < KNEE_SINGULAR_TOL))
+    return np.stack(out, -2), np.stack(gaps, -1), np.stack(sing, -1)
+
+
+def _solve_published(p: LegParameters, X, phi):
+    L1, L2, L3, L4 = p.L
+    X1, X2, X3 = X[..., 0], X[..., 1], X[..., 2]
+    if np.any((X1 == 0) & (X2 == 0)):
+        raise SingularityError("published eq 43 divides X_d1 by X_d2 = 0 with X_d1 = 0 (target on the shoulder "
+                               "axis): tan(q1) is 0/0", X)
+    with np.errstate(divide="ignore"):
+        t1 = -(X1 / X2)  # eq 43 line 1: tan(q1) = -(X_d1 / X_d2)
+    n_d3 = np.cos(phi)
+    # eq 43 line 2: cos(q1 + q2 + q3) = n_d3. No other line uses q1 + q2 + q3, and lines 3-4 need
+    # q2 + q3 + q4, which the printed system never determines: they are fed the foot angle phi
+    # (cos(phi) = n_d3) and q4 = phi - q2 - q3. The errata show line 2 is then violated.
+    del n_d3
+    out, gaps, sing = [], [], []
+    for q1 in (np.arctan(t1), np.arctan(t1) + np.pi):
+        rho1 = X3 - L1 - L4 * np.cos(phi)  # eq 43 line 3
+        rho2 = np.cos(q1) * X1 - np.sin(q1) * X2 - L4 * np.sin(phi)  # eq 43 line 4 (as printed)
+        for sign3 in (1.0, -1.0):
+            q3, k1, k2, gap = _knee(p, rho1, rho2, sign3)  # eq 43 line 5
+            with np.errstate(divide="ignore", invalid="ignore"):
+                t2 = ((L3 * np.cos(q3) + L2) * rho2 - L3 * np.sin(q3) * rho1) / \
+                     ((L3 * np.cos(q3) + L2) * rho1 + L3 * np.sin(q3) * rho2)  # eq 43 line 6
+            t2 = np.where(np.isnan(t2), 0.0, t2)
+            for q2 in (np.arctan(t2), np.arctan(t2) + np.pi):
+                q4 = phi - q2 - q3
+                out.append(np.stack([q1, q2, q3, q4], -1))
+                gaps.append(gap)
+                sing.append(np.abs(np.sin(q3)) < KNEE_SINGULAR_TOL)
+    return np.stack(out, -2), np.stack(gaps, -1), np.stack(sing, -1)
+
+
+def inverse_kinematics_all(params: LegParameters, foot_position, foot_angle, *,
+                           form: str = "corrected") -> IKSolutions:
+    """All joint-angle solutions that place the foot at a target (eq 43), branch by branch.
+
+    Args:
+        params: the leg.
+        foot_position: target ``X_d``, foot point relative to the shoulder joint in body components e0
+            [m], shape (3,) or (..., 3).
+        foot_angle: target foot angle phi = q2 + q3 + q4 [rad] (see :func:`foot_angle`), shape () or
+            (...,) matching the batch of ``foot_position``.
+        form: ``"corrected"`` (default; 4 branches :data:`BRANCHES`) or ``"published"`` (eq 43 as
+            printed; 8 candidates :data:`PUBLISHED_BRANCHES`, most of which miss the target).
+
+    Returns:
+        :class:`IKSolutions`; ``reached`` says which branches hit the target.
+
+    Raises:
+        InputError: wrong shapes or non-finite targets.
+        UnknownOptionError: unknown ``form``.
+        SingularityError: ``form="published"`` with a target on the shoulder axis (0/0 in line 1).
+    """
+    p = _params(params)
+    check_option(form, "form", FORMS)
+    X, phi = _target(foot_position, foot_angle)
+    return _all(p, X, phi, form)
+
+
+def _all(p: LegParameters, X: np.ndarray, phi: np.ndarray, form: str) -> IKSolutions:
+    q, gap, singular = (_solve_corrected if form == "corrected" else _solve_published)(p, X, phi)
+    q = _wrap(q)
+    pos_err = np.linalg.norm(_fk(p, q) - X[..., None, :], axis=-1)
+    ang_err = np.abs(_wrap(q[..., 1] + q[..., 2] + q[..., 3] - phi[..., None]))
+    scale = max(1.0, float(p.L.sum()))
+    reached = (pos_err <= REACH_TOL * scale) & (ang_err <= REACH_TOL)
+    return IKSolutions(q=q, reached=reached, position_error=pos_err, angle_error=ang_err, gap=gap,
+                       singular=singular, branches=BRANCHES if form == "corrected" else PUBLISHED_BRANCHES,
+                       form=form)
+
+
+def inverse_kinematics(params: LegParameters, foot_position, foot_angle, *, branch: int | None = None,
+                       form: str = "corrected") -> np.ndarray:
+    """Joint angles that place the foot at ``foot_position`` with foot angle ``foot_angle`` (eq 43).
+
+    Args:
+        params: the leg.
+        foot_position: target foot point relative to the shoulder joint, body components e0 [m],
+            shape (3,) or (..., 3).
+        foot_angle: target foot angle phi = q2 + q3 + q4 [rad] (:func:`foot_angle`), shape () or (...,).
+        branch: index into :data:`BRANCHES` (corrected) or :data:`PUBLISHED_BRANCHES` (published);
+            ``None`` (default) returns, per target, the first branch in that order that reaches it.
+            An explicit branch that cannot reach the target raises :class:`UnreachableError`.
+        form: ``"corrected"`` (default) or ``"published"`` (eq 43 verbatim).
+
+    Returns:
+        q = (q1, q2, q3, q4) [rad], each in (-pi, pi], shape (4,) or (..., 4).
+
+    Raises:
+        InputError: wrong shapes or non-finite targets.
+        UnknownOptionError: unknown ``form`` or ``branch``.
+        UnreachableError: the target is outside the workspace (of the chosen branch); the message
+            gives the gap [m] and ``.value`` holds the gaps.
+        SolverError: ``form="published"``, the target is reachable but no candidate of the printed
+            eq 43 reaches it (the message gives the best miss [m]).
+        SingularityError: ``form="published"`` with a target on the shoulder axis.
+
+    Warns:
+        SingularityWarning: the returned solution is at a singularity (knee stretched/folded or the
+            target on the shoulder axis); it is still exact in position and foot angle.
+    """
+    p = _params(params)
+    check_option(form, "form", FORMS)
+    n_br = len(BRANCHES) if form == "corrected" else len(PUBLISHED_BRANCHES)
+    if branch is not None and (isinstance(branch, (bool, np.bool_)) or not isinstance(branch, (int, np.integer))
+                               or not 0 <= branch < n_br):
+        raise UnknownOptionError(f"branch must be None or an integer 0..{n_br - 1} (form={form!r}); got {branch!r}",
+                                 branch)
+    X, phi = _target(foot_position, foot_angle)
+    sol = _all(p, X, phi, form)
+    flat = sol.reached.reshape(-1, n_br)
+    if branch is None:
+        ok = flat.any(axis=1)
+        pick = np.argmax(flat, axis=1)
+    else:
+        ok = flat[:, branch]
+        pick = np.full(flat.shape[0], int(branch))
+    if not ok.all():
+        i = int(np.flatnonzero(~ok)[0])
+        gaps = sol.gap.reshape(-1, n_br)
+        gap_i = gaps[i].min() if branch is None else gaps[i, branch]
+        where = "" if sol.q.ndim == 2 else f" (target {np.unravel_index(i, sol.q.shape[:-2])})"
+        Xi = X.reshape(-1, 3)[i]
+        if gap_i > REACH_TOL * max(1.0, float(p.L.sum())):
+            which = "any branch" if branch is None else f"branch {branch} ({sol.branches[branch]})"
+            raise UnreachableError(f"foot position {Xi.tolist()} [m] with foot angle is unreachable on {which}"
+                                   f"{where}: the knee falls short by {gap_i:.6g} m", sol.gap)
+        miss = sol.position_error.reshape(-1, n_br)[i].min()
+        raise SolverError(f"{form} eq 43 does not reach foot position {Xi.tolist()}{where} on "
+                          f"{'any branch' if branch is None else f'branch {branch}'}: best miss {miss:.6g} m"
+                          + (" (form='corrected' does)" if form == "published" else ""), miss)
+    rows = np.arange(flat.shape[0])
+    q = sol.q.reshape(-1, n_br, 4)[rows, pick]
+    if sol.singular.reshape(-1, n_br)[rows, pick].any():
+        warnings.warn("inverse kinematics: solution at a singular configuration (knee stretched/folded or "
+                      "target on the shoulder axis); neighbouring targets may need large joint motions",
+                      SingularityWarning, stacklevel=2)
+    return q.reshape(sol.q.shape[:-2] + (4,))
