@@ -1,0 +1,280 @@
+"""STriDER: inverse displacement per pose and batched; forward displacement per sensing case, analytic
+against numeric, with the solutions each finds.
+
+Poses are random feasible body poses around Table 3 on Table 4's footholds; their joint angles come
+from the inverse displacement (elbow down), and each sensing case leaves the paper's joints unsensed.
+A forward case times one pose per sample, on the same poses for both methods, and keeps the solutions:
+recall is each method's share of the union of distinct solutions both found (a numeric start strategy
+that misses roots, or an analytic branch that loses one, shows up here, not only in the time).
+"""
+
+from __future__ import annotations
+
+import functools
+
+import numpy as np
+
+from stridyn.bench.harness import Case, Ratio, Target, Unavailable, Verdict, require_api
+from stridyn.bench.suite import Suite, Table
+
+#: Sensing cases: name -> unsensed (leg, joint). 2-2-2 is the paper's Table 6 choice (Θ21, Θ32, Θ43).
+PATTERNS = {
+    "3-3-3": (),
+    "3-3-2": ((3, 4),),
+    "3-3-1.sphere": ((3, 2), (3, 3)),
+    "3-3-1.torus": ((3, 2), (3, 4)),
+    "3-3-1.plane": ((3, 3), (3, 4)),
+    "3-2-2": ((2, 4), (3, 4)),
+    "3-2-1.torus": ((2, 4), (3, 2), (3, 4)),
+    "2-2-2": ((1, 2), (2, 3), (3, 4)),
+}
+#: Poses per forward case (full run, quick run), per method; the numeric poses are the first of the analytic ones.
+POSES = {"analytic": (60, 15), "numeric": (12, 3)}
+TARGET_MS = 1.0
+TARGET_SPEEDUP = 100.0
+SAME_POSE_TOL = 1e-6  # [m] + [rad]: two solutions closer than this are one solution
+_POOL = 64
+
+
+def api(*names: str) -> list:
+    """Names of the ``stridyn.strider`` contract (issues 4 and 5)."""
+    return require_api("stridyn.strider", *names)
+
+
+@functools.lru_cache(maxsize=1)
+def _robot():
+    (Strider,) = api("Strider")
+    return Strider()
+
+
+@functools.lru_cache(maxsize=4)
+def _poses(n: int, seed: int = 7):
+    """``n`` random feasible poses around PAPER_POSE with their elbow-down joint angles (3, 3) [rad]."""
+    BodyPose, PAPER_POSE, PAPER_FEET, inverse_displacement = api("BodyPose", "PAPER_POSE", "PAPER_FEET",
+                                                                 "inverse_displacement")
+    from stridyn.errors import StridynError
+    from stridyn.strider.pose import rot_x, rot_y, rot_z
+
+    robot, feet = _robot(), np.asarray(PAPER_FEET)
+    rng = np.random.default_rng(seed)
+    poses, angles = [], []
+    tries = 0
+    while len(poses) < n:
+        tries += 1
+        if tries > 50 * n:
+            raise Unavailable(f"could not draw {n} feasible STriDER poses (got {len(poses)})")
+        a = rng.uniform(-0.15, 0.15, 3)
+        R = rot_z(a[2]) @ rot_y(a[1]) @ rot_x(a[0]) @ PAPER_POSE.rotation
+        t = PAPER_POSE.translation + rng.uniform([-0.1, -0.1, -0.2], [0.1, 0.1, 0.1])
+        pose = BodyPose(R, t)
+        try:
+            th = inverse_displacement(robot, pose, feet)
+        except StridynError:
+            continue
+        poses.append(pose)
+        angles.append(np.asarray(th))
+    return robot, feet, tuple(poses), np.array(angles)
+
+
+# --- inverse displacement ---------------------------------------------------------------------------
+
+def _inv_single_setup():
+    (inverse_displacement,) = api("inverse_displacement")
+    robot, feet, poses, _ = _poses(_POOL)
+    return {"f": lambda i: inverse_displacement(robot, poses[i], feet), "i": 0}
+
+
+def _first_api(*names: str):
+    """The first of ``names`` that ``stridyn.strider`` provides (the batch entry points' names are not fixed
+    by the issues)."""
+    for name in names:
+        try:
+            return api(name)[0]
+        except Unavailable:
+            continue
+    raise Unavailable(f"stridyn.strider has none of {', '.join(names)}")
+
+
+def _inv_batch_setup(n: int):
+    def setup():
+        (inverse_displacement,) = api("inverse_displacement")
+        robot, feet, poses, _ = _poses(_POOL)
+        R = np.array([poses[i % _POOL].rotation for i in range(n)])
+        t = np.array([poses[i % _POOL].translation for i in range(n)])
+        # the batch form of the contract: a (rotations (N, 3, 3), translations (N, 3)) pair
+        return {"f": lambda i: inverse_displacement(robot, (R, t), feet), "i": 0}
+    return setup
+
+
+def _call_run(state):
+    i = state["i"]
+    state["i"] = (i + 1) % _POOL
+    state["f"](i)
+
+
+def inverse_case(n: int | None, *, name: str | None = None) -> Case:
+    if n is None:
+        return Case(name or "strider.inverse.single", "inverse_displacement, one pose (eqs 1-8, elbow down)",
+                    _inv_single_setup, _call_run, units=1, unit="pose", params={"N": 1, "batched": False})
+    return Case(name or f"strider.inverse.n{n}", f"batched inverse displacement, one call over N={n} poses",
+                _inv_batch_setup(n), _call_run, units=n, unit="pose", params={"N": n, "batched": True})
+
+
+# --- forward displacement ---------------------------------------------------------------------------
+
+def _fd_setup(pattern: str, method: str):
+    def setup():
+        forward_displacement, sensed_from_angles = api("forward_displacement", "sensed_from_angles")
+        n = max(POSES[method])
+        robot, feet, poses, angles = _poses(max(POSES["analytic"]) + 1)
+        sensed = [sensed_from_angles(angles[i], PATTERNS[pattern]) for i in range(len(poses))]
+        forward_displacement(robot, sensed[-1], feet, method=method)  # untimed warm-up on a spare pose
+        state = {"i": 0, "n": n, "found": {}, "truth": poses, "sensed": sensed,
+                 "f": lambda s: forward_displacement(robot, s, feet, method=method)}
+        return state
+    return setup
+
+
+def _fd_run(state):
+    i = state["i"]
+    state["i"] = (i + 1) % state["n"]
+    state["found"][i] = state["f"](state["sensed"][i])
+
+
+def _pose_vec(pose) -> np.ndarray:
+    return np.concatenate([np.asarray(pose.rotation).ravel(), np.asarray(pose.translation)])
+
+
+def _fd_collect(state) -> dict:
+    found = {i: [_pose_vec(s.pose) for s in res.solutions] for i, res in state["found"].items()}
+    n_total = [state["found"][i].n_total for i in sorted(found)]
+    truth_found = sum(any(_close(v, _pose_vec(state["truth"][i])) for v in found[i]) for i in found)
+    return {"poses": len(found), "solutions": [len(found[i]) for i in sorted(found)],
+            "n_total": n_total, "true_pose_found": int(truth_found), "_found": found}
+
+
+def _close(a: np.ndarray, b: np.ndarray) -> bool:
+    return float(np.abs(a - b).max()) < SAME_POSE_TOL
+
+
+def recall(analytic: dict, numeric: dict) -> dict:
+    """Recall of each method against the union of distinct solutions, over the poses both solved.
+
+    Args:
+        analytic, numeric: ``_found`` maps of :func:`_fd_collect` (pose index -> solution pose vectors).
+
+    Returns:
+        ``{"poses", "union", "analytic", "numeric", "recall_analytic", "recall_numeric"}`` (recall in [0, 1]).
+    """
+    common = sorted(set(analytic) & set(numeric))
+    union = hits_a = hits_n = 0
+    for i in common:
+        u: list[np.ndarray] = []
+        for v in [*analytic[i], *numeric[i]]:
+            if not any(_close(v, w) for w in u):
+                u.append(v)
+        union += len(u)
+        hits_a += sum(any(_close(w, v) for v in analytic[i]) for w in u)
+        hits_n += sum(any(_close(w, v) for v in numeric[i]) for w in u)
+    return {"poses": len(common), "union": union, "analytic": hits_a, "numeric": hits_n,
+            "recall_analytic": hits_a / union if union else float("nan"),
+            "recall_numeric": hits_n / union if union else float("nan")}
+
+
+def fd_case(pattern: str, method: str) -> Case:
+    full, quick = POSES[method]
+    return Case(f"strider.fd.{pattern}.{method}",
+                f"forward_displacement {pattern} (unsensed {', '.join(f'Θ{j}{l}' for l, j in PATTERNS[pattern]) or 'none'}),"
+                f" method={method!r}, one pose", _fd_setup(pattern, method), _fd_run, units=1, unit="pose",
+                params={"case": pattern.split(".")[0], "unsensed": [list(k) for k in PATTERNS[pattern]], "method": method},
+                calls_per_sample=1, repeats=full, repeats_quick=quick, collect=_fd_collect,
+                quick=pattern in ("3-3-3", "2-2-2") or method == "analytic")
+
+
+# --- batched forward 2-2-2 ---------------------------------------------------------------------------
+
+def _fd_batch_setup(n: int):
+    def setup():
+        f = _first_api("forward_displacement_batch", "batch_forward_displacement")
+        robot, feet, poses, angles = _poses(_POOL)
+        keep = [(l, j) for l in (1, 2, 3) for j in (2, 3, 4) if (l, j) not in PATTERNS["2-2-2"]]
+        sensed = {k: np.array([angles[i % _POOL, k[0] - 1, k[1] - 2] for i in range(n)]) for k in keep}
+        f(robot, {k: v[:1] for k, v in sensed.items()}, feet)  # warm-up
+        return {"f": lambda i: f(robot, sensed, feet), "i": 0}
+    return setup
+
+
+def fd_batch_case(n: int, *, name: str | None = None) -> Case:
+    return Case(name or f"strider.fd.2-2-2.batch.n{n}",
+                f"batched analytic forward displacement 2-2-2, one call over N={n} poses", _fd_batch_setup(n), _call_run,
+                units=n, unit="pose", params={"case": "2-2-2", "N": n, "batched": True})
+
+
+def cases() -> list[Case]:
+    out = [inverse_case(None), inverse_case(100), inverse_case(10_000)]
+    for pattern in PATTERNS:
+        out += [fd_case(pattern, "analytic"), fd_case(pattern, "numeric")]
+    out += [fd_batch_case(100)]
+    return out
+
+
+def ratios() -> list[Ratio]:
+    out = [Ratio("strider.inverse.batched_vs_single.n10000", "strider.inverse.n10000", "strider.inverse.single",
+                 "batched vs per-pose inverse displacement, per pose")]
+    out += [Ratio(f"strider.fd.{p}.analytic_vs_numeric", f"strider.fd.{p}.analytic", f"strider.fd.{p}.numeric",
+                  f"forward {p}: analytic vs numeric, median per pose") for p in PATTERNS]
+    out += [Ratio("strider.fd.2-2-2.batched_vs_single.n100", "strider.fd.2-2-2.batch.n100", "strider.fd.2-2-2.analytic",
+                  "batched vs per-pose analytic 2-2-2, per pose")]
+    return out
+
+
+def _judge_222(results) -> Verdict:
+    a, n = results["strider.fd.2-2-2.analytic"], results["strider.fd.2-2-2.numeric"]
+    ms = a.per_unit.median * 1e3
+    speedup = n.per_unit.median / a.per_unit.median
+    rc = recall(a.extra["_found"], n.extra["_found"])
+    ok = ms <= TARGET_MS and speedup >= TARGET_SPEEDUP and rc["recall_analytic"] >= rc["recall_numeric"]
+    return Verdict("met" if ok else "not met",
+                   f"{ms:.3g} ms/pose (need <= {TARGET_MS:g}), {speedup:.3g}x numeric (need >= {TARGET_SPEEDUP:g}), "
+                   f"recall analytic {rc['recall_analytic']:.3f} vs numeric {rc['recall_numeric']:.3f} "
+                   f"over {rc['poses']} poses ({rc['union']} distinct solutions)")
+
+
+def targets() -> list[Target]:
+    return [Target("strider.fd.2-2-2", f"analytic 2-2-2 <= {TARGET_MS:g} ms median per pose and >= "
+                   f"{TARGET_SPEEDUP:g}x faster than numeric at equal recall",
+                   ("strider.fd.2-2-2.analytic", "strider.fd.2-2-2.numeric"), _judge_222)]
+
+
+def tables(results) -> list[Table]:
+    rows = []
+    for p in PATTERNS:
+        a, n = results.get(f"strider.fd.{p}.analytic"), results.get(f"strider.fd.{p}.numeric")
+        if not (a and a.ok):
+            continue
+        row = [p, a.extra["poses"], a.per_unit.median * 1e3, float(np.mean(a.extra["solutions"])),
+               f"{a.extra['true_pose_found']}/{a.extra['poses']}"]
+        if n and n.ok:
+            rc = recall(a.extra["_found"], n.extra["_found"])
+            row += [n.per_unit.median * 1e3, float(np.mean(n.extra["solutions"])),
+                    f"{n.extra['true_pose_found']}/{n.extra['poses']}", rc["poses"], rc["union"],
+                    rc["recall_analytic"], rc["recall_numeric"]]
+        else:
+            row += ["n/a"] * 7
+        rows.append(tuple(row))
+    if not rows:
+        return []
+    return [Table("STriDER forward displacement: time per pose [ms] and solutions found",
+                  ("case", "poses", "analytic ms", "sols/pose", "truth found", "numeric ms", "sols/pose",
+                   "truth found", "common poses", "union", "recall analytic", "recall numeric"),
+                  tuple(rows), "recall = distinct solutions a method found / distinct solutions either found, "
+                               "on the poses both solved")]
+
+
+def scaling_paths() -> dict:
+    return {"strider.inverse": lambda n, name: inverse_case(n, name=name),
+            "strider.fd.batch": lambda n, name: fd_batch_case(n, name=name)}
+
+
+SUITE = Suite("strider", "STriDER inverse and forward displacement: analytic vs numeric", cases, ratios, targets,
+              tables)

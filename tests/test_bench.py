@@ -1,0 +1,143 @@
+"""``stridyn bench``: the statistics against Python's ``statistics`` module, the harness on synthetic
+cases, and a smoke run of the CLI whose JSON must have the documented shape and finite positive ratios.
+No timing is asserted: speed targets are benchmark verdicts, not tests."""
+
+from __future__ import annotations
+
+import json
+import math
+import statistics
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from stridyn.bench import Case, Ratio, Target, Unavailable, Verdict, measure, plan, speed_ratio, summarize
+from stridyn.bench.harness import Budget
+from stridyn.bench.suite import Suite
+from stridyn.errors import InputError, UnknownOptionError
+
+TINY = Budget(min_sample_s=1e-4, time_s=0.01, min_repeats=3, max_repeats=5, warmup_calls=1)
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_summary_matches_statistics_module(seed):
+    rng = np.random.default_rng(seed)
+    x = rng.lognormal(-10, 0.5, int(rng.integers(1, 60)))  # timing-like: positive, right-skewed
+    s = summarize(x)
+    data = list(map(float, x))
+    assert s.n == len(data)
+    assert s.median == pytest.approx(statistics.median(data), rel=1e-12)
+    if len(data) >= 2:  # "inclusive" quartiles are numpy's linear interpolation
+        q1, _, q3 = statistics.quantiles(data, n=4, method="inclusive")
+        assert (s.q1, s.q3) == (pytest.approx(q1, rel=1e-12), pytest.approx(q3, rel=1e-12))
+        assert s.iqr == pytest.approx(q3 - q1, rel=1e-9, abs=1e-300)
+    assert s.mad == pytest.approx(statistics.median([abs(v - statistics.median(data)) for v in data]), rel=1e-12)
+    assert (s.min, s.max) == (min(data), max(data))
+
+
+def test_summary_on_known_samples_and_robust_to_an_outlier():
+    s = summarize([1, 2, 3, 4, 5, 6, 7, 8, 9])
+    assert (s.median, s.q1, s.q3, s.iqr, s.mad) == (5, 3, 7, 4, 2)
+    t = summarize([1, 2, 3, 4, 5, 6, 7, 8, 1e6])  # one descheduled sample
+    assert t.median == 5 and t.mad == 2  # the mean would be ~1e5
+    assert s.scaled(0.5).median == 2.5 and s.scaled(0.5).iqr == 2
+
+
+def test_speed_ratio_and_its_quartile_range():
+    base, fast = summarize([9.0, 10.0, 11.0]), summarize([0.9, 1.0, 1.1])
+    value, low, high = speed_ratio(base, fast)
+    assert value == pytest.approx(10.0)
+    assert low == pytest.approx(9.5 / 1.05) and high == pytest.approx(10.5 / 0.95)
+    assert low < value < high
+    with pytest.raises(InputError):
+        speed_ratio(base, summarize([0.0, 0.0]))
+
+
+def test_measure_counts_calls_and_units():
+    calls = []
+    case = Case("t.ok", "counts", setup=lambda: {"n": 0}, run=lambda st: calls.append(1), units=10, unit="item",
+                collect=lambda st: {"calls": len(calls)})
+    r = measure(case, TINY)
+    assert r.ok and 3 <= r.per_call.n <= 5
+    # every sample averages calls_per_sample calls; warm-up and calibration add more
+    assert len(calls) >= r.per_call.n * r.calls_per_sample + TINY.warmup_calls
+    assert r.per_unit.median == pytest.approx(r.per_call.median / 10)
+    assert r.to_dict()["units_per_s"] == pytest.approx(10 / r.per_call.median)
+
+
+def test_measure_reports_unavailable_and_errors_without_raising():
+    def missing():
+        raise Unavailable("stridyn.x has no y")
+
+    def broken(state):
+        raise RuntimeError("boom")
+
+    r1 = measure(Case("t.missing", "", missing, lambda s: None), TINY)
+    r2 = measure(Case("t.broken", "", lambda: None, broken), TINY)
+    assert (r1.status, r1.reason) == ("unavailable", "stridyn.x has no y")
+    assert r2.status == "error" and "boom" in r2.reason and r2.per_call is None
+
+
+def test_fixed_repeats_give_one_sample_per_pose():
+    seen = []
+    case = Case("t.poses", "", lambda: None, lambda s: seen.append(len(seen)), calls_per_sample=1, repeats=7)
+    r = measure(case, TINY)
+    assert r.per_call.n == 7 and seen == list(range(7))  # no warm-up call consumed a pose
+
+
+def _toy_suite():
+    def case(name):
+        return Case(name, name, lambda: None, lambda s: None)
+
+    return Suite("toy", "", lambda: [case("toy.fast"), case("toy.slow"), case("toy.other")],
+                 lambda: [Ratio("toy.fast_vs_slow", "toy.fast", "toy.slow", "")],
+                 lambda: [Target("toy.t", "", ("toy.fast",), lambda res: Verdict("met", ""))])
+
+
+def test_plan_adds_baselines_and_rejects_unknown_names():
+    p = plan(["toy.fast"], suites=[_toy_suite()])
+    assert [c.name for c in p.cases] == ["toy.fast", "toy.slow"]  # the ratio's baseline joins the run
+    assert [r.name for r in p.ratios] == ["toy.fast_vs_slow"] and [t.name for t in p.targets] == ["toy.t"]
+    assert [c.name for c in plan(["toy.o*"], suites=[_toy_suite()]).cases] == ["toy.other"]
+    with pytest.raises(UnknownOptionError, match="nosuchcase"):
+        plan(["nosuchcase"], suites=[_toy_suite()])
+
+
+def test_every_case_name_is_unique_and_listed():
+    p = plan()
+    names = [c.name for c in p.cases]
+    assert len(names) == len(set(names))
+    for needed in ("wright.eom.corrected.n10000", "wright.eom.pinocchio_loop.n10000", "strider.fd.2-2-2.analytic",
+                   "strider.fd.2-2-2.numeric", "engine.solo12.crba", "engine.anymal.aba"):
+        assert needed in names
+    for r in p.ratios:
+        assert r.case in names and r.baseline in names
+
+
+def test_cli_smoke_json_shape_and_ratios(tmp_path):
+    out = tmp_path / "results.json"
+    proc = subprocess.run([sys.executable, "-m", "stridyn", "bench", "--quick", "--no-progress",
+                           "--only", "wright.ik.n100", "scaling.wright.ik.n10", "--json", str(out)],
+                          capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    doc = json.loads(out.read_text())
+    assert doc["schema"] == "stridyn-bench/1" and doc["mode"] == "quick"
+    assert {"cpu", "cores", "python", "versions", "blas"} <= set(doc["machine"])
+    assert doc["machine"]["versions"]["pinocchio"]
+    names = {c["name"] for c in doc["cases"]}
+    assert {"wright.ik.n100", "wright.ik.scalar", "scaling.wright.ik.n10"} <= names  # baseline added
+    for c in doc["cases"]:
+        assert c["status"] == "ok", c
+        stats = c["per_call_s"]
+        assert stats["q1"] <= stats["median"] <= stats["q3"] and stats["n"] >= 3
+        assert c["per_unit_s"]["median"] == pytest.approx(stats["median"] / c["units"])
+    assert doc["ratios"], "the selected case has a ratio against its baseline"
+    for r in doc["ratios"]:
+        for key in ("value", "low", "high"):
+            assert isinstance(r[key], float) and math.isfinite(r[key]) and r[key] > 0, r
+        assert r["low"] <= r["value"] <= r["high"]
+    assert doc["scaling"]["wright.ik"][0]["N"] == 10
+    assert (tmp_path / "results_scaling.png").stat().st_size > 1000
+    assert "wright.ik.batched_vs_scalar.n100" in proc.stdout  # the table names the ratio
