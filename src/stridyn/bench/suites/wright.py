@@ -3,7 +3,7 @@
 The corrected closed form is timed as one scalar call and batched over N configurations (leading
 axis); the baseline is ``reference_eom`` (CRBA + RNEA + foot Jacobian on the Xacro model) called once
 per configuration from Python, which is how Pinocchio answers the same question. A second, stricter
-baseline calls those Pinocchio algorithms directly without ``reference_eom``'s bookkeeping.
+baseline makes the Pinocchio calls of one state directly (the coriolis vector rather than B column by column).
 Every call is made with a moving body so that the disturbance ``d`` (eqs 25-39) is computed too.
 """
 
@@ -96,7 +96,8 @@ def _reference_setup(n: int):
 
 
 def _raw_setup(n: int):
-    """CRBA, RNEA twice, generalized gravity and the foot Jacobian, called directly per configuration."""
+    """The Pinocchio calls eq 18 needs for one state, made directly per configuration: CRBA (H), gravity,
+    NLE (the coriolis vector, not B's columns), the foot Jacobian (A), moving- and still-body RNEA (d)."""
     def setup():
         import pinocchio as pin
 
@@ -115,16 +116,22 @@ def _raw_setup(n: int):
         Q = np.tile(pin.neutral(model), (len(qs), 1))
         V = np.zeros((len(qs), model.nv))
         Q[:, idx_q], V[:, idx_v] = qs, qds
-        zero = np.zeros(model.nv)
+        V_moving = V.copy()
+        V_moving[:, :6] = (0.1, -0.2, 0.3, 0.3, -0.2, 0.4)  # body twist, as a moving base gives it
+        a_base = np.zeros(model.nv)
+        a_base[:6] = (0.4, -0.3, 1.2, 0.5, 0.2, -0.3)
 
         def loop(state):
             for i in range(n):
-                q, v = Q[i], V[i]
+                q = Q[i]
                 pin.crba(model, data, q)
-                pin.rnea(model, data, q, v, zero)  # coriolis + gravity
                 pin.computeGeneralizedGravity(model, data, q)
-                pin.computeFrameJacobian(model, data, q, foot, pin.LOCAL_WORLD_ALIGNED)
-                pin.rnea(model, data, q, v, zero)  # stands in for the moving-body RNEA of d
+                pin.nonLinearEffects(model, data, q, V[i])
+                pin.computeJointJacobians(model, data, q)
+                pin.updateFramePlacements(model, data)
+                pin.getFrameJacobian(model, data, foot, pin.LOCAL)
+                pin.rnea(model, data, q, V_moving[i], a_base)
+                pin.nonLinearEffects(model, data, q, V[i])
         return {"loop": loop}
     return setup
 
@@ -142,7 +149,8 @@ def reference_case(n: int) -> Case:
 
 def raw_case(n: int) -> Case:
     return Case(f"wright.eom.pinocchio_raw.n{n}",
-                f"bare pin.crba/rnea x2/gravity/frame Jacobian on the Wright Xacro, Python loop over N={n}",
+                f"bare Pinocchio calls for one state (CRBA, gravity, NLE, foot Jacobian, RNEA x2; no B columns), "
+                f"Python loop over N={n}",
                 _raw_setup(n), _loop_run, units=n, unit="config", params={"N": n})
 
 
@@ -189,9 +197,9 @@ def ratios() -> list[Ratio]:
               "scalar corrected eom vs one reference_eom call"),
         Ratio(f"wright.eom.corrected_vs_pinocchio_raw.n{TARGET_N}", f"wright.eom.corrected.n{TARGET_N}",
               f"wright.eom.pinocchio_raw.n{TARGET_N}",
-              "batched corrected eom vs the bare Pinocchio calls per configuration (no wrapper)"),
+              "batched corrected eom vs the bare Pinocchio calls per configuration (no B columns, no wrapper)"),
         Ratio("wright.eom.pinocchio_raw_vs_reference.n100", "wright.eom.pinocchio_raw.n100",
-              "wright.eom.pinocchio_loop.n100", "bare Pinocchio calls vs reference_eom (cost of the wrapper)"),
+              "wright.eom.pinocchio_loop.n100", "bare Pinocchio calls vs reference_eom (what B by polarisation and the wrapper cost)"),
         Ratio(f"wright.eom.corrected_vs_published.n{TARGET_N}", f"wright.eom.corrected.n{TARGET_N}",
               f"wright.eom.published.n{TARGET_N}", "corrected vs published closed form, batched (> 1: corrected faster)"),
         Ratio(f"wright.eom.batched_vs_scalar.n{TARGET_N}", f"wright.eom.corrected.n{TARGET_N}",
