@@ -122,16 +122,28 @@ def inverse_case(n: int | None, *, name: str | None = None) -> Case:
 
 # --- forward displacement ---------------------------------------------------------------------------
 
+def _method(pattern: str, method: str) -> str:
+    # 3-3-3's analytic solution is the closed form of eqs 9-10, its own method name in the contract
+    return "3-3-3" if method == "analytic" and pattern == "3-3-3" else method
+
+
 def _fd_setup(pattern: str, method: str):
     def setup():
+        from stridyn.errors import SolverError
+
         forward_displacement, sensed_from_angles = api("forward_displacement", "sensed_from_angles")
         n = max(POSES[method])
         robot, feet, poses, angles = _poses(max(POSES["analytic"]) + 1)
         sensed = [sensed_from_angles(angles[i], PATTERNS[pattern]) for i in range(len(poses))]
-        forward_displacement(robot, sensed[-1], feet, method=method)  # untimed warm-up on a spare pose
-        state = {"i": 0, "n": n, "found": {}, "truth": poses, "sensed": sensed,
-                 "f": lambda s: forward_displacement(robot, s, feet, method=method)}
-        return state
+        how = _method(pattern, method)
+        try:
+            forward_displacement(robot, sensed[-1], feet, method=how)  # untimed warm-up on a spare pose
+        except SolverError as exc:
+            if "no analytic" in str(exc):  # the contract's way of saying this case is not implemented yet
+                raise Unavailable(str(exc)) from None
+            raise
+        return {"i": 0, "n": n, "found": {}, "truth": poses, "sensed": sensed,
+                "f": lambda s: forward_displacement(robot, s, feet, method=how)}
     return setup
 
 
@@ -185,7 +197,7 @@ def fd_case(pattern: str, method: str) -> Case:
     full, quick = POSES[method]
     return Case(f"strider.fd.{pattern}.{method}",
                 f"forward_displacement {pattern} (unsensed {', '.join(f'Θ{j}{l}' for l, j in PATTERNS[pattern]) or 'none'}),"
-                f" method={method!r}, one pose", _fd_setup(pattern, method), _fd_run, units=1, unit="pose",
+                f" method={_method(pattern, method)!r}, one pose", _fd_setup(pattern, method), _fd_run, units=1, unit="pose",
                 params={"case": pattern.split(".")[0], "unsensed": [list(k) for k in PATTERNS[pattern]], "method": method},
                 calls_per_sample=1, repeats=full, repeats_quick=quick, collect=_fd_collect,
                 quick=pattern in ("3-3-3", "2-2-2") or method == "analytic")
