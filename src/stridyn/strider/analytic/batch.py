@@ -1,0 +1,170 @@
+"""Batched analytic forward displacement: many poses, one sensing pattern (a state estimator's cycle).
+
+The expensive case, 2-2-2, runs fully vectorised: the loop coefficients, the degree-16 polynomials
+(one FFT per pose), all companion eigenproblems in one stacked call, back-substitution and Newton
+polish over every root at once. The other cases are closed form and run per pose. Verification is
+either Pinocchio's (:func:`stridyn.strider.forward.finalize`, the reference, per pose) or ``"kinematic"``:
+poses from eqs 9-10 for all candidates in one call, the foot residual from the forward kinematics,
+and the constraint Jacobian's smallest singular value from the joint axes, all batched.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+import numpy as np
+import pinocchio as pin
+
+from stridyn._validation import as_float_array, check_option
+from stridyn.errors import InputError, SensingError
+from stridyn.strider import kinematics as kin
+from stridyn.strider.analytic.cases import CANDIDATE_TOL, base_angles, solve, two_two_two, wrap
+from stridyn.strider.pose import BodyPose, rigid_fit
+from stridyn.strider.sensing import classify
+
+VERIFY = ("pinocchio", "kinematic")
+
+
+class BatchSolution:
+    """Marker namespace (kept for API stability); solutions are :class:`stridyn.strider.forward.Solution`."""
+
+
+def _sensed_arrays(sensed) -> tuple[dict, int]:
+    if not isinstance(sensed, Mapping) or not sensed:
+        raise SensingError(f"sensed must be a non-empty mapping {{(leg, joint): angles (N,)}}, got {sensed!r}", sensed)
+    arrays = {}
+    n = None
+    for key, value in sensed.items():
+        arr = as_float_array(value, f"sensed[{key!r}]", (None,)) if np.ndim(value) == 1 else \
+            as_float_array(np.atleast_1d(value), f"sensed[{key!r}]", (None,))
+        if n is None:
+            n = arr.shape[0]
+        elif arr.shape[0] != n:
+            raise InputError(f"sensed[{key!r}] has {arr.shape[0]} angles, others {n}", arr.shape)
+        arrays[key] = arr
+    return arrays, int(n)
+
+
+def foot_jacobian_singular_value(geom, angles: np.ndarray, unsensed: list) -> np.ndarray:
+    """Smallest singular value of d(feet)/d(body twist, unsensed angles), batched over (M, 3, 3) angles.
+
+    The body twist is (linear, angular) in the body frame, as Pinocchio's free-flyer velocity; the feet
+    are written in the body frame (a common rotation of all rows does not change singular values), so
+    this equals the tripod constraint Jacobian's value used by :func:`~stridyn.strider.forward.finalize`.
+    """
+    M = angles.shape[0]
+    J = np.zeros((M, 9, 6 + len(unsensed)))
+    feet = kin.feet_in_body(geom, angles)
+    for leg in (1, 2, 3):
+        rows = slice(3 * (leg - 1), 3 * leg)
+        f = feet[:, leg - 1]
+        J[:, rows, :3] = np.eye(3)
+        skew = np.zeros((M, 3, 3))
+        skew[:, 0, 1], skew[:, 0, 2], skew[:, 1, 2] = -f[:, 2], f[:, 1], -f[:, 0]
+        skew[:, 1, 0], skew[:, 2, 0], skew[:, 2, 1] = f[:, 2], -f[:, 1], f[:, 0]
+        J[:, rows, 3:6] = -skew
+    for c, (leg, joint) in enumerate(unsensed):
+        pts, dirs = kin.joint_axes_in_body(geom, leg, angles[:, leg - 1])
+        J[:, 3 * (leg - 1):3 * leg, 6 + c] = np.cross(dirs[:, joint - 2], feet[:, leg - 1] - pts[:, joint - 2])
+    return np.linalg.svd(J, compute_uv=False)[:, -1]
+
+
+def forward_displacement_batch(robot, sensed, feet, *, verify: str = "kinematic", residual_tol: float = 1e-9,
+                               tol: float = CANDIDATE_TOL) -> list:
+    """Analytic forward displacement for N poses with the same sensing pattern.
+
+    Args:
+        robot: the :class:`~stridyn.strider.robot.Strider`.
+        sensed: ``{(leg, joint): angles (N,) [rad]}``, the same keys for every pose (>= 6 joints, >= 1 per
+            leg).
+        feet: (3, 3) footholds in the ground frame [m] shared by all poses, or (N, 3, 3) per pose.
+        verify: ``"kinematic"`` (batched eqs 9-10 pose, forward-kinematics residual, analytic Jacobian;
+            fast) or ``"pinocchio"`` (:func:`~stridyn.strider.forward.finalize` per pose: Gauss-Newton polish
+            and residual on the Pinocchio tripod constraints).
+        residual_tol: largest accepted foot error [m].
+        tol: distance mismatch [m] above which a root is not a candidate.
+
+    Returns:
+        list of N :class:`~stridyn.strider.forward.ForwardResult` (method ``"analytic"``), in input order.
+
+    Raises:
+        SensingError: invalid pattern or mapping. InputError: bad shapes or non-finite angles / feet.
+        UnknownOptionError: bad ``verify``.
+    """
+    from stridyn.strider.forward import ForwardResult, Solution, finalize
+    from stridyn.strider.stability import evaluate
+
+    check_option(verify, "verify", VERIFY)
+    arrays, n = _sensed_arrays(sensed)
+    pattern = classify({k: float(v[0]) if n else 0.0 for k, v in arrays.items()})
+    feet = as_float_array(feet, "feet", (3, 3), batch=True)
+    if feet.ndim == 2:
+        feet = np.broadcast_to(feet, (n, 3, 3))
+    elif feet.shape[0] != n:
+        raise InputError(f"feet must be (3, 3) or (N, 3, 3) with N = {n}, got shape {feet.shape}", feet.shape)
+    A = np.broadcast_to(base_angles(pattern), (n, 3, 3)).copy()
+    for (leg, joint), arr in arrays.items():
+        A[:, leg - 1, joint - 2] = arr
+    geom = robot.geometry
+    unsensed = [(leg, j) for leg in (1, 2, 3) for j in pattern.unsensed[leg]]
+
+    cands: list[list[np.ndarray]] = []
+    n_total: list[int | None] = []
+    if pattern.case == "2-2-2":
+        joints = tuple(pattern.unsensed[leg][0] for leg in (1, 2, 3))
+        out = two_two_two(geom, A, joints, feet, tol)
+        B = np.repeat(A[:, None], 16, axis=1)
+        for leg in (1, 2, 3):
+            B[:, :, leg - 1, joints[leg - 1] - 2] = out["real_theta"][..., leg - 1]
+        B = wrap(B)
+        for i in range(n):
+            cands.append(list(B[i][out["accept"][i]]))
+        n_total = [int(x) for x in out["finite"].sum(axis=-1)]
+    else:
+        for i in range(n):
+            pat_i = classify({k: float(v[i]) for k, v in arrays.items()})
+            c = solve(geom, pat_i, feet[i], tol=tol)
+            cands.append(c.angles)
+            n_total.append(c.n_total)
+
+    if verify == "pinocchio":
+        results = []
+        for i in range(n):
+            pat_i = classify({k: float(v[i]) for k, v in arrays.items()})
+            sols = finalize(robot, pat_i, feet[i], cands[i], residual_tol=residual_tol)
+            results.append(ForwardResult(pattern.case, pattern.subcase, sols, n_total[i], "analytic", pat_i))
+        return results
+
+    counts = [len(c) for c in cands]
+    flat = np.array([a for c in cands for a in c]).reshape(-1, 3, 3)
+    owner = np.repeat(np.arange(n), counts)
+    body = kin.feet_in_body(geom, flat) if flat.size else np.zeros((0, 3, 3))
+    R, p = rigid_fit(body, feet[owner]) if flat.size else (np.zeros((0, 3, 3)), np.zeros((0, 3)))
+    res = np.linalg.norm(body @ np.swapaxes(R, -1, -2) + p[:, None, :] - feet[owner], axis=-1).max(axis=-1) \
+        if flat.size else np.zeros(0)
+    smin = foot_jacobian_singular_value(geom, flat, unsensed) if flat.size else np.zeros(0)
+    results = []
+    k = 0
+    data = robot.model.createData()
+    for i in range(n):
+        pat_i = None
+        sols = []
+        for _ in range(counts[i]):
+            if res[k] <= residual_tol:
+                pose = BodyPose(R[k], p[k])
+                if all(s.pose.distance(pose) >= 1e-7 for s in sols):
+                    q = np.zeros(robot.model.nq)
+                    q[:3] = p[k]
+                    q[3:7] = pin.Quaternion(R[k]).coeffs()
+                    q[robot.idx_q] = flat[k]
+                    rep = evaluate(robot, q, feet[i], data=data)
+                    sols.append(Solution(flat[k].copy(), pose, float(res[k]), float(smin[k]), rep.stable,
+                                         list(rep.reasons), q,
+                                         {"body_height": rep.body_height, "body_margin": rep.body_margin,
+                                          "com_margin": rep.com_margin}))
+            k += 1
+        sols.sort(key=lambda s: tuple(np.round(s.angles.ravel(), 9)) + tuple(np.round(s.pose.translation, 9)))
+        if pat_i is None:
+            pat_i = classify({kk: float(v[i]) for kk, v in arrays.items()})
+        results.append(ForwardResult(pattern.case, pattern.subcase, sols, n_total[i], "analytic", pat_i))
+    return results

@@ -1,0 +1,226 @@
+"""Analytic forward displacement for every sensing case of paper §3.2, for any legs and joints.
+
+Each case is solved in the body frame as the paper does: the feet of fully sensed legs are points,
+a leg with one unsensed joint puts its foot on a circle, one with two on a sphere / torus / annulus,
+and the footholds fix the three distances between the feet. 3-3-2 intersects a circle with the circle
+C_ij (two distance equations in one angle, solved as the stationary points of their sum of squares so
+that tangency and slightly inconsistent data still give the intersection); 3-3-1 solves two bilinear
+distance equations in the two unsensed angles; 3-2-2 and 3-2-1 solve the one-angle loop of the
+two-sensed leg with the fully sensed one first and reduce to 3-3-2 and 3-3-1; 2-2-2 is the
+degree-16 elimination of :mod:`.degree16`. The caller turns each angle set into a pose and verifies it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from stridyn._validation import as_float_array
+from stridyn.errors import SingularityError
+from stridyn.strider import kinematics as kin
+from stridyn.strider.analytic import degree16, loci, loops
+from stridyn.strider.analytic.trig import (
+    bilinear_eval, solve_bilinear_pair, stationary_angles, univariate_real_roots)
+
+#: Candidate angle sets whose distance equations miss by more than this [m] are dropped before polishing.
+CANDIDATE_TOL = 1e-6
+
+
+@dataclass
+class Candidates:
+    """Angle sets that solve the loop equations, before pose recovery and verification.
+
+    Attributes:
+        angles: list of (3, 3) joint angles [rad] in (-π, π], rows legs 1-3, columns Θ2, Θ3, Θ4 (sensed
+            values copied, unsensed ones solved).
+        n_total: number of all complex solutions, real ones included, where the method counts them
+            (2-2-2: the roots of the degree-16 polynomial; 3-3-3: 1); else ``None``.
+        info: case-specific diagnostics (e.g. ``"coeffs"``, ``"roots"`` for 2-2-2).
+    """
+
+    angles: list
+    n_total: int | None = None
+    info: dict = field(default_factory=dict)
+
+
+def wrap(angle):
+    """Angles [rad] to (-π, π]."""
+    a = np.mod(np.asarray(angle) + np.pi, 2 * np.pi) - np.pi
+    return np.where(a == -np.pi, np.pi, a)
+
+
+def _distances(feet: np.ndarray) -> np.ndarray:
+    """d[i, j] = |G_i - G_j| [m] between footholds."""
+    return np.linalg.norm(feet[:, None, :] - feet[None, :, :], axis=-1)
+
+
+def base_angles(pattern) -> np.ndarray:
+    """(3, 3) array of the sensed angles [rad], 0 where unsensed."""
+    A = np.zeros((3, 3))
+    for (leg, joint), value in pattern.sensed.items():
+        A[leg - 1, joint - 2] = value
+    return A
+
+
+def _check_circle(U, V, leg, joint, scale):
+    r = np.sqrt(0.5 * (U @ U + V @ V))
+    if r <= 1e-9 * scale:
+        raise SingularityError(f"leg {leg}: the foot lies on the axis of its unsensed joint J{joint} "
+                               f"(circle radius {r:.3g} m), so Θ{joint}{leg} is undetermined", r)
+
+
+def _with_angle(A: np.ndarray, leg: int, joint: int, value: float) -> np.ndarray:
+    B = A.copy()
+    B[leg - 1, joint - 2] = value
+    return B
+
+
+def _three_three_two(geom, A, legs_known, leg, joint, d, tol) -> list:
+    """Foot of ``leg`` on its circle about ``joint``; the other two feet known (paper §3.2.2)."""
+    Pi, Pj = (kin.foot_in_body(geom, k, A[k - 1]) for k in legs_known)
+    Q, U, V = loci.circle(geom, leg, A[leg - 1], joint)
+    _check_circle(U, V, leg, joint, geom.L3 + geom.L4)
+    i, j = legs_known
+    g = np.stack([loci.point_circle(Pi, Q, U, V, d[i - 1, leg - 1]) / (2 * d[i - 1, leg - 1]),
+                  loci.point_circle(Pj, Q, U, V, d[j - 1, leg - 1]) / (2 * d[j - 1, leg - 1])])
+    out = []
+    for th in stationary_angles(g):
+        miss = np.abs(g @ np.array([1.0, np.cos(th), np.sin(th)])).max()
+        if miss <= tol:
+            out.append(_with_angle(A, leg, joint, th))
+    return out
+
+
+def _three_three_one(geom, A, legs_known, leg, joints, d, tol) -> list:
+    """Foot of ``leg`` on its sphere / torus / annulus (two unsensed ``joints``), the other two feet
+    known (paper §3.2.3): two bilinear distance equations in the two unsensed angles."""
+    i, j = legs_known
+    Pi, Pj = (kin.foot_in_body(geom, k, A[k - 1]) for k in legs_known)
+    samples = loci.surface_samples(geom, leg, A[leg - 1], joints)
+    G1 = loci.point_surface(Pi, samples, d[i - 1, leg - 1]) / (2 * d[i - 1, leg - 1])
+    G2 = loci.point_surface(Pj, samples, d[j - 1, leg - 1]) / (2 * d[j - 1, leg - 1])
+    real, _ = solve_bilinear_pair(G1, G2)
+    out = []
+    for ta, tb in real:
+        miss = max(abs(bilinear_eval(G1, ta, tb)), abs(bilinear_eval(G2, ta, tb)))
+        if miss <= tol:
+            B = _with_angle(A, leg, joints[0], ta)
+            out.append(_with_angle(B, leg, joints[1], tb))
+    return out
+
+
+def _first_loop(geom, A, full_leg, leg, joint, d) -> list:
+    """Angles of the single unsensed ``joint`` of ``leg`` that put its foot at d from the fully sensed
+    leg's foot (the one-angle loop of 3-2-2 / 3-2-1)."""
+    P = kin.foot_in_body(geom, full_leg, A[full_leg - 1])
+    Q, U, V = loci.circle(geom, leg, A[leg - 1], joint)
+    _check_circle(U, V, leg, joint, geom.L3 + geom.L4)
+    g = loci.point_circle(P, Q, U, V, d[full_leg - 1, leg - 1]) / (2 * d[full_leg - 1, leg - 1])
+    return list(univariate_real_roots(g))
+
+
+def loop_matrices(geom, A: np.ndarray, joints: tuple[int, int, int], feet: np.ndarray):
+    """Circles and corrected eq-15 coefficients of the 2-2-2 case, batched.
+
+    Args:
+        geom: the geometry.
+        A: (..., 3, 3) angles [rad] (unsensed entries ignored).
+        joints: the unsensed joint of legs 1, 2, 3.
+        feet: (..., 3, 3) footholds [m].
+
+    Returns:
+        ``(circles, (G12, G23, G31))``: circles a list of (Q, U, V) per leg; G (..., 3, 3).
+    """
+    circles = [loci.circle(geom, leg, A[..., leg - 1, :], joints[leg - 1]) for leg in (1, 2, 3)]
+    Gs = []
+    for i in range(3):
+        j = (i + 1) % 3
+        d = np.linalg.norm(feet[..., j, :] - feet[..., i, :], axis=-1)
+        q = loops.q_coefficients(*circles[i], *circles[j], d)
+        Gs.append(loops.eq15_matrix(q) / (2 * d[..., None, None]))
+    return circles, tuple(Gs)
+
+
+def two_two_two(geom, A: np.ndarray, joints, feet: np.ndarray, tol: float = CANDIDATE_TOL) -> dict:
+    """The 2-2-2 solve, batched over the leading axes of ``A`` (..., 3, 3) and ``feet`` (..., 3, 3).
+
+    Returns:
+        the dict of :func:`degree16.solve_loops` plus ``accept`` (..., 16) (real and loops closed to
+        ``tol`` [m]) and ``circles``.
+    """
+    circles, (G12, G23, G31) = loop_matrices(geom, A, joints, feet)
+    scale = geom.L3 + geom.L4
+    for leg, (Q, U, V) in enumerate(circles, start=1):
+        r = np.sqrt(0.5 * (np.sum(U * U, -1) + np.sum(V * V, -1)))
+        if np.any(r <= 1e-9 * scale):
+            _check_circle(U.reshape(-1, 3)[np.argmin(r)], V.reshape(-1, 3)[np.argmin(r)], leg, joints[leg - 1], scale)
+    out = degree16.solve_loops(G12, G23, G31)
+    miss = np.abs(degree16.loop_residuals(G12, G23, G31, out["real_theta"])).max(-1)
+    out["accept"] = out["real"] & (miss <= tol)
+    out["circles"] = circles
+    out["G"] = (G12, G23, G31)
+    return out
+
+
+def solve(geometry: kin.StriderGeometry, pattern, feet, *, tol: float = CANDIDATE_TOL) -> Candidates:
+    """All real analytic forward-displacement candidates for a sensing pattern.
+
+    Args:
+        geometry: the robot's :class:`~stridyn.strider.kinematics.StriderGeometry`.
+        pattern: a :class:`~stridyn.strider.sensing.SensingPattern` (from ``classify``).
+        feet: (3, 3) footholds P_1, P_2, P_3 in the ground frame [m] (only their distances matter here).
+        tol: distance mismatch [m] above which a root is not a solution.
+
+    Returns:
+        :class:`Candidates` (angles [rad] in (-π, π]; the caller recovers poses and verifies).
+
+    Raises:
+        SingularityError: a degenerate locus (foot on an unsensed axis, circle on a surface).
+        InputError: bad ``feet``.
+    """
+    feet = as_float_array(feet, "feet", (3, 3))
+    d = _distances(feet)
+    A = base_angles(pattern)
+    uns = pattern.unsensed
+    counts = pattern.counts
+    legs = (1, 2, 3)
+    full = [leg for leg in legs if counts[leg - 1] == 3]
+    info: dict = {}
+    n_total = None
+    if pattern.case == "3-3-3":
+        cands, n_total = [A], 1
+    elif pattern.case == "3-3-2":
+        k = next(leg for leg in legs if counts[leg - 1] == 2)
+        cands = _three_three_two(geometry, A, tuple(full), k, uns[k][0], d, tol)
+    elif pattern.case == "3-3-1":
+        k = next(leg for leg in legs if counts[leg - 1] == 1)
+        cands = _three_three_one(geometry, A, tuple(full), k, uns[k], d, tol)
+    elif pattern.case == "3-2-2":
+        i = full[0]
+        j, k = (leg for leg in legs if counts[leg - 1] == 2)
+        cands = []
+        for th in _first_loop(geometry, A, i, j, uns[j][0], d):
+            cands += _three_three_two(geometry, _with_angle(A, j, uns[j][0], th), (i, j), k, uns[k][0], d, tol)
+    elif pattern.case == "3-2-1":
+        i = full[0]
+        j = next(leg for leg in legs if counts[leg - 1] == 2)
+        k = next(leg for leg in legs if counts[leg - 1] == 1)
+        cands = []
+        for th in _first_loop(geometry, A, i, j, uns[j][0], d):
+            cands += _three_three_one(geometry, _with_angle(A, j, uns[j][0], th), (i, j), k, uns[k], d, tol)
+    elif pattern.case == "2-2-2":
+        joints = tuple(uns[leg][0] for leg in legs)
+        out = two_two_two(geometry, A, joints, feet, tol)
+        cands = []
+        for th in out["real_theta"][out["accept"]]:
+            B = A.copy()
+            for leg in legs:
+                B[leg - 1, joints[leg - 1] - 2] = th[leg - 1]
+            cands.append(B)
+        n_total = int(out["finite"].sum())
+        info = {"coeffs": out["coeffs"], "roots": out["theta"], "alias": float(out["alias"]),
+                "real": out["real"], "G": out["G"]}
+    else:  # classify() only produces the cases above
+        raise AssertionError(pattern.case)
+    return Candidates([wrap(c) for c in cands], n_total, info)

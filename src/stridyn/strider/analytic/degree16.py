@@ -1,0 +1,279 @@
+"""The 2-2-2 case (paper §3.2.4): three loop equations, Sylvester elimination to one polynomial of degree 16.
+
+Each loop ``E_i(θ_i, θ_(i+1)) = 0`` (eq 15, corrected) is bilinear in (cos, sin) of its two angles, i.e.
+biquadratic in ``z_i = e^{iθ_i}`` (the exponential form of eq 16). θ3 is eliminated from E_23 and E_31 by
+the resultant of two quadratics, R(z1, z2) of degree 4 in each; θ2 from E_12 and R by a 6×6 Sylvester
+determinant, whose value is a polynomial of degree 16 in z1 (the paper's "16th-degree polynomial"). Its
+coefficients come exactly from evaluating the determinant at 32 points of the unit circle and an FFT
+(the upper 15 coefficients must vanish: a built-in accuracy check). All 16 roots come from one 16×16
+companion eigenproblem; each is back-substituted to (z2, z3), polished by complex Newton steps on the
+three original equations, and the real ones (|z| = 1) are polished again as real angles.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from stridyn.strider.analytic.trig import T_EXP, basis, dbasis, quadratic_roots, to_exp
+
+N_EVAL = 32
+_W = np.exp(2j * np.pi * np.arange(N_EVAL) / N_EVAL)
+
+
+def _pmul2(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Product of bivariate polynomials (..., m1, n1) × (..., m2, n2) (ascending powers)."""
+    m1, n1 = a.shape[-2:]
+    m2, n2 = b.shape[-2:]
+    out = np.zeros(np.broadcast_shapes(a.shape[:-2], b.shape[:-2]) + (m1 + m2 - 1, n1 + n2 - 1), dtype=complex)
+    for i in range(m1):
+        for j in range(n1):
+            out[..., i:i + m2, j:j + n2] += a[..., i:i + 1, j:j + 1] * b
+    return out
+
+
+def _outer(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    return x[..., :, None] * y[..., None, :]
+
+
+def resultant_z3(B: np.ndarray, C: np.ndarray) -> np.ndarray:
+    """``R(z1, z2) = Res_z3(E_23, E_31)`` as coefficients (..., 5, 5) indexed [power of z1, power of z2].
+
+    Args:
+        B: (..., 3, 3) exponential coefficients of E_23, [power of z2, power of z3].
+        C: (..., 3, 3) exponential coefficients of E_31, [power of z3, power of z1].
+    """
+    # As quadratics in z3: E_23 = Σ_n p_n(z2) z3^n, E_31 = Σ_m q_m(z1) z3^m.
+    p = [B[..., :, n] for n in range(3)]          # coefficients in z2
+    q = [C[..., m, :] for m in range(3)]          # coefficients in z1
+
+    def pq(a, b):   # p_a(z2) q_b(z1) as [z1, z2]
+        return _outer(q[b], p[a])
+
+    # Res = (p2 q0 - p0 q2)^2 - (p2 q1 - p1 q2)(p1 q0 - p0 q1)
+    u = pq(2, 0) - pq(0, 2)
+    v = pq(2, 1) - pq(1, 2)
+    w = pq(1, 0) - pq(0, 1)
+    return _pmul2(u, u) - _pmul2(v, w)
+
+
+def sylvester(A: np.ndarray, R: np.ndarray, z1: np.ndarray) -> np.ndarray:
+    """The 6×6 Sylvester matrix in z2 of E_12 (quadratic) and R (quartic) at the values ``z1``.
+
+    Args:
+        A: (..., 3, 3) exponential coefficients of E_12, [power of z1, power of z2].
+        R: (..., 5, 5) from :func:`resultant_z3`.
+        z1: (..., k) values.
+
+    Returns:
+        (..., k, 6, 6); column c multiplies z2^c.
+    """
+    e = np.einsum("...mn,...km->...kn", A, z1[..., None] ** np.arange(3))      # (..., k, 3)
+    r = np.einsum("...mn,...km->...kn", R, z1[..., None] ** np.arange(5))      # (..., k, 5)
+    S = np.zeros(z1.shape + (6, 6), dtype=complex)
+    for k in range(4):
+        S[..., k, k:k + 3] = e
+    for k in range(2):
+        S[..., 4 + k, k:k + 5] = r
+    return S
+
+
+def univariate(G12: np.ndarray, G23: np.ndarray, G31: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The degree-16 polynomial in z1 = e^{iθ_1} of the 2-2-2 case.
+
+    Args:
+        G12, G23, G31: (..., 3, 3) bilinear trigonometric coefficients of the loops (θ1, θ2), (θ2, θ3),
+            (θ3, θ1) (eq 15, corrected), in the basis (1, cos, sin) of each angle.
+
+    Returns:
+        ``(c, alias)``: c (..., 17) complex coefficients of z1^0..z1^16, normalised to max |c| = 1; alias
+        (...,) the largest |coefficient| of z1^17..z1^31 relative to max |c| (0 up to rounding).
+    """
+    A, B, C = to_exp(G12), to_exp(G23), to_exp(G31)
+    # constant scalings of each equation keep the determinant well scaled and do not move roots
+    A = A / np.abs(A).max(axis=(-2, -1), keepdims=True)
+    R = resultant_z3(B / np.abs(B).max(axis=(-2, -1), keepdims=True), C / np.abs(C).max(axis=(-2, -1), keepdims=True))
+    R = R / np.abs(R).max(axis=(-2, -1), keepdims=True)
+    S = sylvester(A, R, np.broadcast_to(_W, A.shape[:-2] + (N_EVAL,)))
+    det = np.linalg.det(S)
+    coeffs = np.fft.fft(det, axis=-1) / N_EVAL
+    scale = np.abs(coeffs[..., :17]).max(axis=-1, keepdims=True)
+    scale = np.where(scale > 0, scale, 1.0)
+    alias = np.abs(coeffs[..., 17:]).max(axis=-1) / scale[..., 0]
+    return coeffs[..., :17] / scale, alias
+
+
+def companion_roots(c: np.ndarray, rel_tol: float = 1e-12) -> tuple[np.ndarray, np.ndarray]:
+    """Roots of degree-16 polynomials (..., 17), batched; a vanishing leading coefficient (a root at
+    z = ∞: not a real angle) is handled by trimming, per polynomial.
+
+    Returns:
+        ``(roots (..., 16) complex, finite (..., 16) bool)``; non-finite slots are padded with ∞.
+    """
+    flat = c.reshape(-1, c.shape[-1])
+    out = np.full((flat.shape[0], 16), np.inf + 0j)
+    fin = np.zeros((flat.shape[0], 16), dtype=bool)
+    good = np.abs(flat[:, 16]) > rel_tol
+    if np.any(good):
+        cg = flat[good]
+        M = np.zeros((cg.shape[0], 16, 16), dtype=complex)
+        M[:, 1:, :-1] = np.eye(15)
+        M[:, :, -1] = -cg[:, :16] / cg[:, 16:17]
+        out[good] = np.linalg.eigvals(M)
+        fin[good] = True
+    for idx in np.nonzero(~good)[0]:
+        from stridyn.strider.analytic.trig import roots
+        r = roots(flat[idx], rel_tol)
+        out[idx, :r.size] = r
+        fin[idx, :r.size] = True
+    return out.reshape(c.shape[:-1] + (16,)), fin.reshape(c.shape[:-1] + (16,))
+
+
+def _poly_eval(Acoef: np.ndarray, za: np.ndarray, zb: np.ndarray) -> np.ndarray:
+    """``Σ A[m, n] za^m zb^n`` with A (..., 3, 3) and za, zb (..., k)."""
+    pa = za[..., None] ** np.arange(3)
+    pb = zb[..., None] ** np.arange(3)
+    return np.einsum("...km,...mn,...kn->...k", pa, Acoef, pb)
+
+
+def back_substitute(G12, G23, G31, z1: np.ndarray) -> np.ndarray:
+    """(z2, z3) for each root z1: the common roots of E_12(z1, ·) and of E_31(·, z1) that best satisfy
+    E_23; a cluster of m (nearly) equal z1 roots gets the m best distinct combinations.
+
+    Returns:
+        (..., k, 3) complex (z1, z2, z3).
+    """
+    A, B, C = to_exp(G12), to_exp(G23), to_exp(G31)
+    e = np.einsum("...mn,...km->...kn", A, z1[..., None] ** np.arange(3))      # E_12 in z2
+    f = np.einsum("...mn,...kn->...km", C, z1[..., None] ** np.arange(3))      # E_31 in z3
+    z2c = quadratic_roots(e)                                                  # (..., k, 2)
+    z3c = quadratic_roots(f)
+    z2g = np.repeat(z2c, 2, axis=-1)                                          # combos (a, b): 00 01 10 11
+    z3g = np.tile(z3c, 2)
+    Bk = np.broadcast_to(B[..., None, :, :], z1.shape + (3, 3))
+    with np.errstate(over="ignore", invalid="ignore"):
+        res = np.abs(np.einsum("...cm,...mn,...cn->...c", z2g[..., None] ** np.arange(3), Bk,
+                               z3g[..., None] ** np.arange(3)))
+        norm = (1 + np.abs(z2g) ** 2) * (1 + np.abs(z3g) ** 2) * np.abs(B).sum(axis=(-2, -1))[..., None, None]
+        res = np.where(np.isfinite(res / norm), res / norm, np.inf)
+    order = np.argsort(res, axis=-1)
+    rank = _cluster_rank(z1)
+    pick = np.take_along_axis(order, np.minimum(rank, 3)[..., None], axis=-1)[..., 0]
+    z2 = np.take_along_axis(z2g, pick[..., None], axis=-1)[..., 0]
+    z3 = np.take_along_axis(z3g, pick[..., None], axis=-1)[..., 0]
+    return np.stack([z1, z2, z3], axis=-1)
+
+
+def _cluster_rank(z: np.ndarray, tol: float = 1e-5) -> np.ndarray:
+    """For each z in (..., k), how many earlier entries of the same row are within ``tol`` of it."""
+    close = np.abs(z[..., :, None] - z[..., None, :]) <= tol * (1 + np.abs(z[..., :, None]))
+    return np.tril(close, k=-1).sum(axis=-1)
+
+
+def _stack_G(G12, G23, G31) -> np.ndarray:
+    return np.stack([G12, G23, G31], axis=-3)[..., None, :, :, :]          # (..., 1, 3 eqs, 3, 3)
+
+
+def loop_residuals(G12, G23, G31, theta: np.ndarray) -> np.ndarray:
+    """The three loop equations (eq 15) at angles θ (..., k, 3) (real or complex) -> (..., k, 3), each
+    divided by 2 d_i(i+1) (≈ the distance error [m] for real angles)."""
+    b = basis(theta)                                                       # (..., k, 3 vars, 3)
+    return np.einsum("...ep,...epq,...eq->...e", b, _stack_G(G12, G23, G31), b[..., _NEXT, :])
+
+
+_NEXT = [1, 2, 0]
+
+
+def _solve3(J: np.ndarray, F: np.ndarray) -> np.ndarray:
+    """``J x = F`` for batched 3×3 J by the adjugate (no exception on singular J: x is then 0)."""
+    c0 = np.cross(J[..., 1, :], J[..., 2, :])
+    c1 = np.cross(J[..., 2, :], J[..., 0, :])
+    c2 = np.cross(J[..., 0, :], J[..., 1, :])
+    det = np.sum(J[..., 0, :] * c0, axis=-1)
+    adjF = c0 * F[..., 0:1] + c1 * F[..., 1:2] + c2 * F[..., 2:3]
+    with np.errstate(all="ignore"):
+        x = adjF / det[..., None]
+    return np.where(np.isfinite(x), x, 0)
+
+
+def newton(G12, G23, G31, theta: np.ndarray, iterations: int = 3) -> np.ndarray:
+    """Newton steps on the three loop equations in θ (..., k, 3) (complex allowed), batched; returns
+    the iterate with the smallest residual seen (a diverging step is never kept)."""
+    G = _stack_G(G12, G23, G31)
+    theta = np.array(theta)
+    best, best_res = theta, None
+    eye = np.eye(3, dtype=bool)
+    nxt = np.roll(eye, 1, axis=1)                                           # J[e, e+1]
+    for it in range(iterations + 1):
+        c, s = np.cos(theta), np.sin(theta)
+        b = np.stack([np.ones_like(c), c, s], axis=-1)
+        db = np.stack([np.zeros_like(c), -s, c], axis=-1)
+        Gb = (G @ b[..., _NEXT, :, None])[..., 0]                          # G_e b(θ_(e+1))
+        F = np.sum(b * Gb, axis=-1)
+        res = np.abs(F).max(axis=-1)
+        if best_res is None:
+            best_res = res
+        else:
+            take = res < best_res
+            best = np.where(take[..., None], theta, best)
+            best_res = np.where(take, res, best_res)
+        if it == iterations:
+            break
+        J = np.zeros(theta.shape + (3,), dtype=F.dtype)
+        J[..., eye] = np.sum(db * Gb, axis=-1)
+        J[..., nxt] = np.sum(b * (G @ db[..., _NEXT, :, None])[..., 0], axis=-1)
+        step = _solve3(J, F)
+        theta = theta - np.where(np.isfinite(step), step, 0)
+    return best
+
+
+def solve_loops(G12, G23, G31, *, real_tol: float = 1e-6, polish_complex: bool = False) -> dict:
+    """All solutions of the three loop equations, batched over the leading axes.
+
+    Args:
+        G12, G23, G31: (..., 3, 3) bilinear loop coefficients (eq 15, corrected).
+        real_tol: a root counts as real when every ``|Im θ_i| = |ln |z_i||`` is below this (the angles
+            are then polished as real numbers by Newton steps and verified by the caller). Rounding
+            leaves real roots ~1e-11 off the circle, nearly double ones ~1e-8: the loose threshold keeps
+            them, verification removes anything that does not close the loops.
+        polish_complex: also Newton-polish the complex roots (for reporting them; not needed for the
+            real solutions).
+
+    Returns:
+        dict with ``theta`` (..., 16, 3) complex angles [rad] of all roots (θ1, θ2, θ3), ``finite``
+        (..., 16) bool, ``real`` (..., 16) bool, ``real_theta`` (..., 16, 3) real polished angles (valid
+        where ``real``), ``coeffs`` (..., 17) the degree-16 polynomial in z1, ``alias`` (...,).
+    """
+    c, alias = univariate(G12, G23, G31)
+    z1, finite = companion_roots(c)
+    z1 = np.where(finite, z1, 1.0)
+    z = back_substitute(G12, G23, G31, z1)
+    with np.errstate(all="ignore"):
+        theta = -1j * np.log(z)
+    theta = np.where(np.isfinite(theta), theta, 0)
+    real = finite & np.all(np.abs(theta.imag) <= real_tol, axis=-1)       # |z| = e^{-Im θ}
+    real_theta = newton(G12, G23, G31, np.where(real[..., None], theta.real, 0.0), iterations=2)
+    if polish_complex:
+        theta = newton(G12, G23, G31, theta, iterations=3)
+    return {"theta": theta, "finite": finite, "real": real, "real_theta": real_theta, "coeffs": c,
+            "alias": alias}
+
+
+def coeffs_in_tan(c: np.ndarray) -> np.ndarray:
+    """Re-express a polynomial in z = e^{iθ} (..., n+1) as one in t = tan(θ/2) (same degree, the
+    paper's variable): ``(1 - i t)^n p((1 + i t)/(1 - i t))``, normalised to max |coef| = 1."""
+    n = c.shape[-1] - 1
+    plus = np.array([1.0, 1j])
+    minus = np.array([1.0, -1j])
+    out = np.zeros(c.shape, dtype=complex)
+    for j in range(n + 1):
+        term = np.array([1.0 + 0j])
+        for _ in range(j):
+            term = np.convolve(term, plus)
+        for _ in range(n - j):
+            term = np.convolve(term, minus)
+        out += c[..., j:j + 1] * term
+    return out / np.abs(out).max(axis=-1, keepdims=True)
+
+
+__all__ = ["univariate", "solve_loops", "coeffs_in_tan", "loop_residuals", "newton", "resultant_z3",
+           "sylvester", "companion_roots", "back_substitute", "T_EXP"]

@@ -1,0 +1,229 @@
+"""Trigonometric polynomials in joint angles, their exponential form, and their real roots.
+
+Every loop-closure equation of STriDER's forward displacement is a trigonometric polynomial of degree
+one in each unsensed joint angle, ``b(θa)ᵀ G b(θb)`` with the basis ``b(θ) = (1, cos θ, sin θ)``.
+Multiplying by ``z = e^{iθ}`` turns it into an ordinary polynomial of degree two in each ``z``. We
+eliminate and root-find in ``z`` rather than in the paper's tangent half-angle ``t = tan(θ/2)``: real
+angles are exactly the roots on the unit circle, θ = 180° is the harmless ``z = -1`` (``t`` would be
+infinite), and a coefficient that vanishes only moves a root to ``z = 0`` or ``∞``, never a real one.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+#: ``z · b(θ)`` as coefficients of ``(1, z, z²)``: rows 1, cos, sin (cos = (z + 1/z)/2,
+#: sin = (z - 1/z)/(2i)).
+T_EXP = np.array([[0.0, 1.0, 0.0], [0.5, 0.0, 0.5], [0.5j, 0.0, -0.5j]])
+
+#: ``(1 + t²) · b(θ)`` as coefficients of ``(1, t, t²)``, t = tan(θ/2): rows 1, cos, sin (paper §3.2.4).
+T_TAN = np.array([[1.0, 0.0, 1.0], [1.0, 0.0, -1.0], [0.0, 2.0, 0.0]])
+
+#: Three equally spaced sample angles: a degree-one trigonometric polynomial is fixed by its values
+#: there, ``f = D @ samples`` gives its (1, cos, sin) coefficients exactly (a 3-point DFT).
+SAMPLE_ANGLES = np.array([0.0, 2.0 * np.pi / 3.0, 4.0 * np.pi / 3.0])
+D_FIT = np.array([np.full(3, 1.0 / 3.0), 2.0 / 3.0 * np.cos(SAMPLE_ANGLES), 2.0 / 3.0 * np.sin(SAMPLE_ANGLES)])
+
+
+def basis(theta) -> np.ndarray:
+    """``(1, cos θ, sin θ)`` stacked on a new last axis; θ [rad] real or complex, any shape."""
+    theta = np.asarray(theta)
+    return np.stack([np.ones_like(theta), np.cos(theta), np.sin(theta)], axis=-1)
+
+
+def dbasis(theta) -> np.ndarray:
+    """Derivative of :func:`basis` with respect to θ: ``(0, -sin θ, cos θ)``."""
+    theta = np.asarray(theta)
+    return np.stack([np.zeros_like(theta), -np.sin(theta), np.cos(theta)], axis=-1)
+
+
+def to_exp(G: np.ndarray) -> np.ndarray:
+    """Bilinear trigonometric coefficients (..., 3, 3) -> coefficients ``A[m, n]`` of ``za^m zb^n`` of
+    ``za zb b(θa)ᵀ G b(θb)`` (complex, (..., 3, 3))."""
+    return np.einsum("pm,...pq,qn->...mn", T_EXP, G, T_EXP)
+
+
+def to_tan(G: np.ndarray) -> np.ndarray:
+    """Bilinear trigonometric coefficients (..., 3, 3) -> coefficients ``a[j, k]`` of ``ta^j tb^k`` of
+    ``(1 + ta²)(1 + tb²) b(θa)ᵀ G b(θb)`` (the form of paper eq 16)."""
+    return np.einsum("pm,...pq,qn->...mn", T_TAN, G, T_TAN)
+
+
+def pmul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Product of polynomials given by coefficients (ascending powers) on the last axis, batched."""
+    na, nb = a.shape[-1], b.shape[-1]
+    out = np.zeros(np.broadcast_shapes(a.shape[:-1], b.shape[:-1]) + (na + nb - 1,),
+                   dtype=np.result_type(a, b))
+    for i in range(na):
+        out[..., i:i + nb] += a[..., i:i + 1] * b
+    return out
+
+
+def roots(coeffs: np.ndarray, rel_tol: float = 1e-13) -> np.ndarray:
+    """All finite roots of one polynomial (ascending coefficients), as eigenvalues of its companion
+    matrix, after trimming leading/trailing coefficients below ``rel_tol`` × the largest.
+
+    In the exponential variable a trimmed leading (trailing) coefficient only removes roots near ∞ (0),
+    which are never real angles. Returns a complex array (length = degree after trimming).
+    """
+    c = np.asarray(coeffs, dtype=complex)
+    scale = np.abs(c).max() if c.size else 0.0
+    if scale == 0.0:
+        return np.zeros(0, dtype=complex)
+    keep = np.nonzero(np.abs(c) > rel_tol * scale)[0]
+    lo, hi = keep[0], keep[-1]
+    c = c[lo:hi + 1]
+    n = c.size - 1  # the lo roots at exactly z = 0 are dropped: never real angles
+    if n == 0:
+        return np.zeros(0, dtype=complex)
+    C = np.zeros((n, n), dtype=complex)
+    C[1:, :-1] = np.eye(n - 1)
+    C[:, -1] = -c[:-1] / c[-1]
+    return np.linalg.eigvals(C)
+
+
+def unit_circle_angles(z: np.ndarray, tol: float) -> tuple[np.ndarray, np.ndarray]:
+    """Split roots ``z = e^{iθ}`` into real angles (``||z| - 1| <= tol``, θ = arg z [rad]) and a mask.
+
+    The threshold is deliberately loose (a nearly double real root is perturbed off the circle by
+    ~sqrt(eps)); every accepted angle is polished and verified afterwards.
+    """
+    z = np.asarray(z)
+    ok = np.abs(np.abs(z) - 1.0) <= tol
+    return np.angle(z), ok
+
+
+def univariate_real_roots(g: np.ndarray, tol: float = 1e-6) -> np.ndarray:
+    """Real roots θ [rad] of ``g · b(θ) = g0 + g1 cos θ + g2 sin θ`` (one equation, (3,) real).
+
+    Solved as the quadratic ``z (g · b)`` in ``z``; near-tangent (double) roots that rounding pushes
+    slightly off the unit circle are kept and, when both of a pair land on the same angle, merged.
+    """
+    A = g @ T_EXP
+    z = roots(A)
+    theta, ok = unit_circle_angles(z, tol)
+    theta = theta[ok]
+    if theta.size == 2 and abs(np.angle(np.exp(1j * (theta[0] - theta[1])))) < 1e-9:
+        theta = theta[:1]
+    return theta
+
+
+def stationary_angles(gs: np.ndarray) -> np.ndarray:
+    """Real angles θ [rad] where ``F(θ) = Σ_k (g_k · b(θ))²`` is stationary, ``gs`` (k, 3) real.
+
+    F is a trigonometric polynomial of degree 2, ``F = Σ_{n=-2..2} f_n z^n``; ``dF/dθ = Σ i n f_n z^n``,
+    so the stationary points are the unit-circle roots of a quartic. Every common zero of the g_k (the
+    over-determined 3-3-2 case) is a minimum of F, hence among them, also when the g_k are tangent.
+    """
+    A = gs @ T_EXP                                  # (k, 3): z g_k(θ), powers 0..2
+    F = pmul(A, A).sum(axis=0)                      # z² Σ g_k², powers 0..4 (θ real: g_k real)
+    dF = 1j * np.arange(-2, 3) * F                  # z² dF/dθ
+    z = roots(dF)
+    theta, ok = unit_circle_angles(z, 1e-4)
+    return theta[ok]
+
+
+def bilinear_eval(G: np.ndarray, ta, tb) -> np.ndarray:
+    """``b(θa)ᵀ G b(θb)`` for G (..., 3, 3) and angles broadcastable to its batch shape."""
+    return np.einsum("...p,...pq,...q->...", basis(ta), G, basis(tb))
+
+
+def quadratic_common_root(p: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """For quadratics p, q (ascending coefficients, (..., 3)) with a common root, that root.
+
+    Chosen among the roots of both as the one where the other polynomial is smallest relative to its
+    coefficient size; batched over the leading axes.
+    """
+    cand = np.concatenate([quadratic_roots(p), quadratic_roots(q)], axis=-1)        # (..., 4)
+    pw = cand[..., None] ** np.arange(3)
+    rp = np.abs(np.einsum("...ck,...k->...c", pw, p)) / (np.abs(p).sum(-1, keepdims=True) * (1 + np.abs(cand) ** 2))
+    rq = np.abs(np.einsum("...ck,...k->...c", pw, q)) / (np.abs(q).sum(-1, keepdims=True) * (1 + np.abs(cand) ** 2))
+    best = np.argmin(rp + rq, axis=-1)
+    return np.take_along_axis(cand, best[..., None], axis=-1)[..., 0]
+
+
+def quadratic_roots(c: np.ndarray) -> np.ndarray:
+    """Both roots of ``c0 + c1 x + c2 x²`` (..., 3) complex, by the cancellation-free formula.
+
+    A vanishing ``c2`` gives one root at infinity (returned as a huge number, never on the unit circle).
+    """
+    c = np.asarray(c, dtype=complex)
+    c0, c1, c2 = c[..., 0], c[..., 1], c[..., 2]
+    disc = np.sqrt(c1 * c1 - 4 * c2 * c0)
+    sgn = np.where((np.conj(c1) * disc).real >= 0, 1.0, -1.0)
+    qq = -0.5 * (c1 + sgn * disc)
+    tiny = 1e-300
+    with np.errstate(divide="ignore", invalid="ignore"):
+        x1 = np.where(np.abs(c2) > tiny, qq / np.where(np.abs(c2) > tiny, c2, 1), 1e300)
+        x2 = np.where(np.abs(qq) > tiny, c0 / np.where(np.abs(qq) > tiny, qq, 1), 0.0)
+    return np.stack([x1, x2], axis=-1)
+
+
+def _newton_pair(G1: np.ndarray, G2: np.ndarray, th: np.ndarray, iterations: int) -> np.ndarray:
+    """Newton steps on ``b(θa)ᵀ G_k b(θb) = 0``, k = 1, 2, for θ (k, 2) (real or complex)."""
+    th = np.array(th)
+    for _ in range(iterations):
+        ba, bb, da, db = basis(th[:, 0]), basis(th[:, 1]), dbasis(th[:, 0]), dbasis(th[:, 1])
+        F = np.stack([np.einsum("kp,pq,kq->k", ba, G, bb) for G in (G1, G2)], axis=-1)
+        J = np.stack([np.stack([np.einsum("kp,pq,kq->k", da, G, bb), np.einsum("kp,pq,kq->k", ba, G, db)], -1)
+                      for G in (G1, G2)], axis=-2)
+        with np.errstate(all="ignore"):
+            det = J[:, 0, 0] * J[:, 1, 1] - J[:, 0, 1] * J[:, 1, 0]
+            ok = np.abs(det) > 1e-300
+            det = np.where(ok, det, 1.0)
+            step = np.stack([(J[:, 1, 1] * F[:, 0] - J[:, 0, 1] * F[:, 1]) / det,
+                             (J[:, 0, 0] * F[:, 1] - J[:, 1, 0] * F[:, 0]) / det], axis=-1)
+            new = th - np.where(ok[:, None] & np.isfinite(step), step, 0)
+            Fn = np.stack([np.einsum("kp,pq,kq->k", basis(new[:, 0]), G, basis(new[:, 1])) for G in (G1, G2)], -1)
+        better = np.abs(Fn).max(-1) <= np.abs(F).max(-1)
+        th = np.where(better[:, None], new, th)
+    return th
+
+
+def solve_bilinear_pair(G1: np.ndarray, G2: np.ndarray, *, real_tol: float = 1e-6) -> tuple[np.ndarray, np.ndarray]:
+    """All solutions (θa, θb) of two bilinear trigonometric equations ``b(θa)ᵀ G_k b(θb) = 0``.
+
+    θa is eliminated by the resultant of the two quadratics in ``za`` (a polynomial of degree 8 in
+    ``zb``); each root is back-substituted, Newton-polished, and the real ones polished as real angles.
+    For STriDER's 3-3-1 loci (sphere, torus, annulus) four of the eight roots sit at ``zb = 0`` or ``∞``
+    (the circle meets the surface at the circular points at infinity), so at most four are finite.
+
+    Args:
+        G1, G2: (3, 3) real coefficients.
+        real_tol: ``||z| - 1|`` below which a polished root counts as real.
+
+    Returns:
+        ``(real, complex_all)``: real solutions (n, 2) [rad] and all finite solutions (m, 2) complex.
+
+    Raises:
+        SingularityError: the resultant vanishes identically (infinitely many solutions: the circle
+            lies on the surface, paper §3.2.3 last paragraph).
+    """
+    from stridyn.errors import SingularityError
+
+    A1, A2 = to_exp(G1 / np.abs(G1).max()), to_exp(G2 / np.abs(G2).max())
+    p = [A1[m, :] for m in range(3)]                 # E1 = Σ_m p_m(zb) za^m
+    q = [A2[m, :] for m in range(3)]
+    u = pmul(p[2], q[0]) - pmul(p[0], q[2])
+    v = pmul(p[2], q[1]) - pmul(p[1], q[2])
+    w = pmul(p[1], q[0]) - pmul(p[0], q[1])
+    res = pmul(u, u) - pmul(v, w)                    # degree 8 in zb
+    size = (np.abs(np.stack([u, v, w])).max()) ** 2
+    if np.abs(res).max() <= 1e-11 * max(size, 1e-300):
+        raise SingularityError("the two loop equations have infinitely many common solutions (the circle "
+                               "lies on the foot's locus surface): a singular configuration", float(np.abs(res).max()))
+    zb = roots(res, rel_tol=1e-10)
+    if zb.size == 0:
+        return np.zeros((0, 2)), np.zeros((0, 2), dtype=complex)
+    zb = zb[np.isfinite(zb) & (np.abs(zb) > 1e-8) & (np.abs(zb) < 1e8)]
+    pz = np.stack([np.polyval(pm[::-1], zb) for pm in p], axis=-1)
+    qz = np.stack([np.polyval(qm[::-1], zb) for qm in q], axis=-1)
+    za = quadratic_common_root(pz, qz)
+    with np.errstate(all="ignore"):
+        th = -1j * np.log(np.stack([za, zb], axis=-1))
+    th = th[np.all(np.isfinite(th), axis=-1)]
+    th = _newton_pair(G1, G2, th, 3)
+    z = np.exp(1j * th)
+    real = np.all(np.abs(np.abs(z) - 1.0) <= real_tol, axis=-1)
+    thr = _newton_pair(G1, G2, th[real].real, 2) if np.any(real) else np.zeros((0, 2))
+    return thr, th
