@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from stridyn._validation import as_float_array, check_option
-from stridyn.errors import InputError, SingularityError, SolverError, UnknownOptionError, UnreachableError
+from stridyn.errors import InputError, ParameterError, SingularityError, SolverError, UnknownOptionError, UnreachableError
 from stridyn.wright.params import LegParameters
 
 FORMS = ("corrected", "published")
@@ -55,7 +55,7 @@ def _q(q) -> np.ndarray:
 
 def _params(params) -> LegParameters:
     if not isinstance(params, LegParameters):
-        raise InputError(f"params must be a LegParameters, got {params!r}", params)
+        raise ParameterError(f"params must be a LegParameters, got {type(params).__name__}: {params!r}", params)
     return params
 
 

@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 
 from stridyn._validation import as_float_array, as_positive, check_option
-from stridyn.errors import InputError, SolverError
+from stridyn.errors import InputError, ParameterError, SolverError
 from stridyn.wright.equations import eom
 from stridyn.wright.model import base_state, wright_model
 from stridyn.wright.params import BaseMotion, LegParameters
@@ -145,7 +145,7 @@ def total_energy(params: LegParameters, q, qd, base: BaseMotion | None = None) -
     import pinocchio as pin
 
     if not isinstance(params, LegParameters):
-        raise InputError(f"params must be a LegParameters, got {params!r}", params)
+        raise ParameterError(f"params must be a LegParameters, got {type(params).__name__}: {params!r}", params)
     base = BaseMotion.resolve(base)
     if not base.at_rest:
         raise InputError(f"total_energy needs a body at rest, got {base!r}", base)
@@ -237,7 +237,7 @@ def simulate(params: LegParameters, q0, qd0, t_span, *, torque=None, base=None, 
     from scipy.integrate import solve_ivp
 
     if not isinstance(params, LegParameters):
-        raise InputError(f"params must be a LegParameters, got {params!r}", params)
+        raise ParameterError(f"params must be a LegParameters, got {type(params).__name__}: {params!r}", params)
     check_option(method, "method", METHODS)
     check_option(integrator, "integrator", ("RK45", "RK23", "DOP853", "Radau", "BDF", "LSODA"))
     q0 = as_float_array(q0, "q0", (4,))
