@@ -65,19 +65,21 @@ def _params(params) -> LegParameters:
 def _A10(q1: np.ndarray) -> np.ndarray:
     """[A]_10 of eq 13, shape (..., 3, 3): body components -> frame-1 components."""
     s, c = np.sin(q1), np.cos(q1)
-    z, o = np.zeros_like(q1), np.ones_like(q1)
-    return np.stack([np.stack([z, z, o], -1),
-                     np.stack([-s, c, z], -1),
-                     np.stack([-c, -s, z], -1)], -2)  # eq 13
+    A = np.zeros(np.shape(q1) + (3, 3))
+    A[..., 0, 2] = 1.0
+    A[..., 1, 0], A[..., 1, 1] = -s, c
+    A[..., 2, 0], A[..., 2, 1] = -c, -s  # eq 13
+    return A
 
 
 def _Ai(qi: np.ndarray) -> np.ndarray:
     """[A]_{i,i-1} of eq 15 (i = 2, 3, 4), shape (..., 3, 3)."""
     s, c = np.sin(qi), np.cos(qi)
-    z, o = np.zeros_like(qi), np.ones_like(qi)
-    return np.stack([np.stack([c, s, z], -1),
-                     np.stack([-s, c, z], -1),
-                     np.stack([z, z, o], -1)], -2)  # eq 15
+    A = np.zeros(np.shape(qi) + (3, 3))
+    A[..., 0, 0], A[..., 0, 1] = c, s
+    A[..., 1, 0], A[..., 1, 1] = -s, c
+    A[..., 2, 2] = 1.0  # eq 15
+    return A
 
 
 def _T(a: np.ndarray) -> np.ndarray:
@@ -232,21 +234,21 @@ def _knee(p: LegParameters, rho1, rho2, sign3):
 
 def _solve_corrected(p: LegParameters, X, phi):
     L1, L4 = p.L[0], p.L[3]
-    X1, X2, X3 = X[..., 0], X[..., 1], X[..., 2]
+    X1, X2, X3 = X[..., 0, None, None], X[..., 1, None, None], X[..., 2, None, None]
+    phi = phi[..., None, None]
     on_axis = np.hypot(X1, X2) <= REACH_TOL * max(1.0, float(p.L.sum()))
-    q1_base = np.where(on_axis, 0.0, np.arctan2(-X1, X2))  # eq 43 line 1, quadrant fixed (b >= 0)
-    out, gaps, sing = [], [], []
-    for q1 in (q1_base, q1_base + np.pi):
-        rho1 = X3 - L1 - L4 * np.cos(phi)  # eq 43 line 3
-        rho2 = np.cos(q1) * X2 - np.sin(q1) * X1 - L4 * np.sin(phi)  # eq 43 line 4, corrected: X_d1 <-> X_d2
-        for sign3 in (1.0, -1.0):
-            q3, k1, k2, gap = _knee(p, rho1, rho2, sign3)
-            q2 = np.arctan2(k1 * rho2 - k2 * rho1, k1 * rho1 + k2 * rho2)  # eq 43 line 6, quadrant by atan2
-            q4 = phi - q2 - q3  # phi = q2 + q3 + q4 (corrected line 2)
-            out.append(np.stack([q1, q2, q3, q4], -1))
-            gaps.append(gap)
-            sing.append(on_axis | (np.abs(np.sin(q3)) < KNEE_SINGULAR_TOL))
-    return np.stack(out, -2), np.stack(gaps, -1), np.stack(sing, -1)
+    # axes (..., reach, knee) broadcast over the 2 x 2 branches, in the order of BRANCHES
+    q1 = np.where(on_axis, 0.0, np.arctan2(-X1, X2)) + np.array([0.0, np.pi])[:, None]  # eq 43 line 1, b >= 0 first
+    rho1 = X3 - L1 - L4 * np.cos(phi)  # eq 43 line 3
+    rho2 = np.cos(q1) * X2 - np.sin(q1) * X1 - L4 * np.sin(phi)  # eq 43 line 4, corrected: X_d1 <-> X_d2
+    q3, k1, k2, gap = _knee(p, rho1, rho2, np.array([1.0, -1.0]))
+    q2 = np.arctan2(k1 * rho2 - k2 * rho1, k1 * rho1 + k2 * rho2)  # eq 43 line 6, quadrant by atan2
+    q4 = phi - q2 - q3  # phi = q2 + q3 + q4 (corrected line 2)
+    q = np.stack(np.broadcast_arrays(q1, q2, q3, q4), -1)
+    singular = on_axis | (np.abs(np.sin(q3)) < KNEE_SINGULAR_TOL)
+    shape = q.shape[:-3]
+    return (q.reshape(shape + (4, 4)), np.broadcast_to(gap, shape + (2, 2)).reshape(shape + (4,)),
+            np.broadcast_to(singular, shape + (2, 2)).reshape(shape + (4,)))
 
 
 def _solve_published(p: LegParameters, X, phi):
