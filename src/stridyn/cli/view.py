@@ -1,0 +1,125 @@
+"""``stridyn view {wright,strider} [--solutions CASE] [--html FILE] [--no-browser] [--host H] [--port P]``.
+
+Serves a meshcat scene of a bundled robot on 127.0.0.1 (unless ``--host`` says otherwise), prints its
+URL and keeps serving until interrupted (Ctrl-C or SIGTERM); or, with ``--html``, writes meshcat's
+self-contained static page and exits.
+"""
+
+from __future__ import annotations
+
+import signal
+import sys
+import threading
+
+from stridyn.errors import SensingError
+from stridyn.viz.server import ServerError
+
+#: ``--solutions`` case -> the joints left unsensed, as (leg, joint). 2-2-2 is the paper's Table 6.
+CASE_UNSENSED = {
+    "3-3-3": (),
+    "3-3-2": ((3, 4),),
+    "3-3-1": ((3, 3), (3, 4)),
+    "3-2-2": ((2, 4), (3, 4)),
+    "3-2-1": ((2, 4), (3, 3), (3, 4)),
+    "2-2-2": ((1, 2), (2, 3), (3, 4)),
+}
+
+
+def register(sub) -> None:
+    p = sub.add_parser("view", help="show a robot in the browser (meshcat)",
+                       description="Show a bundled robot in a meshcat scene: served on 127.0.0.1 until "
+                                   "Ctrl-C / SIGTERM, or written as a self-contained HTML file (--html).")
+    p.add_argument("robot", choices=("wright", "strider"))
+    p.add_argument("--solutions", metavar="CASE",
+                   help="strider: show every forward displacement solution of a sensing case at the paper's "
+                        "pose (" + ", ".join(CASE_UNSENSED) + "; or the unsensed joints as LEG.JOINT,... "
+                        "e.g. 1.2,2.3,3.4), green stable, red unstable")
+    p.add_argument("--layout", choices=("side_by_side", "stepped"), default="side_by_side",
+                   help="solutions side by side (default) or stepped through one at a time")
+    p.add_argument("--frames", action="store_true", help="show the joint frames")
+    p.add_argument("--no-animation", action="store_true", help="wright: no IK stepping animation")
+    p.add_argument("--html", metavar="FILE", help="write a self-contained HTML file and exit")
+    p.add_argument("--no-browser", action="store_true", help="do not open a browser window")
+    p.add_argument("--host", default="127.0.0.1",
+                   help="interface the server listens on (default 127.0.0.1; 0.0.0.0 shares it on the network)")
+    p.add_argument("--port", type=int, default=None, help="server port (default: first free from 7000)")
+    p.set_defaults(func=run)
+
+
+def parse_case(text: str) -> tuple[tuple[int, int], ...]:
+    """The unsensed joints of a ``--solutions`` value (a case name or ``LEG.JOINT,...``).
+
+    Raises:
+        SensingError: unknown case or malformed joint list.
+    """
+    if text in CASE_UNSENSED:
+        return CASE_UNSENSED[text]
+    pairs = []
+    for item in text.split(","):
+        leg, dot, joint = item.strip().partition(".")
+        if not dot or not leg.isdigit() or not joint.isdigit():
+            raise SensingError(f"--solutions must be one of {', '.join(CASE_UNSENSED)} or unsensed joints "
+                               f"LEG.JOINT,... (e.g. 1.2,2.3,3.4); got {text!r}", text)
+        pairs.append((int(leg), int(joint)))
+    return tuple(pairs)
+
+
+def build_scene(args, scene) -> str:
+    """Fill ``scene`` as the arguments ask; return a one-line description."""
+    from stridyn.viz import scenes
+
+    if args.robot == "wright":
+        if args.solutions:
+            raise SensingError(f"--solutions applies to strider only, got it for {args.robot!r}", args.solutions)
+        scenes.show_wright(scene, frames=args.frames)
+        if not args.no_animation:
+            n = len(scenes.animate_wright_ik(scene))
+            return f"Wright leg following an IK stepping path ({n} frames)"
+        return "Wright leg"
+    from stridyn.strider import Strider, forward_displacement, inverse_displacement
+    from stridyn.strider.paper import PAPER_FEET, PAPER_POSE
+    from stridyn.strider.sensing import sensed_from_angles
+
+    robot = Strider()
+    if not args.solutions:
+        scenes.show_strider(scene, robot, PAPER_POSE, None, PAPER_FEET, frames=args.frames)
+        return "STriDER at the paper's pose (Table 3) on the footholds of Table 4"
+    unsensed = parse_case(args.solutions)
+    angles = inverse_displacement(robot, PAPER_POSE, PAPER_FEET, elbow="down")
+    result = forward_displacement(robot, sensed_from_angles(angles, unsensed), PAPER_FEET)
+    if not result.solutions:
+        raise SensingError(f"sensing case {result.case} has no real solution at the paper's pose", args.solutions)
+    scenes.show_solutions(scene, robot, result, PAPER_FEET, layout=args.layout)
+    stable = sum(s.stable for s in result.solutions)
+    total = f" of {result.n_total}" if result.n_total is not None else ""
+    return (f"STriDER {result.case} forward displacement: {len(result.solutions)} real solutions{total}, "
+            f"{stable} stable")
+
+
+def run(args) -> int:
+    from stridyn.viz.meshcat_viewer import Scene
+
+    if args.html:
+        scene = Scene()
+        what = build_scene(args, scene)
+        path = scene.save_html(args.html)
+        print(f"wrote {path}: {what}")
+        return 0
+    stop = threading.Event()
+    previous = {sig: signal.signal(sig, lambda *_: stop.set()) for sig in (signal.SIGINT, signal.SIGTERM)}
+    try:  # handlers first: a SIGTERM right after the URL is printed must still stop cleanly
+        with Scene(serve=True, host=args.host, port=args.port) as scene:
+            what = build_scene(args, scene)
+            print(f"{what}\nserving at {scene.url}  (Ctrl-C or SIGTERM to stop)", flush=True)
+            if not args.no_browser:
+                import webbrowser
+
+                webbrowser.open(scene.url, new=2)
+            while not stop.wait(0.5):  # signals only; stdin is never read
+                if not scene.server.running():
+                    raise ServerError(f"the meshcat server at {scene.url} stopped unexpectedly", scene.url)
+    finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+    print("stopped", file=sys.stderr)
+    return 0

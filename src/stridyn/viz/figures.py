@@ -1,0 +1,245 @@
+"""Matplotlib figures for the docs (``docs/figures/``): the errata of both papers as bar charts of
+the error per published entry, the Table 6 postures as 3D line drawings with the support triangle,
+and the Wright leg's inverse kinematics branches.
+
+Every drawing is computed from the Pinocchio model (joint placements ``oMi`` and frames ``oMf``) at
+the configuration being shown, so the pictures show the reference model, not a re-drawing of the
+paper's equations. The Agg backend is used: no display needed.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+from stridyn.errors import InputError
+
+#: Floor [units of the entry] under which an error is drawn at the axis floor (log scale).
+ERROR_FLOOR = 1e-16
+_STATUS_COLOR = {"ok": "#3a9d4a", "wrong": "#d1432e", "missing": "#8c8c8c"}
+
+
+def _pyplot():
+    import matplotlib
+
+    matplotlib.use("Agg", force=True)
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _out_path(path: str | Path) -> Path:
+    path = Path(path)
+    if path.is_dir():
+        raise InputError(f"figure path {str(path)!r} is a folder", str(path))
+    path.parent.mkdir(parents=True, exist_ok=True)
+    return path
+
+
+# --- stick drawings from a Pinocchio model -------------------------------------------------------
+
+def stick_segments(model: pin.Model, data: pin.Data, q) -> np.ndarray:
+    """Line segments (n, 2, 3) [m, world frame] of a model at ``q``: parent joint -> child joint for
+    every joint below the root, and each leaf joint -> its farthest frame (the foot / tip)."""
+    pin.framesForwardKinematics(model, data, np.asarray(q, dtype=float))
+    segs = []
+    has_child = set()
+    for j in range(2, model.njoints):
+        parent = model.parents[j]
+        has_child.add(parent)
+        segs.append((data.oMi[parent].translation, data.oMi[j].translation))
+    for j in range(2, model.njoints):
+        if j in has_child:
+            continue
+        origin = data.oMi[j].translation
+        tips = [data.oMf[f].translation for f in range(model.nframes) if model.frames[f].parentJoint == j]
+        if tips:
+            tip = max(tips, key=lambda p: float(np.linalg.norm(p - origin)))
+            if np.linalg.norm(tip - origin) > 1e-9:
+                segs.append((origin, tip))
+    return np.array([[a.copy(), b.copy()] for a, b in segs]) if segs else np.zeros((0, 2, 3))
+
+
+def _draw_sticks(ax, segs: np.ndarray, color: str, lw: float = 2.0) -> None:
+    for a, b in segs:
+        ax.plot(*np.stack([a, b]).T, color=color, lw=lw, solid_capstyle="round")
+    ends = segs.reshape(-1, 3)
+    ax.scatter(*ends.T, s=8, color="k", depthshade=False)
+
+
+def _equal_axes(ax, points: np.ndarray, pad: float = 0.1) -> None:
+    lo, hi = points.min(axis=0), points.max(axis=0)
+    centre, half = (lo + hi) / 2, max(float(np.max(hi - lo)) / 2, 1e-3) + pad
+    for setter, c in zip((ax.set_xlim, ax.set_ylim, ax.set_zlim), centre):
+        setter(c - half, c + half)
+    ax.set_box_aspect((1, 1, 1))
+
+
+# --- errata ----------------------------------------------------------------------------------------
+
+def errata_figure(records_by_paper: Mapping[str, Sequence], path: str | Path) -> Path:
+    """Bar chart of ``max_abs_error`` per published entry (log scale), one panel per paper.
+
+    Bars are coloured by status (ok green, wrong red, missing grey); an error below
+    :data:`ERROR_FLOOR` or without a number is drawn at the floor and marked.
+
+    Args:
+        records_by_paper: paper name -> list of :class:`stridyn.errata.ErrataRecord`.
+        path: PNG to write.
+
+    Returns:
+        The path written.
+    """
+    plt = _pyplot()
+    papers = [(name, list(recs)) for name, recs in records_by_paper.items() if recs]
+    if not papers:
+        raise InputError("errata_figure needs at least one non-empty list of records", records_by_paper)
+    heights = [max(2.5, 0.16 * len(recs) + 1.0) for _, recs in papers]
+    fig, axes = plt.subplots(len(papers), 1, figsize=(9, sum(heights)), squeeze=False,
+                             gridspec_kw={"height_ratios": heights})
+    for ax, (name, recs) in zip(axes[:, 0], papers):
+        errs = np.array([r.max_abs_error if isinstance(r.max_abs_error, (int, float))
+                         and math.isfinite(r.max_abs_error) else np.nan for r in recs], dtype=float)
+        shown = np.where(np.isnan(errs) | (errs < ERROR_FLOOR), ERROR_FLOOR, errs)
+        y = np.arange(len(recs))[::-1]
+        ax.barh(y, shown, left=0, color=[_STATUS_COLOR.get(r.status, "k") for r in recs], height=0.75)
+        for yi, err, r in zip(y, errs, recs):
+            if np.isnan(err):
+                ax.text(ERROR_FLOOR * 1.5, yi, "no number" if r.status != "ok" else "", va="center", fontsize=6)
+        ax.set_xscale("log")
+        ax.set_xlim(ERROR_FLOOR / 3, max(10.0, float(np.nanmax(shown)) * 3))
+        ax.set_yticks(y, [r.entry for r in recs], fontsize=6)
+        ax.set_ylim(-0.8, len(recs) - 0.2)
+        n_wrong = sum(r.status == "wrong" for r in recs)
+        n_missing = sum(r.status == "missing" for r in recs)
+        ax.set_title(f"{name}: {len(recs)} entries, {n_wrong} wrong, {n_missing} missing", fontsize=9)
+        ax.set_xlabel("max |published - Pinocchio| over the samples (units of the entry)", fontsize=8)
+        ax.grid(axis="x", which="major", alpha=0.3)
+    handles = [plt.Rectangle((0, 0), 1, 1, color=c) for c in _STATUS_COLOR.values()]
+    axes[0, 0].legend(handles, list(_STATUS_COLOR), loc="lower right", fontsize=7)
+    fig.tight_layout()
+    out = _out_path(path)
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+    return out
+
+
+# --- STriDER postures -----------------------------------------------------------------------------
+
+def strider_postures_figure(robot, solutions: Sequence, feet, path: str | Path, *,
+                            titles: Sequence[str] | None = None, columns: int = 3) -> Path:
+    """A grid of 3D line drawings of STriDER postures (like the paper's Figs 14-19).
+
+    Each panel shows the legs (Pinocchio joint placements), the footholds and the support triangle,
+    and the centre of mass with its vertical projection; green for stable, red for unstable.
+
+    Args:
+        robot: the :class:`stridyn.strider.Strider`.
+        solutions: objects with ``pose``, ``angles`` (3, 3) [rad] and ``stable`` (``Solution``\\ s).
+        feet: (3, 3) footholds in the ground frame [m].
+        path: PNG to write.
+        titles: one title per panel (default "solution k: stable/unstable").
+        columns: panels per row.
+
+    Returns:
+        The path written.
+    """
+    plt = _pyplot()
+    solutions = list(solutions)
+    if not solutions:
+        raise InputError("strider_postures_figure needs at least one solution", solutions)
+    feet = np.asarray(feet, dtype=float)
+    rows = math.ceil(len(solutions) / columns)
+    fig = plt.figure(figsize=(4.2 * columns, 4.2 * rows))
+    data = robot.model.createData()
+    for k, sol in enumerate(solutions):
+        ax = fig.add_subplot(rows, columns, k + 1, projection="3d")
+        q = robot.q_from(sol.pose, sol.angles)
+        segs = stick_segments(robot.model, data, q)
+        color = "#2e8b3d" if sol.stable else "#c8372d"
+        _draw_sticks(ax, segs, color)
+        tri = np.vstack([feet, feet[:1]])
+        ax.plot(*tri.T, color="#d9a400", lw=1.2)
+        ax.add_collection3d(_poly3d([feet], "#f5c542"))
+        ax.scatter(*feet.T, s=25, color="k", depthshade=False)
+        com = robot.center_of_mass(q)
+        ax.scatter(*com, s=30, color="#1f5fd6", depthshade=False)
+        ax.plot([com[0], com[0]], [com[1], com[1]], [com[2], feet[:, 2].mean()], color="#1f5fd6", lw=0.8, ls="--")
+        _equal_axes(ax, np.vstack([segs.reshape(-1, 3), feet, com[None]]))
+        ax.view_init(elev=18, azim=-60)
+        ax.set_xlabel("x [m]", fontsize=7)
+        ax.set_ylabel("y [m]", fontsize=7)
+        ax.set_zlabel("z [m]", fontsize=7)
+        ax.tick_params(labelsize=6)
+        title = titles[k] if titles else f"solution {k + 1}: {'stable' if sol.stable else 'unstable'}"
+        ax.set_title(title, fontsize=9, color=color)
+    fig.tight_layout()
+    out = _out_path(path)
+    fig.savefig(out, dpi=100)
+    plt.close(fig)
+    return out
+
+
+def _poly3d(polys, color: str):
+    from mpl_toolkits.mplot3d.art3d import Poly3DCollection
+
+    return Poly3DCollection(polys, facecolor=color, alpha=0.35, edgecolor="none")
+
+
+# --- Wright leg -----------------------------------------------------------------------------------
+
+def wright_ik_branches_figure(params, path: str | Path, *, target=None, foot_angle: float = 0.0) -> Path:
+    """The Wright leg's inverse kinematics branches for one foot target, each drawn from Pinocchio.
+
+    Args:
+        params: the leg (:class:`stridyn.wright.LegParameters`), ``None`` for the example.
+        path: PNG to write.
+        target: foot point relative to the shoulder, body components e0 [m]; default a bent-knee
+            stance ``(0.05, 0.12, 0.8)``.
+        foot_angle: foot angle phi [rad].
+
+    Returns:
+        The path written.
+    """
+    from stridyn.viz.scenes import wright_description, wright_q
+    from stridyn.wright import LegParameters
+    from stridyn.wright.kinematics import inverse_kinematics_all
+
+    plt = _pyplot()
+    params = LegParameters.example() if params is None else params
+    target = np.array([0.05, 0.12, 0.8] if target is None else target, dtype=float)
+    sols = inverse_kinematics_all(params, target, foot_angle)
+    robot = wright_description(params)
+    data = robot.model.createData()
+    n = len(sols.branches)
+    fig = plt.figure(figsize=(3.6 * n, 4.0))
+    foot_id = robot.model.getFrameId("foot_point")
+    for k in range(n):
+        ax = fig.add_subplot(1, n, k + 1, projection="3d")
+        q = wright_q(robot.model, sols.q[k])
+        segs = stick_segments(robot.model, data, q)
+        ok = bool(sols.reached[k])
+        _draw_sticks(ax, segs, "#2e6fd6" if ok else "#999999")
+        foot = data.oMf[foot_id].translation
+        ax.scatter(*foot, s=40, marker="x", color="#c8372d")
+        _equal_axes(ax, segs.reshape(-1, 3))
+        ax.view_init(elev=12, azim=-35)
+        ax.tick_params(labelsize=6)
+        deg = np.degrees(sols.q[k])
+        ax.set_title(f"{sols.branches[k]}{'' if ok else ' (misses)'}\nq = " +
+                     ", ".join(f"{d:.1f}" for d in deg) + " deg", fontsize=8)
+    fig.suptitle(f"Wright leg IK (eq 43, corrected): foot target {np.round(target, 3).tolist()} m in e0, "
+                 f"foot angle {math.degrees(foot_angle):.0f} deg", fontsize=9)
+    fig.tight_layout(rect=(0, 0, 1, 0.9))
+    out = _out_path(path)
+    fig.savefig(out, dpi=100)
+    plt.close(fig)
+    return out
+
+
+__all__ = ["ERROR_FLOOR", "errata_figure", "stick_segments", "strider_postures_figure",
+           "wright_ik_branches_figure"]

@@ -1,0 +1,452 @@
+"""Robots in a meshcat scene, through Pinocchio's ``MeshcatVisualizer``.
+
+A :class:`Scene` is either *served* (a :class:`~stridyn.viz.server.MeshcatServer` on 127.0.0.1,
+viewed live in a browser) or *recorded* (an in-process copy of meshcat's scene tree, no server, no
+port) — both export the same self-contained HTML (``Scene.save_html``). Robots are added as
+:class:`RobotView`\\ s, several instances of one model side by side if wanted; markers (ground,
+points, lines, polygons) and meshcat animations of configuration trajectories complete the scene.
+All positions are in the scene's world frame [m], z up (meshcat's convention).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import math
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+from stridyn._validation import as_float_array, as_positive
+from stridyn.errors import InputError
+from stridyn.viz.server import DEFAULT_HOST, MeshcatServer
+
+#: RGBA colours used across stridyn's scenes.
+COLORS = {
+    "robot": (0.55, 0.60, 0.70, 1.0),
+    "stable": (0.20, 0.70, 0.30, 1.0),
+    "unstable": (0.85, 0.25, 0.20, 1.0),
+    "ground": (0.85, 0.85, 0.80, 1.0),
+    "foothold": (0.10, 0.10, 0.10, 1.0),
+    "triangle": (0.95, 0.70, 0.10, 0.45),
+    "path": (0.10, 0.35, 0.90, 1.0),
+}
+
+
+def _hex(rgba: Sequence[float]) -> int:
+    r, g, b = (int(round(255 * min(max(float(c), 0.0), 1.0))) for c in rgba[:3])
+    return (r << 16) + (g << 8) + b
+
+
+def _rgba(color, name: str = "color") -> tuple[float, float, float, float]:
+    if isinstance(color, str):
+        if color not in COLORS:
+            raise InputError(f"{name} must be RGBA or one of {', '.join(COLORS)}; got {color!r}", color)
+        return COLORS[color]
+    arr = as_float_array(color, name, (None,))
+    if arr.size not in (3, 4) or np.any(arr < 0) or np.any(arr > 1):
+        raise InputError(f"{name} must be 3 or 4 numbers in [0, 1], got {arr.tolist()}", color)
+    return tuple(arr.tolist()) + ((1.0,) if arr.size == 3 else ())
+
+
+def _check_name(name: str) -> str:
+    if not isinstance(name, str) or not name.strip("/"):
+        raise InputError(f"scene object name must be a non-empty string, got {name!r}", name)
+    return name.strip("/")
+
+
+class _Reply:
+    """Stands in for the bridge's ZeroMQ reply socket: keeps the last reply."""
+
+    def __init__(self):
+        self.last = b""
+
+    def send(self, data: bytes) -> None:
+        self.last = data
+
+
+class RecordingWindow:
+    """A meshcat window without a server: commands update an in-process copy of meshcat's scene
+    tree, handled by meshcat's own bridge code, so :meth:`get_scene` returns exactly the static
+    HTML a server would."""
+
+    web_url = None
+
+    def __init__(self):
+        from meshcat.servers.tree import SceneTree
+        from meshcat.servers.zmqserver import ZMQWebSocketBridge
+
+        bridge = ZMQWebSocketBridge.__new__(ZMQWebSocketBridge)  # no sockets, no ports
+        bridge.tree = SceneTree()
+        bridge.websocket_pool = set()
+        bridge.zmq_socket = _Reply()
+        self._bridge = bridge
+
+    def send(self, command) -> None:
+        import umsgpack
+
+        data = command.lower()
+        self._bridge.handle_zmq([data["type"].encode(), data["path"].encode(), umsgpack.packb(data)])
+        if self._bridge.zmq_socket.last != b"ok":
+            raise RuntimeError(f"meshcat rejected {data['type']} at {data['path']}: {self._bridge.zmq_socket.last!r}")
+
+    def get_scene(self) -> str:
+        self._bridge.handle_zmq([b"get_scene"])
+        return self._bridge.zmq_socket.last.decode("utf-8")
+
+    def paths(self) -> list[str]:
+        """Paths of every node holding an object (e.g. ``/meshcat/ground``)."""
+        out = []
+
+        def walk(node, prefix):
+            if node.object is not None:
+                out.append(prefix or "/")
+            for key, child in node.items():
+                walk(child, f"{prefix}/{key}")
+
+        walk(self._bridge.tree, "")
+        return out
+
+
+class Scene:
+    """A meshcat scene: robots, markers and animations; served live or recorded for HTML export.
+
+    Args:
+        serve: start a :class:`MeshcatServer` and send everything to it (view it at :attr:`url`);
+            otherwise record the scene in-process (no server) for :meth:`save_html`.
+        host: interface the server listens on (``serve=True`` only); default ``127.0.0.1``.
+        port: server port (``serve=True`` only); default the first free one from 7000.
+
+    Raises:
+        InputError: malformed ``host`` / ``port``.
+        ServerError: the server could not start.
+    """
+
+    def __init__(self, *, serve: bool = False, host: str = DEFAULT_HOST, port: int | None = None):
+        import meshcat
+        from meshcat.visualizer import ViewerWindow
+
+        self.server: MeshcatServer | None = None
+        if serve:
+            self.server = MeshcatServer(host, port)
+            with contextlib.redirect_stdout(io.StringIO()):  # meshcat prints the URL itself
+                window = ViewerWindow(self.server.zmq_url, start_server=False, server_args=[])
+        else:
+            window = RecordingWindow()
+        self.vis = meshcat.Visualizer(window=window)
+        self.robots: dict[str, RobotView] = {}
+        self._animation = None
+
+    # -- scene-wide ------------------------------------------------------------------------------
+    @property
+    def url(self) -> str | None:
+        """URL of the live view (``None`` for a recorded scene)."""
+        return self.server.web_url if self.server else None
+
+    def __getitem__(self, name: str):
+        return self.vis[_check_name(name)]
+
+    def set_camera(self, position, target=(0.0, 0.0, 0.0)) -> None:
+        """Place the camera at ``position`` looking at ``target`` (world frame, [m])."""
+        position = as_float_array(position, "position", (3,))
+        target = as_float_array(target, "target", (3,))
+        offset = position - target
+        if np.linalg.norm(offset) < 1e-9:
+            raise InputError(f"camera position {position.tolist()} coincides with its target", position)
+        # meshcat 0.3.2's orbit controls always look at the origin and cannot be re-targeted from
+        # Python, so the content (everything under /meshcat) is shifted by -target instead.
+        T = np.eye(4)
+        T[:3, 3] = -target
+        self.vis.set_transform(T)
+        self.vis["/Axes"].set_property("visible", bool(np.allclose(target, 0.0)))
+        # the camera node sits in a y-up frame rotated into meshcat's z-up world: (x, z, -y)
+        self.vis["/Cameras/default/rotated/<object>"].set_property(
+            "position", [float(offset[0]), float(offset[2]), float(-offset[1])])
+
+    def set_visible(self, name: str, visible: bool) -> None:
+        """Show or hide a scene object (a robot's name hides the whole robot)."""
+        self.vis[_check_name(name)].set_property("visible", bool(visible))
+
+    def hide_grid(self) -> None:
+        """Hide meshcat's default grid (useful when a ground plane is shown)."""
+        self.vis["/Grid"].set_property("visible", False)
+
+    def delete(self, name: str) -> None:
+        """Remove a scene object and its children."""
+        self.vis[_check_name(name)].delete()
+        self.robots.pop(_check_name(name), None)
+
+    # -- robots ----------------------------------------------------------------------------------
+    def add_robot(self, robot, name: str = "robot", *, color=None, q=None) -> RobotView:
+        """Add one instance of a robot.
+
+        Args:
+            robot: a :class:`stridyn.descriptions.RobotDescription` (or anything with ``model`` and
+                ``visual_model``).
+            name: scene path of this instance (several instances need different names).
+            color: RGBA in [0, 1] or a :data:`COLORS` key overriding the description's colours;
+                ``None`` keeps them.
+            q: configuration to show (``None``: Pinocchio's neutral configuration).
+
+        Returns:
+            The :class:`RobotView`.
+
+        Raises:
+            InputError: ``name`` already used, bad colour or configuration.
+        """
+        name = _check_name(name)
+        if name in self.robots:
+            raise InputError(f"a robot named {name!r} is already in the scene", name)
+        view = RobotView(self, robot, name, color=None if color is None else _rgba(color))
+        self.robots[name] = view
+        view.display(pin.neutral(view.model) if q is None else q)
+        return view
+
+    # -- markers ---------------------------------------------------------------------------------
+    def add_ground(self, size: float = 4.0, *, z: float = 0.0, name: str = "ground", color="ground") -> None:
+        """A thin square slab whose top face is the plane ``z`` [m], side ``size`` [m]."""
+        import meshcat.geometry as mg
+
+        size = as_positive(size, "size")
+        z = float(as_float_array(z, "z", ()))
+        thickness = 0.01
+        self[name].set_object(mg.Box([size, size, thickness]), _material(color))
+        T = np.eye(4)
+        T[2, 3] = z - thickness / 2
+        self[name].set_transform(T)
+
+    def add_points(self, name: str, points, *, radius: float = 0.03, color="foothold") -> None:
+        """Spheres of ``radius`` [m] at ``points`` (n, 3) [m], as ``name/0``, ``name/1``, ..."""
+        import meshcat.geometry as mg
+
+        pts = as_float_array(points, "points", (None, 3))
+        radius = as_positive(radius, "radius")
+        material = _material(color)
+        for i, p in enumerate(pts):
+            self[f"{name}/{i}"].set_object(mg.Sphere(radius), material)
+            T = np.eye(4)
+            T[:3, 3] = p
+            self[f"{name}/{i}"].set_transform(T)
+
+    def add_line(self, name: str, points, *, color="path", closed: bool = False) -> None:
+        """A polyline through ``points`` (n, 3) [m] (closed into a loop if asked)."""
+        import meshcat.geometry as mg
+
+        pts = as_float_array(points, "points", (None, 3))
+        if len(pts) < 2:
+            raise InputError(f"a line needs at least 2 points, got {len(pts)}", points)
+        kind = mg.LineLoop if closed else mg.Line
+        self[name].set_object(kind(mg.PointsGeometry(pts.T.astype(np.float32)),
+                                   mg.LineBasicMaterial(color=_hex(_rgba(color)), linewidth=2)))
+
+    def add_polygon(self, name: str, vertices, *, color="triangle") -> None:
+        """A filled convex polygon (fan-triangulated) with its outline; ``vertices`` (n, 3) [m]."""
+        import meshcat.geometry as mg
+
+        pts = as_float_array(vertices, "vertices", (None, 3))
+        if len(pts) < 3:
+            raise InputError(f"a polygon needs at least 3 vertices, got {len(pts)}", vertices)
+        faces = np.array([[0, i, i + 1] for i in range(1, len(pts) - 1)], dtype=np.uint32)
+        rgba = _rgba(color)
+        material = mg.MeshLambertMaterial(color=_hex(rgba), opacity=rgba[3], transparent=rgba[3] < 1,
+                                          side=2)  # THREE.DoubleSide: visible from below too
+        self[f"{name}/fill"].set_object(mg.TriangularMeshGeometry(pts, faces), material)
+        self.add_line(f"{name}/outline", pts, color=rgba[:3], closed=True)
+
+    # -- animation -------------------------------------------------------------------------------
+    def animate(self, trajectories: dict[str, np.ndarray], *, fps: float = 30.0, play: bool = True,
+                repetitions: int = 1) -> int:
+        """Animate robots along configuration trajectories (one frame per row).
+
+        Args:
+            trajectories: robot name -> configurations (n_frames, nq), all with the same n_frames.
+            fps: frames per second of playback.
+            play: start playing at once (the browser's "Animations" panel replays it).
+            repetitions: how many times it plays.
+
+        Returns:
+            The number of frames.
+
+        Raises:
+            InputError: unknown robot, wrong shape, NaN, unequal lengths.
+        """
+        import meshcat.animation as ma
+
+        fps = as_positive(fps, "fps")
+        if not trajectories:
+            raise InputError("animate needs at least one trajectory", trajectories)
+        arrays = {}
+        for name, qs in trajectories.items():
+            if name not in self.robots:
+                raise InputError(f"no robot named {name!r} in the scene; robots: {', '.join(self.robots)}", name)
+            arrays[name] = as_float_array(qs, f"trajectory of {name}", (None, self.robots[name].model.nq))
+        lengths = {len(a) for a in arrays.values()}
+        if len(lengths) != 1 or 0 in lengths:
+            raise InputError(f"trajectories must have the same non-zero number of frames, got {sorted(lengths)}",
+                             lengths)
+        n = lengths.pop()
+        anim = ma.Animation(default_framerate=int(round(fps)) or 1)
+        for i in range(n):
+            frame = anim.at_frame(self.vis, i)
+            for name, qs in arrays.items():
+                self.robots[name].display(qs[i], into=frame)
+        for name, qs in arrays.items():  # leave the static scene at the first frame
+            self.robots[name].display(qs[0])
+        self.vis.set_animation(anim, play=play, repetitions=int(repetitions))
+        self._animation = anim
+        return n
+
+    # -- export ----------------------------------------------------------------------------------
+    def static_html(self) -> str:
+        """The scene as one self-contained HTML page (meshcat's static export, opens offline)."""
+        return self.vis.static_html()
+
+    def save_html(self, path: str | Path) -> Path:
+        """Write :meth:`static_html` to ``path`` (parent folders must exist).
+
+        Raises:
+            InputError: ``path`` is a folder or its parent does not exist.
+            PermissionError: ``path`` is not writable.
+        """
+        path = Path(path)
+        if path.is_dir():
+            raise InputError(f"HTML output path {str(path)!r} is a folder", str(path))
+        if not path.parent.is_dir():
+            raise InputError(f"folder of the HTML output path {str(path)!r} does not exist", str(path))
+        path.write_text(self.static_html(), encoding="utf-8")
+        return path
+
+    def object_paths(self) -> list[str]:
+        """Paths of the scene nodes holding an object (recorded scenes only)."""
+        window = self.vis.window
+        if not isinstance(window, RecordingWindow):
+            raise InputError("object_paths() is only available for a recorded scene (serve=False)", window)
+        return window.paths()
+
+    def close(self) -> None:
+        """Stop the server, if any."""
+        if self.server is not None:
+            self.server.close()
+
+    def __enter__(self) -> Scene:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+
+def _material(color):
+    import meshcat.geometry as mg
+
+    rgba = _rgba(color)
+    return mg.MeshLambertMaterial(color=_hex(rgba), opacity=rgba[3], transparent=rgba[3] < 1)
+
+
+class RobotView:
+    """One instance of a robot in a :class:`Scene` (a Pinocchio ``MeshcatVisualizer`` under the
+    scene path ``name``). Created by :meth:`Scene.add_robot`."""
+
+    def __init__(self, scene: Scene, robot, name: str, *, color=None):
+        from pinocchio.visualize import MeshcatVisualizer
+
+        self.scene = scene
+        self.name = name
+        self.model = robot.model
+        self.data = self.model.createData()
+        viz = MeshcatVisualizer(self.model, None, robot.visual_model, data=self.data)  # visuals only: collision meshes would double the page
+        with contextlib.redirect_stdout(io.StringIO()):
+            viz.initViewer(viewer=scene.vis)
+        viz.loadViewerModel(rootNodeName=name, visual_color=None if color is None else list(color))
+        self.viz = viz
+        self.q = pin.neutral(self.model)
+
+    def check_q(self, q) -> np.ndarray:
+        """``q`` as a valid configuration of this model: shape (nq,), finite, unit base quaternion.
+
+        Raises:
+            InputError: wrong shape, NaN/inf, or a free-flyer quaternion whose norm is not 1.
+        """
+        q = as_float_array(q, "q", (self.model.nq,))
+        for joint in self.model.joints:
+            if joint.shortname() == "JointModelFreeFlyer":
+                quat = q[joint.idx_q + 3: joint.idx_q + 7]
+                if abs(np.linalg.norm(quat) - 1.0) > 1e-6:
+                    raise InputError(f"q[{joint.idx_q + 3}:{joint.idx_q + 7}] must be a unit quaternion "
+                                     f"(x, y, z, w), got {quat.tolist()}", q)
+        return q
+
+    def display(self, q, *, into=None) -> None:
+        """Show configuration ``q`` (nq,) (base position [m], quaternion, joint angles [rad]).
+
+        Args:
+            q: configuration.
+            into: a meshcat animation frame to write the placements into instead of the scene.
+
+        Raises:
+            InputError: see :meth:`check_q`.
+        """
+        q = self.check_q(q)
+        if into is None:
+            self.viz.display(q)
+            self.q = q.copy()
+            return
+        live = self.viz.viewer
+        self.viz.viewer = into  # MeshcatVisualizer only calls viewer[path].set_transform(...)
+        try:
+            self.viz.display(q)
+        finally:
+            self.viz.viewer = live
+        pin.forwardKinematics(self.model, self.data, self.q)  # data back to the shown configuration
+
+    def show_frames(self, visible: bool = True, frames: Sequence[str] | None = None,
+                    axis_length: float = 0.1) -> list[str]:
+        """Toggle RGB axis triads (x red, y green, z blue) on the model's frames.
+
+        Args:
+            visible: show (True) or hide (False).
+            frames: frame names; ``None`` means every joint frame.
+            axis_length: triad length [m].
+
+        Returns:
+            The names of the frames shown.
+
+        Raises:
+            InputError: an unknown frame name.
+        """
+        axis_length = as_positive(axis_length, "axis_length")
+        if frames is None:
+            ids = [i for i, f in enumerate(self.model.frames) if f.type == pin.FrameType.JOINT
+                   and f.name != "universe"]
+        else:
+            ids = []
+            for fname in frames:
+                if not self.model.existFrame(fname):
+                    raise InputError(f"unknown frame {fname!r}; frames: "
+                                     f"{', '.join(f.name for f in self.model.frames)}", fname)
+                ids.append(self.model.getFrameId(fname))
+        self.viz.displayFrames(bool(visible), frame_ids=ids, axis_length=axis_length, axis_width=3)
+        if visible:
+            pin.forwardKinematics(self.model, self.data, self.q)
+            self.viz.updateFrames()
+        return [self.model.frames[i].name for i in ids]
+
+    def frame_position(self, frame: str) -> np.ndarray:
+        """World position [m] of ``frame`` at the displayed configuration."""
+        if not self.model.existFrame(frame):
+            raise InputError(f"unknown frame {frame!r}", frame)
+        pin.framesForwardKinematics(self.model, self.data, self.q)
+        return self.data.oMf[self.model.getFrameId(frame)].translation.copy()
+
+
+def grid_offsets(n: int, spacing: float, columns: int | None = None) -> np.ndarray:
+    """Offsets (n, 3) [m] placing ``n`` instances on a grid in the x-y plane, row by row, centred."""
+    if n <= 0:
+        return np.zeros((0, 3))
+    cols = columns or math.ceil(math.sqrt(n))
+    rows = math.ceil(n / cols)
+    idx = np.arange(n)
+    x = (idx % cols - (cols - 1) / 2) * spacing
+    y = -(idx // cols - (rows - 1) / 2) * spacing
+    return np.stack([x, y, np.zeros(n)], axis=1)

@@ -1,0 +1,298 @@
+"""Ready-made scenes of stridyn's robots: the Wright leg (a configuration, an IK path animated) and
+STriDER (a pose on its footholds with the support triangle, a set of forward displacement solutions
+side by side or stepped through, coloured stable / unstable).
+
+Every robot is drawn from its Pinocchio model (the bundled Xacro description), so what you see is
+the reference model at the computed configuration, not a re-drawing of the paper's equations. The
+ground frame is the scene's world frame, z up, lengths in [m].
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+import pinocchio as pin
+
+from stridyn._validation import as_float_array, as_positive, check_option
+from stridyn.errors import InputError
+from stridyn.viz.meshcat_viewer import COLORS, RobotView, Scene, grid_offsets
+
+#: The Wright leg's joints in the Pinocchio model, in the paper's order q1..q4.
+WRIGHT_JOINTS = ("q1", "q2", "q3", "q4")
+#: Layouts of :func:`show_solutions`.
+LAYOUTS = ("side_by_side", "stepped")
+
+
+# --- Wright leg ------------------------------------------------------------------------------------
+
+def wright_description(params=None):
+    """The Wright leg's :class:`~stridyn.descriptions.RobotDescription` for ``params``
+    (``LegParameters.example()`` by default), built from the bundled Xacro."""
+    from stridyn.descriptions import load
+    from stridyn.wright import LegParameters
+
+    params = LegParameters.example() if params is None else params
+    if not isinstance(params, LegParameters):
+        raise InputError(f"params must be a LegParameters, got {type(params).__name__}", params)
+    return load("wright", params.xacro_overrides())
+
+
+def wright_q(model: pin.Model, q_leg) -> np.ndarray:
+    """Full configuration(s) of the Wright model: body at rest at the origin, leg angles ``q_leg``.
+
+    Args:
+        model: the Wright leg's Pinocchio model (free-flyer body + joints q1..q4).
+        q_leg: paper joint angles (q1, q2, q3, q4) [rad], shape (4,) or (n, 4).
+
+    Returns:
+        q of shape (nq,) or (n, nq).
+    """
+    q_leg = as_float_array(q_leg, "q_leg", (4,), batch=True)
+    q = np.broadcast_to(pin.neutral(model), q_leg.shape[:-1] + (model.nq,)).copy()
+    for k, joint in enumerate(WRIGHT_JOINTS):
+        q[..., model.joints[model.getJointId(joint)].idx_q] = q_leg[..., k]
+    return q
+
+
+def wright_ik_path(params=None, n: int = 60, *, stride: float = 0.25, lift: float = 0.08,
+                   sway: float = 0.05, offset: float = 0.2,
+                   height: float = 0.85) -> tuple[np.ndarray, np.ndarray]:
+    """A stepping cycle of the foot solved by the inverse kinematics (eq 43, corrected form).
+
+    The foot point follows, in body components e0 (e03 down), a stance stroke along e02 (the leg
+    plane at q1 = 0) at depth ``height`` and a swing back lifted by ``lift`` with a ``sway`` along e01
+    about ``offset`` (which turns q1; the offset keeps the foot away from the q1 axis, where q1 is
+    singular), the foot link kept along e03 (foot angle 0). At each sample the reached IK branch nearest the previous solution is
+    taken, so the joint path is continuous.
+
+    Args:
+        params: the leg (``LegParameters.example()`` by default).
+        n: samples over one cycle.
+        stride: stroke length along e02 [m].
+        lift: swing height [m].
+        sway: amplitude along e01 [m].
+        offset: mean distance of the foot from the shoulder along e01 [m].
+        height: stance depth of the foot point below the shoulder along e03 [m].
+
+    Returns:
+        ``(q_leg, targets)``: joint angles (n, 4) [rad] and foot targets (n, 3) [m] (body components e0).
+
+    Raises:
+        UnreachableError: a target is out of reach for these parameters.
+    """
+    from stridyn.errors import UnreachableError
+    from stridyn.wright import LegParameters
+    from stridyn.wright.kinematics import inverse_kinematics_all
+
+    params = LegParameters.example() if params is None else params
+    n = int(n)
+    if n < 2:
+        raise InputError(f"n must be >= 2 samples, got {n}", n)
+    t = np.linspace(0.0, 2 * np.pi, n, endpoint=False)
+    targets = np.stack([offset + sway * np.sin(t), 0.5 * stride * np.cos(t),
+                        height - lift * np.clip(np.sin(t), 0.0, None)], axis=1)
+    sols = inverse_kinematics_all(params, targets, np.zeros(n))
+    q_leg = np.empty((n, 4))
+    prev = None
+    for i in range(n):
+        ok = np.flatnonzero(sols.reached[i])
+        if ok.size == 0:
+            raise UnreachableError(f"foot target {targets[i].tolist()} [m] is not reachable by any IK branch",
+                                   targets[i])
+        cand = sols.q[i, ok]
+        ref = np.zeros(4) if prev is None else prev  # start on the branch nearest the stretched leg
+        pick = int(np.argmin(np.linalg.norm(_wrap(cand - ref), axis=1)))
+        q_leg[i] = prev = cand[pick]
+    return q_leg, targets
+
+
+def _wrap(a: np.ndarray) -> np.ndarray:
+    return (a + np.pi) % (2 * np.pi) - np.pi
+
+
+def show_wright(scene: Scene, params=None, q_leg=(0.0, 0.35, -0.7, 0.35), *, name: str = "wright",
+                frames: bool = False, ground: bool = True) -> RobotView:
+    """Add the Wright leg at joint angles ``q_leg`` [rad] (body at the origin, at rest).
+
+    Args:
+        scene: the scene.
+        params: the leg (``LegParameters.example()`` by default).
+        q_leg: (q1, q2, q3, q4) [rad].
+        name: scene path.
+        frames: show the joint frames.
+        ground: add a ground plane through the foot point at the stretched-leg configuration.
+
+    Returns:
+        The robot's :class:`RobotView`.
+    """
+    robot = wright_description(params)
+    view = scene.add_robot(robot, name, q=wright_q(robot.model, q_leg))
+    if frames:
+        view.show_frames(True, frames=list(WRIGHT_JOINTS) + ["foot_point"], axis_length=0.08)
+    if ground:
+        q0 = pin.neutral(robot.model)
+        data = robot.model.createData()
+        pin.framesForwardKinematics(robot.model, data, q0)
+        z = data.oMf[robot.model.getFrameId("foot_point")].translation[2]
+        scene.add_ground(2.0, z=z - 0.02, name=f"{name}_ground")
+        scene.hide_grid()
+    scene.set_camera([1.3, -1.8, 0.35], target=(0.2, 0.0, -0.55))
+    return view
+
+
+def animate_wright_ik(scene: Scene, params=None, n: int = 60, *, name: str = "wright", fps: float = 30.0,
+                      repetitions: int = 3) -> np.ndarray:
+    """The Wright leg following :func:`wright_ik_path`, as a meshcat animation, with the foot's path
+    drawn from Pinocchio's forward kinematics of the ``foot_point`` frame.
+
+    Returns:
+        The joint path (n, 4) [rad].
+    """
+    q_leg, _ = wright_ik_path(params, n)
+    view = scene.robots.get(name) or show_wright(scene, params, q_leg[0], name=name)
+    qs = wright_q(view.model, q_leg)
+    fid = view.model.getFrameId("foot_point")
+    data = view.model.createData()
+    feet = []
+    for q in qs:
+        pin.framesForwardKinematics(view.model, data, q)
+        feet.append(data.oMf[fid].translation.copy())
+    scene.add_line(f"{name}_foot_path", np.vstack(feet), closed=True)
+    scene.animate({name: qs}, fps=fps, repetitions=repetitions)
+    return q_leg
+
+
+# --- STriDER ---------------------------------------------------------------------------------------
+
+def _strider_robot(robot):
+    from stridyn.strider.robot import Strider
+
+    return Strider() if robot is None else robot
+
+
+def strider_q(robot, pose, angles) -> np.ndarray:
+    """STriDER's Pinocchio configuration for a body pose and the (3, 3) leg angles [rad]
+    (rows legs 1-3, columns Θ2, Θ3, Θ4), through ``Strider.q_from``."""
+    angles = as_float_array(angles, "angles", (3, 3))
+    return np.asarray(robot.q_from(pose, angles), dtype=float)
+
+
+def show_strider(scene: Scene, robot=None, pose=None, angles=None, feet=None, *, name: str = "strider",
+                 color=None, offset=(0.0, 0.0, 0.0), frames: bool = False, ground: bool = True,
+                 camera: bool = True) -> RobotView:
+    """STriDER standing on its footholds: the robot, the ground, the footholds, the support triangle
+    and the projection of the centre of mass on the ground.
+
+    Args:
+        scene: the scene.
+        robot: a :class:`stridyn.strider.Strider` (default ``Strider()``).
+        pose: :class:`stridyn.strider.BodyPose` (default the paper's Table 3 pose).
+        angles: (3, 3) leg angles [rad] (default: the inverse displacement at ``pose``, elbow down).
+        feet: (3, 3) footholds in the ground frame [m] (default Table 4).
+        name: scene path; the markers go under ``name/...``.
+        color: robot colour (RGBA or a :data:`COLORS` key); ``None`` keeps the description's.
+        offset: where to put the ground frame's origin in the scene [m] (to lay several side by side).
+        frames: show the joint frames.
+        ground: draw a ground tile under the feet.
+        camera: aim the camera at this robot.
+
+    Returns:
+        The :class:`RobotView` (its configuration includes ``offset``).
+    """
+    from stridyn.strider.paper import PAPER_FEET, PAPER_POSE
+    from stridyn.strider.pose import BodyPose
+
+    robot = _strider_robot(robot)
+    pose = PAPER_POSE if pose is None else pose
+    feet = np.array(PAPER_FEET if feet is None else as_float_array(feet, "feet", (3, 3)))
+    if angles is None:
+        from stridyn.strider import inverse_displacement
+
+        angles = inverse_displacement(robot, pose, feet, elbow="down")
+    offset = as_float_array(offset, "offset", (3,))
+    shifted = BodyPose(pose.rotation, pose.translation + offset)
+    q = strider_q(robot, shifted, angles)
+    view = scene.add_robot(robot.description, f"{name}/robot", color=color, q=q)
+    if frames:
+        view.show_frames(True, axis_length=0.12)
+    placed = feet + offset
+    if ground:
+        scene.add_ground(3.0, z=float(np.min(placed[:, 2])) - 0.002, name=f"{name}/ground")
+        scene.hide_grid()
+    scene.add_points(f"{name}/footholds", placed, radius=0.035)
+    scene.add_polygon(f"{name}/support_triangle", placed + [0.0, 0.0, 0.003])
+    com = robot.center_of_mass(q)
+    scene.add_points(f"{name}/com", [com], radius=0.03, color="path")
+    scene.add_line(f"{name}/com_projection", [com, [com[0], com[1], float(np.mean(placed[:, 2]))]], color="path")
+    if camera:
+        scene.set_camera(offset + [2.5, -2.9, 1.9], target=offset + [0.0, 0.0, 0.7])
+    return view
+
+
+def show_solutions(scene: Scene, robot, result, feet=None, *, layout: str = "side_by_side",
+                   spacing: float = 3.6, seconds_per_solution: float = 1.5) -> list[str]:
+    """Forward displacement solutions (like the paper's Figs 14-19), coloured stable (green) /
+    unstable (red).
+
+    Args:
+        scene: the scene.
+        robot: the :class:`stridyn.strider.Strider` the solutions belong to.
+        result: a :class:`stridyn.strider.ForwardResult` (or a sequence of its ``Solution``\\ s).
+        feet: (3, 3) footholds in the ground frame [m] (default Table 4).
+        layout: ``"side_by_side"`` (a grid, ``spacing`` [m] apart, solution k under ``solutions/k``)
+            or ``"stepped"`` (all at the same place, a meshcat animation showing one at a time for
+            ``seconds_per_solution`` [s]; the browser's Animations panel pauses and scrubs it).
+        spacing: grid spacing [m].
+        seconds_per_solution: dwell time of the stepped layout [s].
+
+    Returns:
+        The scene paths of the solutions, in the order of ``result.solutions``.
+
+    Raises:
+        InputError: no solutions, unknown layout.
+    """
+    from stridyn.strider.paper import PAPER_FEET
+
+    check_option(layout, "layout", LAYOUTS)
+    spacing = as_positive(spacing, "spacing")
+    solutions = list(getattr(result, "solutions", result))
+    if not solutions:
+        raise InputError("there are no solutions to show", result)
+    feet = PAPER_FEET if feet is None else feet
+    offsets = grid_offsets(len(solutions), spacing) if layout == "side_by_side" else np.zeros((len(solutions), 3))
+    paths = []
+    for k, (sol, off) in enumerate(zip(solutions, offsets), start=1):
+        path = f"solutions/{k}"
+        show_strider(scene, robot, sol.pose, sol.angles, feet, name=path, offset=off,
+                     color="stable" if sol.stable else "unstable", ground=layout == "side_by_side" or k == 1,
+                     camera=False)
+        paths.append(path)
+    if layout == "side_by_side":
+        span = float(np.ptp(offsets[:, 0])) + spacing
+        scene.set_camera([0.0, -1.15 * span - 2.0, 0.55 * span + 1.5], target=(0.0, 0.0, 0.4))
+    else:
+        _step_through(scene, paths, seconds_per_solution)
+        scene.set_camera([3.2, -3.6, 2.4], target=(0.0, 0.0, 0.6))
+    return paths
+
+
+def _step_through(scene: Scene, paths: Sequence[str], seconds: float) -> None:
+    """A meshcat animation toggling ``visible`` so that one of ``paths`` shows at a time."""
+    import meshcat.animation as ma
+
+    seconds = as_positive(seconds, "seconds_per_solution")
+    fps = 10
+    anim = ma.Animation(default_framerate=fps)
+    dwell = max(1, int(round(seconds * fps)))
+    for k in range(len(paths) + 1):  # the extra frame closes the last dwell
+        frame = anim.at_frame(scene.vis, k * dwell)
+        for j, path in enumerate(paths):
+            frame[path].set_property("visible", "boolean", j == k % len(paths))
+    for j, path in enumerate(paths):
+        scene.set_visible(path, j == 0)
+    scene.vis.set_animation(anim, play=True, repetitions=1000)
+
+
+__all__ = ["COLORS", "LAYOUTS", "WRIGHT_JOINTS", "animate_wright_ik", "show_solutions", "show_strider",
+           "show_wright", "strider_q", "wright_description", "wright_ik_path", "wright_q"]

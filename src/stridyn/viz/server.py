@@ -1,0 +1,181 @@
+"""A meshcat server that listens on 127.0.0.1 unless told otherwise.
+
+meshcat 0.3.2's ``meshcat-server`` binds its web server (tornado ``app.listen(port)``) to **all
+interfaces** and offers no option to change that, so anyone on the network could watch and, through
+the websocket, inject commands. :class:`MeshcatServer` starts the same bridge in a subprocess
+(``python -m stridyn.viz.server``) with the web server bound to ``host`` (default ``127.0.0.1``)
+and the ZeroMQ command socket always bound to ``127.0.0.1`` (only the local Python client uses it).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import re
+import subprocess
+import sys
+import time
+
+from stridyn.errors import InputError, StridynError
+
+#: Address the web server binds to unless the user passes another one explicitly.
+DEFAULT_HOST = "127.0.0.1"
+_ZMQ_HOST = "127.0.0.1"
+_START_TIMEOUT = 30.0  # [s] a cold Python start on a busy 2-core machine
+
+
+class ServerError(StridynError):
+    """The meshcat server could not start (address not available, port in use) or died."""
+
+
+def _check_host(host: str) -> str:
+    if not isinstance(host, str) or not re.fullmatch(r"[A-Za-z0-9.:\-\[\]]+", host or ""):
+        raise InputError(f"host must be an IP address or host name, got {host!r}", host)
+    return host
+
+
+def _check_port(port: int | None) -> int | None:
+    if port is None:
+        return None
+    if isinstance(port, bool) or not isinstance(port, int) or not 0 < port < 65536:
+        raise InputError(f"port must be an integer in 1..65535, got {port!r}", port)
+    return port
+
+
+class MeshcatServer:
+    """A meshcat ZMQ/websocket bridge in a subprocess, bound to ``host``.
+
+    Use as a context manager, or call :meth:`close`. :meth:`visualizer` returns a
+    ``meshcat.Visualizer`` connected to it.
+
+    Args:
+        host: interface the web server listens on (default ``127.0.0.1``: this machine only).
+            Pass ``"0.0.0.0"`` explicitly to share the view on the network.
+        port: web server port; ``None`` picks the first free one from 7000 (meshcat's default).
+
+    Attributes:
+        web_url: URL of the viewer page, e.g. ``http://127.0.0.1:7000/static/``.
+        zmq_url: ZeroMQ URL the Python client sends commands to (always on 127.0.0.1).
+        host, port: where the web server listens.
+
+    Raises:
+        InputError: ``host`` or ``port`` is malformed.
+        ServerError: the server did not start (port in use, address not available); the message
+            carries the server's own error output.
+    """
+
+    def __init__(self, host: str = DEFAULT_HOST, port: int | None = None):
+        self.host = _check_host(host)
+        self.port = _check_port(port)
+        args = [sys.executable, "-u", "-m", "stridyn.viz.server", "--host", self.host]
+        if self.port is not None:
+            args += ["--port", str(self.port)]
+        self._proc = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                                      start_new_session=True, env=dict(os.environ))
+        self.zmq_url = self.web_url = ""
+        deadline = time.monotonic() + _START_TIMEOUT
+        while not (self.zmq_url and self.web_url):
+            line = self._proc.stdout.readline().decode("utf-8", "replace").strip()
+            if line.startswith("zmq_url="):
+                self.zmq_url = line.partition("=")[2]
+            elif line.startswith("web_url="):
+                self.web_url = line.partition("=")[2]
+            elif not line and self._proc.poll() is not None:
+                err = self._proc.stderr.read().decode("utf-8", "replace").strip().splitlines()
+                raise ServerError(f"meshcat server on {self.host}:{self.port or 'auto'} exited with status "
+                              f"{self._proc.returncode}: {err[-1] if err else 'no output'}")
+            if time.monotonic() > deadline:
+                self.close()
+                raise ServerError(f"meshcat server on {self.host}:{self.port or 'auto'} did not start "
+                              f"within {_START_TIMEOUT:.0f} s")
+        self.port = int(self.web_url.rsplit(":", 1)[1].split("/")[0])
+
+    @property
+    def pid(self) -> int:
+        """Process id of the server subprocess."""
+        return self._proc.pid
+
+    def running(self) -> bool:
+        """True while the server subprocess is alive."""
+        return self._proc.poll() is None
+
+    def visualizer(self):
+        """A ``meshcat.Visualizer`` sending its commands to this server."""
+        import meshcat
+
+        return meshcat.Visualizer(zmq_url=self.zmq_url)
+
+    def close(self) -> None:
+        """Stop the server subprocess (idempotent)."""
+        if self._proc.poll() is None:
+            self._proc.terminate()
+            try:
+                self._proc.wait(timeout=5)
+            except subprocess.TimeoutExpired:
+                self._proc.kill()
+                self._proc.wait()
+        for stream in (self._proc.stdout, self._proc.stderr):
+            if stream is not None:
+                stream.close()
+
+    def __enter__(self) -> MeshcatServer:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def __del__(self):  # a forgotten server must not outlive its owner
+        try:
+            self.close()
+        except Exception:  # noqa: BLE001 - interpreter shutdown
+            pass
+
+
+def _bridge_class():
+    """meshcat's bridge with the web server bound to one interface and ZeroMQ to localhost."""
+    from meshcat.servers.zmqserver import ZMQWebSocketBridge
+
+    class BoundBridge(ZMQWebSocketBridge):
+        def __init__(self, web_host: str, port: int | None):
+            self._web_host = web_host
+            super().__init__(host=_ZMQ_HOST, port=port)  # host= is used for the ZeroMQ URL
+            self.web_url = f"http://{_url_host(web_host)}:{self.fileserver_port}/static/"
+
+        def make_app(self):
+            app = super().make_app()
+            web_host = self._web_host
+            plain_listen = app.listen
+
+            def listen(port, address="", **kwargs):  # meshcat calls listen(port): all interfaces
+                return plain_listen(port, address=web_host, **kwargs)
+
+            app.listen = listen
+            return app
+
+    return BoundBridge
+
+
+def _url_host(host: str) -> str:
+    return f"[{host}]" if ":" in host and not host.startswith("[") else host
+
+
+def main(argv: list[str] | None = None) -> None:
+    """Run the bridge in the foreground (what :class:`MeshcatServer` starts)."""
+    import signal
+
+    parser = argparse.ArgumentParser(prog="python -m stridyn.viz.server")
+    parser.add_argument("--host", default=DEFAULT_HOST)
+    parser.add_argument("--port", type=int, default=None)
+    args = parser.parse_args(argv)
+    bridge = _bridge_class()(_check_host(args.host), _check_port(args.port))
+    print(f"zmq_url={bridge.zmq_url}")
+    print(f"web_url={bridge.web_url}")
+    signal.signal(signal.SIGTERM, lambda *_: sys.exit(0))
+    try:
+        bridge.run()
+    except (KeyboardInterrupt, SystemExit):
+        pass
+
+
+if __name__ == "__main__":
+    main()

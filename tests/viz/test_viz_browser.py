@@ -1,0 +1,85 @@
+"""stridyn's meshcat scenes in a real headless chromium: served live and exported as static HTML.
+
+Each test waits until the geometry has arrived (JS condition on the three.js scene), then asserts on
+what a person would see: the expected objects are in the scene tree, at the positions Pinocchio
+computes, and the robot's pixels differ from the same view without it. Screenshots are kept under the
+test's tmp_path (their paths are printed).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from stridyn.viz import Scene
+from stridyn.viz import scenes
+
+pytestmark = pytest.mark.browser
+
+# three.js works in float32: positions agree with Pinocchio to ~1e-6 m.
+POS_TOL = 2e-5
+
+
+def _visual_positions(view) -> dict[str, np.ndarray]:
+    """Pinocchio's placement of each visual geometry of a RobotView at its displayed configuration."""
+    model, vmodel = view.model, view.viz.visual_model
+    data, gdata = model.createData(), vmodel.createData()
+    pin.forwardKinematics(model, data, view.q)
+    pin.updateGeometryPlacements(model, data, vmodel, gdata)
+    return {f"/meshcat/{view.name}/visuals/{g.name}": gdata.oMg[i].translation.copy()
+            for i, g in enumerate(vmodel.geometryObjects)}
+
+
+def _by_path(objects: list[dict]) -> dict[str, dict]:
+    return {o["path"]: o for o in objects}
+
+
+def _assert_placed(objects: dict[str, dict], expected: dict[str, np.ndarray]) -> None:
+    missing = sorted(set(expected) - set(objects))
+    assert not missing, f"not in the browser's scene: {missing}"
+    for path, pos in expected.items():
+        assert objects[path]["visible"], path
+        np.testing.assert_allclose(objects[path]["position"], pos, atol=POS_TOL, err_msg=path)
+
+
+def test_served_wright_scene(meshcat_page, tmp_path):
+    """Live page from the 127.0.0.1 server: robot where Pinocchio puts it, visible against the ground."""
+    with Scene(serve=True) as scene:
+        view = scenes.show_wright(scene, frames=True)
+        expected = _visual_positions(view)
+        objects = _by_path(meshcat_page.open(scene.url, min_objects=len(expected) + 6))
+        _assert_placed(objects, expected)
+        assert {"/meshcat/wright/frames/q1", "/meshcat/wright/frames/foot_point", "/meshcat/wright_ground"} <= set(objects)
+        with_robot = meshcat_page.screenshot(tmp_path / "wright_served.png")
+
+        scene.set_visible("wright", False)  # goes through the websocket like any live update
+        meshcat_page.wait_for("""() => !viewer.scene.getObjectByName("meshcat").getObjectByName("wright").visible""")
+        without = meshcat_page.screenshot(tmp_path / "wright_served_hidden.png")
+    changed = meshcat_page.changed(with_robot, without)
+    assert changed.mean() > 0.005, f"robot covers only {changed.mean():.2%} of the view"
+    rows, cols = np.nonzero(changed)
+    assert 0.2 < cols.mean() / changed.shape[1] < 0.8  # the camera is aimed at the robot: near the centre
+    assert not meshcat_page.errors, meshcat_page.errors
+
+
+def test_static_html_animation(meshcat_page, tmp_path):
+    """The exported page opens from file:// (no server) and its animation replays the IK path."""
+    scene = Scene()
+    q_leg = scenes.animate_wright_ik(scene, n=20, fps=10)
+    view = scene.robots["wright"]
+    html = scene.save_html(tmp_path / "wright.html")
+    objects = _by_path(meshcat_page.open(html.as_uri(), min_objects=len(view.viz.visual_model.geometryObjects) + 2))
+    assert "/meshcat/wright_foot_path" in objects and objects["/meshcat/wright_foot_path"]["kind"] == "line"
+    meshcat_page.page.evaluate("() => viewer.animator.pause()")
+    qs = scenes.wright_q(view.model, q_leg)
+    for frame in (0, 7, 13):
+        meshcat_page.page.evaluate("(t) => viewer.animator.seek(t)", frame / 10)
+        view.display(qs[frame])
+        _assert_placed(_by_path(meshcat_page.objects()), _visual_positions(view))
+    shot = meshcat_page.screenshot(tmp_path / "wright_static.png")
+    empty = Scene().save_html(tmp_path / "empty.html")
+    meshcat_page.open(empty.as_uri(), min_objects=0)
+    blank = meshcat_page.screenshot(tmp_path / "empty.png")
+    assert meshcat_page.changed(shot, blank).mean() > 0.005
+    assert not meshcat_page.errors, meshcat_page.errors
