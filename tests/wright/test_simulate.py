@@ -8,7 +8,7 @@ import pinocchio as pin
 import pytest
 
 from stridyn.errors import InputError, UnknownOptionError
-from stridyn.wright import simulate as sim
+from stridyn.wright.simulate import METHODS, _Aba, simulate, total_energy
 from stridyn.wright.model import base_state, wright_model
 from stridyn.wright.params import BaseMotion, LegParameters
 
@@ -48,7 +48,7 @@ def test_aba_acceleration_equals_crba_rnea_split():
         b = pin.rnea(model, data, qf, vf, np.concatenate([ab, np.zeros(4)]), fext)[6:]
         tau4 = np.array([*tau, -params.k * q[3]])
         expected = np.linalg.solve(M[6:, 6:], tau4 - b)
-        got = sim._Aba(params).qdd(q, qd, base, tau, F)
+        got = _Aba(params).qdd(q, qd, base, tau, F)
         np.testing.assert_allclose(got, expected, rtol=1e-10, atol=1e-10)
 
 
@@ -67,8 +67,8 @@ def test_closed_form_and_aba_trajectories_agree_with_a_moving_body():
 
     t_eval = np.linspace(0, 1, 21)
     kw = dict(torque=torque, base=base, ground_force=[1.0, -2.0, 0.5], t_eval=t_eval, **TIGHT)
-    cf = sim.simulate(params, q0, qd0, (0, 1), method="closed-form", **kw)
-    ab = sim.simulate(params, q0, qd0, (0, 1), method="aba", **kw)
+    cf = simulate(params, q0, qd0, (0, 1), method="closed-form", **kw)
+    ab = simulate(params, q0, qd0, (0, 1), method="aba", **kw)
     np.testing.assert_array_equal(cf.t, t_eval)
     assert np.abs(cf.q - ab.q).max() <= 1e-6 and np.abs(cf.qd - ab.qd).max() <= 1e-6
     assert np.ptp(cf.q, axis=0).max() > 0.05  # the leg actually moved
@@ -79,7 +79,7 @@ def test_energy_is_conserved_with_zero_torque_fixed_body_and_spring(method, t1):
     rng = np.random.default_rng(2)
     params = _soft_leg(rng)
     base = BaseMotion(euler=[0.3, -0.2, 0.1])  # tilted, at rest
-    res = sim.simulate(params, rng.uniform(-1, 1, 4), rng.uniform(-2, 2, 4), (0, t1), base=base,
+    res = simulate(params, rng.uniform(-1, 1, 4), rng.uniform(-2, 2, 4), (0, t1), base=base,
                        method=method, t_eval=np.linspace(0, t1, 51), **TIGHT)
     E = res.energy()
     assert np.ptp(E) <= 1e-8 * max(1.0, np.abs(E).max())
@@ -99,13 +99,13 @@ def test_energy_matches_closed_form_kinetic_energy():
     rng = np.random.default_rng(3)
     params = LegParameters.random(rng)
     q, qd = rng.normal(size=4), rng.normal(size=4)
-    E_moving = sim.total_energy(params, q, qd)
-    E_still = sim.total_energy(params, q, np.zeros(4))
+    E_moving = total_energy(params, q, qd)
+    E_still = total_energy(params, q, np.zeros(4))
     H = eom(params, q, qd).H
     assert E_moving - E_still == pytest.approx(0.5 * qd @ H @ qd, rel=1e-12)
     # the potential changes by the work of gravity: dV/dq = gravity torque of eq 18
     eps = 1e-6
-    dV = [(sim.total_energy(params, q + eps * e, np.zeros(4)) - sim.total_energy(params, q - eps * e, np.zeros(4)))
+    dV = [(total_energy(params, q + eps * e, np.zeros(4)) - total_energy(params, q - eps * e, np.zeros(4)))
           / (2 * eps) for e in np.eye(4)]
     eq = eom(params, q, qd)
     np.testing.assert_allclose(dV, eq.gravity - eq.spring, atol=1e-6)
@@ -113,7 +113,7 @@ def test_energy_matches_closed_form_kinetic_energy():
 
 def test_result_energy_refuses_a_moving_body():
     params = LegParameters.example()
-    res = sim.simulate(params, np.zeros(4), np.zeros(4), (0, 0.01), base=BaseMotion(omega=[0, 0, 1]), method="aba")
+    res = simulate(params, np.zeros(4), np.zeros(4), (0, 0.01), base=BaseMotion(omega=[0, 0, 1]), method="aba")
     with pytest.raises(InputError, match="at rest"):
         res.energy()
 
@@ -132,5 +132,5 @@ def test_result_energy_refuses_a_moving_body():
 def test_bad_simulation_input(kwargs, error, fragment):
     args = {"t_span": (0.0, 0.01), **kwargs}
     with pytest.raises(error, match=fragment):
-        sim.simulate(LegParameters.example(), np.zeros(4), np.zeros(4), args.pop("t_span"), method=args.pop(
+        simulate(LegParameters.example(), np.zeros(4), np.zeros(4), args.pop("t_span"), method=args.pop(
             "method", "aba"), **args)
