@@ -97,3 +97,33 @@ def test_fk_at_zero_is_the_stretched_leg_along_e03():
 def test_bad_q_raises(q):
     with pytest.raises(InputError, match="q"):
         kin.foot_position(LegParameters.example(), q)
+
+
+def test_foot_jacobian_matches_pinocchio_and_finite_differences():
+    rng = np.random.default_rng(13)
+    params = LegParameters.random(rng)
+    model = load("wright", params.xacro_overrides(), free_flyer=False).model
+    data = model.createData()
+    foot, e0 = model.getFrameId("foot"), model.getFrameId("e0")
+    q = rng.uniform(-np.pi, np.pi, (10, 4))
+    J = kin.foot_jacobian(params, q)
+    for qi, Ji in zip(q, J):
+        pin.computeJointJacobians(model, data, qi)
+        pin.updateFramePlacements(model, data)
+        R0 = data.oMf[e0].rotation
+        Jpin = R0.T @ pin.getFrameJacobian(model, data, foot, pin.LOCAL_WORLD_ALIGNED)[:3]
+        np.testing.assert_allclose(Ji[:3], Jpin, atol=1e-12)
+        eps = 1e-6
+        fd = np.array([(kin.foot_position(params, qi + eps * e) - kin.foot_position(params, qi - eps * e)) / (2 * eps)
+                       for e in np.eye(4)]).T
+        np.testing.assert_allclose(Ji[:3], fd, atol=1e-8)
+        np.testing.assert_array_equal(Ji[3], [0, 1, 1, 1])
+
+
+def test_foot_jacobian_is_singular_exactly_where_ik_flags_it():
+    params = LegParameters.example()
+    stretched = kin.foot_jacobian(params, [0.3, 0.4, 0.0, -0.2])
+    on_axis = kin.foot_jacobian(params, [0.3, 0.0, 0.0, 0.0])  # leg straight down the shoulder axis
+    regular = kin.foot_jacobian(params, [0.4, 0.7, 1.1, -0.5])
+    assert abs(np.linalg.det(stretched)) < 1e-15 and abs(np.linalg.det(on_axis)) < 1e-15
+    assert abs(np.linalg.det(regular)) > 1e-3

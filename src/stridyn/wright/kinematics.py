@@ -147,6 +147,43 @@ def foot_orientation(params: LegParameters, q) -> np.ndarray:
     return _T(A40)
 
 
+def foot_jacobian(params: LegParameters, q) -> np.ndarray:
+    """Jacobian of the IK task (foot position, foot angle) with respect to the joint angles.
+
+    Column j of the position rows is the geometric Jacobian ``z_j x (X_d - p_j)``: z_1 = e11, z_2..4 =
+    e13 (eqs 14, 16), p_j the position of joint j relative to the shoulder. The foot-angle row is
+    ``d(q2 + q3 + q4)/dq = (0, 1, 1, 1)``. Its determinant vanishes where the inverse kinematics is
+    singular: knee stretched or folded (sin q3 = 0) or foot on the shoulder axis.
+
+    Args:
+        params: the leg.
+        q: joint angles [rad], shape (4,) or (..., 4).
+
+    Returns:
+        (..., 4, 4): rows d X_d1, d X_d2, d X_d3 [m/rad] (body components e0) and d phi [rad/rad].
+
+    Raises:
+        InputError: ``q`` has the wrong shape or is not finite.
+    """
+    p = _params(params)
+    q = _q(q)
+    R10 = _T(_A10(q[..., 0]))
+    R20 = R10 @ _T(_Ai(q[..., 1]))
+    R30 = R20 @ _T(_Ai(q[..., 2]))
+    R40 = R30 @ _T(_Ai(q[..., 3]))
+    L = p.L
+    joints = [np.zeros(q.shape[:-1] + (3,))]
+    for i, R in enumerate((R10, R20, R30, R40)):
+        joints.append(joints[-1] + L[i] * R[..., :, 0])  # joint i+2 (or the foot) is L_{i+1} along e_{i+1,1}
+    foot = joints[4]
+    axes = (R10[..., :, 0], R10[..., :, 2], R10[..., :, 2], R10[..., :, 2])
+    J = np.zeros(q.shape[:-1] + (4, 4))
+    for j in range(4):
+        J[..., :3, j] = np.cross(axes[j], foot - joints[j])
+    J[..., 3, 1:] = 1.0
+    return J
+
+
 def foot_angle(params: LegParameters, q) -> np.ndarray:
     """The foot angle phi = q2 + q3 + q4, the fourth input of the inverse kinematics.
 
