@@ -238,8 +238,23 @@ def _compiled(expr: str):
 
 def evaluate(expr: str, ns: Mapping[str, np.ndarray | float], n: int) -> np.ndarray:
     """Evaluate one entry expression over a batch of ``n`` configurations -> shape (n,)."""
-    value = eval(_compiled(expr), {"__builtins__": {}}, dict(ns))  # noqa: S307 - our own expressions
+    value = eval(_compiled(expr), {"__builtins__": {}}, ns)  # noqa: S307 - our own expressions
     return np.broadcast_to(np.asarray(value, dtype=float), (n,))
+
+
+@lru_cache(maxsize=64)
+def _plan(items: tuple[tuple[str, str | None], ...], n_products: int):
+    """Targets (matrix, index) and one compiled tuple expression for all non-zero entries."""
+    targets, exprs = [], []
+    for name, expr in items:
+        if expr is None or expr == "0":
+            continue
+        head, idx = _parse(name)
+        if head == "B" and idx[1] >= n_products:
+            continue
+        targets.append((head, idx))
+        exprs.append(f"({expr})")
+    return tuple(targets), compile("(" + ", ".join(exprs) + ",)", "<wright entries>", "eval")
 
 
 def _parse(name: str) -> tuple[str, tuple[int, ...]]:
@@ -252,13 +267,9 @@ def assemble(entries: Mapping[str, str | None], ns: Mapping, n: int, n_products:
     expressions (entries missing from the mapping, or ``None``, count as 0)."""
     out = {"H": np.zeros((n, 4, 4)), "B": np.zeros((n, 4, n_products)), "G": np.zeros((n, 4, 3)),
            "A": np.zeros((n, 4, 3)), "gravity_direction": np.zeros((n, 3))}
-    for name, expr in entries.items():
-        if expr is None or expr == "0":
-            continue
-        head, idx = _parse(name)
-        if head == "B" and idx[1] >= n_products:
-            continue
-        val = evaluate(expr, ns, n)
+    targets, code = _plan(tuple(entries.items()), n_products)
+    values = eval(code, {"__builtins__": {}}, ns)  # noqa: S307 - our own expressions
+    for (head, idx), val in zip(targets, values):
         out[head][(slice(None), *idx)] = val
         if head == "H":
             out[head][:, idx[1], idx[0]] = val
@@ -297,7 +308,10 @@ def link_rotations(q: np.ndarray) -> np.ndarray:
 
 
 def _cross(a, b):
-    return np.cross(a, b)
+    """a x b over the last axis (broadcasting; np.cross is several times slower on small trailing axes)."""
+    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
+    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
+    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-1)
 
 
 def _dot_inertia(R: np.ndarray, moments: np.ndarray, v: np.ndarray) -> np.ndarray:
@@ -363,34 +377,33 @@ def disturbance_corrected(params: LegParameters, q: np.ndarray, qd: np.ndarray, 
 
     The Coriolis acceleration of a CM is 2 omega_0 x (its velocity relative to the body): in eqs 28
     and 29 the bracket closes too early, leaving ``Omega_2 x x_C2`` (a velocity) added to an
-    acceleration; eq 30 has the bracket where it belongs.
+    acceleration; eq 30 has the bracket where it belongs. Vectorised over links: every link's
+    inertial torque and force is formed once and summed from the foot up (suffix sums).
     """
     n = q.shape[0]
+    if base.at_rest:
+        return np.zeros((n, 4))
     R, Lv, xCv, Om, axes = _leg_vectors(params, q, qd)
-    w0 = np.broadcast_to(base.omega, (n, 3))
-    al0 = np.broadcast_to(base.alpha, (n, 3))
     X = _cross
-    a1 = base.accel + X(al0, params.X0) + X(w0, X(w0, np.broadcast_to(params.X0, (n, 3))))  # eq 26
-    # joint positions from the shoulder and CM positions r_i, CM velocities relative to the body u_i
+    w0, al0 = base.omega, base.alpha
+    a1 = base.accel + X(al0, params.X0) + X(w0, X(w0, params.X0))  # eq 26
     joint = np.concatenate([np.zeros((n, 1, 3)), np.cumsum(Lv[:, :3], axis=1)], axis=1)  # joint i-1 of link i
-    r = joint + xCv
-    u = np.zeros_like(r)
-    for i in range(4):
-        for j in range(i + 1):  # Omega_j x (vector from joint j-1 to CM i)
-            u[:, i] += X(Om[:, j], r[:, i] - joint[:, j])
-    p = a1[:, None] + X(al0[:, None], r) + X(w0[:, None], X(w0[:, None], r)) + 2 * X(w0[:, None], u)  # eqs 27-30
-    Q = np.empty_like(r)
-    for i in range(4):  # eqs 31-34 (printed right)
-        Rs, Ii = R[:, i], params.inertia[i]
-        Osum = Om[:, : i + 1].sum(axis=1)
-        Q[:, i] = (_dot_inertia(Rs, Ii, al0 + X(w0, Osum)) + _dyadic_rate(Rs, Ii, w0, w0 + Osum)
-                   + _dyadic_rate(Rs, Ii, Osum, w0))
-    d = np.empty((n, 4))
-    for i in range(4):  # eqs 35-39: moments about joint i-1 of links i..4
-        lever = r[:, i:] - joint[:, i:i + 1]
-        dv = -Q[:, i:].sum(axis=1) - np.einsum("j,njk->nk", params.m[i:], X(lever, p[:, i:]))
-        d[:, i] = np.einsum("nk,nk->n", dv, axes[:, i])
-    return d
+    r = joint + xCv  # CM of link i from the shoulder
+    W = np.cumsum(Om, axis=1)  # angular velocity of link i relative to the body
+    u = X(W, r) - np.cumsum(X(Om, joint), axis=1)  # CM velocity relative to the body
+    p = a1 + X(al0, r) + X(w0, X(w0, r)) + 2 * X(w0, u)  # eqs 27-30, bracket as in eq 30
+
+    def inertia_dot(v):  # I_i . v for each link, principal moments in its frame
+        return np.einsum("nlij,nlj->nli", R, np.einsum("nlji,nlj->nli", R, v) * params.inertia[None])
+
+    # eqs 31-34 (printed right), in the equivalent form I.(alpha0 + w0 x W) + w0 x I.(w0 + W) + W x I.w0
+    Q = inertia_dot(al0 + X(w0, W)) + X(w0, inertia_dot(w0 + W)) + X(W, inertia_dot(np.broadcast_to(w0, W.shape)))
+    F = params.m[None, :, None] * p
+    T = Q + X(r, F)
+    Tsum = np.cumsum(T[:, ::-1], axis=1)[:, ::-1]  # links i..4
+    Fsum = np.cumsum(F[:, ::-1], axis=1)[:, ::-1]
+    moment = Tsum - X(joint, Fsum)  # eqs 35-38: about joint i-1
+    return -np.einsum("nik,nik->ni", moment, axes)  # eq 39
 
 
 #: Printed text of d (eqs 35-39 with 25-34), for the errata.

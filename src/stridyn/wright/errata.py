@@ -100,6 +100,7 @@ def errata(n_samples: int = 200, seed: int = 0, *, published: Mapping[str, str |
     d_err = np.zeros(4)
     d_rel = np.zeros(4)
     d_cor = np.zeros(4)
+    d_rest = np.zeros(4)  # published d for a body at rest (the reference d is 0 there)
     unrepresented = 0.0  # Coriolis torque outside the paper's 7 products [N m]
     vertical_err = 0.0
     count = 0
@@ -123,6 +124,7 @@ def errata(n_samples: int = 200, seed: int = 0, *, published: Mapping[str, str |
         e = np.abs(eqs.disturbance_published(params, q, qd, base) - ref.d)
         d_err, d_rel = np.maximum(d_err, e.max(axis=0)), np.maximum(d_rel, (e / d_scale).max(axis=0))
         d_cor = np.maximum(d_cor, np.abs(eqs.disturbance_corrected(params, q, qd, base) - ref.d).max(axis=0))
+        d_rest = np.maximum(d_rest, np.abs(eqs.disturbance_published(params, q, qd, BaseMotion())).max(axis=0))
         unrepresented = max(unrepresented, float(np.abs(np.einsum("nij,nj->ni", ref.B[:, :, 7:],
                                                                    ref.products[:, 7:])).max()))
         vertical_err = max(vertical_err, float(np.abs(_text_vertical(params, q, base) - ns_vector(ns, pub)).max()))
@@ -161,8 +163,10 @@ def errata(n_samples: int = 200, seed: int = 0, *, published: Mapping[str, str |
             eqs.D_PUBLISHED[f"d[{i + 1}]"] if d_rel[i] <= TOL else eqs.D_CORRECTION, float(d_err[i]),
             {"equation": "35-39", "samples": count, "max_rel_error": float(d_rel[i]),
              "corrected_max_abs_error": float(d_cor[i]), "unit": "N m",
+             "published_max_abs_at_rest": float(d_rest[i]),
              **({"note": "uses p2 or p3: in eqs 28-29 the bracket of 2 w0 x (...) closes too early, so "
-                         "Omega2 x xC2 etc. (velocities) are added to accelerations; eq 30 has it right"}
+                         "Omega2 x xC2 etc. (velocities) are added to accelerations; eq 30 has it right"
+                         + ("; the stray terms make d non-zero even for a body at rest" if d_rest[i] > 1e-9 else "")}
                 if d_rel[i] > TOL else {})}))
     records.append(ErrataRecord(
         "vertical axis", "text: E2 is aligned with gravity", "wrong" if vertical_err > 1e-9 else "ok",
