@@ -1,2 +1,24 @@
 """STriDER, the three-legged robot, as a 3-SRRR in-parallel manipulator: inverse and forward
-displacement, Pinocchio tripod constraints, stability."""
+displacement, Pinocchio tripod constraints, stability.
+
+Start with :class:`Strider` (the Xacro model in Pinocchio), :data:`PAPER_POSE` / :data:`PAPER_FEET`
+(paper Tables 3-4), :func:`inverse_displacement` (eqs 1-8) and :func:`forward_displacement` (§3.2).
+"""
+
+from stridyn.strider.forward import ForwardResult, Solution, finalize, forward_displacement
+from stridyn.strider.inverse import inverse_displacement
+from stridyn.strider.kinematics import StriderGeometry, dh_corrected, dh_published, feet_in_body, foot_in_body, \
+    joint_axes_in_body
+from stridyn.strider.paper import PAPER_FEET, PAPER_POSE
+from stridyn.strider.pose import BodyPose, pose_from_feet
+from stridyn.strider.robot import Strider
+from stridyn.strider.sensing import SensingPattern, classify, sensed_from_angles
+from stridyn.strider.stability import StabilityReport
+from stridyn.strider.tripod import Tripod
+
+__all__ = [
+    "BodyPose", "ForwardResult", "PAPER_FEET", "PAPER_POSE", "SensingPattern", "Solution", "StabilityReport",
+    "Strider", "StriderGeometry", "Tripod", "classify", "dh_corrected", "dh_published", "feet_in_body", "finalize",
+    "foot_in_body", "forward_displacement", "inverse_displacement", "joint_axes_in_body", "pose_from_feet",
+    "sensed_from_angles",
+]

@@ -1,0 +1,157 @@
+"""All-solutions numeric forward displacement for any sensing pattern: multi-start Newton on loop closure.
+
+With the sensed joints fixed, every foot P_i (body frame) is a function of its leg's unsensed angles u.
+A pose exists exactly when the body-frame foot triangle is congruent to the foothold triangle, i.e.
+``|P_i(u) - P_j(u)| = d_ij`` for the three sides (the rigid motion is then unique and proper). This
+module finds ALL roots u of those three equations: a deterministic grid of starts over the torus of
+unsensed angles, damped Gauss-Newton from each (vectorised over starts), and clustering of the
+converged roots. :mod:`stridyn.strider.forward` then polishes and verifies each root on the Pinocchio
+tripod constraints.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from stridyn.strider.kinematics import LEGS, StriderGeometry, leg_frames
+from stridyn.strider.sensing import SensingPattern
+
+#: Starts per unsensed-angle count (grid points per axis ** n_unsensed).
+GRID = {0: 1, 1: 48, 2: 32, 3: 16}
+#: A start has converged when every side-length equation is below this [m].
+ROOT_TOL = 1e-11
+#: Roots closer than this (max over unsensed angles) [rad] are one root.
+CLUSTER_TOL = 1e-6
+
+#: Every STALL_EVERY iterations, starts above STALL_COST [m] that have not halved their cost are dropped.
+STALL_EVERY = 6
+STALL_COST = 1e-6
+
+_PAIRS = ((0, 1), (1, 2), (2, 0))
+
+
+def unknowns(pattern: SensingPattern) -> list[tuple[int, int]]:
+    """The unsensed ``(leg, joint)`` pairs in leg-then-joint order."""
+    return [(leg, j) for leg in LEGS for j in pattern.unsensed[leg]]
+
+
+def _angles(pattern: SensingPattern, u: np.ndarray, unk: list[tuple[int, int]]) -> np.ndarray:
+    th = np.zeros(u.shape[:-1] + (3, 3))
+    for (leg, j), val in pattern.sensed.items():
+        th[..., leg - 1, j - 2] = val
+    for k, (leg, j) in enumerate(unk):
+        th[..., leg - 1, j - 2] = u[..., k]
+    return th
+
+
+def _feet_and_jacobian(geom: StriderGeometry, th: np.ndarray, unk):
+    """Body-frame feet (S, 3, 3) and dP_leg/du_k (S, 3, n_u, 3) for the unknown angles."""
+    S = th.shape[0]
+    feet = np.empty((S, 3, 3))
+    dP = np.zeros((S, 3, len(unk), 3))
+    moving = {leg for leg, _ in unk}
+    # a fully sensed leg is the same for every start: compute it once
+    frames = [leg_frames(geom, leg, th[:, leg - 1] if leg in moving else th[:1, leg - 1]) for leg in LEGS]
+    for leg in LEGS:
+        feet[:, leg - 1] = frames[leg - 1][:, 3, :3, 3]
+    for k, (leg, j) in enumerate(unk):
+        F = frames[leg - 1][:, j - 2]          # joint j turns about z of DH frame j-1 (index j-2)
+        dP[:, leg - 1, k] = np.cross(F[:, :3, 2], feet[:, leg - 1] - F[:, :3, 3])
+    return feet, dP
+
+
+def _equations(feet: np.ndarray, dP: np.ndarray, d: np.ndarray):
+    """Side-length equations g (S, 3) [m] (``|P_i - P_j| - d_ij``) and their Jacobian (S, 3, n_u)."""
+    g = np.empty(feet.shape[:1] + (3,))
+    J = np.empty(feet.shape[:1] + (3, dP.shape[2]))
+    for r, (i, j) in enumerate(_PAIRS):
+        diff = feet[:, i] - feet[:, j]
+        dist = np.linalg.norm(diff, axis=-1)
+        g[:, r] = dist - d[r]
+        J[:, r] = np.einsum("sd,skd->sk", diff, dP[:, i] - dP[:, j]) / np.maximum(dist, 1e-12)[:, None]
+    return g, J
+
+
+def starts(n_unknown: int, grid: int | None = None) -> np.ndarray:
+    """Deterministic start grid (S, n_unknown) on (-pi, pi]^n, offset from the cell corners."""
+    if n_unknown == 0:
+        return np.zeros((1, 0))
+    m = grid or GRID[n_unknown]
+    axis = -np.pi + (np.arange(m) + 0.5) * (2 * np.pi / m)
+    mesh = np.meshgrid(*([axis] * n_unknown), indexing="ij")
+    # a small irrational shear per axis so no start sits on a symmetry plane of the problem
+    pts = np.stack([g.ravel() for g in mesh], axis=-1)
+    return pts + 0.0137 * np.arange(1, n_unknown + 1)
+
+
+def find_roots(geom: StriderGeometry, pattern: SensingPattern, feet: np.ndarray, *, grid: int | None = None,
+               max_iter: int = 60) -> np.ndarray:
+    """All roots of the side-length equations, (n_roots, 3, 3) full joint angles [rad] in (-pi, pi].
+
+    Args:
+        geom: the geometry.
+        pattern: the sensing pattern (sensed angles fixed).
+        feet: (3, 3) footholds in the ground frame [m] (only their side lengths matter).
+        grid: starts per axis (default :data:`GRID`).
+        max_iter: Gauss-Newton iterations per start.
+
+    Returns:
+        The distinct roots found (one row per root), sorted by their unsensed angles.
+    """
+    unk = unknowns(pattern)
+    d = np.array([np.linalg.norm(feet[i] - feet[j]) for i, j in _PAIRS])
+    u = starts(len(unk), grid)
+    if not unk:
+        th = _angles(pattern, u, unk)
+        g, _ = _equations(*_feet_and_jacobian(geom, th, unk), d)
+        return th if np.abs(g).max() < 1e-9 else np.zeros((0, 3, 3))
+    active = np.ones(len(u), dtype=bool)
+    lam = np.full(len(u), 1e-6)
+    eye = np.eye(len(unk))
+    checkpoint = np.full(len(u), np.inf)   # cost at the last progress check
+    for it in range(max_iter):
+        idx = np.flatnonzero(active)
+        if idx.size == 0:
+            break
+        th = _angles(pattern, u[idx], unk)
+        g, J = _equations(*_feet_and_jacobian(geom, th, unk), d)
+        cost = np.abs(g).max(axis=1)
+        done = cost < ROOT_TOL
+        active[idx[done]] = False
+        keep = ~done
+        if it % STALL_EVERY == STALL_EVERY - 1:
+            # a start stuck at a local minimum of the (over-determined) sum of squares, not at a root:
+            # it has not halved its cost since the last check
+            stalled = keep & (cost > STALL_COST) & (cost > 0.5 * checkpoint[idx])
+            active[idx[stalled]] = False
+            checkpoint[idx] = cost
+            keep &= ~stalled
+        idx, g, J = idx[keep], g[keep], J[keep]
+        if idx.size == 0:
+            break
+        JT = np.swapaxes(J, 1, 2)
+        A = JT @ J + lam[idx, None, None] * eye
+        step = -np.linalg.solve(A, (JT @ g[..., None]))[..., 0]
+        n = np.linalg.norm(step, axis=1)
+        scale = np.minimum(1.0, 0.4 / np.maximum(n, 1e-300))
+        u[idx] += step * scale[:, None]
+    th = _angles(pattern, u, unk)
+    g, _ = _equations(*_feet_and_jacobian(geom, th, unk), d)
+    ok = np.abs(g).max(axis=1) < 1e-9
+    roots = np.mod(u[ok] + np.pi, 2 * np.pi) - np.pi
+    return _angles(pattern, _cluster(roots), unk)
+
+
+def _cluster(roots: np.ndarray) -> np.ndarray:
+    """Greedy clustering on the torus: each cluster represented by its lexicographically first root."""
+    if len(roots) == 0:
+        return roots
+    roots = roots[np.lexsort(roots.T[::-1])]
+    kept = []
+    left = np.ones(len(roots), dtype=bool)
+    while left.any():
+        i = int(np.argmax(left))
+        kept.append(roots[i])
+        diff = np.abs(np.mod(roots - roots[i] + np.pi, 2 * np.pi) - np.pi).max(axis=1)
+        left &= diff >= CLUSTER_TOL
+    return np.array(kept)

@@ -1,0 +1,93 @@
+"""Static stability of a STriDER tripod posture: the criteria the paper uses to sort Table 6.
+
+The paper calls a forward-displacement solution unstable when "the positions of the body are either
+below the ground or projected out of the range of base triangle". stridyn checks three criteria, each
+with a signed margin: the body centre above the ground (the support plane through the footholds,
+oriented up = +Z of the ground frame), the body centre projected along gravity (-Z) inside the support
+triangle, and the whole-robot centre of mass (Pinocchio ``centerOfMass``) projected inside it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+
+@dataclass(frozen=True)
+class StabilityReport:
+    """Margins [m] of each criterion (positive = satisfied) and the failed ones.
+
+    Attributes:
+        body_height: signed distance of the body centre above the support plane [m].
+        body_margin: signed distance of the body centre's ground projection inside the support triangle
+            (min over the three edges, in the XY plane) [m].
+        com_margin: the same for the whole-robot centre of mass [m].
+        com: the centre of mass in the ground frame [m].
+        reasons: one sentence per failed criterion (empty when stable).
+    """
+
+    body_height: float
+    body_margin: float
+    com_margin: float
+    com: np.ndarray
+    reasons: tuple[str, ...]
+
+    @property
+    def stable(self) -> bool:
+        """True when every criterion holds."""
+        return not self.reasons
+
+
+def triangle_margin(point_xy: np.ndarray, feet_xy: np.ndarray) -> float:
+    """Signed distance [m] of a 2-D point inside a triangle (min over edges; negative = outside)."""
+    P = np.asarray(feet_xy, dtype=float)
+    area2 = (P[1, 0] - P[0, 0]) * (P[2, 1] - P[0, 1]) - (P[1, 1] - P[0, 1]) * (P[2, 0] - P[0, 0])
+    orient = 1.0 if area2 >= 0 else -1.0
+    margins = []
+    for i in range(3):
+        a, b = P[i], P[(i + 1) % 3]
+        edge = b - a
+        n = np.hypot(*edge)
+        cross = edge[0] * (point_xy[1] - a[1]) - edge[1] * (point_xy[0] - a[0])
+        margins.append(orient * cross / n)
+    return float(min(margins))
+
+
+def support_plane_height(point: np.ndarray, feet: np.ndarray) -> float:
+    """Signed height [m] of ``point`` above the plane through the three footholds (normal toward +Z)."""
+    n = np.cross(feet[1] - feet[0], feet[2] - feet[0])
+    n = n / np.linalg.norm(n)
+    if n[2] < 0:
+        n = -n
+    return float(n @ (point - feet[0]))
+
+
+def evaluate(robot, q: np.ndarray, feet: np.ndarray, *, data: pin.Data | None = None) -> StabilityReport:
+    """Check the stability criteria of configuration ``q`` standing on ``feet``.
+
+    Args:
+        robot: the :class:`~stridyn.strider.robot.Strider`.
+        q: configuration (nq,); the body pose is ``q[:7]``.
+        feet: (3, 3) footholds in the ground frame [m].
+        data: Pinocchio data to use (default ``robot.data``).
+
+    Returns:
+        The :class:`StabilityReport`.
+    """
+    data = data if data is not None else robot.data
+    body = np.asarray(q[:3], dtype=float)
+    com = pin.centerOfMass(robot.model, data, np.asarray(q, dtype=float)).copy()
+    feet = np.asarray(feet, dtype=float)
+    height = support_plane_height(body, feet)
+    body_margin = triangle_margin(body[:2], feet[:, :2])
+    com_margin = triangle_margin(com[:2], feet[:, :2])
+    reasons = []
+    if height <= 0:
+        reasons.append(f"body below the ground: body centre {-height:.4g} m under the support plane")
+    if body_margin <= 0:
+        reasons.append(f"body centre projected outside the support triangle by {-body_margin:.4g} m")
+    if com_margin <= 0:
+        reasons.append(f"centre of mass projected outside the support triangle by {-com_margin:.4g} m")
+    return StabilityReport(height, body_margin, com_margin, com, tuple(reasons))

@@ -1,0 +1,117 @@
+"""The closed-loop tripod: each STriDER foot held on its ground point by a Pinocchio constraint.
+
+With all three feet down STriDER is a 3-SRRR parallel manipulator: each foot contact is a spherical
+joint on the ground. Here each is a Pinocchio 4 ``PointAnchorConstraintModel`` between the world
+(anchor at the foothold) and the foot frame, so the constraint position error is ``foot - foothold`` in
+the ground frame [m] and its Jacobian (``getConstraintsJacobian``) is d(error)/dv. The forward solvers
+use them to polish and verify every solution and to detect singular configurations.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+
+from stridyn._validation import as_float_array
+from stridyn.strider.pose import triangle_frame
+
+
+class Tripod:
+    """Three point-anchor constraints (feet on footholds) on a :class:`~stridyn.strider.robot.Strider`.
+
+    Args:
+        robot: the robot (its ``model`` is used; a private ``data`` is created).
+        feet: (3, 3) footholds P_1..P_3 in the ground frame [m].
+
+    Raises:
+        DegenerateGeometryError: coincident or collinear footholds.
+        InputError: bad shape or non-finite footholds.
+    """
+
+    def __init__(self, robot, feet):
+        self.robot = robot
+        self.model: pin.Model = robot.model
+        self.data: pin.Data = self.model.createData()
+        self.feet = as_float_array(feet, "feet", (3, 3)).copy()
+        triangle_frame(self.feet)  # rejects coincident / collinear footholds
+        self.constraint_models = pin.StdVec_ConstraintModel()
+        self.constraint_datas = pin.StdVec_ConstraintData()
+        for leg in range(3):
+            frame = self.model.frames[robot.foot_frame_ids[leg]]
+            anchor = pin.PointAnchorConstraintModel(self.model, 0, pin.SE3(np.eye(3), self.feet[leg]),
+                                                    frame.parentJoint, frame.placement)
+            self.constraint_models.append(pin.ConstraintModel(anchor))
+            self.constraint_datas.append(self.constraint_models[leg].createData())
+        # references into the std::vector elements: take them only once the vector stops growing
+        self._anchors = [cd.extract() for cd in self.constraint_datas]
+        self.size = 9
+
+    def _calc(self, q: np.ndarray, jacobians: bool) -> None:
+        if jacobians:
+            pin.computeJointJacobians(self.model, self.data, q)  # also does the forward kinematics
+        else:
+            pin.forwardKinematics(self.model, self.data, q)
+        for cm, cd in zip(self.constraint_models, self.constraint_datas):
+            cm.calc(self.model, self.data, cd)
+
+    def errors(self, q) -> np.ndarray:
+        """(3, 3) constraint position errors, row i = foot i - foothold i in the ground frame [m]."""
+        self._calc(np.asarray(q, dtype=float), False)
+        return np.array([a.constraint_position_error for a in self._anchors])
+
+    def residual(self, q) -> float:
+        """Largest distance of a foot from its foothold [m] at configuration ``q``."""
+        return float(np.linalg.norm(self.errors(q), axis=1).max())
+
+    def errors_and_jacobian(self, q) -> tuple[np.ndarray, np.ndarray]:
+        """Stacked errors (9,) [m] and constraint Jacobian (9, nv) (d error / dv) at ``q``."""
+        self._calc(np.asarray(q, dtype=float), True)
+        e = np.concatenate([a.constraint_position_error for a in self._anchors])
+        J = pin.getConstraintsJacobian(self.model, self.data, self.constraint_models, self.constraint_datas)
+        return e, J
+
+    def jacobian(self, q) -> np.ndarray:
+        """Constraint Jacobian (9, nv) at ``q``: rows feet x/y/z, columns Pinocchio velocity v."""
+        return self.errors_and_jacobian(q)[1]
+
+    def min_singular_value(self, q, unknown_v) -> float:
+        """Smallest singular value of the constraint Jacobian restricted to the columns ``unknown_v``.
+
+        With ``unknown_v`` = the 6 free-flyer columns and the unsensed joints, this is the distance to
+        a forward-displacement singularity of that sensing pattern (0 = the sensed joints no longer
+        determine the pose locally). Units mix [m] and [m/rad] as the Jacobian does.
+        """
+        J = self.jacobian(q)[:, np.asarray(unknown_v)]
+        return float(np.linalg.svd(J, compute_uv=False).min())
+
+    def solve(self, q0, unknown_v, *, tol: float = 1e-13, max_iter: int = 20,
+              step_limit: float = 0.5) -> tuple[np.ndarray, float, int]:
+        """Gauss-Newton on the tripod constraints, moving only the velocity columns ``unknown_v``.
+
+        Args:
+            q0: start configuration (nq,).
+            unknown_v: v indices that may move (free flyer 0..5 and unsensed joints); others stay locked.
+            tol: stop when the largest foot error is below this [m].
+            max_iter: iteration limit.
+            step_limit: largest step norm per iteration (keeps far starts from jumping branches).
+
+        Returns:
+            ``(q, residual [m], iterations)``.
+        """
+        q = np.array(q0, dtype=float)
+        cols = np.asarray(unknown_v)
+        dv = np.zeros(self.model.nv)
+        res = np.inf
+        for it in range(max_iter + 1):
+            e, J = self.errors_and_jacobian(q)
+            res = float(np.sqrt((e.reshape(3, 3) ** 2).sum(axis=1).max()))
+            if res <= tol or it == max_iter:
+                return q, res, it
+            step = np.linalg.lstsq(J[:, cols], -e, rcond=None)[0]
+            n = np.linalg.norm(step)
+            if n > step_limit:
+                step *= step_limit / n
+            dv[:] = 0.0
+            dv[cols] = step
+            q = pin.integrate(self.model, q, dv)
+        return q, res, max_iter

@@ -1,0 +1,120 @@
+"""Forward displacement: every sensing class over leg relabellings recovers the true pose (numeric
+multi-start and the 3-3-3 closed form), verified on the Pinocchio tripod constraints."""
+
+import numpy as np
+import pytest
+
+from stridyn.errors import DegenerateGeometryError, SensingError, StridynError, UnknownOptionError
+from stridyn.strider import PAPER_FEET, PAPER_POSE, Strider, forward_displacement, inverse_displacement
+from stridyn.strider.paper import TABLE6_PRINTED, TABLE6_STABLE, TABLE6_UNSENSED
+from stridyn.strider.sensing import sensed_from_angles
+from stridyn.strider.tripod import Tripod
+from strider_poses import BOUNDS, PATTERNS, random_stance, relabel
+
+
+@pytest.fixture(scope="module")
+def robot():
+    return Strider()
+
+
+@pytest.fixture(scope="module")
+def stances(robot):
+    rng = np.random.default_rng(30)
+    return [random_stance(robot, rng) for _ in range(2)]
+
+
+@pytest.mark.parametrize("shift", [0, 1, 2])
+@pytest.mark.parametrize("name", list(PATTERNS))
+def test_numeric_finds_true_pose_in_every_class(robot, stances, name, shift):
+    unsensed = relabel(PATTERNS[name], shift)
+    for pose, feet, angles in stances:
+        res = forward_displacement(robot, sensed_from_angles(angles, unsensed), feet, method="numeric")
+        assert res.case == name.split()[0]
+        assert res.subcase == (name.split()[1] if " " in name and "knees" not in name else None)
+        sols = res.solutions
+        assert 1 <= len(sols) <= BOUNDS[name]
+        assert min(s.pose.distance(pose) for s in sols) < 1e-9            # nothing lost
+        tri = Tripod(robot, feet)
+        for s in sols:
+            assert s.residual <= 1e-10
+            assert tri.residual(robot.q_from(s.pose, s.angles)) <= 1e-10  # independent re-check
+            assert np.all(s.angles > -np.pi) and np.all(s.angles <= np.pi)
+            for (leg, j), val in sensed_from_angles(angles, unsensed).items():
+                assert abs(s.angles[leg - 1, j - 2] - val) < 1e-12         # sensed joints untouched
+        for i in range(len(sols)):
+            for k in range(i):
+                assert sols[i].pose.distance(sols[k].pose) > 1e-6          # no duplicates
+
+
+def test_closed_form_333_equals_truth(robot, stances):
+    for pose, feet, angles in stances:
+        res = forward_displacement(robot, sensed_from_angles(angles, ()), feet, method="3-3-3")
+        assert res.n_total == 1 and len(res.solutions) == 1
+        s = res.solutions[0]
+        assert s.pose.distance(pose) < 1e-12 and s.residual < 1e-12 and s.stable
+
+
+def test_paper_222_has_six_real_solutions_like_table6(robot):
+    """Numeric 2-2-2 on the paper's data: six real solutions (§4.2); each printed row is one of them
+    up to the printed rounding, after the two corrections recorded in the errata (row 1 Θ32 sign, row 2
+    Θ32 wrapped into (-180, 180])."""
+    angles = inverse_displacement(robot, PAPER_POSE, PAPER_FEET)
+    res = forward_displacement(robot, sensed_from_angles(angles, TABLE6_UNSENSED), PAPER_FEET, method="numeric")
+    assert len(res.solutions) == 6
+    found = np.array([[np.degrees(s.angles[leg - 1, j - 2]) for leg, j in TABLE6_UNSENSED] for s in res.solutions])
+    matched = []
+    for row in TABLE6_PRINTED:
+        fixed = row.copy()
+        fixed[1] = (fixed[1] + 180) % 360 - 180
+        err = np.abs(found - fixed).max(axis=1)
+        err_flip = np.abs(found - fixed * [1, -1, 1]).max(axis=1)
+        matched.append(int(np.argmin(np.minimum(err, err_flip))))
+        assert min(err.min(), err_flip.min()) < 1.5e-3
+    assert sorted(matched) == list(range(6))
+    stable = {i + 1 for i, k in enumerate(matched) if res.solutions[k].stable}
+    assert stable == set(TABLE6_STABLE)
+
+
+def test_deterministic(robot, stances):
+    pose, feet, angles = stances[0]
+    s = sensed_from_angles(angles, PATTERNS["2-2-2"])
+    a = forward_displacement(robot, s, feet, method="numeric")
+    b = forward_displacement(robot, dict(reversed(list(s.items()))), feet, method="numeric")
+    assert len(a.solutions) == len(b.solutions)
+    for x, y in zip(a.solutions, b.solutions):
+        np.testing.assert_array_equal(x.angles, y.angles)
+
+
+def test_stability_reasons_name_failed_criteria(robot):
+    angles = inverse_displacement(robot, PAPER_POSE, PAPER_FEET)
+    res = forward_displacement(robot, sensed_from_angles(angles, TABLE6_UNSENSED), PAPER_FEET, method="numeric")
+    for s in res.solutions:
+        assert s.stable == (not s.reasons)
+        assert (s.margins["body_height"] <= 0) == any("below the ground" in r for r in s.reasons)
+        assert (s.margins["com_margin"] <= 0) == any("centre of mass" in r for r in s.reasons)
+
+
+@pytest.mark.parametrize("sensed, fragment", [
+    ({(1, 2): 0.0, (1, 3): 0.0, (1, 4): 0.0, (2, 2): 0.0, (2, 3): 0.0}, "5"),
+    ({(1, 2): 0.0, (1, 3): 0.0, (1, 4): 0.0, (2, 2): 0.0, (2, 3): 0.0, (2, 4): 0.0}, "leg 3"),
+    ({(1, 2): 0.0, (1, 3): 0.0, (1, 4): 0.0, (2, 2): 0.0, (2, 3): 0.0, (3, 1): 0.0}, "(3, 1)"),
+])
+def test_invalid_sensing(robot, sensed, fragment):
+    with pytest.raises(SensingError, match=fragment.replace("(", r"\(").replace(")", r"\)")):
+        forward_displacement(robot, sensed, PAPER_FEET)
+
+
+@pytest.mark.parametrize("feet", [np.zeros((3, 3)), [[0, 0, 0], [1, 0, 0], [2, 0, 0]], [[0, 0, 0], [0, 0, 0], [1, 1, 0]]])
+def test_degenerate_footholds(robot, feet):
+    angles = inverse_displacement(robot, PAPER_POSE, PAPER_FEET)
+    with pytest.raises(StridynError) as info:
+        forward_displacement(robot, sensed_from_angles(angles, ()), feet)
+    assert isinstance(info.value, DegenerateGeometryError)
+
+
+def test_method_checks(robot):
+    angles = inverse_displacement(robot, PAPER_POSE, PAPER_FEET)
+    with pytest.raises(UnknownOptionError, match="magic"):
+        forward_displacement(robot, sensed_from_angles(angles, ()), PAPER_FEET, method="magic")
+    with pytest.raises(SensingError, match="3-3-2"):
+        forward_displacement(robot, sensed_from_angles(angles, ((3, 4),)), PAPER_FEET, method="3-3-3")
