@@ -201,3 +201,10 @@ def test_bad_options(kwargs, error, fragment):
 def test_bad_targets(X, phi):
     with pytest.raises(InputError):
         kin.inverse_kinematics(LegParameters.example(), X, phi)
+
+
+def test_published_form_reports_a_truly_unreachable_target_as_unreachable():
+    params = LegParameters.example()
+    gap = np.hypot(2.0, params.L[0] + params.L[3]) - params.L[1] - params.L[2]  # foot angle 0, |X_d2| = 2 m
+    with pytest.raises(UnreachableError, match=f"{gap:.6g} m"):
+        kin.inverse_kinematics(params, [0.0, 2.0, 0.0], 0.0, form="published")

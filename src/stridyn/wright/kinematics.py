@@ -258,6 +258,11 @@ def _target(foot_position, foot_angle):
     return np.array(X), np.array(phi[..., 0])
 
 
+def _rho1(p: LegParameters, X3, phi):
+    """Line 3 of eq 43 (correct as printed; phi = q2 + q3 + q4)."""
+    return X3 - p.L[0] - p.L[3] * np.cos(phi)  # eq 43 line 3
+
+
 def _knee(p: LegParameters, rho1, rho2, sign3):
     """Lines 5-6 of eq 43 (with atan2) for a knee sign; also the gap [m] and clipped cos q3."""
     L2, L3 = p.L[1], p.L[2]
@@ -270,13 +275,13 @@ def _knee(p: LegParameters, rho1, rho2, sign3):
 
 
 def _solve_corrected(p: LegParameters, X, phi):
-    L1, L4 = p.L[0], p.L[3]
+    L4 = p.L[3]
     X1, X2, X3 = X[..., 0, None, None], X[..., 1, None, None], X[..., 2, None, None]
     phi = phi[..., None, None]
     on_axis = np.hypot(X1, X2) <= REACH_TOL * max(1.0, float(p.L.sum()))
     # axes (..., reach, knee) broadcast over the 2 x 2 branches, in the order of BRANCHES
     q1 = np.where(on_axis, 0.0, np.arctan2(-X1, X2)) + np.array([0.0, np.pi])[:, None]  # eq 43 line 1, b >= 0 first
-    rho1 = X3 - L1 - L4 * np.cos(phi)  # eq 43 line 3
+    rho1 = _rho1(p, X3, phi)
     rho2 = np.cos(q1) * X2 - np.sin(q1) * X1 - L4 * np.sin(phi)  # eq 43 line 4, corrected: X_d1 <-> X_d2
     q3, k1, k2, gap = _knee(p, rho1, rho2, np.array([1.0, -1.0]))
     q2 = np.arctan2(k1 * rho2 - k2 * rho1, k1 * rho1 + k2 * rho2)  # eq 43 line 6, quadrant by atan2
@@ -289,28 +294,26 @@ def _solve_corrected(p: LegParameters, X, phi):
 
 
 def _solve_published(p: LegParameters, X, phi):
-    L1, L2, L3, L4 = p.L
+    _, L2, L3, L4 = p.L
     X1, X2, X3 = X[..., 0], X[..., 1], X[..., 2]
     if np.any((X1 == 0) & (X2 == 0)):
         raise SingularityError("published eq 43 divides X_d1 by X_d2 = 0 with X_d1 = 0 (target on the shoulder "
                                "axis): tan(q1) is 0/0", X)
     with np.errstate(divide="ignore"):
         t1 = -(X1 / X2)  # eq 43 line 1: tan(q1) = -(X_d1 / X_d2)
-    n_d3 = np.cos(phi)
     # eq 43 line 2: cos(q1 + q2 + q3) = n_d3. No other line uses q1 + q2 + q3, and lines 3-4 need
     # q2 + q3 + q4, which the printed system never determines: they are fed the foot angle phi
-    # (cos(phi) = n_d3) and q4 = phi - q2 - q3. The errata show line 2 is then violated.
-    del n_d3
+    # (n_d3 = cos(phi)) and q4 = phi - q2 - q3. The errata show line 2 is then violated.
     out, gaps, sing = [], [], []
+    rho1 = _rho1(p, X3, phi)
     for q1 in (np.arctan(t1), np.arctan(t1) + np.pi):
-        rho1 = X3 - L1 - L4 * np.cos(phi)  # eq 43 line 3
         rho2 = np.cos(q1) * X1 - np.sin(q1) * X2 - L4 * np.sin(phi)  # eq 43 line 4 (as printed)
         for sign3 in (1.0, -1.0):
             q3, k1, k2, gap = _knee(p, rho1, rho2, sign3)  # eq 43 line 5
             with np.errstate(divide="ignore", invalid="ignore"):
                 t2 = ((L3 * np.cos(q3) + L2) * rho2 - L3 * np.sin(q3) * rho1) / \
                      ((L3 * np.cos(q3) + L2) * rho1 + L3 * np.sin(q3) * rho2)  # eq 43 line 6
-            t2 = np.where(np.isnan(t2), 0.0, t2)
+            t2 = np.where(np.isnan(t2), 0.0, t2)  # 0/0 only for rho = 0 (knee folded onto joint 2): q2 free
             for q2 in (np.arctan(t2), np.arctan(t2) + np.pi):
                 q4 = phi - q2 - q3
                 out.append(np.stack([q1, q2, q3, q4], -1))
@@ -369,7 +372,7 @@ def inverse_kinematics(params: LegParameters, foot_position, foot_angle, *, bran
         foot_angle: target foot angle phi = q2 + q3 + q4 [rad] (:func:`foot_angle`), shape () or (...,).
         branch: index into :data:`BRANCHES` (corrected) or :data:`PUBLISHED_BRANCHES` (published);
             ``None`` (default) returns, per target, the first branch in that order that reaches it.
-            An explicit branch that cannot reach the target raises :class:`UnreachableError`.
+            An explicit branch that does not reach the target raises (see Raises).
         form: ``"corrected"`` (default) or ``"published"`` (eq 43 verbatim).
 
     Returns:
@@ -380,8 +383,9 @@ def inverse_kinematics(params: LegParameters, foot_position, foot_angle, *, bran
         UnknownOptionError: unknown ``form`` or ``branch``.
         UnreachableError: the target is outside the workspace (of the chosen branch); the message
             gives the gap [m] and ``.value`` holds the gaps.
-        SolverError: ``form="published"``, the target is reachable but no candidate of the printed
-            eq 43 reaches it (the message gives the best miss [m]).
+        SolverError: ``form="published"``, the target is reachable but the printed eq 43 misses it
+            on every candidate (or on the requested one); the message gives the miss [m]. Use
+            :func:`inverse_kinematics_all` to inspect the published candidates anyway.
         SingularityError: ``form="published"`` with a target on the shoulder axis.
 
     Warns:
@@ -406,15 +410,18 @@ def inverse_kinematics(params: LegParameters, foot_position, foot_angle, *, bran
         pick = np.full(flat.shape[0], int(branch))
     if not ok.all():
         i = int(np.flatnonzero(~ok)[0])
-        gaps = sol.gap.reshape(-1, n_br)
-        gap_i = gaps[i].min() if branch is None else gaps[i, branch]
+        Xi, phi_i = X.reshape(-1, 3)[i], phi.reshape(-1)[i]
         where = "" if sol.q.ndim == 2 else f" (target {np.unravel_index(i, sol.q.shape[:-2])})"
-        Xi = X.reshape(-1, 3)[i]
+        # the workspace is that of the corrected form; the published form can miss reachable targets
+        reach = sol if form == "corrected" else _all(p, Xi, phi_i, "corrected")
+        gaps = reach.gap.reshape(-1, len(BRANCHES))[i if form == "corrected" else 0]
+        gap_i = gaps.min() if (branch is None or form == "published") else gaps[branch]
         if gap_i > REACH_TOL * max(1.0, float(p.L.sum())):
             which = "any branch" if branch is None else f"branch {branch} ({sol.branches[branch]})"
-            raise UnreachableError(f"foot position {Xi.tolist()} [m] with foot angle is unreachable on {which}"
-                                   f"{where}: the knee falls short by {gap_i:.6g} m", sol.gap)
-        miss = sol.position_error.reshape(-1, n_br)[i].min()
+            raise UnreachableError(f"foot position {Xi.tolist()} [m] with foot angle {float(phi_i):.6g} rad is "
+                                   f"unreachable on {which}{where}: the knee falls short by {gap_i:.6g} m", reach.gap)
+        miss = sol.position_error.reshape(-1, n_br)[i].min() if branch is None else \
+            sol.position_error.reshape(-1, n_br)[i, branch]
         raise SolverError(f"{form} eq 43 does not reach foot position {Xi.tolist()}{where} on "
                           f"{'any branch' if branch is None else f'branch {branch}'}: best miss {miss:.6g} m"
                           + (" (form='corrected' does)" if form == "published" else ""), miss)
