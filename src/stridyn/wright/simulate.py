@@ -116,11 +116,10 @@ class SimulationResult:
         Raises:
             InputError: the body moves (the leg's energy is then not conserved nor well defined alone).
         """
-        base = self.base(self.t[0]) if callable(self.base) else BaseMotion.resolve(self.base)
-        if callable(self.base) or not base.at_rest:
+        if callable(self.base) or not BaseMotion.resolve(self.base).at_rest:
             raise InputError("energy() needs a body at rest (base=None or a constant BaseMotion with zero omega, "
                              f"alpha, accel); got base={self.base!r}", self.base)
-        return total_energy(self.params, self.q, self.qd, base)
+        return total_energy(self.params, self.q, self.qd, self.base)
 
 
 def total_energy(params: LegParameters, q, qd, base: BaseMotion | None = None) -> np.ndarray:
