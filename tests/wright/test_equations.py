@@ -108,3 +108,16 @@ def test_residual_broadcasts_over_a_batch():
     res = eq.residual(qdd, tau, F)
     assert res.shape == (5, 4)
     assert np.allclose(res[2], eom(params, q[2], qd[2]).residual(qdd[2], tau, F))
+
+
+def test_entries_override_evaluates_a_variant():
+    """eom(entries=...) swaps single expressions: the printed h22 inside the corrected form."""
+    rng = np.random.default_rng(13)
+    params = LegParameters.random(rng)
+    q, qd = rng.uniform(-3, 3, (3, 4)), rng.uniform(-3, 3, (3, 4))
+    from stridyn.wright.equations import ENTRY
+
+    variant = eom(params, q, qd, entries={"H[2,2]": ENTRY["H[2,2]"].published})
+    pub, cor = eom(params, q, qd, form="published"), eom(params, q, qd)
+    assert np.array_equal(variant.H[:, 1, 1], pub.H[:, 1, 1]) and not np.allclose(variant.H[:, 1, 1], cor.H[:, 1, 1])
+    assert np.array_equal(variant.H[:, 2:, 2:], cor.H[:, 2:, 2:])

@@ -120,3 +120,27 @@ def test_d_is_the_base_part_of_rnea_and_linear_in_alpha(cases):
         assert np.allclose(reference_eom(params, q, np.zeros(4), BaseMotion(alpha=2 * al)).d, 2 * d_al)
         d_w = reference_eom(params, q, np.zeros(4), BaseMotion(omega=w)).d
         assert np.allclose(reference_eom(params, q, np.zeros(4), BaseMotion(omega=-3 * w)).d, 9 * d_w)
+
+
+def test_free_flyer_acceleration_convention():
+    """Pinocchio's free-flyer acceleration is the derivative of the body-frame twist: for a body with
+    linear velocity v, the classical acceleration d^2R0/dt^2 = a enters as a - omega x v. With that
+    conversion the leg torques do not depend on v (Galilean invariance) — the convention base_state relies
+    on when it sets v = 0."""
+    rng = np.random.default_rng(9)
+    params = LegParameters.random(rng)
+    wm = wright_model(params)
+    model, data = wm.model, wm.model.createData()
+    base = BaseMotion(euler=rng.normal(size=3), omega=rng.normal(size=3), alpha=rng.normal(size=3),
+                      accel=rng.normal(size=3))
+    q_base, v_base, a_base = base_state(wm, base)
+    q, qd = rng.uniform(-3, 3, 4), rng.uniform(-3, 3, 4)
+    qf = np.r_[q_base, q]
+    tau0 = pin.rnea(model, data, qf, np.r_[v_base, qd], np.r_[a_base, np.zeros(4)])[6:]
+    v_lin = rng.normal(size=3)
+    w = v_base[3:]
+    v = np.r_[v_lin, w, qd]
+    a_spatial = np.r_[a_base[:3] - np.cross(w, v_lin), a_base[3:], np.zeros(4)]
+    assert np.allclose(pin.rnea(model, data, qf, v, a_spatial)[6:], tau0, rtol=0, atol=1e-10)
+    # forgetting the omega x v term changes the answer
+    assert not np.allclose(pin.rnea(model, data, qf, v, np.r_[a_base, np.zeros(4)])[6:], tau0, atol=1e-6)

@@ -109,7 +109,7 @@ def errata(n_samples: int = 200, seed: int = 0, *, published: Mapping[str, str |
         ref = reference_eom(params, q, qd, base)
         ns = eqs.symbols(params, q, base.euler)
         mats = {"H": ref.H, "B": ref.B, "G": ref.G, "A": ref.A, "gravity_direction": ref.gravity_direction}
-        scale = {k: np.abs(v).reshape(len(q), -1).max(axis=1) for k, v in mats.items()}
+        scale = {k: _nonzero(np.abs(v).reshape(len(q), -1).max(axis=1)) for k, v in mats.items()}
         for name in names:
             head, idx = eqs._parse(name)
             r = mats[head][(slice(None), *idx)]
@@ -120,7 +120,7 @@ def errata(n_samples: int = 200, seed: int = 0, *, published: Mapping[str, str |
                 errs[name] = max(errs[name], float(e.max()))
                 if errs is err_pub:
                     rel_pub[name] = max(rel_pub[name], float((e / scale[head]).max()))
-        d_scale = np.abs(ref.d).max(axis=1, keepdims=True)
+        d_scale = _nonzero(np.abs(ref.d).max(axis=1, keepdims=True))
         e = np.abs(eqs.disturbance_published(params, q, qd, base) - ref.d)
         d_err, d_rel = np.maximum(d_err, e.max(axis=0)), np.maximum(d_rel, (e / d_scale).max(axis=0))
         d_cor = np.maximum(d_cor, np.abs(eqs.disturbance_corrected(params, q, qd, base) - ref.d).max(axis=0))
@@ -184,6 +184,11 @@ def ns_vector(ns, pub) -> np.ndarray:
     """The gravity-direction vector of eq 18 from the (possibly replaced) published entries, (N, 3)."""
     n = len(ns["C2"])
     return np.stack([eqs.evaluate(pub[f"gravity_direction[{i}]"], ns, n) for i in (1, 2, 3)], axis=1)
+
+
+def _nonzero(scale: np.ndarray) -> np.ndarray:
+    """Relative-error denominators: an all-zero reference compares absolutely."""
+    return np.where(scale > 0, scale, 1.0)
 
 
 def _pair(p: tuple[int, int]) -> str:
