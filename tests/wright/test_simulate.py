@@ -74,13 +74,13 @@ def test_closed_form_and_aba_trajectories_agree_with_a_moving_body():
     assert np.ptp(cf.q, axis=0).max() > 0.05  # the leg actually moved
 
 
-@pytest.mark.parametrize("method, t1", [("aba", 1.0), ("closed-form", 0.25)])  # closed form: ~2 ms per step
-def test_energy_is_conserved_with_zero_torque_fixed_body_and_spring(method, t1):
+@pytest.mark.parametrize("method", METHODS)
+def test_energy_is_conserved_with_zero_torque_fixed_body_and_spring(method):
     rng = np.random.default_rng(2)
     params = _soft_leg(rng)
     base = BaseMotion(euler=[0.3, -0.2, 0.1])  # tilted, at rest
-    res = simulate(params, rng.uniform(-1, 1, 4), rng.uniform(-2, 2, 4), (0, t1), base=base,
-                       method=method, t_eval=np.linspace(0, t1, 51), **TIGHT)
+    res = simulate(params, rng.uniform(-1, 1, 4), rng.uniform(-2, 2, 4), (0, 1), base=base,
+                       method=method, t_eval=np.linspace(0, 1, 51), **TIGHT)
     E = res.energy()
     assert np.ptp(E) <= 1e-8 * max(1.0, np.abs(E).max())
     # and it is not trivially constant: the kinetic part changes by much more
@@ -134,3 +134,23 @@ def test_bad_simulation_input(kwargs, error, fragment):
     with pytest.raises(error, match=fragment):
         simulate(LegParameters.example(), np.zeros(4), np.zeros(4), args.pop("t_span"), method=args.pop(
             "method", "aba"), **args)
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_free_falling_body_is_weightless_for_the_leg(method):
+    """Equivalence principle: a body accelerating along gravity at g (any tilt) gives the leg the
+    motion it has with g = 0 and the body at rest; with the body at rest, gravity matters."""
+    from stridyn.wright.equations import body_orientation
+
+    rng = np.random.default_rng(5)
+    params = _soft_leg(rng)
+    euler = np.array([0.3, -0.4, 0.2])
+    accel = body_orientation(euler) @ np.array([0.0, 0.0, params.g])  # gravity is +E3; [A]_0I maps E -> e0
+    q0, qd0, t_eval = rng.uniform(-1, 1, 4), rng.uniform(-1, 1, 4), np.linspace(0, 0.3, 7)
+    falling = simulate(params, q0, qd0, (0, 0.3), base=BaseMotion(euler=euler, accel=accel), method=method,
+                       t_eval=t_eval, **TIGHT)
+    weightless = simulate(dataclasses.replace(params, g=0.0), q0, qd0, (0, 0.3), method=method, t_eval=t_eval,
+                          **TIGHT)
+    resting = simulate(params, q0, qd0, (0, 0.3), base=BaseMotion(euler=euler), method=method, t_eval=t_eval, **TIGHT)
+    assert np.abs(falling.q - weightless.q).max() <= 1e-8
+    assert np.abs(resting.q - weightless.q).max() > 1e-2
