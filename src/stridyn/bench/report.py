@@ -61,7 +61,7 @@ def format_report(report) -> str:
                          str(pc.n), f"x{r.calls_per_sample}"])
         else:
             rows.append([c.name, r.status.upper(), "", "", "", "", r.reason[:90]])
-    out += _grid(["case", "median/call", "IQR", "per unit", "throughput", "n", "loops"], rows, {1, 2, 3, 4, 5})
+    out += _grid(["case", "median/call", "IQR", "per unit", "throughput", "n", "loops / note"], rows, {1, 2, 3, 4, 5})
     if report.ratios or report.missing_ratios:
         out += ["", "Ratios (baseline time per unit / case time per unit; > 1 = case faster; range from quartiles)"]
         rrows = [[x["name"], f"{x['value']:.3g}x", f"{x['low']:.3g}..{x['high']:.3g}", x["description"]]

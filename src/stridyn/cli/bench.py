@@ -48,7 +48,8 @@ def run(args) -> int:
         plot = str(Path(args.json).with_name(Path(args.json).stem + "_scaling.png"))
     _check_writable(args.json, "benchmark results")
     _check_writable(plot, "the scaling plot")
-    argv = ["stridyn", "bench", *sys.argv[2:]] if sys.argv and sys.argv[0].endswith("stridyn") else None
+    argv = ["stridyn", "bench", *(["--quick"] if args.quick else []), *(["--only", *args.only] if args.only else []),
+            *(["--json", args.json] if args.json else [])]
     rep = run_plan(the_plan, quick=args.quick, progress=not args.no_progress, argv=argv)
     print(fmt.format_report(rep))
     if args.json:

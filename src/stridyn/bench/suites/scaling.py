@@ -12,7 +12,7 @@ from stridyn.bench.suite import Suite
 
 SIZES = (1, 10, 100, 1_000, 10_000, 100_000)
 #: Largest N kept in ``--quick`` runs (slow paths stop earlier).
-QUICK_MAX = {"default": 10_000, "strider.fd.batch": 1_000}
+QUICK_MAX = {"default": 10_000, "strider.fd.batch": 100}
 #: Largest N in full runs, where 10^5 would take minutes.
 FULL_MAX = {"default": 100_000, "strider.fd.batch": 10_000}
 
@@ -34,8 +34,9 @@ def cases() -> list[Case]:
             case = factory(n, f"scaling.{path}.n{n}")
             case.quick = n <= qmax
             case.scaling = (path, n)
-            if n >= 10_000:
-                case.repeats = 5  # one call already lasts long; five samples give a median and quartiles
+            if n >= 10_000 or (path == "strider.fd.batch" and n >= 1_000):
+                # one call already lasts long; a few samples give a median and quartiles
+                case.repeats, case.repeats_quick = (3, 3) if path == "strider.fd.batch" else (5, 3)
             out.append(case)
     return out
 

@@ -218,7 +218,7 @@ def _fd_batch_setup(n: int):
 
 def fd_batch_case(n: int, *, name: str | None = None) -> Case:
     return Case(name or f"strider.fd.2-2-2.batch.n{n}",
-                f"batched analytic forward displacement 2-2-2, one call over N={n} poses", _fd_batch_setup(n), _call_run,
+                f"forward_displacement_batch 2-2-2 (verify='kinematic'), one call over N={n} poses", _fd_batch_setup(n), _call_run,
                 units=n, unit="pose", params={"case": "2-2-2", "N": n, "batched": True})
 
 

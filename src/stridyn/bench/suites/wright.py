@@ -144,7 +144,7 @@ def reference_case(n: int) -> Case:
     return Case(f"wright.eom.pinocchio_loop.n{n}",
                 f"reference_eom (Pinocchio CRBA+RNEA+Jacobian) in a Python loop over N={n} configurations",
                 _reference_setup(n), _loop_run, units=n, unit="config", params={"N": n},
-                repeats=5 if n >= 1000 else None)
+                repeats=5 if n >= 1000 else None, repeats_quick=3 if n >= 1000 else None)
 
 
 def raw_case(n: int) -> Case:
