@@ -38,6 +38,7 @@ def test_yourdfpy_and_pinocchio_agree_on_every_link_frame():
     wm = wright_model(params)
     model, data = wm.model, wm.model.createData()
     robot = wm.description.yourdfpy()
+    assert robot.validate()
     assert robot.actuated_joint_names == ["q1", "q2", "q3", "q4"]
     for _ in range(100):
         q = rng.uniform(-np.pi, np.pi, 4)
