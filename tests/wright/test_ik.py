@@ -208,3 +208,34 @@ def test_published_form_reports_a_truly_unreachable_target_as_unreachable():
     gap = np.hypot(2.0, params.L[0] + params.L[3]) - params.L[1] - params.L[2]  # foot angle 0, |X_d2| = 2 m
     with pytest.raises(UnreachableError, match=f"{gap:.6g} m"):
         kin.inverse_kinematics(params, [0.0, 2.0, 0.0], 0.0, form="published")
+
+
+def test_eq43_lines_symbolically():
+    """With X_d from eq 42 (sympy), lines 1 and 3 of eq 43 are identities, the corrected line 4 is an
+    identity, and the printed line 4 is off by exactly -(1 + sin 2 q1) b."""
+    import sympy as sp
+
+    q1, q2, q3, q4, L1, L2, L3, L4 = sp.symbols("q1 q2 q3 q4 L1 L2 L3 L4", real=True)
+    c, s = sp.cos, sp.sin
+    A10 = sp.Matrix([[0, 0, 1], [-s(q1), c(q1), 0], [-c(q1), -s(q1), 0]])  # eq 13
+
+    def A(qi):  # eq 15
+        return sp.Matrix([[c(qi), s(qi), 0], [-s(qi), c(qi), 0], [0, 0, 1]])
+
+    e = sp.Matrix([1, 0, 0])
+    X1, X2, X3 = A10.T * (L1 * e + A(q2).T * L2 * e + A(q2).T * A(q3).T * L3 * e
+                          + A(q2).T * A(q3).T * A(q4).T * L4 * e)  # eq 42
+
+    def zero(expr):
+        expr = sp.expand(sp.expand_trig(expr)).subs(c(q1) ** 2, 1 - s(q1) ** 2)
+        return sp.expand(expr) == 0
+
+    s234, c234 = s(q2 + q3 + q4), c(q2 + q3 + q4)
+    rho1_true, rho2_true = L2 * c(q2) + L3 * c(q2 + q3), L2 * s(q2) + L3 * s(q2 + q3)
+    b = rho2_true + L4 * s234
+    assert zero(s(q1) * X2 + c(q1) * X1)  # line 1, tan(q1) = -X_d1 / X_d2, times cos(q1) X_d2
+    assert zero(X3 - L1 - L4 * c234 - rho1_true)  # line 3
+    assert zero(c(q1) * X2 - s(q1) * X1 - L4 * s234 - rho2_true)  # line 4 corrected
+    printed = c(q1) * X1 - s(q1) * X2 - L4 * s234  # line 4 as printed
+    assert zero(printed - rho2_true + (1 + s(2 * q1)) * b)
+    assert not zero(printed - rho2_true)
