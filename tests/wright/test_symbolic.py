@@ -60,7 +60,7 @@ def derived():
     G = sp.Matrix(4, 3, lambda i, j: sp.diff(grad[i], (u[2], u[0], u[1])[j]))  # eq 18 order e13, e11, e12
     A = (R[3].T * foot.jacobian(q)).T  # F in foot-frame components
     args = (q, L, xc, m, *Imom)
-    return {name: sp.lambdify(args, M, "numpy") for name, M in (("H", H), ("B", B), ("G", G), ("A", A))}
+    return {name: sp.lambdify(args, M, "numpy", cse=True) for name, M in (("H", H), ("B", B), ("G", G), ("A", A))}
 
 
 def _points(n=15, seed=0):
