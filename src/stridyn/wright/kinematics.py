@@ -382,7 +382,9 @@ def inverse_kinematics(params: LegParameters, foot_position, foot_angle, *, bran
         InputError: wrong shapes or non-finite targets.
         UnknownOptionError: unknown ``form`` or ``branch``.
         UnreachableError: the target is outside the workspace (of the chosen branch); the message
-            gives the gap [m] and ``.value`` holds the gaps.
+            gives the gap [m] and ``.value`` holds the gaps. In a batch, one such target raises for
+            the whole call (the message names its index); :func:`inverse_kinematics_all` gives
+            per-target masks instead.
         SolverError: ``form="published"``, the target is reachable but the printed eq 43 misses it
             on every candidate (or on the requested one); the message gives the miss [m]. Use
             :func:`inverse_kinematics_all` to inspect the published candidates anyway.
@@ -411,7 +413,8 @@ def inverse_kinematics(params: LegParameters, foot_position, foot_angle, *, bran
     if not ok.all():
         i = int(np.flatnonzero(~ok)[0])
         Xi, phi_i = X.reshape(-1, 3)[i], phi.reshape(-1)[i]
-        where = "" if sol.q.ndim == 2 else f" (target {np.unravel_index(i, sol.q.shape[:-2])})"
+        where = "" if sol.q.ndim == 2 else \
+            f" (target {tuple(int(k) for k in np.unravel_index(i, sol.q.shape[:-2]))})"
         # the workspace is that of the corrected form; the published form can miss reachable targets
         reach = sol if form == "corrected" else _all(p, Xi, phi_i, "corrected")
         gaps = reach.gap.reshape(-1, len(BRANCHES))[i if form == "corrected" else 0]
