@@ -83,3 +83,93 @@ def test_static_html_animation(meshcat_page, tmp_path):
     blank = meshcat_page.screenshot(tmp_path / "empty.png")
     assert meshcat_page.changed(shot, blank).mean() > 0.005
     assert not meshcat_page.errors, meshcat_page.errors
+
+
+@pytest.fixture(scope="module")
+def strider():
+    from stridyn.strider.robot import Strider
+
+    return Strider()
+
+
+@pytest.fixture(scope="module")
+def table6_solutions(strider):
+    """The paper's 2-2-2 example (Table 6): sensed angles from the exact inverse displacement."""
+    from stridyn.strider.forward import forward_displacement
+    from stridyn.strider.inverse import inverse_displacement
+    from stridyn.strider.paper import PAPER_FEET, PAPER_POSE, TABLE6_UNSENSED
+    from stridyn.strider.sensing import sensed_from_angles
+
+    angles = inverse_displacement(strider, PAPER_POSE, PAPER_FEET)
+    return forward_displacement(strider, sensed_from_angles(angles, TABLE6_UNSENSED), PAPER_FEET).solutions
+
+
+def test_served_strider_on_its_footholds(meshcat_page, tmp_path, strider):
+    """STriDER at the paper's pose: feet on the footholds, support triangle and ground in the view."""
+    from stridyn.strider.paper import PAPER_FEET
+
+    with Scene(serve=True) as scene:
+        view = scenes.show_strider(scene, strider)
+        expected = _visual_positions(view)
+        objects = _by_path(meshcat_page.open(scene.url, min_objects=len(expected) + 8))
+        _assert_placed(objects, expected)
+        for i, foot in enumerate(PAPER_FEET):
+            np.testing.assert_allclose(objects[f"/meshcat/strider/footholds/{i}"]["position"], foot, atol=POS_TOL)
+            np.testing.assert_allclose(objects[f"/meshcat/strider/robot/visuals/leg{i + 1}_foot_0"]["position"],
+                                       foot, atol=1e-4)  # the robot's foot sphere sits on its foothold
+        for part in ("support_triangle/fill", "support_triangle/outline", "ground", "com/0", "com_projection"):
+            assert f"/meshcat/strider/{part}" in objects, part
+        with_robot = meshcat_page.screenshot(tmp_path / "strider_served.png")
+        scene.set_visible("strider/robot", False)
+        meshcat_page.wait_for("""() => !viewer.scene.getObjectByName("meshcat").getObjectByName("strider")
+                                     .getObjectByName("robot").visible""")
+        without = meshcat_page.screenshot(tmp_path / "strider_served_no_robot.png")
+    assert meshcat_page.changed(with_robot, without).mean() > 0.003
+    assert not meshcat_page.errors, meshcat_page.errors
+
+
+_MATERIAL_JS = """
+(path) => { const parts = path.split("/").filter(p => p);
+            let o = viewer.scene;  // child by child: getObjectByName would search the whole subtree
+            for (const p of parts) { o = o.children.find(c => c.name === p); if (!o) return null; }
+            const colors = []; o.traverse(c => { if (c.isMesh) colors.push(c.material.color.getHex()); });
+            return colors; }
+"""
+
+
+def test_static_table6_side_by_side_coloured_by_stability(meshcat_page, tmp_path, strider, table6_solutions):
+    from stridyn.viz.meshcat_viewer import COLORS
+
+    def rgb(hex_color: int) -> np.ndarray:
+        return np.array([(hex_color >> 16) & 255, (hex_color >> 8) & 255, hex_color & 255])
+
+    scene = Scene()
+    paths = scenes.show_solutions(scene, strider, table6_solutions)
+    html = scene.save_html(tmp_path / "table6.html")
+    n_geoms = len(strider.description.visual_model.geometryObjects)
+    objects = _by_path(meshcat_page.open(html.as_uri(), min_objects=len(paths) * (n_geoms + 6)))
+    for path, sol in zip(paths, table6_solutions):
+        colors = meshcat_page.page.evaluate(_MATERIAL_JS, f"/meshcat/{path}/robot/visuals")
+        want = 255 * np.array(COLORS["stable" if sol.stable else "unstable"][:3])
+        assert colors and all(np.abs(rgb(c) - want).max() <= 1 for c in colors), (path, colors)
+        assert objects[f"/meshcat/{path}/robot/visuals/body_0"]["visible"]
+    shot = meshcat_page.screenshot(tmp_path / "table6_side_by_side.png")
+    red = (shot[..., 0] > 150) & (shot[..., 1] < 90) & (shot[..., 2] < 90)
+    green = (shot[..., 1] > 120) & (shot[..., 0] < 100) & (shot[..., 2] < 110)
+    assert red.sum() > 50 and green.sum() > 50  # both kinds are visible to a person
+    assert not meshcat_page.errors, meshcat_page.errors
+
+
+def test_static_table6_stepped_shows_one_at_a_time(meshcat_page, tmp_path, strider, table6_solutions):
+    scene = Scene()
+    paths = scenes.show_solutions(scene, strider, table6_solutions, layout="stepped", seconds_per_solution=1.0)
+    html = scene.save_html(tmp_path / "table6_stepped.html")
+    meshcat_page.open(html.as_uri(), min_objects=20)
+    meshcat_page.page.evaluate("() => viewer.animator.pause()")
+    for k in range(len(paths)):
+        meshcat_page.page.evaluate("(t) => viewer.animator.seek(t)", k + 0.5)
+        visible = {p for p in paths
+                   if any(o["visible"] for o in meshcat_page.objects() if o["path"].startswith(f"/meshcat/{p}/robot/"))}
+        assert visible == {paths[k]}, (k, visible)
+    meshcat_page.screenshot(tmp_path / "table6_stepped.png")
+    assert not meshcat_page.errors, meshcat_page.errors

@@ -11,7 +11,7 @@ import signal
 import sys
 import threading
 
-from stridyn.errors import SensingError
+from stridyn.errors import SensingError, UnknownRobotError
 from stridyn.viz.server import ServerError
 
 #: ``--solutions`` case -> the joints left unsensed, as (leg, joint). 2-2-2 is the paper's Table 6.
@@ -29,7 +29,7 @@ def register(sub) -> None:
     p = sub.add_parser("view", help="show a robot in the browser (meshcat)",
                        description="Show a bundled robot in a meshcat scene: served on 127.0.0.1 until "
                                    "Ctrl-C / SIGTERM, or written as a self-contained HTML file (--html).")
-    p.add_argument("robot", choices=("wright", "strider"))
+    p.add_argument("robot", metavar="{wright,strider}", help="bundled robot to show")
     p.add_argument("--solutions", metavar="CASE",
                    help="strider: show every forward displacement solution of a sensing case at the paper's "
                         "pose (" + ", ".join(CASE_UNSENSED) + "; or the unsensed joints as LEG.JOINT,... "
@@ -64,6 +64,10 @@ def parse_case(text: str) -> tuple[tuple[int, int], ...]:
     return tuple(pairs)
 
 
+#: Robots ``stridyn view`` can show.
+ROBOTS = ("wright", "strider")
+
+
 def build_scene(args, scene) -> str:
     """Fill ``scene`` as the arguments ask; return a one-line description."""
     from stridyn.viz import scenes
@@ -76,7 +80,9 @@ def build_scene(args, scene) -> str:
             n = len(scenes.animate_wright_ik(scene))
             return f"Wright leg following an IK stepping path ({n} frames)"
         return "Wright leg"
-    from stridyn.strider import Strider, forward_displacement, inverse_displacement
+    from stridyn.strider.forward import forward_displacement
+    from stridyn.strider.inverse import inverse_displacement
+    from stridyn.strider.robot import Strider
     from stridyn.strider.paper import PAPER_FEET, PAPER_POSE
     from stridyn.strider.sensing import sensed_from_angles
 
@@ -92,12 +98,16 @@ def build_scene(args, scene) -> str:
     scenes.show_solutions(scene, robot, result, PAPER_FEET, layout=args.layout)
     stable = sum(s.stable for s in result.solutions)
     total = f" of {result.n_total}" if result.n_total is not None else ""
-    return (f"STriDER {result.case} forward displacement: {len(result.solutions)} real solutions{total}, "
+    n = len(result.solutions)
+    return (f"STriDER {result.case} forward displacement: {n} real solution{'s' if n != 1 else ''}{total}, "
             f"{stable} stable")
 
 
 def run(args) -> int:
     from stridyn.viz.meshcat_viewer import Scene
+
+    if args.robot not in ROBOTS:  # checked here, not by argparse, so the error is one line
+        raise UnknownRobotError(f"unknown robot {args.robot!r}: stridyn view shows {', '.join(ROBOTS)}", args.robot)
 
     if args.html:
         scene = Scene()

@@ -82,7 +82,7 @@ def _equal_axes(ax, points: np.ndarray, pad: float = 0.1) -> None:
 # --- errata ----------------------------------------------------------------------------------------
 
 def errata_figure(records_by_paper: Mapping[str, Sequence], path: str | Path) -> Path:
-    """Bar chart of ``max_abs_error`` per published entry (log scale), one panel per paper.
+    """Bar chart of ``max_abs_error`` per published entry (log scale), one panel per paper, side by side.
 
     Bars are coloured by status (ok green, wrong red, missing grey); an error below
     :data:`ERROR_FLOOR` or without a number is drawn at the floor and marked.
@@ -98,10 +98,9 @@ def errata_figure(records_by_paper: Mapping[str, Sequence], path: str | Path) ->
     papers = [(name, list(recs)) for name, recs in records_by_paper.items() if recs]
     if not papers:
         raise InputError("errata_figure needs at least one non-empty list of records", records_by_paper)
-    heights = [max(2.5, 0.16 * len(recs) + 1.0) for _, recs in papers]
-    fig, axes = plt.subplots(len(papers), 1, figsize=(9, sum(heights)), squeeze=False,
-                             gridspec_kw={"height_ratios": heights})
-    for ax, (name, recs) in zip(axes[:, 0], papers):
+    height = max(3.0, 0.13 * max(len(recs) for _, recs in papers) + 1.2)
+    fig, axes = plt.subplots(1, len(papers), figsize=(6.0 * len(papers), height), squeeze=False)
+    for ax, (name, recs) in zip(axes[0], papers):
         errs = np.array([r.max_abs_error if isinstance(r.max_abs_error, (int, float))
                          and math.isfinite(r.max_abs_error) else np.nan for r in recs], dtype=float)
         shown = np.where(np.isnan(errs) | (errs < ERROR_FLOOR), ERROR_FLOOR, errs)
@@ -117,7 +116,7 @@ def errata_figure(records_by_paper: Mapping[str, Sequence], path: str | Path) ->
         n_wrong = sum(r.status == "wrong" for r in recs)
         n_missing = sum(r.status == "missing" for r in recs)
         ax.set_title(f"{name}: {len(recs)} entries, {n_wrong} wrong, {n_missing} missing", fontsize=9)
-        ax.set_xlabel("max |published - Pinocchio| over the samples (units of the entry)", fontsize=8)
+        ax.set_xlabel("max |published - reference| over the samples\n(units of the entry)", fontsize=8)
         ax.grid(axis="x", which="major", alpha=0.3)
     handles = [plt.Rectangle((0, 0), 1, 1, color=c) for c in _STATUS_COLOR.values()]
     axes[0, 0].legend(handles, list(_STATUS_COLOR), loc="lower right", fontsize=7)

@@ -29,6 +29,7 @@ COLORS = {
     "stable": (0.20, 0.70, 0.30, 1.0),
     "unstable": (0.85, 0.25, 0.20, 1.0),
     "ground": (0.85, 0.85, 0.80, 1.0),
+    "ground_see_through": (0.85, 0.85, 0.80, 0.55),
     "foothold": (0.10, 0.10, 0.10, 1.0),
     "triangle": (0.95, 0.70, 0.10, 0.45),
     "path": (0.10, 0.35, 0.90, 1.0),
@@ -205,15 +206,19 @@ class Scene:
         return view
 
     # -- markers ---------------------------------------------------------------------------------
-    def add_ground(self, size: float = 4.0, *, z: float = 0.0, name: str = "ground", color="ground") -> None:
-        """A thin square slab whose top face is the plane ``z`` [m], side ``size`` [m]."""
+    def add_ground(self, size: float = 4.0, *, z: float = 0.0, center=(0.0, 0.0), name: str = "ground",
+                   color="ground") -> None:
+        """A thin square slab of side ``size`` [m] centred on ``center`` (x, y) [m], whose top face is
+        the plane ``z`` [m]."""
         import meshcat.geometry as mg
 
         size = as_positive(size, "size")
         z = float(as_float_array(z, "z", ()))
+        center = as_float_array(center, "center", (2,))
         thickness = 0.01
         self[name].set_object(mg.Box([size, size, thickness]), _material(color))
         T = np.eye(4)
+        T[:2, 3] = center
         T[2, 3] = z - thickness / 2
         self[name].set_transform(T)
 

@@ -180,7 +180,7 @@ def strider_q(robot, pose, angles) -> np.ndarray:
 
 def show_strider(scene: Scene, robot=None, pose=None, angles=None, feet=None, *, name: str = "strider",
                  color=None, offset=(0.0, 0.0, 0.0), frames: bool = False, ground: bool = True,
-                 camera: bool = True) -> RobotView:
+                 camera: bool = True, ground_color="ground") -> RobotView:
     """STriDER standing on its footholds: the robot, the ground, the footholds, the support triangle
     and the projection of the centre of mass on the ground.
 
@@ -196,6 +196,7 @@ def show_strider(scene: Scene, robot=None, pose=None, angles=None, feet=None, *,
         frames: show the joint frames.
         ground: draw a ground tile under the feet.
         camera: aim the camera at this robot.
+        ground_color: colour of the tile (``"ground_see_through"`` shows a body below the ground).
 
     Returns:
         The :class:`RobotView` (its configuration includes ``offset``).
@@ -207,7 +208,7 @@ def show_strider(scene: Scene, robot=None, pose=None, angles=None, feet=None, *,
     pose = PAPER_POSE if pose is None else pose
     feet = np.array(PAPER_FEET if feet is None else as_float_array(feet, "feet", (3, 3)))
     if angles is None:
-        from stridyn.strider import inverse_displacement
+        from stridyn.strider.inverse import inverse_displacement
 
         angles = inverse_displacement(robot, pose, feet, elbow="down")
     offset = as_float_array(offset, "offset", (3,))
@@ -218,7 +219,8 @@ def show_strider(scene: Scene, robot=None, pose=None, angles=None, feet=None, *,
         view.show_frames(True, axis_length=0.12)
     placed = feet + offset
     if ground:
-        scene.add_ground(3.0, z=float(np.min(placed[:, 2])) - 0.002, name=f"{name}/ground")
+        scene.add_ground(3.0, z=float(np.min(placed[:, 2])) - 0.002, center=placed[:, :2].mean(axis=0),
+                         name=f"{name}/ground", color=ground_color)
         scene.hide_grid()
     scene.add_points(f"{name}/footholds", placed, radius=0.035)
     scene.add_polygon(f"{name}/support_triangle", placed + [0.0, 0.0, 0.003])
@@ -265,13 +267,17 @@ def show_solutions(scene: Scene, robot, result, feet=None, *, layout: str = "sid
     for k, (sol, off) in enumerate(zip(solutions, offsets), start=1):
         path = f"solutions/{k}"
         show_strider(scene, robot, sol.pose, sol.angles, feet, name=path, offset=off,
-                     color="stable" if sol.stable else "unstable", ground=layout == "side_by_side" or k == 1,
-                     camera=False)
+                     color="stable" if sol.stable else "unstable", ground=layout == "side_by_side",
+                     camera=False, ground_color="ground_see_through")
         paths.append(path)
     if layout == "side_by_side":
         span = float(np.ptp(offsets[:, 0])) + spacing
-        scene.set_camera([0.0, -1.15 * span - 2.0, 0.55 * span + 1.5], target=(0.0, 0.0, 0.4))
-    else:
+        scene.set_camera([0.0, -0.7 * span, 0.45 * span], target=(0.0, 0.0, 0.3))
+    else:  # one ground for all: it must not blink with the solutions
+        feet_arr = np.asarray(feet, dtype=float)
+        scene.add_ground(3.0, z=float(feet_arr[:, 2].min()) - 0.002, center=feet_arr[:, :2].mean(axis=0),
+                         name="solutions_ground", color="ground_see_through")
+        scene.hide_grid()
         _step_through(scene, paths, seconds_per_solution)
         scene.set_camera([3.2, -3.6, 2.4], target=(0.0, 0.0, 0.6))
     return paths

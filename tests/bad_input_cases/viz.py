@@ -1,0 +1,60 @@
+"""Bad inputs of stridyn.viz, ``stridyn view`` and ``stridyn reproduce``."""
+
+import numpy as np
+
+from bad_input_cases import Case, CliCase
+from stridyn.errors import InputError, SensingError, UnknownOptionError
+from stridyn.viz import MeshcatServer, Scene, scenes
+
+
+def _wright_scene():
+    scene = Scene()
+    return scene, scene.add_robot(scenes.wright_description(), "w")
+
+
+def _bad_quaternion():
+    scene, view = _wright_scene()
+    q = view.q.copy()
+    q[3:7] = [0.0, 0.0, 0.0, 3.0]
+    view.display(q)
+
+
+CASES = [
+    Case("viz.display.wrong-shape", lambda: _wright_scene()[1].display(np.zeros(3)), InputError, "(11,)"),
+    Case("viz.display.nan", lambda: _wright_scene()[1].display(np.full(11, np.nan)), InputError, "nan"),
+    Case("viz.display.quaternion", _bad_quaternion, InputError, "3.0"),
+    Case("viz.frames.unknown", lambda: _wright_scene()[1].show_frames(True, frames=["nosuchframe"]), InputError,
+         "nosuchframe"),
+    Case("viz.add_robot.duplicate", lambda: _wright_scene()[0].add_robot(scenes.wright_description(), "w"),
+         InputError, "'w'"),
+    Case("viz.animate.unknown-robot", lambda: _wright_scene()[0].animate({"ghost": np.zeros((2, 11))}), InputError,
+         "ghost"),
+    Case("viz.points.shape", lambda: Scene().add_points("p", [[0.0, 1.0]]), InputError, "points"),
+    Case("viz.color.unknown", lambda: Scene().add_points("p", [[0, 0, 0]], color="mauve"), InputError, "mauve"),
+    Case("viz.camera.degenerate", lambda: Scene().set_camera([1, 2, 3], target=[1, 2, 3]), InputError, "[1.0, 2.0, 3.0]"),
+    Case("viz.html.missing-folder", lambda: Scene().save_html("/nonexistent-dir/scene.html"), InputError,
+         "/nonexistent-dir/scene.html"),
+    Case("viz.server.port", lambda: MeshcatServer(port=70000), InputError, "70000"),
+    Case("viz.server.host", lambda: MeshcatServer(host="bad host"), InputError, "bad host"),
+    Case("viz.solutions.layout", lambda: scenes.show_solutions(Scene(), None, [object()], layout="spiral"),
+         UnknownOptionError, "spiral"),
+    Case("viz.ik_path.samples", lambda: scenes.wright_ik_path(n=1), InputError, "1"),
+    Case("viz.view.case", lambda: __import__("stridyn.cli.view", fromlist=["parse_case"]).parse_case("9-9-9"),
+         SensingError, "9-9-9"),
+]
+
+CLI_CASES = [
+    CliCase("cli.view.unknown-robot", ("view", "nosuchrobot"), "nosuchrobot"),
+    CliCase("cli.view.unknown-case", ("view", "strider", "--solutions", "9-9-9", "--html", "/tmp/never.html"),
+            "9-9-9"),
+    CliCase("cli.view.leg-unsensed", ("view", "strider", "--solutions", "1.2,1.3,1.4", "--html", "/tmp/never.html"),
+            "leg 1"),
+    CliCase("cli.view.solutions-wright", ("view", "wright", "--solutions", "2-2-2", "--html", "/tmp/never.html"),
+            "strider only"),
+    CliCase("cli.view.unwritable-html", ("view", "wright", "--html", "/nonexistent-dir/w.html"),
+            "/nonexistent-dir/w.html"),
+    CliCase("cli.view.bad-port", ("view", "wright", "--no-browser", "--port", "99999"), "99999"),
+    CliCase("cli.reproduce.unwritable-json", ("reproduce", "--quick", "--json", "/nonexistent-dir/r.json"),
+            "/nonexistent-dir/r.json"),
+]
+CASES = CASES + CLI_CASES
