@@ -17,13 +17,13 @@ import numpy as np
 import pinocchio as pin
 
 from stridyn._validation import as_float_array, check_option
-from stridyn.errors import SensingError, SolverError
+from stridyn.errors import InputError, SensingError, SolverError
 from stridyn.strider import numeric
 from stridyn.strider.inverse import wrap_angle
 from stridyn.strider.kinematics import feet_in_body
-from stridyn.strider.pose import BodyPose, rigid_fit
+from stridyn.strider.pose import BodyPose, rigid_fit, triangle_frame
 from stridyn.strider.sensing import SensingPattern, classify
-from stridyn.strider.stability import evaluate
+from stridyn.strider.stability import reports as stability_reports
 from stridyn.strider.tripod import Tripod
 
 METHODS = ("auto", "numeric", "analytic", "3-3-3")
@@ -80,80 +80,155 @@ class ForwardResult:
     pattern: SensingPattern
 
 
-class _Context:
-    """Per-(robot, feet, pattern) scratch for :func:`finalize`: tripod constraints, index sets."""
-
-    def __init__(self, robot, pattern: SensingPattern, feet: np.ndarray, tripod: Tripod | None = None):
-        self.robot = robot
-        self.tripod = tripod if tripod is not None else Tripod(robot, feet)
-        self.feet = self.tripod.feet
-        unsensed = [(leg, j) for leg in (1, 2, 3) for j in pattern.unsensed[leg]]
-        self.unknown_v = np.array(list(range(6)) + [int(robot.idx_v[leg - 1, j - 2]) for leg, j in unsensed],
-                                  dtype=int)
-
-
-def _sort_key(sol: Solution):
-    return tuple(np.round(sol.angles.ravel(), 9)) + tuple(np.round(sol.pose.translation, 9))
+def _unknown_v(robot, pattern: SensingPattern) -> np.ndarray:
+    """Velocity columns that move while polishing: the free flyer and the unsensed joints."""
+    return np.array(list(range(6)) + [int(robot.idx_v[leg - 1, j - 2]) for leg, j in numeric.unknowns(pattern)],
+                    dtype=int)
 
 
 def finalize(robot, pattern: SensingPattern, feet, candidate_angles, *, tripod: Tripod | None = None,
-             residual_tol: float = RESIDUAL_TOL, polish_iter: int = 8) -> list[Solution]:
+             residual_tol: float = RESIDUAL_TOL, polish_iter: int = 4) -> list[Solution]:
     """Verified, polished, de-duplicated solutions from candidate joint angles.
+
+    Pipeline: the sensed angles are re-imposed, the unsensed ones polished by a few Gauss-Newton steps
+    on the loop-closure (side-length) equations (:func:`stridyn.strider.numeric.newton`), the pose is
+    recovered from the body-frame feet (eqs 9-10, :func:`~stridyn.strider.pose.rigid_fit`), and every
+    candidate is then evaluated on the Pinocchio tripod constraints; one whose Pinocchio residual is
+    still above 1e-12 m gets Gauss-Newton steps on those constraints (sensed joints locked) before the
+    residual test. :func:`finalize_batch` does the same for many stances at once.
 
     Args:
         robot: the :class:`~stridyn.strider.robot.Strider`.
         pattern: the sensing pattern (its sensed joints stay locked while polishing).
         feet: (3, 3) footholds in the ground frame [m].
         candidate_angles: (n, 3, 3) or list of (3, 3) joint angles [rad] (sensed and solved).
-        tripod: a :class:`Tripod` on the same feet to reuse (built if omitted).
+        tripod: a :class:`Tripod` to reuse (its anchors are moved to ``feet``; built if omitted).
         residual_tol: largest accepted foot error after polishing [m]; raise it for noisy redundant
             sensing, where the feet cannot all be matched exactly.
-        polish_iter: Gauss-Newton iterations at most per candidate.
+        polish_iter: Gauss-Newton iterations at most per candidate (each stage).
 
     Returns:
         Solutions with ``residual <= residual_tol``, no two the same pose, sorted by angles then position.
+        Joint-space twins (one pose reached by two sets of unsensed angles, e.g. (Θ2, Θ3) and
+        (Θ2 + pi, ...) when the unsensed pair intersects) count once: the first in the sort order is kept.
 
     Raises:
         DegenerateGeometryError: collinear or coincident footholds (or candidate feet).
         InputError: bad shapes.
     """
-    ctx = _Context(robot, pattern, as_float_array(feet, "feet", (3, 3)), tripod)
     cands = np.asarray(candidate_angles, dtype=float).reshape(-1, 3, 3)
+    feet = as_float_array(feet, "feet", (3, 3))
+    return finalize_batch(robot, pattern, feet[None], cands, np.zeros(len(cands), dtype=int), tripod=tripod,
+                          residual_tol=residual_tol, polish_iter=polish_iter)[0]
+
+
+def finalize_batch(robot, pattern: SensingPattern, feet, candidate_angles, owner, *, tripod: Tripod | None = None,
+                   residual_tol: float = RESIDUAL_TOL, polish_iter: int = 4) -> list[list[Solution]]:
+    """:func:`finalize` for many stances of one sensing pattern, numpy work batched over all candidates.
+
+    Args:
+        robot: the robot.
+        pattern: the sensing pattern; its sensed angles are used for every stance unless the candidates
+            carry their own (they are re-imposed from ``candidate_angles`` themselves: each candidate's
+            sensed entries are kept as given).
+        feet: (N, 3, 3) footholds per stance, ground frame [m].
+        candidate_angles: (M, 3, 3) candidates of all stances [rad].
+        owner: (M,) stance index of each candidate.
+        tripod, residual_tol, polish_iter: as :func:`finalize`.
+
+    Returns:
+        N lists of solutions, one per stance.
+    """
+    feet = as_float_array(feet, "feet", (3, 3), batch=True).reshape(-1, 3, 3)
+    n_st = len(feet)
+    cands = np.asarray(candidate_angles, dtype=float)
     if cands.size == 0:
-        return []
-    cands = as_float_array(cands, "candidate_angles", (3, 3), batch=True)
-    body = feet_in_body(robot.geometry, cands)
-    R, p = rigid_fit(body, np.broadcast_to(ctx.feet, body.shape))          # eqs 9-10, batched
-    nq = robot.model.nq
-    q = np.zeros((len(cands), nq))
+        triangle_frame(feet)
+        return [[] for _ in range(n_st)]
+    cands = as_float_array(cands.reshape(-1, 3, 3), "candidate_angles", (3, 3), batch=True).copy()
+    owner = np.asarray(owner, dtype=int).reshape(-1)
+    if owner.shape != (len(cands),) or owner.min() < 0 or owner.max() >= n_st:
+        raise InputError(f"owner must give a stance index in [0, {n_st}) for each of the {len(cands)} candidates, "
+                         f"got {owner!r}", owner)
+    triangle_frame(feet)                                                   # degenerate footholds
+    if n_st == 1:
+        for (leg, j), val in pattern.sensed.items():
+            cands[:, leg - 1, j - 2] = val                                 # sensed joints are locked
+    geom, model = robot.geometry, robot.model
+    tr = tripod if tripod is not None else Tripod(robot, feet[0])
+    unknown = numeric.unknowns(pattern)
+    unknown_v = _unknown_v(robot, pattern)
+    if unknown:
+        cols = [(leg - 1, j - 2) for leg, j in unknown]
+        u = np.stack([cands[:, i, j] for i, j in cols], axis=1)
+        u, _ = numeric.newton(geom, pattern, numeric.side_lengths(feet)[owner], u, max_iter=polish_iter,
+                              stall=False, sensed=cands)
+        for k, (i, j) in enumerate(cols):
+            cands[:, i, j] = u[:, k]
+    cands = wrap_angle(cands)
+    body = feet_in_body(geom, cands)
+    R, p = rigid_fit(body, feet[owner])                                    # eqs 9-10, batched
+    m = len(cands)
+    q = np.zeros((m, model.nq))
     q[:, :3] = p
-    for k in range(len(cands)):
-        q[k, 3:7] = pin.Quaternion(R[k]).coeffs()
     q[:, robot.idx_q] = cands
-    out: list[Solution] = []
-    tr = ctx.tripod
-    for k in range(len(cands)):
-        qk, res, _ = tr.solve(q[k], ctx.unknown_v, max_iter=polish_iter)
-        if not res <= residual_tol:
+    errs = np.empty((m, 9))
+    jacs = np.empty((m, 9, len(unknown_v)))
+    coms = np.empty((m, 3))
+    data = tr.data
+    current = -1
+    for k in np.argsort(owner, kind="stable"):
+        if owner[k] != current:
+            current = int(owner[k])
+            if tripod is not None or current != 0 or not np.array_equal(tr.feet, feet[current]):
+                tr.set_feet(feet[current], check=False)
+        q[k, 3:7] = pin.Quaternion(R[k]).coeffs()
+        e, J = tr.errors_and_jacobian(q[k])
+        if np.abs(e).max() > 1e-12:
+            q[k], _, _ = tr.solve(q[k], unknown_v, max_iter=polish_iter)
+            q[k, robot.idx_q] = wrap_angle(q[k, robot.idx_q])
+            e, J = tr.errors_and_jacobian(q[k])
+        errs[k], jacs[k] = e, J[:, unknown_v]
+        coms[k] = pin.centerOfMass(model, data, pin.KinematicLevel.POSITION, False)
+    residual = np.linalg.norm(errs.reshape(m, 3, 3), axis=2).max(axis=1)
+    ok = residual <= residual_tol
+    smin = np.full(m, np.nan)
+    if ok.any():
+        smin[ok] = np.linalg.svd(jacs[ok], compute_uv=False).min(axis=1)
+    out: list[list[Solution]] = [[] for _ in range(n_st)]
+    for st in range(n_st):
+        idx = np.flatnonzero(ok & (owner == st))
+        if idx.size == 0:
             continue
-        qk[robot.idx_q] = wrap_angle(qk[robot.idx_q])
-        e, J = tr.errors_and_jacobian(qk)
-        res = float(np.sqrt((e.reshape(3, 3) ** 2).sum(axis=1).max()))
-        smin = float(np.linalg.svd(J[:, ctx.unknown_v], compute_uv=False).min())
-        pose = BodyPose(pin.Quaternion(qk[6], *qk[3:6]).normalized().toRotationMatrix(), qk[:3])
-        rep = evaluate(robot, qk, ctx.feet, data=tr.data)
-        sol = Solution(qk[robot.idx_q].copy(), pose, res, smin, rep.stable, list(rep.reasons), qk,
-                       {"body_height": rep.body_height, "body_margin": rep.body_margin,
-                        "com_margin": rep.com_margin})
-        out.append(sol)
-    # joint-space twins (one pose reached by two sets of unsensed angles, e.g. (Θ2, Θ3) and
-    # (Θ2 + pi, ...) in the sphere subcase) are one solution: keep the first in the sort order
-    out.sort(key=_sort_key)
-    unique: list[Solution] = []
-    for sol in out:
-        if all(u.pose.distance(sol.pose) >= DUPLICATE_TOL for u in unique):
-            unique.append(sol)
-    return unique
+        keys = np.round(np.concatenate([q[idx][:, robot.idx_q].reshape(-1, 9), q[idx, :3]], axis=1), 9)
+        idx = idx[np.lexsort(keys.T[::-1])]                             # by angles, then position
+        reps = stability_reports(q[idx, :3], coms[idx], feet[st])
+        sols = []
+        for rep, k in zip(reps, idx):
+            quat = q[k, 3:7] / np.linalg.norm(q[k, 3:7])
+            pose = BodyPose._trusted(pin.Quaternion(quat[3], *quat[:3]).toRotationMatrix(), q[k, :3])
+            sols.append(Solution(q[k, robot.idx_q].copy(), pose, float(residual[k]), float(smin[k]), rep.stable,
+                                 list(rep.reasons), q[k].copy(),
+                                 {"body_height": rep.body_height, "body_margin": rep.body_margin,
+                                  "com_margin": rep.com_margin}))
+        out[st] = _unique(sols)
+    return out
+
+
+def _unique(sols: list[Solution]) -> list[Solution]:
+    """Drop solutions whose pose repeats an earlier one (:meth:`BodyPose.distance` < DUPLICATE_TOL)."""
+    if len(sols) < 2:
+        return sols
+    R = np.stack([s.pose.rotation for s in sols])
+    p = np.stack([s.pose.translation for s in sols])
+    dp = np.linalg.norm(p[:, None] - p[None], axis=-1)
+    cos = (np.einsum("aij,bij->ab", R, R) - 1.0) / 2.0                  # trace(Ra^T Rb) = 1 + 2 cos
+    dist = dp + np.arccos(np.clip(cos, -1.0, 1.0))
+    keep = []
+    for i in range(len(sols)):
+        if all(dist[i, k] >= DUPLICATE_TOL for k in keep):
+            keep.append(i)
+    return [sols[i] for i in keep]
 
 
 def _analytic_module():

@@ -112,12 +112,14 @@ def dh_matrix(a: float, alpha: float, d: float, theta: np.ndarray) -> np.ndarray
     theta = np.asarray(theta, dtype=float)
     ct, st = np.cos(theta), np.sin(theta)
     ca, sa = math.cos(alpha), math.sin(alpha)
-    A = np.zeros(theta.shape + (4, 4))
-    A[..., 0, 0], A[..., 0, 1], A[..., 0, 2], A[..., 0, 3] = ct, -st * ca, st * sa, a * ct
-    A[..., 1, 0], A[..., 1, 1], A[..., 1, 2], A[..., 1, 3] = st, ct * ca, -ct * sa, a * st
-    A[..., 2, 1], A[..., 2, 2], A[..., 2, 3] = sa, ca, d
-    A[..., 3, 3] = 1.0
-    return A
+    A = np.zeros(theta.shape + (16,))
+    # row-major entries of [[ct, -st ca, st sa, a ct], [st, ct ca, -ct sa, a st], [0, sa, ca, d], [0, 0, 0, 1]]
+    A[..., 0], A[..., 4] = ct, st
+    A[..., 1], A[..., 5] = -ca * st, ca * ct
+    A[..., 2], A[..., 6] = sa * st, -sa * ct
+    A[..., 3], A[..., 7] = a * ct, a * st
+    A[..., 9], A[..., 10], A[..., 11], A[..., 15] = sa, ca, d, 1.0
+    return A.reshape(theta.shape + (4, 4))
 
 
 def hip_frame(geom: StriderGeometry, leg: int) -> np.ndarray:
@@ -179,10 +181,33 @@ def foot_in_body(geom: StriderGeometry, leg: int, angles, dh: tuple[DHRow, ...] 
     return leg_frames(geom, leg, angles, dh)[..., 3, :3, 3]
 
 
+def all_leg_frames(geom: StriderGeometry, angles: np.ndarray, dh: tuple[DHRow, ...] | None = None) -> np.ndarray:
+    """DH frames 1i..4i of all three legs at once (the legs are one more batch axis).
+
+    Args:
+        geom: the geometry.
+        angles: (..., 3, 3) rows legs 1-3, columns Θ2, Θ3, Θ4 [rad] (not validated: hot path).
+        dh: DH table (default corrected).
+
+    Returns:
+        (..., 3, 4, 4, 4): ``[..., leg - 1, k]`` is frame (k+1)i of that leg in the body frame.
+    """
+    dh = dh or dh_corrected(geom)
+    H = np.stack([rotator_frame(geom, leg, dh) for leg in LEGS])           # (3, 4, 4)
+    out = np.empty(angles.shape[:-1] + (4, 4, 4))
+    H = np.broadcast_to(H, angles.shape[:-1] + (4, 4))
+    out[..., 0, :, :] = H
+    for k in range(3):
+        row = dh[k + 1]
+        H = H @ dh_matrix(row.a, row.alpha, row.d, angles[..., k] + row.theta_offset)
+        out[..., k + 1, :, :] = H
+    return out
+
+
 def feet_in_body(geom: StriderGeometry, angles, dh: tuple[DHRow, ...] | None = None) -> np.ndarray:
     """All three feet in the body frame: ``angles`` (..., 3, 3) rows legs 1-3 -> (..., 3, 3) [m]."""
     angles = as_float_array(angles, "angles", (3, 3), batch=True)
-    return np.stack([foot_in_body(geom, leg, angles[..., leg - 1, :], dh) for leg in LEGS], axis=-2)
+    return all_leg_frames(geom, angles, dh)[..., 3, :3, 3]
 
 
 def joint_axes_in_body(geom: StriderGeometry, leg: int, angles,

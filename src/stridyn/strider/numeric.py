@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from stridyn.strider.kinematics import LEGS, StriderGeometry, leg_frames
+from stridyn.strider.kinematics import LEGS, StriderGeometry, all_leg_frames
 from stridyn.strider.sensing import SensingPattern
 
 #: Starts per unsensed-angle count (grid points per axis ** n_unsensed).
@@ -35,10 +35,15 @@ def unknowns(pattern: SensingPattern) -> list[tuple[int, int]]:
     return [(leg, j) for leg in LEGS for j in pattern.unsensed[leg]]
 
 
-def _angles(pattern: SensingPattern, u: np.ndarray, unk: list[tuple[int, int]]) -> np.ndarray:
-    th = np.zeros(u.shape[:-1] + (3, 3))
-    for (leg, j), val in pattern.sensed.items():
-        th[..., leg - 1, j - 2] = val
+def _angles(pattern: SensingPattern, u: np.ndarray, unk: list[tuple[int, int]],
+            base: np.ndarray | None = None) -> np.ndarray:
+    """Full (S, 3, 3) angles: the sensed ones (from ``base`` per start, else the pattern), then u."""
+    if base is not None:
+        th = np.array(base, dtype=float)
+    else:
+        th = np.zeros(u.shape[:-1] + (3, 3))
+        for (leg, j), val in pattern.sensed.items():
+            th[..., leg - 1, j - 2] = val
     for k, (leg, j) in enumerate(unk):
         th[..., leg - 1, j - 2] = u[..., k]
     return th
@@ -46,28 +51,27 @@ def _angles(pattern: SensingPattern, u: np.ndarray, unk: list[tuple[int, int]]) 
 
 def _feet_and_jacobian(geom: StriderGeometry, th: np.ndarray, unk):
     """Body-frame feet (S, 3, 3) and dP_leg/du_k (S, 3, n_u, 3) for the unknown angles."""
-    S = th.shape[0]
-    feet = np.empty((S, 3, 3))
-    dP = np.zeros((S, 3, len(unk), 3))
-    moving = {leg for leg, _ in unk}
-    # a fully sensed leg is the same for every start: compute it once
-    frames = [leg_frames(geom, leg, th[:, leg - 1] if leg in moving else th[:1, leg - 1]) for leg in LEGS]
-    for leg in LEGS:
-        feet[:, leg - 1] = frames[leg - 1][:, 3, :3, 3]
+    F = all_leg_frames(geom, th)                                  # (S, 3 legs, 4 frames, 4, 4)
+    feet = F[:, :, 3, :3, 3]
+    dP = np.zeros(th.shape[:1] + (3, len(unk), 3))
     for k, (leg, j) in enumerate(unk):
-        F = frames[leg - 1][:, j - 2]          # joint j turns about z of DH frame j-1 (index j-2)
-        dP[:, leg - 1, k] = np.cross(F[:, :3, 2], feet[:, leg - 1] - F[:, :3, 3])
+        Fj = F[:, leg - 1, j - 2]            # joint j turns about z of DH frame j-1 (index j-2)
+        w, r = Fj[:, :3, 2], feet[:, leg - 1] - Fj[:, :3, 3]
+        dP[:, leg - 1, k, 0] = w[:, 1] * r[:, 2] - w[:, 2] * r[:, 1]
+        dP[:, leg - 1, k, 1] = w[:, 2] * r[:, 0] - w[:, 0] * r[:, 2]
+        dP[:, leg - 1, k, 2] = w[:, 0] * r[:, 1] - w[:, 1] * r[:, 0]
     return feet, dP
 
 
 def _equations(feet: np.ndarray, dP: np.ndarray, d: np.ndarray):
-    """Side-length equations g (S, 3) [m] (``|P_i - P_j| - d_ij``) and their Jacobian (S, 3, n_u)."""
+    """Side-length equations g (S, 3) [m] (``|P_i - P_j| - d_ij``, d (3,) or (S, 3)) and their Jacobian
+    (S, 3, n_u)."""
     g = np.empty(feet.shape[:1] + (3,))
     J = np.empty(feet.shape[:1] + (3, dP.shape[2]))
     for r, (i, j) in enumerate(_PAIRS):
         diff = feet[:, i] - feet[:, j]
         dist = np.linalg.norm(diff, axis=-1)
-        g[:, r] = dist - d[r]
+        g[:, r] = dist - d[..., r]
         J[:, r] = np.einsum("sd,skd->sk", diff, dP[:, i] - dP[:, j]) / np.maximum(dist, 1e-12)[:, None]
     return g, J
 
@@ -82,6 +86,69 @@ def starts(n_unknown: int, grid: int | None = None) -> np.ndarray:
     # a small irrational shear per axis so no start sits on a symmetry plane of the problem
     pts = np.stack([g.ravel() for g in mesh], axis=-1)
     return pts + 0.0137 * np.arange(1, n_unknown + 1)
+
+
+def side_lengths(feet: np.ndarray) -> np.ndarray:
+    """Foothold triangle sides d_12, d_23, d_31 [m] of (..., 3, 3) footholds -> (..., 3)."""
+    feet = np.asarray(feet, dtype=float)
+    return np.linalg.norm(feet - feet[..., [1, 2, 0], :], axis=-1)
+
+
+def newton(geom: StriderGeometry, pattern: SensingPattern, d: np.ndarray, u: np.ndarray, *, max_iter: int = 60,
+           stall: bool = True, sensed: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Damped Gauss-Newton on the side-length equations from many starts at once.
+
+    Args:
+        geom: the geometry.
+        pattern: sensing pattern (sensed angles fixed).
+        d: (3,) or (S, 3) foothold triangle sides [m] (:func:`side_lengths`), per start if 2-D.
+        u: (S, n_unknown) start values of the unsensed angles [rad] (:func:`unknowns` order).
+        max_iter: iterations at most.
+        stall: drop starts stuck at a non-zero local minimum (see :data:`STALL_EVERY`).
+        sensed: optional (S, 3, 3) angles whose sensed entries are used per start (default: the
+            pattern's sensed values for every start).
+
+    Returns:
+        ``(u, cost)``: the final angles (S, n_unknown) [rad] and largest side-length error (S,) [m].
+    """
+    unk = unknowns(pattern)
+    u = np.array(u, dtype=float)
+    d = np.broadcast_to(np.asarray(d, dtype=float), (len(u), 3))
+    active = np.ones(len(u), dtype=bool)
+    lam = 1e-9 * np.ones(len(u)) if not stall else np.full(len(u), 1e-6)
+    eye = np.eye(len(unk))
+    checkpoint = np.full(len(u), np.inf)   # cost at the last progress check
+    cost_all = np.full(len(u), np.inf)
+    for it in range(max_iter + 1):
+        idx = np.flatnonzero(active)
+        if idx.size == 0:
+            break
+        th = _angles(pattern, u[idx], unk, None if sensed is None else sensed[idx])
+        g, J = _equations(*_feet_and_jacobian(geom, th, unk), d[idx])
+        cost = np.abs(g).max(axis=1)
+        cost_all[idx] = cost
+        done = cost < ROOT_TOL
+        active[idx[done]] = False
+        keep = ~done
+        if stall and it % STALL_EVERY == STALL_EVERY - 1:
+            # a start stuck at a local minimum of the (over-determined) sum of squares, not at a root:
+            # it has not halved its cost since the last check
+            stalled = keep & (cost > STALL_COST) & (cost > 0.5 * checkpoint[idx])
+            active[idx[stalled]] = False
+            checkpoint[idx] = cost
+            keep &= ~stalled
+        if it == max_iter or not unk:
+            break
+        idx, g, J = idx[keep], g[keep], J[keep]
+        if idx.size == 0:
+            break
+        JT = np.swapaxes(J, 1, 2)
+        A = JT @ J + lam[idx, None, None] * eye
+        step = -np.linalg.solve(A, (JT @ g[..., None]))[..., 0]
+        n = np.linalg.norm(step, axis=1)
+        scale = np.minimum(1.0, 0.4 / np.maximum(n, 1e-300))
+        u[idx] += step * scale[:, None]
+    return u, cost_all
 
 
 def find_roots(geom: StriderGeometry, pattern: SensingPattern, feet: np.ndarray, *, grid: int | None = None,
@@ -99,46 +166,11 @@ def find_roots(geom: StriderGeometry, pattern: SensingPattern, feet: np.ndarray,
         The distinct roots found (one row per root), sorted by their unsensed angles.
     """
     unk = unknowns(pattern)
-    d = np.array([np.linalg.norm(feet[i] - feet[j]) for i, j in _PAIRS])
-    u = starts(len(unk), grid)
-    if not unk:
-        th = _angles(pattern, u, unk)
-        g, _ = _equations(*_feet_and_jacobian(geom, th, unk), d)
-        return th if np.abs(g).max() < 1e-9 else np.zeros((0, 3, 3))
-    active = np.ones(len(u), dtype=bool)
-    lam = np.full(len(u), 1e-6)
-    eye = np.eye(len(unk))
-    checkpoint = np.full(len(u), np.inf)   # cost at the last progress check
-    for it in range(max_iter):
-        idx = np.flatnonzero(active)
-        if idx.size == 0:
-            break
-        th = _angles(pattern, u[idx], unk)
-        g, J = _equations(*_feet_and_jacobian(geom, th, unk), d)
-        cost = np.abs(g).max(axis=1)
-        done = cost < ROOT_TOL
-        active[idx[done]] = False
-        keep = ~done
-        if it % STALL_EVERY == STALL_EVERY - 1:
-            # a start stuck at a local minimum of the (over-determined) sum of squares, not at a root:
-            # it has not halved its cost since the last check
-            stalled = keep & (cost > STALL_COST) & (cost > 0.5 * checkpoint[idx])
-            active[idx[stalled]] = False
-            checkpoint[idx] = cost
-            keep &= ~stalled
-        idx, g, J = idx[keep], g[keep], J[keep]
-        if idx.size == 0:
-            break
-        JT = np.swapaxes(J, 1, 2)
-        A = JT @ J + lam[idx, None, None] * eye
-        step = -np.linalg.solve(A, (JT @ g[..., None]))[..., 0]
-        n = np.linalg.norm(step, axis=1)
-        scale = np.minimum(1.0, 0.4 / np.maximum(n, 1e-300))
-        u[idx] += step * scale[:, None]
-    th = _angles(pattern, u, unk)
-    g, _ = _equations(*_feet_and_jacobian(geom, th, unk), d)
-    ok = np.abs(g).max(axis=1) < 1e-9
+    u, cost = newton(geom, pattern, side_lengths(feet), starts(len(unk), grid), max_iter=max_iter)
+    ok = cost < 1e-9
     roots = np.mod(u[ok] + np.pi, 2 * np.pi) - np.pi
+    if not unk:
+        return _angles(pattern, roots, unk)
     return _angles(pattern, _cluster(roots), unk)
 
 

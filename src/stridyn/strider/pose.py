@@ -95,6 +95,17 @@ class BodyPose:
         return cls(rot_z(ang[2]) @ rot_y(ang[1]) @ rot_x(ang[0]), translation)
 
     @classmethod
+    def _trusted(cls, rotation: np.ndarray, translation: np.ndarray) -> BodyPose:
+        """Internal: wrap a rotation known to be orthonormal (e.g. from a unit quaternion) unchecked."""
+        obj = object.__new__(cls)
+        R, p = np.array(rotation, dtype=float), np.array(translation, dtype=float)
+        R.flags.writeable = False
+        p.flags.writeable = False
+        object.__setattr__(obj, "rotation", R)
+        object.__setattr__(obj, "translation", p)
+        return obj
+
+    @classmethod
     def identity(cls) -> BodyPose:
         """Body frame coincident with the ground frame."""
         return cls(np.eye(3), np.zeros(3))
@@ -133,6 +144,15 @@ class BodyPose:
                 f"translation={np.array2string(self.translation, precision=6)})")
 
 
+def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Cross product over the last axis (np.cross without its per-call axis bookkeeping)."""
+    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
+    out[..., 0] = a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1]
+    out[..., 1] = a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2]
+    out[..., 2] = a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+    return out
+
+
 def triangle_frame(points) -> np.ndarray:
     """Frame of a foot triangle, paper eqs 9-10 (normalised), batched.
 
@@ -154,7 +174,7 @@ def triangle_frame(points) -> np.ndarray:
     e1 = P[..., 0, :] - Pc
     e2 = P[..., 1, :] - Pc
     n1 = np.linalg.norm(e1, axis=-1)
-    normal = np.cross(e1, e2)
+    normal = cross(e1, e2)
     nn = np.linalg.norm(normal, axis=-1)
     scale = np.maximum(np.abs(P - Pc[..., None, :]).max(axis=(-2, -1)), 1e-300)
     bad = (n1 <= 1e-9 * scale) | (nn <= 1e-9 * scale**2) | (scale < 1e-12)
@@ -164,7 +184,7 @@ def triangle_frame(points) -> np.ndarray:
             f"feet are coincident or collinear: {np.array2string(P[idx], precision=6)}", P[idx])
     ux = e1 / n1[..., None]                                                     # eq 10 (first line)
     uz = normal / nn[..., None]                                                 # eq 10, normalised
-    uy = np.cross(uz, ux)                                                       # eq 10 (third line)
+    uy = cross(uz, ux)                                                       # eq 10 (third line)
     H = np.zeros(P.shape[:-2] + (4, 4))
     H[..., :3, 0], H[..., :3, 1], H[..., :3, 2], H[..., :3, 3] = ux, uy, uz, Pc
     H[..., 3, 3] = 1.0

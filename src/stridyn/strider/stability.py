@@ -40,28 +40,34 @@ class StabilityReport:
         return not self.reasons
 
 
-def triangle_margin(point_xy: np.ndarray, feet_xy: np.ndarray) -> float:
-    """Signed distance [m] of a 2-D point inside a triangle (min over edges; negative = outside)."""
+def triangle_margin(points_xy, feet_xy) -> np.ndarray:
+    """Signed distance [m] of 2-D points (..., 2) inside a triangle (3, 2): min over the edges,
+    negative outside."""
     P = np.asarray(feet_xy, dtype=float)
+    x = np.asarray(points_xy, dtype=float)
     area2 = (P[1, 0] - P[0, 0]) * (P[2, 1] - P[0, 1]) - (P[1, 1] - P[0, 1]) * (P[2, 0] - P[0, 0])
-    orient = 1.0 if area2 >= 0 else -1.0
-    margins = []
-    for i in range(3):
-        a, b = P[i], P[(i + 1) % 3]
-        edge = b - a
-        n = np.hypot(*edge)
-        cross = edge[0] * (point_xy[1] - a[1]) - edge[1] * (point_xy[0] - a[0])
-        margins.append(orient * cross / n)
-    return float(min(margins))
+    a, edge = P, P[[1, 2, 0]] - P                                          # edges P1P2, P2P3, P3P1
+    cross = edge[:, 0] * (x[..., None, 1] - a[:, 1]) - edge[:, 1] * (x[..., None, 0] - a[:, 0])
+    return (np.sign(area2) or 1.0) * (cross / np.hypot(edge[:, 0], edge[:, 1])).min(axis=-1)
 
 
-def support_plane_height(point: np.ndarray, feet: np.ndarray) -> float:
-    """Signed height [m] of ``point`` above the plane through the three footholds (normal toward +Z)."""
+def support_plane_height(points, feet) -> np.ndarray:
+    """Signed height [m] of points (..., 3) above the plane through the three footholds (normal toward +Z)."""
+    feet = np.asarray(feet, dtype=float)
     n = np.cross(feet[1] - feet[0], feet[2] - feet[0])
-    n = n / np.linalg.norm(n)
-    if n[2] < 0:
-        n = -n
-    return float(n @ (point - feet[0]))
+    n = n / np.linalg.norm(n) * (1.0 if n[2] >= 0 else -1.0)
+    return (np.asarray(points, dtype=float) - feet[0]) @ n
+
+
+def _reasons(height: float, body_margin: float, com_margin: float) -> tuple[str, ...]:
+    reasons = []
+    if height <= 0:
+        reasons.append(f"body below the ground: body centre {-height:.4g} m under the support plane")
+    if body_margin <= 0:
+        reasons.append(f"body centre projected outside the support triangle by {-body_margin:.4g} m")
+    if com_margin <= 0:
+        reasons.append(f"centre of mass projected outside the support triangle by {-com_margin:.4g} m")
+    return tuple(reasons)
 
 
 def evaluate(robot, q: np.ndarray, feet: np.ndarray, *, data: pin.Data | None = None) -> StabilityReport:
@@ -77,17 +83,23 @@ def evaluate(robot, q: np.ndarray, feet: np.ndarray, *, data: pin.Data | None = 
         The :class:`StabilityReport`.
     """
     data = data if data is not None else robot.data
-    body = np.asarray(q[:3], dtype=float)
     com = pin.centerOfMass(robot.model, data, np.asarray(q, dtype=float)).copy()
-    feet = np.asarray(feet, dtype=float)
+    return reports(np.asarray(q[:3], dtype=float)[None], com[None], np.asarray(feet, dtype=float))[0]
+
+
+def reports(body: np.ndarray, com: np.ndarray, feet: np.ndarray) -> list[StabilityReport]:
+    """The criteria for many postures at once.
+
+    Args:
+        body: (n, 3) body centres in the ground frame [m].
+        com: (n, 3) centres of mass in the ground frame [m].
+        feet: (3, 3) footholds in the ground frame [m].
+
+    Returns:
+        One :class:`StabilityReport` per posture.
+    """
     height = support_plane_height(body, feet)
-    body_margin = triangle_margin(body[:2], feet[:, :2])
-    com_margin = triangle_margin(com[:2], feet[:, :2])
-    reasons = []
-    if height <= 0:
-        reasons.append(f"body below the ground: body centre {-height:.4g} m under the support plane")
-    if body_margin <= 0:
-        reasons.append(f"body centre projected outside the support triangle by {-body_margin:.4g} m")
-    if com_margin <= 0:
-        reasons.append(f"centre of mass projected outside the support triangle by {-com_margin:.4g} m")
-    return StabilityReport(height, body_margin, com_margin, com, tuple(reasons))
+    body_margin = triangle_margin(body[:, :2], feet[:, :2])
+    com_margin = triangle_margin(com[:, :2], feet[:, :2])
+    return [StabilityReport(float(h), float(b), float(c), com[k].copy(), _reasons(h, b, c))
+            for k, (h, b, c) in enumerate(zip(height, body_margin, com_margin))]

@@ -34,6 +34,7 @@ class Tripod:
         self.data: pin.Data = self.model.createData()
         self.feet = as_float_array(feet, "feet", (3, 3)).copy()
         triangle_frame(self.feet)  # rejects coincident / collinear footholds
+        self._anchor_models = []
         self.constraint_models = pin.StdVec_ConstraintModel()
         self.constraint_datas = pin.StdVec_ConstraintData()
         for leg in range(3):
@@ -44,6 +45,20 @@ class Tripod:
             self.constraint_datas.append(self.constraint_models[leg].createData())
         # references into the std::vector elements: take them only once the vector stops growing
         self._anchors = [cd.extract() for cd in self.constraint_datas]
+        self._anchor_models = [cm.extract() for cm in self.constraint_models]
+
+    def set_feet(self, feet, *, check: bool = True) -> None:
+        """Move the three ground anchors to new footholds (3, 3) [m] in place (no new constraints).
+
+        Raises:
+            DegenerateGeometryError: coincident or collinear footholds (unless ``check=False``).
+        """
+        feet = as_float_array(feet, "feet", (3, 3))
+        if check:
+            triangle_frame(feet)
+        self.feet = feet.copy()
+        for leg, cm in enumerate(self._anchor_models):
+            cm.joint1_placement = pin.SE3(np.eye(3), self.feet[leg])
         self.size = 9
 
     def _calc(self, q: np.ndarray, jacobians: bool) -> None:
