@@ -155,7 +155,11 @@ def leg_frames(geom: StriderGeometry, leg: int, angles, dh: tuple[DHRow, ...] | 
     """
     dh = dh or dh_corrected(geom)
     angles = as_float_array(angles, "angles", (3,), batch=True)
-    H1 = rotator_frame(geom, leg, dh)
+    return _chain(rotator_frame(geom, leg, dh), angles, dh)
+
+
+def _chain(H1: np.ndarray, angles: np.ndarray, dh: tuple[DHRow, ...]) -> np.ndarray:
+    """Frames 1..4 from frame 1 (broadcastable to (..., 4, 4)) and (..., 3) angles -> (..., 4, 4, 4)."""
     frames = np.empty(angles.shape[:-1] + (4, 4, 4))
     H = np.broadcast_to(H1, angles.shape[:-1] + (4, 4))
     frames[..., 0, :, :] = H
@@ -193,15 +197,7 @@ def all_leg_frames(geom: StriderGeometry, angles: np.ndarray, dh: tuple[DHRow, .
         (..., 3, 4, 4, 4): ``[..., leg - 1, k]`` is frame (k+1)i of that leg in the body frame.
     """
     dh = dh or dh_corrected(geom)
-    H = np.stack([rotator_frame(geom, leg, dh) for leg in LEGS])           # (3, 4, 4)
-    out = np.empty(angles.shape[:-1] + (4, 4, 4))
-    H = np.broadcast_to(H, angles.shape[:-1] + (4, 4))
-    out[..., 0, :, :] = H
-    for k in range(3):
-        row = dh[k + 1]
-        H = H @ dh_matrix(row.a, row.alpha, row.d, angles[..., k] + row.theta_offset)
-        out[..., k + 1, :, :] = H
-    return out
+    return _chain(np.stack([rotator_frame(geom, leg, dh) for leg in LEGS]), angles, dh)
 
 
 def feet_in_body(geom: StriderGeometry, angles, dh: tuple[DHRow, ...] | None = None) -> np.ndarray:
