@@ -93,8 +93,8 @@ class LegParameters:
 
         Links 0.08 / 0.40 / 0.40 / 0.12 m, aluminium-box-like masses 0.6 / 1.6 / 1.2 / 0.3 kg with CMs
         slightly proximal of mid-link, box inertias (cross-sections 6x5, 5x4, 4x3, 3x3 cm), foot
-        spring 40 N m/rad, shoulder 0.25 m forward, 0.10 m below (along gravity, e02) and 0.15 m to
-        the side (e03) of the body CM.
+        spring 40 N m/rad, shoulder 0.25 m forward (e01), 0.10 m to the side (e02) and 0.15 m below
+        (e03, the axis the equations treat as vertical, pointing down; see ``docs/wright.md``) the body CM.
         """
         L = np.array([0.08, 0.40, 0.40, 0.12])
         m = np.array([0.6, 1.6, 1.2, 0.3])
