@@ -172,3 +172,27 @@ def test_bad_configuration_rejected():
         scene.add_robot(robot, "b")
         scene.animate({"solo": np.tile(pin.neutral(robot.model), (3, 1)),
                        "b": np.tile(pin.neutral(robot.model), (4, 1))})
+
+
+def test_simulation_replayed_at_its_own_times():
+    """A simulate() result becomes one frame per 1/fps s; frame 0 is q0, the last the final state."""
+    from stridyn.wright import LegParameters
+    from stridyn.wright.simulate import simulate
+
+    params = LegParameters.example()
+    q0 = np.array([0.3, 0.8, -1.2, 0.4])
+    result = simulate(params, q0, np.zeros(4), (0.0, 0.2), t_eval=np.linspace(0, 0.2, 21), rtol=1e-6, atol=1e-8)
+    scene = Scene()
+    n = scenes.animate_wright_simulation(scene, result, fps=50)
+    assert n == 11  # 0, 0.02, ..., 0.2 s
+    view = scene.robots["wright"]
+    clip = next(c for p, c in scene._animation.clips.items() if p.lower().endswith("visuals/foot_0"))
+    model, data = view.model, view.model.createData()
+    gmodel = view.viz.visual_model
+    gdata = gmodel.createData()
+    for frame, q_leg in ((0, q0), (n - 1, result.q[-1])):
+        pin.forwardKinematics(model, data, scenes.wright_q(model, q_leg))
+        pin.updateGeometryPlacements(model, data, gmodel, gdata)
+        np.testing.assert_allclose(clip.tracks["position"].values[frame],
+                                   gdata.oMg[gmodel.getGeometryId("foot_0")].translation, atol=1e-12)
+    assert np.linalg.norm(result.q[-1] - q0) > 1e-3  # it did move: the test would see a frozen replay

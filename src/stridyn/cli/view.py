@@ -38,6 +38,9 @@ def register(sub) -> None:
                    help="solutions side by side (default) or stepped through one at a time")
     p.add_argument("--frames", action="store_true", help="show the joint frames")
     p.add_argument("--no-animation", action="store_true", help="wright: no IK stepping animation")
+    p.add_argument("--simulate", type=float, metavar="SECONDS",
+                   help="wright: animate a simulation instead (eq 18, the leg swinging from a bent pose under "
+                        "gravity and its foot spring, zero motor torque, body at rest)")
     p.add_argument("--html", metavar="FILE", help="write a self-contained HTML file and exit")
     p.add_argument("--no-browser", action="store_true", help="do not open a browser window")
     p.add_argument("--host", default="127.0.0.1",
@@ -76,6 +79,8 @@ def build_scene(args, scene) -> str:
         if args.solutions:
             raise SensingError(f"--solutions applies to strider only, got it for {args.robot!r}", args.solutions)
         scenes.show_wright(scene, frames=args.frames)
+        if args.simulate is not None:
+            return _simulate_wright(scene, args.simulate)
         if not args.no_animation:
             n = len(scenes.animate_wright_ik(scene))
             return f"Wright leg following an IK stepping path ({n} frames)"
@@ -101,6 +106,26 @@ def build_scene(args, scene) -> str:
     n = len(result.solutions)
     return (f"STriDER {result.case} forward displacement: {n} real solution{'s' if n != 1 else ''}{total}, "
             f"{stable} stable")
+
+
+#: Initial joint angles [rad] of ``--simulate``: a bent leg that swings when released.
+SIMULATE_Q0 = (0.3, 0.8, -1.2, 0.4)
+
+
+def _simulate_wright(scene, seconds: float) -> str:
+    import numpy as np
+
+    from stridyn._validation import as_positive
+    from stridyn.viz import scenes
+    from stridyn.wright import LegParameters
+    from stridyn.wright.simulate import simulate
+
+    seconds = as_positive(seconds, "--simulate")
+    params = LegParameters.example()
+    t_eval = np.linspace(0.0, seconds, max(2, int(seconds * 100) + 1))
+    result = simulate(params, SIMULATE_Q0, np.zeros(4), (0.0, seconds), t_eval=t_eval, rtol=1e-6, atol=1e-8)  # for the eye
+    n = scenes.animate_wright_simulation(scene, result, repetitions=1000)
+    return f"Wright leg released from q = {SIMULATE_Q0} rad, simulated for {seconds:g} s ({n} frames)"
 
 
 def run(args) -> int:

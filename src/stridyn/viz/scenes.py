@@ -163,6 +163,37 @@ def animate_wright_ik(scene: Scene, params=None, n: int = 60, *, name: str = "wr
     return q_leg
 
 
+def animate_wright_simulation(scene: Scene, result, *, name: str = "wright", fps: float = 30.0,
+                              repetitions: int = 1) -> int:
+    """Replay a :func:`stridyn.wright.simulate` result in real time as a meshcat animation.
+
+    The joint angles are resampled at ``fps`` by linear interpolation of ``result.q`` over
+    ``result.t``; the body is drawn at rest at the origin (a prescribed body motion is not shown).
+
+    Args:
+        scene: the scene (the leg is added as ``name`` if it is not there yet, with ``result.params``).
+        result: a ``SimulationResult`` (``t`` (n,) [s], ``q`` (n, 4) [rad], ``params``).
+        name: robot name in the scene.
+        fps: playback frames per second.
+        repetitions: how many times it plays.
+
+    Returns:
+        The number of animation frames.
+
+    Raises:
+        InputError: fewer than two samples, times not increasing.
+    """
+    t = as_float_array(result.t, "result.t", (None,))
+    q = as_float_array(result.q, "result.q", (len(t), 4))
+    if len(t) < 2 or np.any(np.diff(t) <= 0):
+        raise InputError(f"a simulation to animate needs >= 2 increasing times, got {t.tolist()[:5]}...", t)
+    fps = as_positive(fps, "fps")
+    frames = np.arange(t[0], t[-1] + 0.5 / fps, 1.0 / fps)
+    q_leg = np.stack([np.interp(frames, t, q[:, k]) for k in range(4)], axis=1)
+    view = scene.robots.get(name) or show_wright(scene, result.params, q_leg[0], name=name)
+    return scene.animate({name: wright_q(view.model, q_leg)}, fps=fps, repetitions=repetitions)
+
+
 # --- STriDER ---------------------------------------------------------------------------------------
 
 def _strider_robot(robot):
@@ -300,5 +331,5 @@ def _step_through(scene: Scene, paths: Sequence[str], seconds: float) -> None:
     scene.vis.set_animation(anim, play=True, repetitions=1000)
 
 
-__all__ = ["COLORS", "LAYOUTS", "WRIGHT_JOINTS", "animate_wright_ik", "show_solutions", "show_strider",
+__all__ = ["COLORS", "LAYOUTS", "WRIGHT_JOINTS", "animate_wright_ik", "animate_wright_simulation", "show_solutions", "show_strider",
            "show_wright", "strider_q", "wright_description", "wright_ik_path", "wright_q"]

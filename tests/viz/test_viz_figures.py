@@ -1,0 +1,79 @@
+"""Figures: the stick drawings are Pinocchio's joint placements, the errata bars are the records'
+errors, and every figure is a real picture (not a blank canvas)."""
+
+from __future__ import annotations
+
+import numpy as np
+from PIL import Image
+
+from stridyn.errata import ErrataRecord
+from stridyn.viz import figures, scenes
+
+
+def _drawn_fraction(path) -> float:
+    img = np.asarray(Image.open(path).convert("RGB")).astype(int)
+    return float((img.min(axis=2) < 200).mean())
+
+
+def test_stick_segments_follow_the_kinematic_chain():
+    """Wright leg: body -> q1 -> q2 -> q3 -> q4 -> foot point, end to end, with the link lengths."""
+    from stridyn.wright import LegParameters
+
+    params = LegParameters.example()
+    robot = scenes.wright_description(params)
+    model, data = robot.model, robot.model.createData()
+    q = scenes.wright_q(model, [0.2, 0.5, -0.9, 0.3])
+    segs = figures.stick_segments(model, data, q)
+    assert segs.shape == (5, 2, 3)
+    np.testing.assert_allclose(segs[1:, 0], segs[:-1, 1], atol=1e-15)  # a connected chain
+    np.testing.assert_allclose(segs[-1, 1], data.oMf[model.getFrameId("foot_point")].translation, atol=1e-15)
+    lengths = np.linalg.norm(segs[1:, 1] - segs[1:, 0], axis=1)
+    np.testing.assert_allclose(lengths, params.L, atol=1e-12)
+
+
+def test_errata_figure_bars_are_the_errors(tmp_path):
+    recs = [ErrataRecord("H[1,1]", "a", "ok", "a", 1e-15), ErrataRecord("H[2,2]", "b", "wrong", "c", 0.25),
+            ErrataRecord("d[1]", "-", "missing", "e", None)]
+    import matplotlib
+
+    matplotlib.use("Agg", force=True)
+    import matplotlib.pyplot as plt
+
+    captured = {}
+    original = plt.Figure.savefig
+
+    def spy(fig, *args, **kwargs):
+        captured["fig"] = fig
+        return original(fig, *args, **kwargs)
+
+    plt.Figure.savefig = spy
+    try:
+        path = figures.errata_figure({"p": recs, "q": recs[:2]}, tmp_path / "e.png")
+    finally:
+        plt.Figure.savefig = original
+    axes = captured["fig"].axes
+    widths = [[bar.get_width() for bar in ax.patches if bar.get_height() == 0.75] for ax in axes[:2]]
+    assert widths[0] == [1e-15, 0.25, figures.ERROR_FLOOR]
+    assert widths[1] == [1e-15, 0.25]
+    assert sorted(t.get_text() for t in axes[0].get_yticklabels()) == sorted(r.entry for r in recs)
+    assert _drawn_fraction(path) > 0.02
+
+
+def test_posture_and_branch_figures_are_drawn(tmp_path):
+    from types import SimpleNamespace
+
+    from stridyn.strider.inverse import inverse_displacement
+    from stridyn.strider.paper import PAPER_FEET, PAPER_POSE
+    from stridyn.strider.robot import Strider
+
+    robot = Strider()
+    angles = inverse_displacement(robot, PAPER_POSE, PAPER_FEET)
+    sols = [SimpleNamespace(pose=PAPER_POSE, angles=angles, stable=True)]
+    p1 = figures.strider_postures_figure(robot, sols, PAPER_FEET, tmp_path / "s.png")
+    p2 = figures.wright_ik_branches_figure(None, tmp_path / "w.png")
+    assert _drawn_fraction(p1) > 0.02 and _drawn_fraction(p2) > 0.02
+    # the posture's feet are on the footholds: the last point of each leg's stick is a foothold
+    segs = figures.stick_segments(robot.model, robot.model.createData(), robot.q_from(PAPER_POSE, angles))
+    tips = segs[:, 1]
+    for foot in PAPER_FEET:
+        assert np.min(np.linalg.norm(tips - foot, axis=1)) < 1e-9
