@@ -239,3 +239,18 @@ def test_eq43_lines_symbolically():
     printed = c(q1) * X1 - s(q1) * X2 - L4 * s234  # line 4 as printed
     assert zero(printed - rho2_true + (1 + s(2 * q1)) * b)
     assert not zero(printed - rho2_true)
+
+
+def test_q_ref_picks_the_branch_closest_to_the_reference():
+    rng = np.random.default_rng(21)
+    params = LegParameters.random(rng)
+    q = rng.uniform(-np.pi, np.pi, (300, 4))
+    X, phi = kin.foot_position(params, q), kin.foot_angle(params, q)
+    q_ik = kin.inverse_kinematics(params, X, phi, q_ref=q + rng.normal(0, 1e-3, q.shape))
+    well = np.abs(np.sin(q[:, 2])) > 1e-2  # away from the knee singularity the branches are far apart
+    assert _wrapdiff(q_ik, q)[well].max() < 1e-7
+    # and it differs from the default order where the sampled q is not the first reaching branch
+    default = kin.inverse_kinematics(params, X, phi)
+    assert (_wrapdiff(default, q).max(axis=1) > 1e-3).any()
+    with pytest.raises(InputError, match="q_ref"):
+        kin.inverse_kinematics(params, X, phi, q_ref=np.zeros((2, 4)))

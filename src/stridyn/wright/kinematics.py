@@ -362,7 +362,7 @@ def _all(p: LegParameters, X: np.ndarray, phi: np.ndarray, form: str) -> IKSolut
 
 
 def inverse_kinematics(params: LegParameters, foot_position, foot_angle, *, branch: int | None = None,
-                       form: str = "corrected") -> np.ndarray:
+                       form: str = "corrected", q_ref=None) -> np.ndarray:
     """Joint angles that place the foot at ``foot_position`` with foot angle ``foot_angle`` (eq 43).
 
     Args:
@@ -374,6 +374,10 @@ def inverse_kinematics(params: LegParameters, foot_position, foot_angle, *, bran
             ``None`` (default) returns, per target, the first branch in that order that reaches it.
             An explicit branch that does not reach the target raises (see Raises).
         form: ``"corrected"`` (default) or ``"published"`` (eq 43 verbatim).
+        q_ref: optional reference joint angles [rad], shape (4,) or matching the batch (..., 4). With
+            ``branch=None``, each target gets the reaching branch closest to it (largest wrapped joint
+            difference smallest; ties by branch order): the choice that keeps a trajectory on one
+            branch. Ignored with an explicit ``branch``.
 
     Returns:
         q = (q1, q2, q3, q4) [rad], each in (-pi, pi], shape (4,) or (..., 4).
@@ -406,7 +410,17 @@ def inverse_kinematics(params: LegParameters, foot_position, foot_angle, *, bran
     flat = sol.reached.reshape(-1, n_br)
     if branch is None:
         ok = flat.any(axis=1)
-        pick = np.argmax(flat, axis=1)
+        if q_ref is None:
+            pick = np.argmax(flat, axis=1)
+        else:
+            ref = as_float_array(q_ref, "q_ref", (4,), batch=True)
+            try:
+                ref = np.broadcast_to(ref, sol.q.shape[:-2] + (4,)).reshape(-1, 1, 4)
+            except ValueError:
+                raise InputError(f"q_ref of shape {ref.shape} does not match the batch of targets "
+                                 f"{sol.q.shape[:-2]}", q_ref) from None
+            dist = np.abs(_wrap(sol.q.reshape(-1, n_br, 4) - ref)).max(axis=-1)
+            pick = np.argmin(np.where(flat, dist, np.inf), axis=1)
     else:
         ok = flat[:, branch]
         pick = np.full(flat.shape[0], int(branch))
