@@ -27,6 +27,8 @@ CASES = [
     Case("wright.ik.unknown-branch", lambda: inverse_kinematics(P, X, 1.3, branch=7), UnknownOptionError, "7"),
     Case("wright.ik.branch-text", lambda: inverse_kinematics(P, X, 1.3, branch="elbow-up"), UnknownOptionError,
          "elbow-up"),
+    Case("wright.ik.q-ref-nan", lambda: inverse_kinematics(P, X, 1.3, q_ref=[0.0, np.nan, 0.0, 0.0]), InputError,
+         "q_ref"),
     Case("wright.ik.published-misses", lambda: inverse_kinematics(P, X, 1.3, form="published"), SolverError,
          "published"),
     Case("wright.simulate.t-span-reversed", lambda: simulate(P, Q, Q, (1.0, 0.0), method="aba"), InputError,
