@@ -110,21 +110,21 @@ def foot_position(params: LegParameters, q) -> np.ndarray:
     Raises:
         InputError: ``q`` has the wrong shape or is not finite.
     """
-    p = _params(params)
-    q = _q(q)
+    return _fk(_params(params), _q(q))
+
+
+def _fk(p: LegParameters, q: np.ndarray) -> np.ndarray:
+    """Eq 42 on validated input."""
     A10, A21, A32, A43 = _A10(q[..., 0]), _Ai(q[..., 1]), _Ai(q[..., 2]), _Ai(q[..., 3])
-    e = np.zeros(q.shape[:-1] + (3,))
-    e[..., 0] = 1.0
     L1, L2, L3, L4 = p.L
-    # eq 42: [A]_10^T ( L1 e + [A]_21^T L2 e + [A]_21^T [A]_32^T L3 e + [A]_21^T [A]_32^T [A]_43^T L4 e )
+    # eq 42: [A]_10^T ( L1 e + [A]_21^T L2 e + [A]_21^T [A]_32^T L3 e + [A]_21^T [A]_32^T [A]_43^T L4 e ),
+    # e = (1, 0, 0): [A]^T e is the first row of [A]
     R21 = _T(A21)
     R31 = R21 @ _T(A32)
     R41 = R31 @ _T(A43)
-    inner = L1 * e + L2 * _mv(R21, e) + L3 * _mv(R31, e) + L4 * _mv(R41, e)
+    inner = R21[..., :, 0] * L2 + R31[..., :, 0] * L3 + R41[..., :, 0] * L4
+    inner[..., 0] += L1
     return _mv(_T(A10), inner)  # eq 42
-
-
-_fk = foot_position  # inverse kinematics takes an argument of the same name
 
 
 def foot_orientation(params: LegParameters, q) -> np.ndarray:
