@@ -302,7 +302,8 @@ def reproduce(out_dir: str | Path = "out", figures_dir: str | Path = "docs/figur
     t0 = step("scenes")
     html = {}
     scene = Scene()
-    scenes.show_solutions(scene, strider, solutions, PAPER_FEET)
+    labels = [_posture_title(k, row, sol).split("\n")[0] for k, (row, sol) in enumerate(zip(rows, solutions), 1)]
+    scenes.show_solutions(scene, strider, solutions, PAPER_FEET, labels=labels)
     html["table6"] = scene.save_html(out_dir / SCENES["table6"])
     scene = Scene()
     scenes.show_strider(scene, strider, PAPER_POSE, report["table5"]["angles_rad"], PAPER_FEET)

@@ -153,6 +153,7 @@ def test_static_table6_side_by_side_coloured_by_stability(meshcat_page, tmp_path
         want = 255 * np.array(COLORS["stable" if sol.stable else "unstable"][:3])
         assert colors and all(np.abs(rgb(c) - want).max() <= 1 for c in colors), (path, colors)
         assert objects[f"/meshcat/{path}/robot/visuals/body_0"]["visible"]
+        assert objects[f"/meshcat/{path}/label"]["kind"] == "mesh"  # "k: stable" / "k: unstable" card
     shot = meshcat_page.screenshot(tmp_path / "table6_side_by_side.png")
     red = (shot[..., 0] > 150) & (shot[..., 1] < 90) & (shot[..., 2] < 90)
     green = (shot[..., 1] > 120) & (shot[..., 0] < 100) & (shot[..., 2] < 110)

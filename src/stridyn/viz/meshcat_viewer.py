@@ -260,6 +260,21 @@ class Scene:
         self[f"{name}/fill"].set_object(mg.TriangularMeshGeometry(pts, faces), material)
         self.add_line(f"{name}/outline", pts, color=rgba[:3], closed=True)
 
+    def add_label(self, name: str, text: str, position, *, height: float = 0.2, color="foothold") -> None:
+        """A text label: a thin vertical card facing -y (the default camera side) centred on
+        ``position`` [m], ``height`` [m] tall (meshcat 0.3.2 has no text object; the text is a texture)."""
+        import meshcat.geometry as mg
+
+        pos = as_float_array(position, "position", (3,))
+        height = as_positive(height, "height")
+        png, aspect = _text_png(str(text), _rgba(color))
+        texture = mg.ImageTexture(image=mg.PngImage(png))
+        material = mg.MeshBasicMaterial(map=texture, transparent=True, opacity=1.0)
+        self[name].set_object(mg.Box([height * aspect, 0.002, height]), material)
+        T = np.eye(4)
+        T[:3, 3] = pos
+        self[name].set_transform(T)
+
     # -- animation -------------------------------------------------------------------------------
     def animate(self, trajectories: dict[str, np.ndarray], *, fps: float = 30.0, play: bool = True,
                 repetitions: int = 1) -> int:
@@ -340,6 +355,24 @@ class Scene:
 
     def __exit__(self, *exc) -> None:
         self.close()
+
+
+def _text_png(text: str, rgba) -> tuple[bytes, float]:
+    """``text`` rendered on a transparent background: PNG bytes and width / height."""
+    from PIL import Image, ImageDraw, ImageFont
+
+    try:
+        font = ImageFont.truetype("DejaVuSans.ttf", 48)
+    except OSError:  # no DejaVu on this machine: Pillow's bundled font
+        font = ImageFont.load_default(size=48)
+    left, top, right, bottom = ImageDraw.Draw(Image.new("RGBA", (1, 1))).textbbox((0, 0), text, font=font)
+    w, h = right - left + 16, bottom - top + 16
+    img = Image.new("RGBA", (w, h), (255, 255, 255, 190))
+    ImageDraw.Draw(img).text((8 - left, 8 - top), text, font=font,
+                             fill=tuple(int(255 * c) for c in rgba[:3]) + (255,))
+    buf = io.BytesIO()
+    img.save(buf, format="PNG")
+    return buf.getvalue(), w / h
 
 
 def _material(color):

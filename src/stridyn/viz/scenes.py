@@ -264,7 +264,8 @@ def show_strider(scene: Scene, robot=None, pose=None, angles=None, feet=None, *,
 
 
 def show_solutions(scene: Scene, robot, result, feet=None, *, layout: str = "side_by_side",
-                   spacing: float = 3.6, seconds_per_solution: float = 1.5) -> list[str]:
+                   spacing: float = 3.6, seconds_per_solution: float = 1.5,
+                   labels: Sequence[str] | None = None) -> list[str]:
     """Forward displacement solutions (like the paper's Figs 14-19), coloured stable (green) /
     unstable (red).
 
@@ -278,6 +279,7 @@ def show_solutions(scene: Scene, robot, result, feet=None, *, layout: str = "sid
             ``seconds_per_solution`` [s]; the browser's Animations panel pauses and scrubs it).
         spacing: grid spacing [m].
         seconds_per_solution: dwell time of the stepped layout [s].
+        labels: one text label per solution (default ``"k: stable"`` / ``"k: unstable"``).
 
     Returns:
         The scene paths of the solutions, in the order of ``result.solutions``.
@@ -292,6 +294,8 @@ def show_solutions(scene: Scene, robot, result, feet=None, *, layout: str = "sid
     solutions = list(getattr(result, "solutions", result))
     if not solutions:
         raise InputError("there are no solutions to show", result)
+    if labels is not None and len(labels) != len(solutions):
+        raise InputError(f"labels must have one entry per solution ({len(solutions)}), got {len(labels)}", labels)
     feet = PAPER_FEET if feet is None else feet
     offsets = grid_offsets(len(solutions), spacing) if layout == "side_by_side" else np.zeros((len(solutions), 3))
     paths = []
@@ -300,6 +304,9 @@ def show_solutions(scene: Scene, robot, result, feet=None, *, layout: str = "sid
         show_strider(scene, robot, sol.pose, sol.angles, feet, name=path, offset=off,
                      color="stable" if sol.stable else "unstable", ground=layout == "side_by_side",
                      camera=False, ground_color="ground_see_through")
+        label = (labels[k - 1] if labels else f"{k}: {'stable' if sol.stable else 'unstable'}")
+        scene.add_label(f"{path}/label", label, off + [0.0, -1.25, 2.1], height=0.22,
+                        color="stable" if sol.stable else "unstable")
         paths.append(path)
     if layout == "side_by_side":
         span = float(np.ptp(offsets[:, 0])) + spacing
