@@ -217,10 +217,15 @@ def measure(case: Case, budget: Budget = FULL) -> Result:
         return Result(case, "error", f"setup: {type(exc).__name__}: {exc}", elapsed_s=time.perf_counter() - t_start)
     gc_was_enabled = gc.isenabled()
     try:
-        for _ in range(budget.warmup_calls if case.calls_per_sample != 1 else 0):
-            case.run(state)
         calls = case.calls_per_sample
-        if calls is None:  # double until one sample lasts min_sample_s
+        if calls != 1:  # (one call per sample = one pose per sample: no pose is spent on warming up)
+            first = _sample(case.run, state, 1) * 1e-9
+            if calls is None and first >= budget.min_sample_s:
+                calls = 1  # a slow call: the first one was the warm-up and the calibration
+            else:
+                for _ in range(budget.warmup_calls - 1):
+                    case.run(state)
+        if calls is None:  # multiply until one sample lasts min_sample_s
             calls = 1
             while True:
                 dt = _sample(case.run, state, calls) * 1e-9

@@ -7,6 +7,8 @@ against the engine (a Python call costs ~1 us however little it computes).
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
 from stridyn.bench.harness import Case, Unavailable
@@ -18,6 +20,7 @@ ALGORITHMS = ("crba", "rnea", "aba")
 _POOL = 64  # distinct configurations cycled through, so no call sees the previous one's input
 
 
+@functools.lru_cache(maxsize=None)
 def _load(robot: str, loader: str):
     from stridyn import descriptions
     from stridyn.errors import DescriptionError
