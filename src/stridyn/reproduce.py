@@ -190,7 +190,7 @@ def summary_items(report: dict) -> list[dict]:
                   "unmatched": [f"row {r['number']}" for r in t6["rows"] if r["stable"] != r["paper_stable"]]})
     for paper, e in report["errata"].items():
         s = e["summary"]
-        items.append({"item": f"{paper} errata (published entries that agree with Pinocchio)", "matched": s["ok"],
+        items.append({"item": f"{paper} errata (published entries that agree with the reference)", "matched": s["ok"],
                       "total": s["entries"],
                       "unmatched": [r["entry"] for r in e["records"] if r["status"] != "ok"]})
     return items
