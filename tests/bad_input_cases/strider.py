@@ -1,0 +1,98 @@
+"""Bad inputs of stridyn.strider (model, poses, inverse and forward displacement, sensing)."""
+
+import functools
+
+import numpy as np
+
+from bad_input_cases import Case
+from stridyn.errors import (DegenerateGeometryError, InputError, ParameterError, SensingError, UnknownOptionError,
+                            UnreachableError, XacroArgumentError)
+
+
+@functools.lru_cache(maxsize=1)
+def _robot():
+    from stridyn.strider import Strider
+
+    return Strider()
+
+
+def _sensed(drop=()):
+    from stridyn.strider import PAPER_FEET, PAPER_POSE, inverse_displacement, sensed_from_angles
+
+    return sensed_from_angles(inverse_displacement(_robot(), PAPER_POSE, PAPER_FEET), drop)
+
+
+def _inverse(**kw):
+    from stridyn.strider import PAPER_FEET, PAPER_POSE, inverse_displacement
+
+    args = {"pose": PAPER_POSE, "feet": PAPER_FEET, **kw}
+    opts = {k: args.pop(k) for k in ("elbow", "form") if k in args}
+    return lambda: inverse_displacement(_robot(), args["pose"], args["feet"], **opts)
+
+
+def _forward(sensed=None, feet=None, **kw):
+    from stridyn.strider import PAPER_FEET, forward_displacement
+
+    return lambda: forward_displacement(_robot(), _sensed() if sensed is None else sensed,
+                                        PAPER_FEET if feet is None else feet, **kw)
+
+
+def _pose(R, p=(0.0, 0.0, 1.0)):
+    from stridyn.strider import BodyPose
+
+    return lambda: BodyPose(R, p)
+
+
+def _geometry(**kw):
+    from stridyn.strider import StriderGeometry
+
+    return lambda: StriderGeometry(**kw)
+
+
+def _drop(sensed, key):
+    return {k: v for k, v in sensed.items() if k != key}
+
+
+FAR = np.array([[2.5, 0.0, 0.0], [-0.358, 0.62, 0.0], [-0.358, -0.62, 0.0]])
+
+CASES = [
+    Case("strider.geometry.zero-L3", _geometry(L3=0.0), ParameterError, "L3"),
+    Case("strider.geometry.negative-L2", _geometry(L2=-0.1), ParameterError, "-0.1"),
+    Case("strider.geometry.nan-L0", _geometry(L0=float("nan")), ParameterError, "nan"),
+    Case("strider.robot.unknown-arg", lambda: __import__("stridyn.strider", fromlist=["Strider"]).Strider(L9=1.0),
+         XacroArgumentError, "L9"),
+    Case("strider.robot.text-length", lambda: __import__("stridyn.strider", fromlist=["Strider"]).Strider(L3="long"),
+         XacroArgumentError, "long"),
+    Case("strider.pose.reflection", _pose(np.diag([1.0, 1.0, -1.0])), InputError, "reflection"),
+    Case("strider.pose.not-orthonormal", _pose(np.diag([1.0, 2.0, 1.0])), InputError, "orthonormal"),
+    Case("strider.pose.bad-translation-shape", _pose(np.eye(3), (0.0, 1.0)), InputError, "(2,)"),
+    Case("strider.pose.nan-translation", _pose(np.eye(3), (0.0, float("nan"), 1.0)), InputError, "nan"),
+    Case("strider.inverse.unreachable", _inverse(feet=FAR), UnreachableError, "leg 1"),
+    Case("strider.inverse.feet-shape", _inverse(feet=np.zeros((2, 3))), InputError, "(2, 3)"),
+    Case("strider.inverse.feet-inf", _inverse(feet=np.full((3, 3), np.inf)), InputError, "inf"),
+    Case("strider.inverse.feet-dtype", _inverse(feet=[["a"] * 3] * 3), InputError, "feet"),
+    Case("strider.inverse.elbow", _inverse(elbow="left"), UnknownOptionError, "left"),
+    Case("strider.inverse.form", _inverse(form="typo"), UnknownOptionError, "typo"),
+    Case("strider.inverse.pose-type", _inverse(pose="upright"), InputError, "str"),
+    Case("strider.forward.too-few", lambda: _forward(sensed=dict(list(_sensed().items())[:5]))(), SensingError, "5"),
+    Case("strider.forward.leg-without", lambda: _forward(sensed={k: v for k, v in _sensed().items()
+                                                                 if k[0] != 2})(), SensingError, "leg 2"),
+    Case("strider.forward.joint-index", lambda: _forward(sensed={**_drop(_sensed(), (1, 2)), (1, 5): 0.1})(),
+         SensingError, "(1, 5)"),
+    Case("strider.forward.leg-index", lambda: _forward(sensed={**_drop(_sensed(), (1, 2)), (4, 2): 0.1})(),
+         SensingError, "(4, 2)"),
+    Case("strider.forward.nan-angle", lambda: _forward(sensed={**_sensed(), (1, 2): float("nan")})(),
+         SensingError, "nan"),
+    Case("strider.forward.not-a-mapping", _forward(sensed=[0.1] * 9), SensingError, "list"),
+    Case("strider.forward.coincident-feet", _forward(feet=np.zeros((3, 3))), DegenerateGeometryError, "coincident"),
+    Case("strider.forward.collinear-feet", _forward(feet=[[0, 0, 0], [1, 0, 0], [2, 0, 0]]),
+         DegenerateGeometryError, "collinear"),
+    Case("strider.forward.method", _forward(method="guess"), UnknownOptionError, "guess"),
+    Case("strider.forward.333-needs-all", lambda: _forward(sensed=_sensed(((3, 4),)), method="3-3-3")(),
+         SensingError, "3-3-2"),
+    Case("strider.pose_from_feet.collinear", lambda: __import__("stridyn.strider", fromlist=["x"]).pose_from_feet(
+        [[0, 0, 0], [1, 1, 1], [2, 2, 2]], [[0, 0, 0], [1, 1, 1], [2, 2, 2]]), DegenerateGeometryError, "collinear"),
+    Case("strider.classify.duplicate-type", lambda: __import__("stridyn.strider", fromlist=["x"]).classify(
+        {**{(leg, j): 0.0 for leg in (1, 2, 3) for j in (2, 3, 4) if (leg, j) != (3, 4)}, (3, "4"): 0.0}),
+         SensingError, "'4'"),
+]
