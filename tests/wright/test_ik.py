@@ -254,3 +254,16 @@ def test_q_ref_picks_the_branch_closest_to_the_reference():
     assert (_wrapdiff(default, q).max(axis=1) > 1e-3).any()
     with pytest.raises(InputError, match="q_ref"):
         kin.inverse_kinematics(params, X, phi, q_ref=np.zeros((2, 4)))
+
+
+def test_planted_typo_in_an_ok_line_is_flagged(monkeypatch):
+    """The errata evaluate the same line functions the solvers use: a typo (sign of L1 in line 3)
+    turns ik:rho1 wrong, and the corrected round trip with it."""
+    def rho1_typo(L, X3, phi):
+        return X3 + L[0] - L[3] * np.cos(phi)
+
+    monkeypatch.setattr(kin, "rho1_line", rho1_typo)
+    recs = {r.entry: r for r in ik_errata_records(n_samples=30, seed=4)}
+    assert recs["ik:rho1"].status == "wrong" and recs["ik:rho1"].max_abs_error > 1e-2
+    assert recs["ik:round-trip"].evidence["corrected_max_abs_error"] > 1e-3
+    assert recs["ik:cos(q3)"].status == "ok"  # evaluated on true rho, unaffected

@@ -2,8 +2,9 @@
 
 Each line of eq 43 is an equation that the true joint angles of a reachable foot position must satisfy.
 Sampling random legs and joint angles, taking the foot position and orientation from Pinocchio's
-``foot`` frame (the Xacro model), and evaluating every printed line on those true values shows which
-lines hold; the corrected line is evaluated the same way. A last record runs the whole published
+``foot`` frame (the Xacro model), and evaluating every printed line (the functions of
+:mod:`stridyn.wright.kinematics` that the solvers use) on those true values shows which lines hold;
+the corrected line is evaluated the same way. A last record runs the whole published
 eq 43 and reports whether it recovers the configuration.
 """
 
@@ -128,31 +129,27 @@ def ik_errata_records(n_samples: int = 200, seed: int = 0) -> list[ErrataRecord]
     fixed: dict[str, list[np.ndarray]] = {k: [] for k in PUBLISHED}
     recovered, corrected_miss = [], []
     for p, q, X, R in _samples(n_samples, seed):
-        L1, L2, L3, L4 = p.L
+        L = p.L
         q1, q2, q3, q4 = q.T
         X1, X2, X3 = X.T
         n_d3 = R[:, 2, 0]  # e41 . e03, the third body component of the foot axis
-        s234, c234 = np.sin(q2 + q3 + q4), np.cos(q2 + q3 + q4)
+        phi = kin.foot_angle(p, q)
         errs["ik:eq42"].append(np.linalg.norm(kin.foot_position(p, q) - X, axis=-1))
-        with np.errstate(divide="ignore", invalid="ignore"):
-            errs["ik:tan(q1)"].append(_angle_mod_pi(q1 - np.arctan(-(X1 / X2))))
-        fixed["ik:tan(q1)"].append(_angle_mod_pi(q1 - np.arctan2(-X1, X2)))  # exact up to the +pi branch
-        errs["ik:cos(q1+q2+q3)"].append(np.abs(np.cos(q1 + q2 + q3) - n_d3))
-        fixed["ik:cos(q1+q2+q3)"].append(np.abs(c234 - n_d3))
+        errs["ik:tan(q1)"].append(_angle_mod_pi(q1 - np.arctan(kin.tan_q1_published(X1, X2))))
+        fixed["ik:tan(q1)"].append(_angle_mod_pi(q1 - kin.q1_corrected(X1, X2)))  # exact up to the +pi branch
+        errs["ik:cos(q1+q2+q3)"].append(np.abs(kin.nd3_published(q1, q2, q3) - n_d3))
+        fixed["ik:cos(q1+q2+q3)"].append(np.abs(kin.nd3_corrected(q2, q3, q4) - n_d3))
         # lines 5-6 need rho1 = L2 c2 + L3 c23 and rho2 = L2 s2 + L3 s23 (links 2-3 in frame 1)
-        rho1_true = L2 * np.cos(q2) + L3 * np.cos(q2 + q3)
-        rho2_true = L2 * np.sin(q2) + L3 * np.sin(q2 + q3)
-        errs["ik:rho1"].append(np.abs(X3 - L1 - L4 * c234 - rho1_true))
-        errs["ik:rho2"].append(np.abs(np.cos(q1) * X1 - np.sin(q1) * X2 - L4 * s234 - rho2_true))
-        fixed["ik:rho2"].append(np.abs(np.cos(q1) * X2 - np.sin(q1) * X1 - L4 * s234 - rho2_true))
-        r1, r2 = rho1_true, rho2_true
-        errs["ik:cos(q3)"].append(np.abs(np.cos(q3) - (r1**2 + r2**2 - L2**2 - L3**2) / (2 * L2 * L3)))
-        num = (L3 * np.cos(q3) + L2) * r2 - L3 * np.sin(q3) * r1
-        den = (L3 * np.cos(q3) + L2) * r1 + L3 * np.sin(q3) * r2
+        rho1_true = L[1] * np.cos(q2) + L[2] * np.cos(q2 + q3)
+        rho2_true = L[1] * np.sin(q2) + L[2] * np.sin(q2 + q3)
+        errs["ik:rho1"].append(np.abs(kin.rho1_line(L, X3, phi) - rho1_true))
+        errs["ik:rho2"].append(np.abs(kin.rho2_published(L, q1, X1, X2, phi) - rho2_true))
+        fixed["ik:rho2"].append(np.abs(kin.rho2_corrected(L, q1, X1, X2, phi) - rho2_true))
+        errs["ik:cos(q3)"].append(np.abs(np.cos(q3) - kin.cos_q3_line(L, rho1_true, rho2_true)))
+        num, den = kin.tan_q2_terms(L, q3, rho1_true, rho2_true)
         with np.errstate(divide="ignore", invalid="ignore"):
             errs["ik:tan(q2)"].append(_angle_mod_pi(q2 - np.arctan(num / den)))
         fixed["ik:tan(q2)"].append(np.abs(kin._wrap(q2 - np.arctan2(num, den))))
-        phi = kin.foot_angle(p, q)
         pub = kin.inverse_kinematics_all(p, X, phi, form="published")
         errs["ik:round-trip"].append(pub.position_error.min(axis=-1))
         recovered.append(pub.reached.any(axis=-1))

@@ -258,33 +258,75 @@ def _target(foot_position, foot_angle):
     return np.array(X), np.array(phi[..., 0])
 
 
-def _rho1(p: LegParameters, X3, phi):
-    """Line 3 of eq 43 (correct as printed; phi = q2 + q3 + q4)."""
-    return X3 - p.L[0] - p.L[3] * np.cos(phi)  # eq 43 line 3
+# --- eq 43, line by line (the solvers below and stridyn.wright.ik_errata evaluate these) ------------
+# phi = q2 + q3 + q4 is the foot angle (see foot_angle); X1, X2, X3 are X_d's body components.
+
+
+def tan_q1_published(X1, X2):
+    """Eq 43 line 1 as printed, the right-hand side of tan(q1) = -(X_d1 / X_d2)."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return -(X1 / X2)  # eq 43 line 1
+
+
+def q1_corrected(X1, X2):
+    """Eq 43 line 1 with its quadrant: q1 = atan2(-X_d1, X_d2), the foot on the +e12 side (b >= 0)."""
+    return np.arctan2(-X1, X2)
+
+
+def nd3_published(q1, q2, q3):
+    """Eq 43 line 2 as printed: n_d3 = cos(q1 + q2 + q3)."""
+    return np.cos(q1 + q2 + q3)  # eq 43 line 2
+
+
+def nd3_corrected(q2, q3, q4):
+    """Eq 43 line 2 corrected: n_d3 = e41 . e03 = cos(q2 + q3 + q4) = cos(phi)."""
+    return np.cos(q2 + q3 + q4)
+
+
+def rho1_line(L, X3, phi):
+    """Eq 43 line 3 (correct as printed): rho1 = X_d3 - L1 - L4 cos(q2 + q3 + q4) [m]."""
+    return X3 - L[0] - L[3] * np.cos(phi)  # eq 43 line 3
+
+
+def rho2_published(L, q1, X1, X2, phi):
+    """Eq 43 line 4 as printed: rho2 = cos(q1) X_d1 - sin(q1) X_d2 - L4 sin(q2 + q3 + q4) [m]."""
+    return np.cos(q1) * X1 - np.sin(q1) * X2 - L[3] * np.sin(phi)  # eq 43 line 4
+
+
+def rho2_corrected(L, q1, X1, X2, phi):
+    """Eq 43 line 4 corrected (X_d1 and X_d2 swapped): rho2 = cos(q1) X_d2 - sin(q1) X_d1 - L4 sin(phi) [m]."""
+    return np.cos(q1) * X2 - np.sin(q1) * X1 - L[3] * np.sin(phi)
+
+
+def cos_q3_line(L, rho1, rho2):
+    """Eq 43 line 5 (correct as printed): cos(q3) = (rho1^2 + rho2^2 - L2^2 - L3^2) / (2 L2 L3)."""
+    return (rho1**2 + rho2**2 - L[1] ** 2 - L[2] ** 2) / (2 * L[1] * L[2])  # eq 43 line 5
+
+
+def tan_q2_terms(L, q3, rho1, rho2):
+    """Eq 43 line 6 (correct as printed): numerator and denominator of tan(q2)."""
+    k1, k2 = L[2] * np.cos(q3) + L[1], L[2] * np.sin(q3)
+    return k1 * rho2 - k2 * rho1, k1 * rho1 + k2 * rho2  # eq 43 line 6
 
 
 def _knee(p: LegParameters, rho1, rho2, sign3):
-    """Lines 5-6 of eq 43 (with atan2) for a knee sign; also the gap [m] and clipped cos q3."""
+    """q3 of the given sign from line 5 (cos clipped to [-1, 1]) and the gap [m] of links 2-3."""
     L2, L3 = p.L[1], p.L[2]
     dist = np.hypot(rho1, rho2)
     gap = np.maximum(np.maximum(dist - (L2 + L3), abs(L2 - L3) - dist), 0.0)
-    c3 = np.clip((rho1**2 + rho2**2 - L2**2 - L3**2) / (2 * L2 * L3), -1.0, 1.0)  # eq 43 line 5
-    q3 = sign3 * np.arccos(c3)
-    k1, k2 = L3 * np.cos(q3) + L2, L3 * np.sin(q3)
-    return q3, k1, k2, gap
+    return sign3 * np.arccos(np.clip(cos_q3_line(p.L, rho1, rho2), -1.0, 1.0)), gap
 
 
 def _solve_corrected(p: LegParameters, X, phi):
-    L4 = p.L[3]
     X1, X2, X3 = X[..., 0, None, None], X[..., 1, None, None], X[..., 2, None, None]
     phi = phi[..., None, None]
     on_axis = np.hypot(X1, X2) <= REACH_TOL * max(1.0, float(p.L.sum()))
     # axes (..., reach, knee) broadcast over the 2 x 2 branches, in the order of BRANCHES
-    q1 = np.where(on_axis, 0.0, np.arctan2(-X1, X2)) + np.array([0.0, np.pi])[:, None]  # eq 43 line 1, b >= 0 first
-    rho1 = _rho1(p, X3, phi)
-    rho2 = np.cos(q1) * X2 - np.sin(q1) * X1 - L4 * np.sin(phi)  # eq 43 line 4, corrected: X_d1 <-> X_d2
-    q3, k1, k2, gap = _knee(p, rho1, rho2, np.array([1.0, -1.0]))
-    q2 = np.arctan2(k1 * rho2 - k2 * rho1, k1 * rho1 + k2 * rho2)  # eq 43 line 6, quadrant by atan2
+    q1 = np.where(on_axis, 0.0, q1_corrected(X1, X2)) + np.array([0.0, np.pi])[:, None]
+    rho1 = rho1_line(p.L, X3, phi)
+    rho2 = rho2_corrected(p.L, q1, X1, X2, phi)
+    q3, gap = _knee(p, rho1, rho2, np.array([1.0, -1.0]))
+    q2 = np.arctan2(*tan_q2_terms(p.L, q3, rho1, rho2))  # atan2 fixes the quadrant tan leaves open
     q4 = phi - q2 - q3  # phi = q2 + q3 + q4 (corrected line 2)
     q = np.stack(np.broadcast_arrays(q1, q2, q3, q4), -1)
     singular = on_axis | (np.abs(np.sin(q3)) < KNEE_SINGULAR_TOL)
@@ -294,29 +336,26 @@ def _solve_corrected(p: LegParameters, X, phi):
 
 
 def _solve_published(p: LegParameters, X, phi):
-    _, L2, L3, L4 = p.L
     X1, X2, X3 = X[..., 0], X[..., 1], X[..., 2]
     if np.any((X1 == 0) & (X2 == 0)):
         raise SingularityError("published eq 43 divides X_d1 by X_d2 = 0 with X_d1 = 0 (target on the shoulder "
                                "axis): tan(q1) is 0/0", X)
-    with np.errstate(divide="ignore"):
-        t1 = -(X1 / X2)  # eq 43 line 1: tan(q1) = -(X_d1 / X_d2)
-    # eq 43 line 2: cos(q1 + q2 + q3) = n_d3. No other line uses q1 + q2 + q3, and lines 3-4 need
+    t1 = tan_q1_published(X1, X2)
+    # Line 2, cos(q1 + q2 + q3) = n_d3, constrains an angle no other line uses, and lines 3-4 need
     # q2 + q3 + q4, which the printed system never determines: they are fed the foot angle phi
     # (n_d3 = cos(phi)) and q4 = phi - q2 - q3. The errata show line 2 is then violated.
     out, gaps, sing = [], [], []
-    rho1 = _rho1(p, X3, phi)
+    rho1 = rho1_line(p.L, X3, phi)
     for q1 in (np.arctan(t1), np.arctan(t1) + np.pi):
-        rho2 = np.cos(q1) * X1 - np.sin(q1) * X2 - L4 * np.sin(phi)  # eq 43 line 4 (as printed)
+        rho2 = rho2_published(p.L, q1, X1, X2, phi)
         for sign3 in (1.0, -1.0):
-            q3, k1, k2, gap = _knee(p, rho1, rho2, sign3)  # eq 43 line 5
+            q3, gap = _knee(p, rho1, rho2, sign3)
+            num, den = tan_q2_terms(p.L, q3, rho1, rho2)
             with np.errstate(divide="ignore", invalid="ignore"):
-                t2 = ((L3 * np.cos(q3) + L2) * rho2 - L3 * np.sin(q3) * rho1) / \
-                     ((L3 * np.cos(q3) + L2) * rho1 + L3 * np.sin(q3) * rho2)  # eq 43 line 6
+                t2 = num / den
             t2 = np.where(np.isnan(t2), 0.0, t2)  # 0/0 only for rho = 0 (knee folded onto joint 2): q2 free
             for q2 in (np.arctan(t2), np.arctan(t2) + np.pi):
-                q4 = phi - q2 - q3
-                out.append(np.stack([q1, q2, q3, q4], -1))
+                out.append(np.stack([q1, q2, q3, phi - q2 - q3], -1))
                 gaps.append(gap)
                 sing.append(np.abs(np.sin(q3)) < KNEE_SINGULAR_TOL)
     return np.stack(out, -2), np.stack(gaps, -1), np.stack(sing, -1)
