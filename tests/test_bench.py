@@ -141,3 +141,15 @@ def test_cli_smoke_json_shape_and_ratios(tmp_path):
     assert doc["scaling"]["wright.ik"][0]["N"] == 10
     assert (tmp_path / "results_scaling.png").stat().st_size > 1000
     assert "wright.ik.batched_vs_scalar.n100" in proc.stdout  # the table names the ratio
+
+
+def test_recall_counts_distinct_solutions_against_the_union():
+    from stridyn.bench.suites.strider import SAME_POSE_TOL, recall
+
+    a, b, c = np.zeros(12), np.ones(12), np.full(12, 2.0)
+    near_a = a + 0.1 * SAME_POSE_TOL  # the same pose found twice is one solution
+    rc = recall({0: [a, b], 1: [a], 7: [c]}, {0: [near_a, c], 1: [a]})
+    assert rc["poses"] == 2  # pose 7 was solved by one method only: not compared
+    assert rc["union"] == 4 and rc["analytic"] == 3 and rc["numeric"] == 3
+    assert rc["recall_analytic"] == pytest.approx(0.75) and rc["recall_numeric"] == pytest.approx(0.75)
+    assert recall({0: [a, b]}, {0: [a]})["recall_numeric"] == 0.5

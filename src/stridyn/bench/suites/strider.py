@@ -208,18 +208,29 @@ def fd_case(pattern: str, method: str) -> Case:
 def _fd_batch_setup(n: int):
     def setup():
         f = _first_api("forward_displacement_batch", "batch_forward_displacement")
-        robot, feet, poses, angles = _poses(_POOL)
+        robot, feet, poses, angles = _poses(_POOL)  # the first poses are those of the per-pose cases
         keep = [(l, j) for l in (1, 2, 3) for j in (2, 3, 4) if (l, j) not in PATTERNS["2-2-2"]]
         sensed = {k: np.array([angles[i % _POOL, k[0] - 1, k[1] - 2] for i in range(n)]) for k in keep}
         f(robot, {k: v[:1] for k, v in sensed.items()}, feet)  # warm-up
-        return {"f": lambda i: f(robot, sensed, feet), "i": 0}
+        return {"f": lambda: f(robot, sensed, feet), "out": None, "n": min(n, _POOL), "truth": poses}
     return setup
+
+
+def _fd_batch_run(state):
+    state["out"] = state["f"]()
+
+
+def _fd_batch_collect(state) -> dict:
+    # the solutions of the distinct poses of the last call, in the per-pose cases' format (for recall)
+    state["found"] = dict(enumerate(state["out"][:state["n"]]))
+    return _fd_collect(state)
 
 
 def fd_batch_case(n: int, *, name: str | None = None) -> Case:
     return Case(name or f"strider.fd.2-2-2.batch.n{n}",
-                f"forward_displacement_batch 2-2-2 (verify='kinematic'), one call over N={n} poses", _fd_batch_setup(n), _call_run,
-                units=n, unit="pose", params={"case": "2-2-2", "N": n, "batched": True})
+                f"forward_displacement_batch 2-2-2 (verify='kinematic'), one call over N={n} poses", _fd_batch_setup(n),
+                _fd_batch_run, units=n, unit="pose", params={"case": "2-2-2", "N": n, "batched": True},
+                collect=_fd_batch_collect)
 
 
 def cases() -> list[Case]:
@@ -240,40 +251,50 @@ def ratios() -> list[Ratio]:
     return out
 
 
-def _judge_222(results) -> Verdict:
-    a, n = results["strider.fd.2-2-2.analytic"], results["strider.fd.2-2-2.numeric"]
-    ms = a.per_unit.median * 1e3
-    speedup = n.per_unit.median / a.per_unit.median
-    rc = recall(a.extra["_found"], n.extra["_found"])
-    ok = ms <= TARGET_MS and speedup >= TARGET_SPEEDUP and rc["recall_analytic"] >= rc["recall_numeric"]
-    return Verdict("met" if ok else "not met",
-                   f"{ms:.3g} ms/pose (need <= {TARGET_MS:g}), {speedup:.3g}x numeric (need >= {TARGET_SPEEDUP:g}), "
-                   f"recall analytic {rc['recall_analytic']:.3f} vs numeric {rc['recall_numeric']:.3f} "
-                   f"over {rc['poses']} poses ({rc['union']} distinct solutions)")
+def _judge_222(case: str):
+    def judge(results) -> Verdict:
+        a, n = results[case], results["strider.fd.2-2-2.numeric"]
+        ms = a.per_unit.median * 1e3
+        speedup = n.per_unit.median / a.per_unit.median
+        rc = recall(a.extra["_found"], n.extra["_found"])
+        ok = ms <= TARGET_MS and speedup >= TARGET_SPEEDUP and rc["recall_analytic"] >= rc["recall_numeric"]
+        return Verdict("met" if ok else "not met",
+                       f"{ms:.3g} ms/pose (need <= {TARGET_MS:g}), {speedup:.3g}x numeric (need >= {TARGET_SPEEDUP:g}), "
+                       f"recall analytic {rc['recall_analytic']:.3f} vs numeric {rc['recall_numeric']:.3f} "
+                       f"over {rc['poses']} poses ({rc['union']} distinct solutions)")
+    return judge
 
 
 def targets() -> list[Target]:
-    return [Target("strider.fd.2-2-2", f"analytic 2-2-2 <= {TARGET_MS:g} ms median per pose and >= "
-                   f"{TARGET_SPEEDUP:g}x faster than numeric at equal recall",
-                   ("strider.fd.2-2-2.analytic", "strider.fd.2-2-2.numeric"), _judge_222)]
+    goal = f"<= {TARGET_MS:g} ms median per pose and >= {TARGET_SPEEDUP:g}x faster than numeric at equal recall"
+    return [Target("strider.fd.2-2-2", f"analytic 2-2-2 (per pose, Pinocchio-verified) {goal}",
+                   ("strider.fd.2-2-2.analytic", "strider.fd.2-2-2.numeric"), _judge_222("strider.fd.2-2-2.analytic")),
+            Target("strider.fd.2-2-2.batch", f"batched analytic 2-2-2 (N=100, kinematic verification) {goal}",
+                   ("strider.fd.2-2-2.batch.n100", "strider.fd.2-2-2.numeric"), _judge_222("strider.fd.2-2-2.batch.n100"))]
+
+
+def _table_row(label: str, a, n) -> tuple:
+    row = [label, a.extra["poses"], a.per_unit.median * 1e3, float(np.mean(a.extra["solutions"])),
+           f"{a.extra['true_pose_found']}/{a.extra['poses']}"]
+    if n and n.ok:
+        rc = recall(a.extra["_found"], n.extra["_found"])
+        row += [n.per_unit.median * 1e3, float(np.mean(n.extra["solutions"])),
+                f"{n.extra['true_pose_found']}/{n.extra['poses']}", rc["poses"], rc["union"],
+                rc["recall_analytic"], rc["recall_numeric"]]
+    else:
+        row += ["n/a"] * 7
+    return tuple(row)
 
 
 def tables(results) -> list[Table]:
     rows = []
     for p in PATTERNS:
         a, n = results.get(f"strider.fd.{p}.analytic"), results.get(f"strider.fd.{p}.numeric")
-        if not (a and a.ok):
-            continue
-        row = [p, a.extra["poses"], a.per_unit.median * 1e3, float(np.mean(a.extra["solutions"])),
-               f"{a.extra['true_pose_found']}/{a.extra['poses']}"]
-        if n and n.ok:
-            rc = recall(a.extra["_found"], n.extra["_found"])
-            row += [n.per_unit.median * 1e3, float(np.mean(n.extra["solutions"])),
-                    f"{n.extra['true_pose_found']}/{n.extra['poses']}", rc["poses"], rc["union"],
-                    rc["recall_analytic"], rc["recall_numeric"]]
-        else:
-            row += ["n/a"] * 7
-        rows.append(tuple(row))
+        if a and a.ok:
+            rows.append(_table_row(p, a, n))
+    batch = results.get("strider.fd.2-2-2.batch.n100")
+    if batch and batch.ok:
+        rows.append(_table_row("2-2-2 batch N=100", batch, results.get("strider.fd.2-2-2.numeric")))
     if not rows:
         return []
     return [Table("STriDER forward displacement: time per pose [ms] and solutions found",
