@@ -65,8 +65,11 @@ def test_closed_form_and_aba_trajectories_agree_with_a_moving_body():
     def torque(t, q, qd):  # a PD hold of the three motors
         return -20.0 * (q[:3] - q0[:3]) - 1.0 * qd[:3]
 
+    def ground_force(t, q, qd):  # foot-frame components [N], varying with time and state
+        return np.array([1.0, -2.0 + np.sin(5 * t), 0.5 - 0.3 * qd[3]])
+
     t_eval = np.linspace(0, 1, 21)
-    kw = dict(torque=torque, base=base, ground_force=[1.0, -2.0, 0.5], t_eval=t_eval, **TIGHT)
+    kw = dict(torque=torque, base=base, ground_force=ground_force, t_eval=t_eval, **TIGHT)
     cf = simulate(params, q0, qd0, (0, 1), method="closed-form", **kw)
     ab = simulate(params, q0, qd0, (0, 1), method="aba", **kw)
     np.testing.assert_array_equal(cf.t, t_eval)
