@@ -113,7 +113,7 @@ def forward_displacement_batch(robot, sensed, feet, *, verify: str = "kinematic"
     if pattern.case == "2-2-2":
         joints = tuple(pattern.unsensed[leg][0] for leg in (1, 2, 3))
         out = two_two_two(geom, A, joints, feet, tol)
-        B = np.repeat(A[:, None], 16, axis=1)
+        B = np.repeat(A[:, None], out["real_theta"].shape[-2], axis=1)
         for leg in (1, 2, 3):
             B[:, :, leg - 1, joints[leg - 1] - 2] = out["real_theta"][..., leg - 1]
         B = wrap(B)

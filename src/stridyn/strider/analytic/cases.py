@@ -146,7 +146,7 @@ def two_two_two(geom, A: np.ndarray, joints, feet: np.ndarray, tol: float = CAND
     """The 2-2-2 solve, batched over the leading axes of ``A`` (..., 3, 3) and ``feet`` (..., 3, 3).
 
     Returns:
-        the dict of :func:`degree16.solve_loops` plus ``accept`` (..., 16) (real and loops closed to
+        the dict of :func:`degree16.solve_loops` plus ``accept`` (..., 64) (real and loops closed to
         ``tol`` [m]) and ``circles``.
     """
     circles, (G12, G23, G31) = loop_matrices(geom, A, joints, feet)

@@ -136,37 +136,42 @@ def _poly_eval(Acoef: np.ndarray, za: np.ndarray, zb: np.ndarray) -> np.ndarray:
 
 
 def back_substitute(G12, G23, G31, z1: np.ndarray) -> np.ndarray:
-    """(z2, z3) for each root z1: the common roots of E_12(z1, ·) and of E_31(·, z1) that best satisfy
-    E_23; a cluster of m (nearly) equal z1 roots gets the m best distinct combinations.
+    """Newton starts (z1, z2, z3) for each root z1: both roots z2 of E_12(z1, ·) with both roots z3 of
+    E_31(·, z1) (four per root). Near two solutions that (almost) share θ1 these quadratics have
+    (almost) double roots and the right combination cannot be told apart by residuals, so all four
+    are polished and the converged ones de-duplicated.
 
     Returns:
-        (..., k, 3) complex (z1, z2, z3).
+        (..., 4k, 3) complex; rows ``4 i .. 4 i + 3`` belong to ``z1[..., i]``.
     """
-    A, B, C = to_exp(G12), to_exp(G23), to_exp(G31)
+    A, C = to_exp(G12), to_exp(G31)
     e = np.einsum("...mn,...km->...kn", A, z1[..., None] ** np.arange(3))      # E_12 in z2
     f = np.einsum("...mn,...kn->...km", C, z1[..., None] ** np.arange(3))      # E_31 in z3
     z2c = quadratic_roots(e)                                                  # (..., k, 2)
     z3c = quadratic_roots(f)
-    z2g = np.repeat(z2c, 2, axis=-1)                                          # combos (a, b): 00 01 10 11
+    z2g = np.repeat(z2c, 2, axis=-1)                                          # combos 00 01 10 11
     z3g = np.tile(z3c, 2)
-    Bk = np.broadcast_to(B[..., None, :, :], z1.shape + (3, 3))
-    with np.errstate(over="ignore", invalid="ignore"):
-        res = np.abs(np.einsum("...cm,...mn,...cn->...c", z2g[..., None] ** np.arange(3), Bk,
-                               z3g[..., None] ** np.arange(3)))
-        norm = (1 + np.abs(z2g) ** 2) * (1 + np.abs(z3g) ** 2) * np.abs(B).sum(axis=(-2, -1))[..., None, None]
-        res = np.where(np.isfinite(res / norm), res / norm, np.inf)
-    order = np.argsort(res, axis=-1)
-    rank = _cluster_rank(z1)
-    pick = np.take_along_axis(order, np.minimum(rank, 3)[..., None], axis=-1)[..., 0]
-    z2 = np.take_along_axis(z2g, pick[..., None], axis=-1)[..., 0]
-    z3 = np.take_along_axis(z3g, pick[..., None], axis=-1)[..., 0]
-    return np.stack([z1, z2, z3], axis=-1)
+    z1g = np.repeat(z1[..., None], 4, axis=-1)
+    return np.stack([z1g, z2g, z3g], axis=-1).reshape(z1.shape[:-1] + (4 * z1.shape[-1], 3))
 
 
-def _cluster_rank(z: np.ndarray, tol: float = 1e-5) -> np.ndarray:
-    """For each z in (..., k), how many earlier entries of the same row are within ``tol`` of it."""
-    close = np.abs(z[..., :, None] - z[..., None, :]) <= tol * (1 + np.abs(z[..., :, None]))
-    return np.tril(close, k=-1).sum(axis=-1)
+def relative_loop_residuals(G12, G23, G31, theta: np.ndarray) -> np.ndarray:
+    """Largest |loop equation| over the three loops at θ (..., k, 3) divided by its evaluation bound
+    ``Σ |G| |b| |b|``: ~1e-16 at a root whatever |Im θ| is."""
+    b = basis(theta)
+    G = _stack_G(G12, G23, G31)
+    num = np.abs(np.einsum("...ep,...epq,...eq->...e", b, G, b[..., _NEXT, :]))
+    den = np.einsum("...ep,...epq,...eq->...e", np.abs(b), np.abs(G), np.abs(b[..., _NEXT, :]))
+    return (num / np.where(den > 0, den, 1.0)).max(axis=-1)
+
+
+def _distinct(theta: np.ndarray, valid: np.ndarray, tol: float = 1e-8) -> np.ndarray:
+    """``valid`` minus every entry equal (in z = e^{iθ}) to an earlier valid entry of the same row."""
+    z = np.exp(1j * np.where(valid[..., None], theta, 0))
+    close = np.all(np.abs(z[..., :, None, :] - z[..., None, :, :]) <= tol * (1 + np.abs(z[..., :, None, :])), axis=-1)
+    close &= valid[..., None, :] & valid[..., :, None]
+    earlier = np.tril(close, k=-1).any(axis=-1)
+    return valid & ~earlier
 
 
 def _stack_G(G12, G23, G31) -> np.ndarray:
@@ -195,34 +200,42 @@ def _solve3(J: np.ndarray, F: np.ndarray) -> np.ndarray:
     return np.where(np.isfinite(x), x, 0)
 
 
-def newton(G12, G23, G31, theta: np.ndarray, iterations: int = 3) -> np.ndarray:
+def newton(G12, G23, G31, theta: np.ndarray, iterations: int = 3, max_move: float = np.inf) -> np.ndarray:
     """Newton steps on the three loop equations in θ (..., k, 3) (complex allowed), batched; returns
-    the iterate with the smallest residual seen (a diverging step is never kept)."""
+    the iterate with the smallest residual seen (a diverging step is never kept), and never one
+    farther than ``max_move`` [rad] from the start (so a start near one of two close roots stays
+    with it instead of jumping to its neighbour)."""
     G = _stack_G(G12, G23, G31)
     theta = np.array(theta)
+    start = theta
     best, best_res = theta, None
     eye = np.eye(3, dtype=bool)
     nxt = np.roll(eye, 1, axis=1)                                           # J[e, e+1]
-    for it in range(iterations + 1):
-        c, s = np.cos(theta), np.sin(theta)
-        b = np.stack([np.ones_like(c), c, s], axis=-1)
-        db = np.stack([np.zeros_like(c), -s, c], axis=-1)
-        Gb = (G @ b[..., _NEXT, :, None])[..., 0]                          # G_e b(θ_(e+1))
-        F = np.sum(b * Gb, axis=-1)
-        res = np.abs(F).max(axis=-1)
-        if best_res is None:
-            best_res = res
-        else:
-            take = res < best_res
-            best = np.where(take[..., None], theta, best)
-            best_res = np.where(take, res, best_res)
-        if it == iterations:
-            break
-        J = np.zeros(theta.shape + (3,), dtype=F.dtype)
-        J[..., eye] = np.sum(db * Gb, axis=-1)
-        J[..., nxt] = np.sum(b * (G @ db[..., _NEXT, :, None])[..., 0], axis=-1)
-        step = _solve3(J, F)
-        theta = theta - np.where(np.isfinite(step), step, 0)
+    with np.errstate(all="ignore"):
+        for it in range(iterations + 1):
+            c, s = np.cos(theta), np.sin(theta)
+            b = np.stack([np.ones_like(c), c, s], axis=-1)
+            db = np.stack([np.zeros_like(c), -s, c], axis=-1)
+            Gb = (G @ b[..., _NEXT, :, None])[..., 0]                       # G_e b(θ_(e+1))
+            F = np.sum(b * Gb, axis=-1)
+            res = np.abs(F).max(axis=-1)
+            res = np.where(np.isfinite(res), res, np.inf)
+            if best_res is None:
+                best_res = res
+            else:
+                take = res < best_res
+                best = np.where(take[..., None], theta, best)
+                best_res = np.where(take, res, best_res)
+            if it == iterations:
+                break
+            J = np.zeros(theta.shape + (3,), dtype=F.dtype)
+            J[..., eye] = np.sum(db * Gb, axis=-1)
+            J[..., nxt] = np.sum(b * (G @ db[..., _NEXT, :, None])[..., 0], axis=-1)
+            new = theta - _solve3(J, F)
+            # a step to |Im θ| > 40 (|z| beyond e^±40) or to non-finite values is not taken
+            sane = np.all(np.isfinite(new) & (np.abs(np.imag(new)) < 40), axis=-1)
+            sane &= np.abs(new - start).max(axis=-1) <= max_move
+            theta = np.where(sane[..., None], new, theta)
     return best
 
 
@@ -235,13 +248,15 @@ def solve_loops(G12, G23, G31, *, real_tol: float = 1e-6, polish_complex: bool =
             are then polished as real numbers by Newton steps and verified by the caller). Rounding
             leaves real roots ~1e-11 off the circle, nearly double ones ~1e-8: the loose threshold keeps
             them, verification removes anything that does not close the loops.
-        polish_complex: also Newton-polish the complex roots (for reporting them; not needed for the
-            real solutions).
+        polish_complex: one more Newton step on all roots (for reporting the complex ones to
+            machine precision).
 
     Returns:
-        dict with ``theta`` (..., 16, 3) complex angles [rad] of all roots (θ1, θ2, θ3), ``finite``
-        (..., 16) bool, ``real`` (..., 16) bool, ``real_theta`` (..., 16, 3) real polished angles (valid
-        where ``real``), ``coeffs`` (..., 17) the degree-16 polynomial in z1, ``alias`` (...,).
+        dict with ``theta`` (..., 64, 3) complex angles [rad] (θ1, θ2, θ3) of the polished Newton starts
+        (four per root of the polynomial), ``finite`` (..., 64) bool marking the distinct converged
+        solutions (16 of them in general: ``finite.sum(-1)`` counts all complex solutions), ``real``
+        (..., 64) the real ones, ``real_theta`` (..., 64, 3) their real polished angles, ``coeffs``
+        (..., 17) the degree-16 polynomial in z1, ``alias`` (...,).
     """
     c, alias = univariate(G12, G23, G31)
     z1, finite = companion_roots(c)
@@ -249,11 +264,18 @@ def solve_loops(G12, G23, G31, *, real_tol: float = 1e-6, polish_complex: bool =
     z = back_substitute(G12, G23, G31, z1)
     with np.errstate(all="ignore"):
         theta = -1j * np.log(z)
-    theta = np.where(np.isfinite(theta), theta, 0)
+    ok = np.isfinite(theta).all(axis=-1) & np.repeat(finite, 4, axis=-1)
+    theta = np.where(ok[..., None], theta, 0)
+    # complex Newton on every start: near a cluster of roots the back-substituted z2, z3 are only
+    # ~sqrt(eps) accurate, which could push a real solution off the unit circle
+    theta = newton(G12, G23, G31, theta, iterations=6 if polish_complex else 5)
+    with np.errstate(all="ignore"):
+        conv = ok & (np.abs(theta.imag) < 30).all(axis=-1) & (relative_loop_residuals(G12, G23, G31, theta) <= 1e-10)
+    finite = _distinct(theta, conv)
     real = finite & np.all(np.abs(theta.imag) <= real_tol, axis=-1)       # |z| = e^{-Im θ}
-    real_theta = newton(G12, G23, G31, np.where(real[..., None], theta.real, 0.0), iterations=2)
-    if polish_complex:
-        theta = newton(G12, G23, G31, theta, iterations=3)
+    real_theta = newton(G12, G23, G31, np.where(real[..., None], theta.real, 0.0), iterations=2,
+                        max_move=10 * real_tol)
+    real = _distinct(real_theta, real)
     return {"theta": theta, "finite": finite, "real": real, "real_theta": real_theta, "coeffs": c,
             "alias": alias}
 

@@ -180,28 +180,29 @@ def _newton_pair(G1: np.ndarray, G2: np.ndarray, th: np.ndarray, iterations: int
     return th
 
 
-def solve_bilinear_pair(G1: np.ndarray, G2: np.ndarray, *, real_tol: float = 1e-6) -> tuple[np.ndarray, np.ndarray]:
-    """All solutions (θa, θb) of two bilinear trigonometric equations ``b(θa)ᵀ G_k b(θb) = 0``.
+def _unique(th: np.ndarray, tol: float = 1e-7) -> np.ndarray:
+    """Drop solutions (k, n) equal (modulo 2π in the real part) to an earlier one."""
+    keep: list[int] = []
+    for k in range(th.shape[0]):
+        if not any(np.abs(np.exp(1j * th[k]) - np.exp(1j * th[m])).max() < tol for m in keep):
+            keep.append(k)
+    return th[keep]
 
-    θa is eliminated by the resultant of the two quadratics in ``za`` (a polynomial of degree 8 in
-    ``zb``); each root is back-substituted, Newton-polished, and the real ones polished as real angles.
-    For STriDER's 3-3-1 loci (sphere, torus, annulus) four of the eight roots sit at ``zb = 0`` or ``∞``
-    (the circle meets the surface at the circular points at infinity), so at most four are finite.
 
-    Args:
-        G1, G2: (3, 3) real coefficients.
-        real_tol: ``||z| - 1|`` below which a polished root counts as real.
+def relative_residual(A: np.ndarray, th: np.ndarray) -> np.ndarray:
+    """``|Σ A[m, n] za^m zb^n| / Σ |A[m, n]| |za|^m |zb|^n`` at θ (k, 2): the residual of the
+    exponential-form equation relative to its evaluation error bound (small only at a true root)."""
+    z = np.exp(1j * th)
+    pa, pb = z[:, 0:1] ** np.arange(3), z[:, 1:2] ** np.arange(3)
+    num = np.abs(np.einsum("km,mn,kn->k", pa, A, pb))
+    den = np.einsum("km,mn,kn->k", np.abs(pa), np.abs(A), np.abs(pb))
+    return num / np.where(den > 0, den, 1.0)
 
-    Returns:
-        ``(real, complex_all)``: real solutions (n, 2) [rad] and all finite solutions (m, 2) complex.
 
-    Raises:
-        SingularityError: the resultant vanishes identically (infinitely many solutions: the circle
-            lies on the surface, paper §3.2.3 last paragraph).
-    """
-    from stridyn.errors import SingularityError
-
-    A1, A2 = to_exp(G1 / np.abs(G1).max()), to_exp(G2 / np.abs(G2).max())
+def _pair_candidates(A1: np.ndarray, A2: np.ndarray) -> np.ndarray:
+    """Starting points (k, 2) [rad, complex] from eliminating za: every root zb of the degree-8
+    resultant with every root za of either quadratic at that zb (a root of the resultant that is
+    multiple, hence inaccurate, still gives its true za among these)."""
     p = [A1[m, :] for m in range(3)]                 # E1 = Σ_m p_m(zb) za^m
     q = [A2[m, :] for m in range(3)]
     u = pmul(p[2], q[0]) - pmul(p[0], q[2])
@@ -210,20 +211,51 @@ def solve_bilinear_pair(G1: np.ndarray, G2: np.ndarray, *, real_tol: float = 1e-
     res = pmul(u, u) - pmul(v, w)                    # degree 8 in zb
     size = (np.abs(np.stack([u, v, w])).max()) ** 2
     if np.abs(res).max() <= 1e-11 * max(size, 1e-300):
+        from stridyn.errors import SingularityError
         raise SingularityError("the two loop equations have infinitely many common solutions (the circle "
                                "lies on the foot's locus surface): a singular configuration", float(np.abs(res).max()))
     zb = roots(res, rel_tol=1e-10)
-    if zb.size == 0:
-        return np.zeros((0, 2)), np.zeros((0, 2), dtype=complex)
     zb = zb[np.isfinite(zb) & (np.abs(zb) > 1e-8) & (np.abs(zb) < 1e8)]
     pz = np.stack([np.polyval(pm[::-1], zb) for pm in p], axis=-1)
     qz = np.stack([np.polyval(qm[::-1], zb) for qm in q], axis=-1)
-    za = quadratic_common_root(pz, qz)
+    za = np.concatenate([quadratic_roots(pz), quadratic_roots(qz)], axis=-1)      # (k, 4)
+    zz = np.stack([za, np.repeat(zb[:, None], 4, axis=1)], axis=-1).reshape(-1, 2)
     with np.errstate(all="ignore"):
-        th = -1j * np.log(np.stack([za, zb], axis=-1))
-    th = th[np.all(np.isfinite(th), axis=-1)]
-    th = _newton_pair(G1, G2, th, 3)
-    z = np.exp(1j * th)
-    real = np.all(np.abs(np.abs(z) - 1.0) <= real_tol, axis=-1)
+        th = -1j * np.log(zz)
+    return th[np.all(np.isfinite(th), axis=-1)]
+
+
+def solve_bilinear_pair(G1: np.ndarray, G2: np.ndarray, *, real_tol: float = 1e-6) -> tuple[np.ndarray, np.ndarray]:
+    """All solutions (θa, θb) of two bilinear trigonometric equations ``b(θa)ᵀ G_k b(θb) = 0``.
+
+    Each variable in turn is eliminated by the resultant of the two quadratics in its ``z`` (a polynomial
+    of degree 8 in the other); every root is back-substituted with each candidate of the eliminated
+    variable, Newton-polished, kept if it closes both equations, and the union is de-duplicated. Doing
+    both eliminations means a solution is lost only if its projections on both angles are multiple
+    roots, i.e. at a genuine double solution (tangency). For STriDER's 3-3-1 loci (sphere, torus,
+    annulus) four of the eight roots have the other variable at ``z = 0`` or ``∞`` (the circle meets the
+    surface at the circular points at infinity): they are dropped, so at most four solutions are finite,
+    as the paper's counts say.
+
+    Args:
+        G1, G2: (3, 3) real coefficients.
+        real_tol: ``|Im θ|`` (= ``|ln |z||``) below which a polished root counts as real.
+
+    Returns:
+        ``(real, complex_all)``: real solutions (n, 2) [rad] and all finite solutions (m, 2) complex.
+
+    Raises:
+        SingularityError: the resultant vanishes identically (infinitely many solutions: the circle
+            lies on the surface, paper §3.2.3 last paragraph).
+    """
+    A1, A2 = to_exp(G1 / np.abs(G1).max()), to_exp(G2 / np.abs(G2).max())
+    th = np.concatenate([_pair_candidates(A1, A2), _pair_candidates(A1.T, A2.T)[:, ::-1]])
+    if th.size == 0:
+        return np.zeros((0, 2)), np.zeros((0, 2), dtype=complex)
+    th = _newton_pair(G1, G2, th, 4)
+    th = th[np.all(np.abs(th.imag) < 15, axis=-1)]     # |z| in (3e-7, 3e6): za -> 0, ∞ are spurious
+    th = th[(relative_residual(A1, th) <= 1e-9) & (relative_residual(A2, th) <= 1e-9)]
+    th = _unique(th)
+    real = np.all(np.abs(th.imag) <= real_tol, axis=-1)
     thr = _newton_pair(G1, G2, th[real].real, 2) if np.any(real) else np.zeros((0, 2))
-    return thr, th
+    return _unique(thr), th
