@@ -50,6 +50,15 @@ def can_connect(host: str, port: int) -> bool:
         return False
 
 
+def _alive(pid: int) -> bool:
+    """The process exists and is not a zombie waiting to be reaped."""
+    try:
+        stat = Path(f"/proc/{pid}/stat").read_text()
+    except FileNotFoundError:
+        return False
+    return stat.rsplit(")", 1)[1].split()[0] != "Z"
+
+
 def _zmq_port(server: MeshcatServer) -> int:
     return int(server.zmq_url.rsplit(":", 1)[1])
 
@@ -78,7 +87,7 @@ def test_close_stops_the_process_and_frees_the_port():
     server.close()
     assert not server.running()
     assert listening_addresses(port) == set()
-    assert subprocess.run(["kill", "-0", str(pid)], capture_output=True).returncode != 0
+    assert not _alive(pid)
 
 
 def test_port_in_use_is_a_clear_error():
@@ -114,3 +123,25 @@ def test_cli_view_serves_on_loopback_until_sigterm(tmp_path):
         if proc.poll() is None:
             proc.kill()
             proc.wait()
+
+
+def test_server_exits_when_its_owner_is_killed():
+    """A SIGKILLed owner cannot close its server; the server notices and exits (no orphan on the port)."""
+    import time
+
+    code = ("from stridyn.viz.server import MeshcatServer; s = MeshcatServer(); "
+            "print(s.pid, s.port, flush=True); import time; time.sleep(60)")
+    owner = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True)
+    try:
+        pid, port = map(int, owner.stdout.readline().split())
+        assert listening_addresses(port) == {"127.0.0.1"}
+        owner.kill()
+        owner.wait()
+        deadline = time.monotonic() + 15
+        while _alive(pid):
+            assert time.monotonic() < deadline, f"server {pid} outlived its owner"
+            time.sleep(0.2)
+        assert listening_addresses(port) == set()
+    finally:
+        if owner.poll() is None:
+            owner.kill()

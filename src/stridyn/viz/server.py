@@ -67,7 +67,7 @@ class MeshcatServer:
     def __init__(self, host: str = DEFAULT_HOST, port: int | None = None):
         self.host = _check_host(host)
         self.port = _check_port(port)
-        args = [sys.executable, "-u", "-m", "stridyn.viz.server", "--host", self.host]
+        args = [sys.executable, "-u", "-m", "stridyn.viz.server", "--host", self.host, "--parent-pid", str(os.getpid())]
         if self.port is not None:
             args += ["--port", str(self.port)]
         self._proc = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
@@ -166,11 +166,20 @@ def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(prog="python -m stridyn.viz.server")
     parser.add_argument("--host", default=DEFAULT_HOST)
     parser.add_argument("--port", type=int, default=None)
+    parser.add_argument("--parent-pid", type=int, default=0, help="exit when this process is gone")
     args = parser.parse_args(argv)
     bridge = _bridge_class()(_check_host(args.host), _check_port(args.port))
     print(f"zmq_url={bridge.zmq_url}")
     print(f"web_url={bridge.web_url}")
     signal.signal(signal.SIGTERM, lambda *_: sys.exit(0))
+    if args.parent_pid:  # the owner died without closing us (SIGKILL, crash): do not linger as an orphan
+        import tornado.ioloop
+
+        def check_parent():
+            if os.getppid() != args.parent_pid:
+                bridge.ioloop.stop()
+
+        tornado.ioloop.PeriodicCallback(check_parent, 1000).start()
     try:
         bridge.run()
     except (KeyboardInterrupt, SystemExit):
