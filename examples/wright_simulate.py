@@ -20,14 +20,17 @@ def torque(t, q, qd):
 
 
 def base(t):
-    """The body pitches at 1 Hz (Euler angle theta of eq 11, about e02) and heaves 5 cm along e03."""
+    """The body pitches at 1 Hz (Euler angle theta of eq 11; omega_0 = theta_dot e02 by eq 12) and heaves
+    5 cm along e03."""
     w = 2 * np.pi
     return BaseMotion(euler=[0.0, 0.1 * np.sin(w * t), 0.0], omega=[0.0, 0.1 * w * np.cos(w * t), 0.0],
                       alpha=[0.0, -0.1 * w**2 * np.sin(w * t), 0.0], accel=[0.0, 0.0, -0.05 * w**2 * np.sin(w * t)])
 
 
 t_eval = np.linspace(0.0, 1.0, 11)
-runs = {m: simulate(params, q0, qd0, (0.0, 1.0), torque=torque, base=base, method=m, rtol=1e-10, atol=1e-10, t_eval=t_eval) for m in ("closed-form", "aba")}
+runs = {m: simulate(params, q0, qd0, (0.0, 1.0), torque=torque, base=base, method=m, rtol=1e-10, atol=1e-10,
+                    t_eval=t_eval)
+        for m in ("closed-form", "aba")}
 cf, ab = runs["closed-form"], runs["aba"]
 for t, q in zip(cf.t, cf.q):
     print(f"t = {t:.1f} s  q = {np.round(q, 4)} rad")

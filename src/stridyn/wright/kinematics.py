@@ -5,8 +5,9 @@ eq 42. Eq 43 inverts it given a fourth, orientation-like input; it is kept here 
 (``form="published"``) next to a corrected form that agrees with the frames of eqs 13/15 and with
 Pinocchio. Every function takes a batch of configurations or targets along the leading axis.
 
-Conventions (eqs 13-16): joint 1 turns about e11 = e03 (the body's lateral axis); joints 2-4 turn about
-e13 = e23 = e33 = e43, the normal of the *leg plane* spanned by e11 and e12. In frame 1 the foot is
+Conventions (eqs 13-16): joint 1 turns about e11 = e03 (the body's vertical, pointing down, as the
+equations use it; see ``docs/wright-kinematics.md``); joints 2-4 turn about e13 = e23 = e33 = e43, the
+normal of the *leg plane* spanned by e11 and e12. In frame 1 the foot is
 ``(L1 + L2 c2 + L3 c23 + L4 c234, L2 s2 + L3 s23 + L4 s234, 0)``.
 """
 
@@ -18,7 +19,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from stridyn._validation import as_float_array, check_option
-from stridyn.errors import InputError, ParameterError, SingularityError, SolverError, UnknownOptionError, UnreachableError
+from stridyn.errors import (InputError, ParameterError, SingularityError, SolverError, UnknownOptionError,
+                            UnreachableError)
 from stridyn.wright.params import LegParameters
 
 FORMS = ("corrected", "published")
