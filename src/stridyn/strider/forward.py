@@ -21,7 +21,7 @@ from stridyn.errors import InputError, SensingError, SolverError
 from stridyn.strider import numeric
 from stridyn.strider.inverse import wrap_angle
 from stridyn.strider.kinematics import feet_in_body
-from stridyn.strider.pose import BodyPose, rigid_fit, triangle_frame
+from stridyn.strider.pose import BodyPose, rigid_fit, rotation_angle, triangle_frame
 from stridyn.strider.sensing import SensingPattern, classify
 from stridyn.strider.stability import reports as stability_reports
 from stridyn.strider.tripod import Tripod
@@ -221,9 +221,7 @@ def _unique(sols: list[Solution]) -> list[Solution]:
         return sols
     R = np.stack([s.pose.rotation for s in sols])
     p = np.stack([s.pose.translation for s in sols])
-    dp = np.linalg.norm(p[:, None] - p[None], axis=-1)
-    cos = (np.einsum("aij,bij->ab", R, R) - 1.0) / 2.0                  # trace(Ra^T Rb) = 1 + 2 cos
-    dist = dp + np.arccos(np.clip(cos, -1.0, 1.0))
+    dist = np.linalg.norm(p[:, None] - p[None], axis=-1) + rotation_angle(R[:, None], R[None])
     keep = []
     for i in range(len(sols)):
         if all(dist[i, k] >= DUPLICATE_TOL for k in keep):

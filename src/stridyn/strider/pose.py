@@ -56,6 +56,12 @@ def check_rotation(rotation, name: str = "rotation", tol: float = 1e-9) -> np.nd
     return R
 
 
+def rotation_angle(Ra, Rb) -> np.ndarray:
+    """Angle [rad] of the rotation between Ra and Rb, (..., 3, 3) each, accurate for small angles."""
+    f = np.linalg.norm(np.asarray(Ra) - np.asarray(Rb), axis=(-2, -1)) / (2 * math.sqrt(2))
+    return 2 * np.arcsin(np.clip(f, 0.0, 1.0))
+
+
 @dataclass(frozen=True, eq=False)
 class BodyPose:
     """Body frame in the ground frame.
@@ -127,10 +133,12 @@ class BodyPose:
         return (P - self.translation) @ self.rotation
 
     def distance(self, other: BodyPose) -> float:
-        """A pose distance: |Δp| [m] + rotation angle between the two [rad]."""
-        dR = self.rotation.T @ other.rotation
-        ang = math.acos(max(-1.0, min(1.0, (np.trace(dR) - 1.0) / 2.0)))
-        return float(np.linalg.norm(self.translation - other.translation)) + ang
+        """A pose distance: |Δp| [m] + rotation angle between the two [rad].
+
+        The angle comes from ``||R_a - R_b||_F = 2 sqrt(2) sin(angle / 2)``, accurate near 0 (the
+        arccos of the trace loses half the digits there)."""
+        return float(np.linalg.norm(self.translation - other.translation)) + rotation_angle(self.rotation,
+                                                                                            other.rotation)
 
     def __eq__(self, other):
         if not isinstance(other, BodyPose):
