@@ -87,12 +87,15 @@ def test_table6_solutions_close_the_tripod_and_stability_is_independent(run, str
         np.testing.assert_allclose(feet, PAPER_FEET, atol=1e-9)
         com = pin.centerOfMass(model, data, q)
         tri = PAPER_FEET[:, :2] if ccw else PAPER_FEET[::-1, :2]
-        inside = all(np.cross(b - a, com[:2] - a) > 0 for a, b in zip(tri, np.roll(tri, -1, axis=0)))
-        above = _pose(sol["pose"]).translation[2] > 0
-        if sol["stable"]:
-            assert inside and above, sol
-        else:
-            assert sol["reasons"], sol
+
+        def inside(p):  # strictly left of every edge of the counter-clockwise triangle
+            return all((b - a)[0] * (p[1] - a[1]) - (b - a)[1] * (p[0] - a[0]) > 0
+                       for a, b in zip(tri, np.roll(tri, -1, axis=0)))
+
+        body = _pose(sol["pose"]).translation
+        # the paper's criteria (§4.2): body above the ground, body and centre of mass over the triangle
+        assert sol["stable"] == (body[2] > 0 and inside(body) and inside(com)), sol
+        assert bool(sol["reasons"]) == (not sol["stable"]), sol
     # matched / unmatched counts consistent with the rows, and rows are Table 6 as printed
     np.testing.assert_array_equal([r["printed"] for r in t6["rows"]], TABLE6_PRINTED)
     assert t6["values_matched"] == sum(sum(r["match"]) for r in t6["rows"])
