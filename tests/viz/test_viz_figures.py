@@ -77,3 +77,18 @@ def test_posture_and_branch_figures_are_drawn(tmp_path):
     tips = segs[:, 1]
     for foot in PAPER_FEET:
         assert np.min(np.linalg.norm(tips - foot, axis=1)) < 1e-9
+
+
+def test_ik_branches_come_in_mirror_pairs():
+    """What the branch figure labels: q1 + pi with q2..q4 negated puts every joint at the same point,
+    so the four corrected branches are two distinct postures (checked on Pinocchio's joint placements)."""
+    from stridyn.wright import LegParameters
+    from stridyn.wright.kinematics import inverse_kinematics_all
+
+    robot = scenes.wright_description()
+    model, data = robot.model, robot.model.createData()
+    sols = inverse_kinematics_all(LegParameters.example(), [0.05, 0.12, 0.8], 0.0)
+    pts = [figures.stick_segments(model, data, scenes.wright_q(model, q)) for q in sols.q]
+    same = [[np.allclose(a, b, atol=1e-9) for b in pts] for a in pts]
+    assert sum(map(sum, same)) == 8  # each posture equals itself and exactly one other
+    assert not same[0][1]  # knee+ and knee- differ

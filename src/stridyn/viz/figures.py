@@ -217,10 +217,15 @@ def wright_ik_branches_figure(params, path: str | Path, *, target=None, foot_ang
     n = len(sols.branches)
     fig = plt.figure(figsize=(3.6 * n, 4.0))
     foot_id = robot.model.getFrameId("foot_point")
+    drawn = []
     for k in range(n):
         ax = fig.add_subplot(1, n, k + 1, projection="3d")
         q = wright_q(robot.model, sols.q[k])
         segs = stick_segments(robot.model, data, q)
+        # q1 + pi with q2..q4 negated puts every joint at the same point (the leg plane flipped over):
+        # say so rather than let two identical drawings look like two postures
+        twin = next((sols.branches[j] for j, other in enumerate(drawn) if np.allclose(other, segs, atol=1e-9)), None)
+        drawn.append(segs)
         ok = bool(sols.reached[k])
         _draw_sticks(ax, segs, "#2e6fd6" if ok else "#999999")
         foot = data.oMf[foot_id].translation
@@ -230,10 +235,11 @@ def wright_ik_branches_figure(params, path: str | Path, *, target=None, foot_ang
         ax.tick_params(labelsize=6)
         deg = np.degrees(sols.q[k])
         ax.set_title(f"{sols.branches[k]}{'' if ok else ' (misses)'}\nq = " +
-                     ", ".join(f"{d:.1f}" for d in deg) + " deg", fontsize=8)
+                     ", ".join(f"{d:.1f}" for d in deg) + " deg" +
+                     (f"\nsame joint positions as {twin}" if twin else ""), fontsize=8)
     fig.suptitle(f"Wright leg IK (eq 43, corrected): foot target {np.round(target, 3).tolist()} m in e0, "
                  f"foot angle {math.degrees(foot_angle):.0f} deg", fontsize=9)
-    fig.tight_layout(rect=(0, 0, 1, 0.9))
+    fig.tight_layout(rect=(0, 0, 1, 0.88))
     out = _out_path(path)
     fig.savefig(out, dpi=100)
     plt.close(fig)
