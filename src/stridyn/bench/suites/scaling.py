@@ -13,8 +13,9 @@ from stridyn.bench.suite import Suite
 SIZES = (1, 10, 100, 1_000, 10_000, 100_000)
 #: Largest N kept in ``--quick`` runs (slow paths stop earlier).
 QUICK_MAX = {"default": 10_000, "strider.fd.batch": 100}
-#: Largest N in full runs, where 10^5 would take minutes.
-FULL_MAX = {"default": 100_000, "strider.fd.batch": 10_000}
+#: Largest N in full runs: one batched 2-2-2 call over 10^4 poses took ~40 s (4 ms/pose) on the 2-core
+#: machine, 10^5 would take minutes and gigabytes, so that path stops at 10^3.
+FULL_MAX = {"default": 100_000, "strider.fd.batch": 1_000}
 
 
 def _paths() -> dict:
