@@ -153,3 +153,12 @@ def test_recall_counts_distinct_solutions_against_the_union():
     assert rc["union"] == 4 and rc["analytic"] == 3 and rc["numeric"] == 3
     assert rc["recall_analytic"] == pytest.approx(0.75) and rc["recall_numeric"] == pytest.approx(0.75)
     assert recall({0: [a, b]}, {0: [a]})["recall_numeric"] == 0.5
+
+
+def test_json_writes_non_finite_numbers_as_null(tmp_path):
+    from stridyn.bench.report import _finite
+
+    doc = _finite({"recall": float("nan"), "rows": [[1.0, float("inf")], (np.float64(2.5), np.int64(3))],
+                   "n_total": np.array([16, 16])})
+    assert doc == {"recall": None, "rows": [[1.0, None], [2.5, 3]], "n_total": [16, 16]}
+    json.dumps(doc, allow_nan=False)

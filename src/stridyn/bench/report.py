@@ -92,15 +92,28 @@ def _cell(x) -> str:
     return str(x)
 
 
+def _finite(obj):
+    """JSON has no NaN/inf: a non-finite number (e.g. a recall over no solution) becomes ``null``."""
+    if isinstance(obj, float):
+        return obj if math.isfinite(obj) else None
+    if isinstance(obj, dict):
+        return {k: _finite(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_finite(v) for v in obj]
+    if hasattr(obj, "tolist") and hasattr(obj, "dtype"):  # numpy array or scalar
+        return _finite(obj.tolist())
+    return obj
+
+
 def write_json(report, path: str | Path) -> Path:
-    """Write the report as JSON (schema ``stridyn-bench/1``).
+    """Write the report as JSON (schema ``stridyn-bench/1``); non-finite numbers are written as ``null``.
 
     Raises:
         StridynError: the file cannot be written (the path is named).
     """
     path = Path(path)
     try:
-        path.write_text(json.dumps(report.to_dict(), indent=1, allow_nan=False) + "\n")
+        path.write_text(json.dumps(_finite(report.to_dict()), indent=1, allow_nan=False) + "\n")
     except OSError as exc:
         raise StridynError(f"cannot write benchmark results to {str(path)!r}: {exc.strerror}", str(path)) from None
     return path
