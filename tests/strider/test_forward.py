@@ -118,3 +118,19 @@ def test_method_checks(robot):
         forward_displacement(robot, sensed_from_angles(angles, ()), PAPER_FEET, method="magic")
     with pytest.raises(SensingError, match="3-3-2"):
         forward_displacement(robot, sensed_from_angles(angles, ((3, 4),)), PAPER_FEET, method="3-3-3")
+
+
+def test_near_double_root_pair_is_resolved(robot):
+    """A 2-2-2 stance with two real solutions 0.04 deg apart (sigma_min 1.6e-4, next to a fold where
+    they merge): both are found, besides the two ordinary ones."""
+    rng = np.random.default_rng(21)
+    for _ in range(6):
+        pose, feet, angles = random_stance(robot, rng)
+    res = forward_displacement(robot, sensed_from_angles(angles, relabel(PATTERNS["2-2-2"], 2)), feet,
+                               method="numeric")
+    assert len(res.solutions) == 4
+    assert min(s.pose.distance(pose) for s in res.solutions) < 1e-9
+    close = sorted(res.solutions, key=lambda s: s.min_singular_value)[:2]
+    assert all(s.min_singular_value < 1e-3 for s in close)
+    assert 1e-5 < np.abs(close[0].angles - close[1].angles).max() < 1e-2
+    assert all(s.residual < 1e-10 for s in res.solutions)

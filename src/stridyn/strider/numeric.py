@@ -115,7 +115,7 @@ def newton(geom: StriderGeometry, pattern: SensingPattern, d: np.ndarray, u: np.
     u = np.array(u, dtype=float)
     d = np.broadcast_to(np.asarray(d, dtype=float), (len(u), 3))
     active = np.ones(len(u), dtype=bool)
-    lam = 1e-9 * np.ones(len(u)) if not stall else np.full(len(u), 1e-6)
+    lam = np.full(len(u), 1e-12)   # tiny: near-double roots have sigma_min(J) ~ 1e-4, damping must not mask it
     eye = np.eye(len(unk))
     checkpoint = np.full(len(u), np.inf)   # cost at the last progress check
     cost_all = np.full(len(u), np.inf)
@@ -152,7 +152,7 @@ def newton(geom: StriderGeometry, pattern: SensingPattern, d: np.ndarray, u: np.
 
 
 def find_roots(geom: StriderGeometry, pattern: SensingPattern, feet: np.ndarray, *, grid: int | None = None,
-               max_iter: int = 60) -> np.ndarray:
+               max_iter: int = 80) -> np.ndarray:
     """All roots of the side-length equations, (n_roots, 3, 3) full joint angles [rad] in (-pi, pi].
 
     Args:
