@@ -80,8 +80,8 @@ def test_table2_chain_matches_urdf_feet(robot):
 
 
 def test_override_changes_model():
-    long = Strider(L3=0.6, theta1=0.3, m_shank=1.0)
-    assert long.geometry == StriderGeometry(L3=0.6, theta1=0.3)
+    long = Strider(L1=0.02, L2=0.12, L3=0.6, theta1=0.3, m_shank=1.0)
+    assert long.geometry == StriderGeometry(L1=0.02, L2=0.12, L3=0.6, theta1=0.3)
     m = long.model
     joint = m.joints[m.getJointId("leg2_J4")]
     assert abs(m.jointPlacements[joint.id].translation[0] - 0.6) < 1e-15
