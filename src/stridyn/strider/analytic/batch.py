@@ -119,7 +119,7 @@ def forward_displacement_batch(robot, sensed, feet, *, verify: str = "kinematic"
         B = wrap(B)
         for i in range(n):
             cands.append(list(B[i][out["accept"][i]]))
-        n_total = [int(x) for x in out["finite"].sum(axis=-1)]
+        n_total = [int(x) for x in out["n_roots"]]
     else:
         for i in range(n):
             pat_i = classify({k: float(v[i]) for k, v in arrays.items()})

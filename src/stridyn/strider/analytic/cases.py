@@ -23,8 +23,11 @@ from stridyn.strider.analytic import degree16, loci, loops
 from stridyn.strider.analytic.trig import (
     bilinear_eval, solve_bilinear_pair, stationary_angles, univariate_real_roots)
 
-#: Candidate angle sets whose distance equations miss by more than this [m] are dropped before polishing.
-CANDIDATE_TOL = 1e-6
+#: Candidate angle sets whose feet miss the foothold distances by more than this [m] after the final
+#: polish are not solutions (a complex pair a hair off the real axis lands here, a real root does not).
+CANDIDATE_TOL = 1e-10
+#: Looser mismatch [m] that a root must meet before the final polish.
+ROOT_TOL = 1e-6
 
 
 @dataclass
@@ -142,7 +145,7 @@ def loop_matrices(geom, A: np.ndarray, joints: tuple[int, int, int], feet: np.nd
     return circles, tuple(Gs)
 
 
-def two_two_two(geom, A: np.ndarray, joints, feet: np.ndarray, tol: float = CANDIDATE_TOL) -> dict:
+def two_two_two(geom, A: np.ndarray, joints, feet: np.ndarray, tol: float = ROOT_TOL) -> dict:
     """The 2-2-2 solve, batched over the leading axes of ``A`` (..., 3, 3) and ``feet`` (..., 3, 3).
 
     Returns:
@@ -163,6 +166,52 @@ def two_two_two(geom, A: np.ndarray, joints, feet: np.ndarray, tol: float = CAND
     return out
 
 
+def polish(geom, angles: np.ndarray, unsensed: list, d: np.ndarray, iterations: int = 4) -> tuple[np.ndarray, np.ndarray]:
+    """Gauss-Newton on the three foot distances over the unsensed angles, batched over candidates.
+
+    The per-case solvers reach each root through one or two eliminations; this last step refines all
+    unknowns together on the equations that define a solution, |P_i - P_j| = d_ij (eq 12).
+
+    Args:
+        geom: the geometry.
+        angles: (M, 3, 3) candidate angles [rad].
+        unsensed: the unknown (leg, joint) pairs.
+        d: (3, 3) foothold distances [m].
+        iterations: Gauss-Newton steps at most (the best iterate is kept).
+
+    Returns:
+        ``(angles (M, 3, 3), miss (M,))``: polished angles and the largest |distance error| [m].
+    """
+    pairs = ((0, 1), (1, 2), (2, 0))
+    A = np.array(angles, dtype=float)
+    best, best_miss = A.copy(), np.full(A.shape[0], np.inf)
+    for it in range(iterations + 1):
+        frames = [kin.leg_frames(geom, leg, A[:, leg - 1]) for leg in (1, 2, 3)]
+        P = np.stack([f[:, 3, :3, 3] for f in frames], axis=1)                   # (M, 3 legs, 3)
+        diff = np.stack([P[:, j] - P[:, i] for i, j in pairs], axis=1)           # (M, 3 pairs, 3)
+        dist = np.linalg.norm(diff, axis=-1)
+        r = dist - np.array([d[i, j] for i, j in pairs])
+        miss = np.abs(r).max(axis=-1)
+        take = miss < best_miss
+        best[take], best_miss[take] = A[take], miss[take]
+        if it == iterations or not unsensed:
+            break
+        unit = diff / dist[..., None]
+        J = np.zeros((A.shape[0], 3, len(unsensed)))
+        for c, (leg, joint) in enumerate(unsensed):
+            f = frames[leg - 1]
+            axis, point = f[:, joint - 2, :3, 2], f[:, joint - 2, :3, 3]
+            dP = np.cross(axis, P[:, leg - 1] - point)                            # dP_leg/dΘ
+            for k, (i, j) in enumerate(pairs):
+                sign = (leg - 1 == j) - (leg - 1 == i)
+                if sign:
+                    J[:, k, c] = sign * np.sum(unit[:, k] * dP, axis=-1)
+        step = np.einsum("mck,mk->mc", np.linalg.pinv(J), r)
+        for c, (leg, joint) in enumerate(unsensed):
+            A[:, leg - 1, joint - 2] -= step[:, c]
+    return best, best_miss
+
+
 def solve(geometry: kin.StriderGeometry, pattern, feet, *, tol: float = CANDIDATE_TOL) -> Candidates:
     """All real analytic forward-displacement candidates for a sensing pattern.
 
@@ -170,7 +219,8 @@ def solve(geometry: kin.StriderGeometry, pattern, feet, *, tol: float = CANDIDAT
         geometry: the robot's :class:`~stridyn.strider.kinematics.StriderGeometry`.
         pattern: a :class:`~stridyn.strider.sensing.SensingPattern` (from ``classify``).
         feet: (3, 3) footholds P_1, P_2, P_3 in the ground frame [m] (only their distances matter here).
-        tol: distance mismatch [m] above which a root is not a solution.
+        tol: foot-distance mismatch [m], after the final polish, above which a root is not a solution
+            (raise it for noisy redundant sensing, where no exact solution exists).
 
     Returns:
         :class:`Candidates` (angles [rad] in (-π, π]; the caller recovers poses and verifies).
@@ -192,35 +242,39 @@ def solve(geometry: kin.StriderGeometry, pattern, feet, *, tol: float = CANDIDAT
         cands, n_total = [A], 1
     elif pattern.case == "3-3-2":
         k = next(leg for leg in legs if counts[leg - 1] == 2)
-        cands = _three_three_two(geometry, A, tuple(full), k, uns[k][0], d, tol)
+        cands = _three_three_two(geometry, A, tuple(full), k, uns[k][0], d, ROOT_TOL)
     elif pattern.case == "3-3-1":
         k = next(leg for leg in legs if counts[leg - 1] == 1)
-        cands = _three_three_one(geometry, A, tuple(full), k, uns[k], d, tol)
+        cands = _three_three_one(geometry, A, tuple(full), k, uns[k], d, ROOT_TOL)
     elif pattern.case == "3-2-2":
         i = full[0]
         j, k = (leg for leg in legs if counts[leg - 1] == 2)
         cands = []
         for th in _first_loop(geometry, A, i, j, uns[j][0], d):
-            cands += _three_three_two(geometry, _with_angle(A, j, uns[j][0], th), (i, j), k, uns[k][0], d, tol)
+            cands += _three_three_two(geometry, _with_angle(A, j, uns[j][0], th), (i, j), k, uns[k][0], d, ROOT_TOL)
     elif pattern.case == "3-2-1":
         i = full[0]
         j = next(leg for leg in legs if counts[leg - 1] == 2)
         k = next(leg for leg in legs if counts[leg - 1] == 1)
         cands = []
         for th in _first_loop(geometry, A, i, j, uns[j][0], d):
-            cands += _three_three_one(geometry, _with_angle(A, j, uns[j][0], th), (i, j), k, uns[k], d, tol)
+            cands += _three_three_one(geometry, _with_angle(A, j, uns[j][0], th), (i, j), k, uns[k], d, ROOT_TOL)
     elif pattern.case == "2-2-2":
         joints = tuple(uns[leg][0] for leg in legs)
-        out = two_two_two(geometry, A, joints, feet, tol)
+        out = two_two_two(geometry, A, joints, feet, ROOT_TOL)
         cands = []
         for th in out["real_theta"][out["accept"]]:
             B = A.copy()
             for leg in legs:
                 B[leg - 1, joints[leg - 1] - 2] = th[leg - 1]
             cands.append(B)
-        n_total = int(out["finite"].sum())
+        n_total = int(out["n_roots"])
         info = {"coeffs": out["coeffs"], "roots": out["theta"], "alias": float(out["alias"]),
                 "real": out["real"], "G": out["G"]}
     else:  # classify() only produces the cases above
         raise AssertionError(pattern.case)
+    if cands and pattern.case != "3-3-3":
+        unknown = [(leg, j) for leg in legs for j in uns[leg]]
+        polished, miss = polish(geometry, np.array(cands), unknown, d)
+        cands = [polished[m] for m in range(len(cands)) if miss[m] <= tol]
     return Candidates([wrap(c) for c in cands], n_total, info)

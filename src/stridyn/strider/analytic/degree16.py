@@ -165,13 +165,20 @@ def relative_loop_residuals(G12, G23, G31, theta: np.ndarray) -> np.ndarray:
     return (num / np.where(den > 0, den, 1.0)).max(axis=-1)
 
 
-def _distinct(theta: np.ndarray, valid: np.ndarray, tol: float = 1e-8) -> np.ndarray:
-    """``valid`` minus every entry equal (in z = e^{iθ}) to an earlier valid entry of the same row."""
+def _distinct(theta: np.ndarray, valid: np.ndarray, tol: float = 1e-8, score: np.ndarray | None = None) -> np.ndarray:
+    """``valid`` minus every entry equal (in z = e^{iθ}, to ``tol``) to a better valid entry of the same
+    row: lower ``score`` (e.g. residual) wins, then the earlier index."""
     z = np.exp(1j * np.where(valid[..., None], theta, 0))
     close = np.all(np.abs(z[..., :, None, :] - z[..., None, :, :]) <= tol * (1 + np.abs(z[..., :, None, :])), axis=-1)
     close &= valid[..., None, :] & valid[..., :, None]
-    earlier = np.tril(close, k=-1).any(axis=-1)
-    return valid & ~earlier
+    k = theta.shape[-2]
+    earlier = np.tril(np.ones((k, k), dtype=bool), k=-1)
+    if score is None:
+        better = earlier
+    else:
+        si, sj = score[..., :, None], score[..., None, :]
+        better = (sj < si) | ((sj == si) & earlier)
+    return valid & ~(close & better).any(axis=-1)
 
 
 def _stack_G(G12, G23, G31) -> np.ndarray:
@@ -200,11 +207,11 @@ def _solve3(J: np.ndarray, F: np.ndarray) -> np.ndarray:
     return np.where(np.isfinite(x), x, 0)
 
 
-def newton(G12, G23, G31, theta: np.ndarray, iterations: int = 3, max_move: float = np.inf) -> np.ndarray:
+def newton(G12, G23, G31, theta: np.ndarray, iterations: int = 3, max_move=np.inf) -> np.ndarray:
     """Newton steps on the three loop equations in θ (..., k, 3) (complex allowed), batched; returns
     the iterate with the smallest residual seen (a diverging step is never kept), and never one
-    farther than ``max_move`` [rad] from the start (so a start near one of two close roots stays
-    with it instead of jumping to its neighbour)."""
+    farther than ``max_move`` [rad] (scalar or per start, (..., k)) from the start, so a start near
+    one of two close roots stays with it instead of jumping to its neighbour."""
     G = _stack_G(G12, G23, G31)
     theta = np.array(theta)
     start = theta
@@ -239,15 +246,16 @@ def newton(G12, G23, G31, theta: np.ndarray, iterations: int = 3, max_move: floa
     return best
 
 
-def solve_loops(G12, G23, G31, *, real_tol: float = 1e-6, polish_complex: bool = False) -> dict:
+def solve_loops(G12, G23, G31, *, real_tol: float = 1e-4, polish_complex: bool = False) -> dict:
     """All solutions of the three loop equations, batched over the leading axes.
 
     Args:
         G12, G23, G31: (..., 3, 3) bilinear loop coefficients (eq 15, corrected).
         real_tol: a root counts as real when every ``|Im θ_i| = |ln |z_i||`` is below this (the angles
             are then polished as real numbers by Newton steps and verified by the caller). Rounding
-            leaves real roots ~1e-11 off the circle, nearly double ones ~1e-8: the loose threshold keeps
-            them, verification removes anything that does not close the loops.
+            leaves real roots ~1e-11 off the circle, nearly double ones up to ~1e-5 (Newton converges
+            only linearly there): the loose threshold keeps them, verification removes anything that
+            does not close the loops.
         polish_complex: one more Newton step on all roots (for reporting the complex ones to
             machine precision).
 
@@ -256,10 +264,12 @@ def solve_loops(G12, G23, G31, *, real_tol: float = 1e-6, polish_complex: bool =
         (four per root of the polynomial), ``finite`` (..., 64) bool marking the distinct converged
         solutions (16 of them in general: ``finite.sum(-1)`` counts all complex solutions), ``real``
         (..., 64) the real ones, ``real_theta`` (..., 64, 3) their real polished angles, ``coeffs``
-        (..., 17) the degree-16 polynomial in z1, ``alias`` (...,).
+        (..., 17) the degree-16 polynomial in z1, ``n_roots`` (...,) its number of finite roots
+        (with multiplicity: 16 unless its leading coefficient vanishes), ``alias`` (...,).
     """
     c, alias = univariate(G12, G23, G31)
     z1, finite = companion_roots(c)
+    n_roots = finite.sum(axis=-1)
     z1 = np.where(finite, z1, 1.0)
     z = back_substitute(G12, G23, G31, z1)
     with np.errstate(all="ignore"):
@@ -270,13 +280,19 @@ def solve_loops(G12, G23, G31, *, real_tol: float = 1e-6, polish_complex: bool =
     # ~sqrt(eps) accurate, which could push a real solution off the unit circle
     theta = newton(G12, G23, G31, theta, iterations=6 if polish_complex else 5)
     with np.errstate(all="ignore"):
-        conv = ok & (np.abs(theta.imag) < 30).all(axis=-1) & (relative_loop_residuals(G12, G23, G31, theta) <= 1e-10)
-    finite = _distinct(theta, conv)
-    real = finite & np.all(np.abs(theta.imag) <= real_tol, axis=-1)       # |z| = e^{-Im θ}
-    real_theta = newton(G12, G23, G31, np.where(real[..., None], theta.real, 0.0), iterations=2,
-                        max_move=10 * real_tol)
-    real = _distinct(real_theta, real)
-    return {"theta": theta, "finite": finite, "real": real, "real_theta": real_theta, "coeffs": c,
+        rel = np.where(ok & (np.abs(theta.imag) < 30).all(axis=-1), relative_loop_residuals(G12, G23, G31, theta), np.inf)
+    finite = _distinct(theta, rel <= 1e-10, score=rel)
+    # real candidates: looser, because at a (nearly) double root Newton converges only linearly; the
+    # real Newton steps below and the caller's verification decide
+    cand = (rel <= 1e-6) & np.all(np.abs(theta.imag) <= real_tol, axis=-1)
+    cand = _distinct(theta, cand, tol=1e-9, score=rel)
+    # a start may move ~10x its distance from a real root (imaginary part, or sqrt of its residual for
+    # a slowly converging one): it converges to its own real root, not to a close neighbour
+    move = 10 * np.maximum(np.abs(theta.imag).max(axis=-1), np.sqrt(np.minimum(rel, 1.0))) + 1e-7
+    real_theta = newton(G12, G23, G31, np.where(cand[..., None], theta.real, 0.0), iterations=8, max_move=move)
+    res_real = relative_loop_residuals(G12, G23, G31, real_theta)
+    real = _distinct(real_theta, cand, tol=1e-6, score=res_real)   # closer than 1e-6 rad: one (double) solution
+    return {"theta": theta, "finite": finite, "real": real, "real_theta": real_theta, "coeffs": c, "n_roots": n_roots,
             "alias": alias}
 
 

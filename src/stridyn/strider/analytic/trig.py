@@ -159,25 +159,37 @@ def quadratic_roots(c: np.ndarray) -> np.ndarray:
     return np.stack([x1, x2], axis=-1)
 
 
-def _newton_pair(G1: np.ndarray, G2: np.ndarray, th: np.ndarray, iterations: int) -> np.ndarray:
-    """Newton steps on ``b(θa)ᵀ G_k b(θb) = 0``, k = 1, 2, for θ (k, 2) (real or complex)."""
+def _newton_pair(G1: np.ndarray, G2: np.ndarray, th: np.ndarray, iterations: int,
+                 max_move=np.inf) -> np.ndarray:
+    """Newton steps on ``b(θa)ᵀ G_k b(θb) = 0``, k = 1, 2, for θ (k, 2) (real or complex); keeps the
+    iterate of smallest residual, never one farther than ``max_move`` [rad] from the start."""
     th = np.array(th)
-    for _ in range(iterations):
-        ba, bb, da, db = basis(th[:, 0]), basis(th[:, 1]), dbasis(th[:, 0]), dbasis(th[:, 1])
-        F = np.stack([np.einsum("kp,pq,kq->k", ba, G, bb) for G in (G1, G2)], axis=-1)
-        J = np.stack([np.stack([np.einsum("kp,pq,kq->k", da, G, bb), np.einsum("kp,pq,kq->k", ba, G, db)], -1)
-                      for G in (G1, G2)], axis=-2)
-        with np.errstate(all="ignore"):
+    start = th
+    best, best_res = th, None
+    with np.errstate(all="ignore"):
+        for it in range(iterations + 1):
+            ba, bb, da, db = basis(th[:, 0]), basis(th[:, 1]), dbasis(th[:, 0]), dbasis(th[:, 1])
+            F = np.stack([np.einsum("kp,pq,kq->k", ba, G, bb) for G in (G1, G2)], axis=-1)
+            res = np.abs(F).max(axis=-1)
+            res = np.where(np.isfinite(res), res, np.inf)
+            if best_res is None:
+                best_res = res
+            else:
+                take = res < best_res
+                best = np.where(take[:, None], th, best)
+                best_res = np.where(take, res, best_res)
+            if it == iterations:
+                break
+            J = np.stack([np.stack([np.einsum("kp,pq,kq->k", da, G, bb), np.einsum("kp,pq,kq->k", ba, G, db)], -1)
+                          for G in (G1, G2)], axis=-2)
             det = J[:, 0, 0] * J[:, 1, 1] - J[:, 0, 1] * J[:, 1, 0]
-            ok = np.abs(det) > 1e-300
-            det = np.where(ok, det, 1.0)
             step = np.stack([(J[:, 1, 1] * F[:, 0] - J[:, 0, 1] * F[:, 1]) / det,
                              (J[:, 0, 0] * F[:, 1] - J[:, 1, 0] * F[:, 0]) / det], axis=-1)
-            new = th - np.where(ok[:, None] & np.isfinite(step), step, 0)
-            Fn = np.stack([np.einsum("kp,pq,kq->k", basis(new[:, 0]), G, basis(new[:, 1])) for G in (G1, G2)], -1)
-        better = np.abs(Fn).max(-1) <= np.abs(F).max(-1)
-        th = np.where(better[:, None], new, th)
-    return th
+            new = th - step
+            sane = np.all(np.isfinite(new) & (np.abs(np.imag(new)) < 40), axis=-1)
+            sane &= np.abs(new - start).max(axis=-1) <= max_move
+            th = np.where(sane[:, None], new, th)
+    return best
 
 
 def _unique(th: np.ndarray, tol: float = 1e-7) -> np.ndarray:
@@ -225,7 +237,7 @@ def _pair_candidates(A1: np.ndarray, A2: np.ndarray) -> np.ndarray:
     return th[np.all(np.isfinite(th), axis=-1)]
 
 
-def solve_bilinear_pair(G1: np.ndarray, G2: np.ndarray, *, real_tol: float = 1e-6) -> tuple[np.ndarray, np.ndarray]:
+def solve_bilinear_pair(G1: np.ndarray, G2: np.ndarray, *, real_tol: float = 1e-4) -> tuple[np.ndarray, np.ndarray]:
     """All solutions (θa, θb) of two bilinear trigonometric equations ``b(θa)ᵀ G_k b(θb) = 0``.
 
     Each variable in turn is eliminated by the resultant of the two quadratics in its ``z`` (a polynomial
@@ -252,10 +264,11 @@ def solve_bilinear_pair(G1: np.ndarray, G2: np.ndarray, *, real_tol: float = 1e-
     th = np.concatenate([_pair_candidates(A1, A2), _pair_candidates(A1.T, A2.T)[:, ::-1]])
     if th.size == 0:
         return np.zeros((0, 2)), np.zeros((0, 2), dtype=complex)
-    th = _newton_pair(G1, G2, th, 4)
+    th = _newton_pair(G1, G2, th, 7)
     th = th[np.all(np.abs(th.imag) < 15, axis=-1)]     # |z| in (3e-7, 3e6): za -> 0, ∞ are spurious
     th = th[(relative_residual(A1, th) <= 1e-9) & (relative_residual(A2, th) <= 1e-9)]
     th = _unique(th)
     real = np.all(np.abs(th.imag) <= real_tol, axis=-1)
-    thr = _newton_pair(G1, G2, th[real].real, 2) if np.any(real) else np.zeros((0, 2))
+    move = 10 * np.abs(th[real].imag).max(axis=-1) + 1e-7           # stay with its own root
+    thr = _newton_pair(G1, G2, th[real].real, 3, max_move=move) if np.any(real) else np.zeros((0, 2))
     return _unique(thr), th
