@@ -81,6 +81,17 @@ def test_explicit_host_is_honoured_and_commands_stay_local():
         assert listening_addresses(_zmq_port(server)) == {"127.0.0.1"}  # only the local client sends
 
 
+def test_server_logs_do_not_go_to_an_unread_pipe():
+    """meshcat logs every websocket connection to stderr; an unread pipe would fill and freeze it."""
+    import os
+
+    with MeshcatServer() as server:
+        assert not os.readlink(f"/proc/{server.pid}/fd/2").startswith("pipe:")
+        for _ in range(3):  # connections get logged; the server keeps answering
+            assert can_connect("127.0.0.1", server.port)
+        assert server.running()
+
+
 def test_close_stops_the_process_and_frees_the_port():
     server = MeshcatServer()
     pid, port = server.pid, server.port

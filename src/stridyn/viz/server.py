@@ -12,8 +12,11 @@ from __future__ import annotations
 import argparse
 import os
 import re
+import selectors
 import subprocess
 import sys
+import tempfile
+import threading
 import time
 
 from stridyn.errors import InputError, StridynError
@@ -26,6 +29,14 @@ _START_TIMEOUT = 30.0  # [s] a cold Python start on a busy 2-core machine
 
 class ServerError(StridynError):
     """The meshcat server could not start (address not available, port in use) or died."""
+
+
+def _drain(stream) -> None:
+    try:
+        for _ in iter(stream.readline, b""):
+            pass
+    except (OSError, ValueError):  # closed under us at shutdown
+        pass
 
 
 def _check_host(host: str) -> str:
@@ -70,25 +81,38 @@ class MeshcatServer:
         args = [sys.executable, "-u", "-m", "stridyn.viz.server", "--host", self.host, "--parent-pid", str(os.getpid())]
         if self.port is not None:
             args += ["--port", str(self.port)]
-        self._proc = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+        # stderr to a file, not a pipe: meshcat logs every websocket (re)connection there, and a pipe
+        # nobody reads would fill up and freeze the server during a long session
+        self._log = tempfile.TemporaryFile()
+        self._proc = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=self._log, stdin=subprocess.DEVNULL,
+                                      bufsize=0,  # unbuffered: select() must see what readline() has not read
                                       start_new_session=True, env=dict(os.environ))
         self.zmq_url = self.web_url = ""
         deadline = time.monotonic() + _START_TIMEOUT
-        while not (self.zmq_url and self.web_url):
-            line = self._proc.stdout.readline().decode("utf-8", "replace").strip()
-            if line.startswith("zmq_url="):
-                self.zmq_url = line.partition("=")[2]
-            elif line.startswith("web_url="):
-                self.web_url = line.partition("=")[2]
-            elif not line and self._proc.poll() is not None:
-                err = self._proc.stderr.read().decode("utf-8", "replace").strip().splitlines()
-                raise ServerError(f"meshcat server on {self.host}:{self.port or 'auto'} exited with status "
-                              f"{self._proc.returncode}: {err[-1] if err else 'no output'}")
-            if time.monotonic() > deadline:
-                self.close()
-                raise ServerError(f"meshcat server on {self.host}:{self.port or 'auto'} did not start "
-                              f"within {_START_TIMEOUT:.0f} s")
+        with selectors.DefaultSelector() as sel:
+            sel.register(self._proc.stdout, selectors.EVENT_READ)
+            while not (self.zmq_url and self.web_url):
+                if not sel.select(timeout=max(0.0, deadline - time.monotonic())):
+                    self.close()
+                    raise ServerError(f"meshcat server on {self.host}:{self.port or 'auto'} did not start "
+                                      f"within {_START_TIMEOUT:.0f} s", self.port)
+                line = self._proc.stdout.readline().decode("utf-8", "replace").strip()
+                if line.startswith("zmq_url="):
+                    self.zmq_url = line.partition("=")[2]
+                elif line.startswith("web_url="):
+                    self.web_url = line.partition("=")[2]
+                elif not line and self._proc.poll() is not None:
+                    err = self._server_log().strip().splitlines()
+                    self.close()
+                    raise ServerError(f"meshcat server on {self.host}:{self.port or 'auto'} exited with status "
+                                      f"{self._proc.returncode}: {err[-1] if err else 'no output'}", self.port)
         self.port = int(self.web_url.rsplit(":", 1)[1].split("/")[0])
+        # meshcat may still print to stdout (errors in its websocket handler): keep draining it
+        threading.Thread(target=_drain, args=(self._proc.stdout,), daemon=True).start()
+
+    def _server_log(self) -> str:
+        self._log.seek(0)
+        return self._log.read().decode("utf-8", "replace")
 
     @property
     def pid(self) -> int:
@@ -114,9 +138,7 @@ class MeshcatServer:
             except subprocess.TimeoutExpired:
                 self._proc.kill()
                 self._proc.wait()
-        for stream in (self._proc.stdout, self._proc.stderr):
-            if stream is not None:
-                stream.close()
+        self._log.close()
 
     def __enter__(self) -> MeshcatServer:
         return self
