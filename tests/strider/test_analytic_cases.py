@@ -8,6 +8,7 @@ import math
 from collections import defaultdict
 
 import numpy as np
+from scipy.spatial.transform import Rotation
 import pytest
 
 from stridyn.errors import SingularityError
@@ -134,12 +135,7 @@ def test_all_sixteen_roots_satisfy_the_original_loop_equations(robot):
 
 def _random_config_feet(rng, th, geom=GEOM):
     """Footholds for a configuration: the body-frame feet moved by a random rigid motion [m]."""
-    q = rng.normal(size=4)
-    q /= np.linalg.norm(q)
-    w, x, y, z = q
-    R = np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-                  [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-                  [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+    R = Rotation.random(random_state=rng).as_matrix()
     return kin.feet_in_body(geom, th) @ R.T + rng.normal(size=3), R
 
 

@@ -11,6 +11,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from scipy.spatial.transform import Rotation
 
 from stridyn.errata import ErrataRecord
 from stridyn.strider import kinematics as kin
@@ -162,12 +163,7 @@ def _eq9_10_records(n: int, rng) -> list[ErrataRecord]:
         norm_err = max(norm_err, abs(1 - norms[-1]))
         # §3.2.1: "by taking the inverse of H_0^B the actual pose is derived" - only if the ground frame is the
         # base triangle's own frame; random footholds: ground = Rg (body feet) + pg
-        q = rng.normal(size=4)
-        q /= np.linalg.norm(q)
-        w, x, y, z = q
-        Rg = np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-                       [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-                       [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+        Rg = Rotation.random(random_state=rng).as_matrix()
         ground = P @ Rg.T + rng.normal(size=3)
         Hinv = np.linalg.inv(triangle_frame(P))
         placed = P @ Hinv[:3, :3].T + Hinv[:3, 3]

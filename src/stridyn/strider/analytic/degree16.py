@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from stridyn.strider.analytic.trig import T_EXP, basis, dbasis, quadratic_roots, to_exp
+from stridyn.strider.analytic.trig import T_EXP, basis, dbasis, keep_best, quadratic_roots, to_exp
 
 N_EVAL = 32
 _W = np.exp(2j * np.pi * np.arange(N_EVAL) / N_EVAL)
@@ -225,14 +225,7 @@ def newton(G12, G23, G31, theta: np.ndarray, iterations: int = 3, max_move=np.in
             db = np.stack([np.zeros_like(c), -s, c], axis=-1)
             Gb = (G @ b[..., _NEXT, :, None])[..., 0]                       # G_e b(θ_(e+1))
             F = np.sum(b * Gb, axis=-1)
-            res = np.abs(F).max(axis=-1)
-            res = np.where(np.isfinite(res), res, np.inf)
-            if best_res is None:
-                best_res = res
-            else:
-                take = res < best_res
-                best = np.where(take[..., None], theta, best)
-                best_res = np.where(take, res, best_res)
+            best, best_res = keep_best(theta, F, best, best_res)
             if it == iterations:
                 break
             J = np.zeros(theta.shape + (3,), dtype=F.dtype)

@@ -159,6 +159,16 @@ def quadratic_roots(c: np.ndarray) -> np.ndarray:
     return np.stack([x1, x2], axis=-1)
 
 
+def keep_best(theta: np.ndarray, F: np.ndarray, best: np.ndarray, best_res):
+    """Newton bookkeeping: the iterate (..., k, n) with the smallest max |F| so far (non-finite = ∞)."""
+    res = np.abs(F).max(axis=-1)
+    res = np.where(np.isfinite(res), res, np.inf)
+    if best_res is None:
+        return theta, res
+    take = res < best_res
+    return np.where(take[..., None], theta, best), np.where(take, res, best_res)
+
+
 def _newton_pair(G1: np.ndarray, G2: np.ndarray, th: np.ndarray, iterations: int,
                  max_move=np.inf) -> np.ndarray:
     """Newton steps on ``b(θa)ᵀ G_k b(θb) = 0``, k = 1, 2, for θ (k, 2) (real or complex); keeps the
@@ -170,14 +180,7 @@ def _newton_pair(G1: np.ndarray, G2: np.ndarray, th: np.ndarray, iterations: int
         for it in range(iterations + 1):
             ba, bb, da, db = basis(th[:, 0]), basis(th[:, 1]), dbasis(th[:, 0]), dbasis(th[:, 1])
             F = np.stack([np.einsum("kp,pq,kq->k", ba, G, bb) for G in (G1, G2)], axis=-1)
-            res = np.abs(F).max(axis=-1)
-            res = np.where(np.isfinite(res), res, np.inf)
-            if best_res is None:
-                best_res = res
-            else:
-                take = res < best_res
-                best = np.where(take[:, None], th, best)
-                best_res = np.where(take, res, best_res)
+            best, best_res = keep_best(th, F, best, best_res)
             if it == iterations:
                 break
             J = np.stack([np.stack([np.einsum("kp,pq,kq->k", da, G, bb), np.einsum("kp,pq,kq->k", ba, G, db)], -1)
