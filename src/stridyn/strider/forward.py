@@ -229,6 +229,17 @@ def _unique(sols: list[Solution]) -> list[Solution]:
     return [sols[i] for i in keep]
 
 
+def _tripod_for(robot, feet: np.ndarray) -> Tripod:
+    """The robot's cached :class:`Tripod`, its anchors moved to ``feet`` (checked for degeneracy)."""
+    tr = getattr(robot, "_stridyn_tripod", None)
+    if tr is None or tr.model is not robot.model:
+        tr = Tripod(robot, feet)
+        robot._stridyn_tripod = tr
+    else:
+        tr.set_feet(feet)
+    return tr
+
+
 def _analytic_module():
     try:
         return importlib.import_module("stridyn.strider.analytic")
@@ -281,7 +292,7 @@ def forward_displacement(robot, sensed, feet, *, method: str = "auto", residual_
     check_option(method, "method", METHODS)
     pattern = classify(sensed)
     feet = as_float_array(feet, "feet", (3, 3))
-    tripod = Tripod(robot, feet)
+    tripod = _tripod_for(robot, feet)
     mod = _analytic_module()
     if method == "auto":
         method = "3-3-3" if pattern.case == "3-3-3" else (

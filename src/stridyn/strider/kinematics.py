@@ -9,6 +9,7 @@ joint j rotating about z_(j-1)). Table 2 as printed has alpha_2 = 0, which makes
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -94,6 +95,7 @@ def dh_published(geom: StriderGeometry = StriderGeometry()) -> tuple[DHRow, ...]
             DHRow("Θ4", geom.L4, 0.0, 0.0, 0.0))
 
 
+@functools.lru_cache(maxsize=64)
 def dh_corrected(geom: StriderGeometry = StriderGeometry()) -> tuple[DHRow, ...]:
     """Table 2 with link 2 alpha = 90 deg: the rotator J2 (about z_1i, along the pelvis) is then
     perpendicular to the parallel flexure J3 and knee J4 axes, and Table 5 is reproduced."""
@@ -133,9 +135,24 @@ def hip_frame(geom: StriderGeometry, leg: int) -> np.ndarray:
 
 
 def rotator_frame(geom: StriderGeometry, leg: int, dh: tuple[DHRow, ...] | None = None) -> np.ndarray:
-    """Frame 1i (base of the elbow manipulator, z_1i = rotator axis J2) in the body frame, (4, 4) [m]."""
-    row = (dh or dh_corrected(geom))[0]
-    return hip_frame(geom, leg) @ dh_matrix(row.a, row.alpha, row.d, geom.theta1 + row.theta_offset)
+    """Frame 1i (base of the elbow manipulator, z_1i = rotator axis J2) in the body frame, (4, 4) [m]
+    (read-only: cached per geometry, it is constant)."""
+    return _rotator_frame(geom, _check_leg(leg), dh or dh_corrected(geom))
+
+
+@functools.lru_cache(maxsize=256)
+def _rotator_frame(geom: StriderGeometry, leg: int, dh: tuple[DHRow, ...]) -> np.ndarray:
+    row = dh[0]
+    H = hip_frame(geom, leg) @ dh_matrix(row.a, row.alpha, row.d, geom.theta1 + row.theta_offset)
+    H.flags.writeable = False
+    return H
+
+
+@functools.lru_cache(maxsize=64)
+def _rotator_frames(geom: StriderGeometry, dh: tuple[DHRow, ...]) -> np.ndarray:
+    H = np.stack([_rotator_frame(geom, leg, dh) for leg in LEGS])
+    H.flags.writeable = False
+    return H
 
 
 def leg_frames(geom: StriderGeometry, leg: int, angles, dh: tuple[DHRow, ...] | None = None) -> np.ndarray:
@@ -197,7 +214,7 @@ def all_leg_frames(geom: StriderGeometry, angles: np.ndarray, dh: tuple[DHRow, .
         (..., 3, 4, 4, 4): ``[..., leg - 1, k]`` is frame (k+1)i of that leg in the body frame.
     """
     dh = dh or dh_corrected(geom)
-    return _chain(np.stack([rotator_frame(geom, leg, dh) for leg in LEGS]), angles, dh)
+    return _chain(_rotator_frames(geom, dh), angles, dh)
 
 
 def feet_in_body(geom: StriderGeometry, angles, dh: tuple[DHRow, ...] | None = None) -> np.ndarray:
