@@ -22,3 +22,9 @@ __all__ = [
     "foot_in_body", "forward_displacement", "inverse_displacement", "joint_axes_in_body", "pose_from_feet",
     "sensed_from_angles",
 ]
+
+# analytic forward displacement, batch entry point and Table 6 (issue 5)
+from stridyn.strider.analytic import forward_displacement_batch  # noqa: E402
+from stridyn.strider.table6 import Table6Result, format_table6, reproduce_table6  # noqa: E402
+
+__all__ += ["Table6Result", "format_table6", "forward_displacement_batch", "reproduce_table6"]

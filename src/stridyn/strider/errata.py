@@ -1,7 +1,7 @@
 """Errata of the STriDER displacement paper, computed by code from the comparison with the reference.
 
-Records for Table 2, eqs 1-8 and Tables 3-5 come from :mod:`stridyn.strider.checks`; this module adds
-eqs 9-16 (each evaluated as printed and compared with the forward kinematics of the corrected DH model
+Records for Table 2, eqs 1-10 (lines 1-2) and Tables 3-5 come from :mod:`stridyn.strider.checks`; this
+module adds eq 10 line 3, eqs 13-16 (each evaluated as printed and compared with the forward kinematics of the corrected DH model
 over random configurations), the solution counts of §3.2, Table 6 row by row, and the text
 inconsistencies, each with its evidence. ``stridyn errata strider`` writes them to ``docs/errata/``.
 """
@@ -147,45 +147,31 @@ def _eq15_records(n: int, rng) -> list[ErrataRecord]:
     return recs
 
 
-def _eq9_10_records(n: int, rng) -> list[ErrataRecord]:
-    """Eqs 9-10 and the §3.2.1 'inverse of H_0^B' step, as printed vs the normalised frames."""
+def _eq10_records(n: int, rng) -> list[ErrataRecord]:
+    """Eq 10 line 3 and the §3.2.1 'inverse of H_0^B' step (eq 9 and eq 10 lines 1-2 are in
+    :mod:`.checks`)."""
     g = kin.StriderGeometry()
-    norm_err = 0.0
-    inv_err_general = 0.0
-    norms = []
+    inv_err = frame_err = 0.0
     for _ in range(n):
         th = rng.uniform(-np.pi, np.pi, (3, 3))
         P = kin.feet_in_body(g, th)
-        Pc = P.mean(axis=0)                                                              # eq 9
-        ux = (P[0] - Pc) / np.linalg.norm(P[0] - Pc)                                     # eq 10, line 1
-        uz_pub = np.cross(ux, (P[1] - Pc) / np.linalg.norm(P[1] - Pc))                   # eq 10, line 2 as printed
-        norms.append(float(np.linalg.norm(uz_pub)))
-        norm_err = max(norm_err, abs(1 - norms[-1]))
+        F = triangle_frame(P)
+        ux, uz = F[:3, 0], F[:3, 2]
+        frame_err = max(frame_err, float(np.abs(np.cross(uz, ux) - F[:3, 1]).max()),
+                        abs(float(np.linalg.det(F[:3, :3])) - 1.0))
         # §3.2.1: "by taking the inverse of H_0^B the actual pose is derived" - only if the ground frame is the
         # base triangle's own frame; random footholds: ground = Rg (body feet) + pg
-        Rg = Rotation.random(random_state=rng).as_matrix()
-        ground = P @ Rg.T + rng.normal(size=3)
-        Hinv = np.linalg.inv(triangle_frame(P))
+        ground = P @ Rotation.random(random_state=rng).as_matrix().T + rng.normal(size=3)
+        Hinv = np.linalg.inv(F)
         placed = P @ Hinv[:3, :3].T + Hinv[:3, 3]
-        inv_err_general = max(inv_err_general, float(np.abs(placed - ground).max()))
-    Pt = PAPER_FEET
-    table_norm = float(np.linalg.norm(np.cross((Pt[0] - Pt.mean(0)) / np.linalg.norm(Pt[0] - Pt.mean(0)),
-                                               (Pt[1] - Pt.mean(0)) / np.linalg.norm(Pt[1] - Pt.mean(0)))))
+        inv_err = max(inv_err, float(np.abs(placed - ground).max()))
     Fg = triangle_frame(PAPER_FEET)
     return [
-        ErrataRecord("eq 9", "P_c = (P_1 + P_2 + P_3)/3", "ok", "P_c = (P_1 + P_2 + P_3)/3", 0.0,
-                     {"note": "centroid of the foot triangle"}),
-        ErrataRecord("eq 10 line 1", "u_z = (P_1 - P_c)/||P_1 - P_c||", "wrong", "u_x = (P_1 - P_c)/||P_1 - P_c||", None,
-                     {"note": "labelled u_z; the text and line 2 (u_x × ...) use it as u_x, the unit vector to foot 1"}),
-        ErrataRecord("eq 10 line 2", "u_z = u_x × (P_2 - P_c)/||P_2 - P_c||", "wrong",
-                     "u_z = u_x × (P_2 - P_c)/||u_x × (P_2 - P_c)||", norm_err,
-                     {"samples": n, "norm_at_table4_feet": table_norm, "norm_min": min(norms), "norm_max": max(norms),
-                      "note": "not a unit vector: its norm is sin of the angle P_1 P_c P_2 (0.866 for Table 4's "
-                              "equilateral base), so [u_x u_y u_z] is not a rotation; max_abs_error = max |1 - norm|"}),
-        ErrataRecord("eq 10 line 3", "u_y = u_z × u_x", "ok", "u_y = u_z × u_x", 0.0, {}),
+        ErrataRecord("eq 10 line 3", "u_y = u_z × u_x", "ok" if frame_err < TOL else "wrong", "u_y = u_z × u_x",
+                     frame_err, {"samples": n, "note": "with u_z normalised, [u_x u_y u_z] is a rotation (det 1)"}),
         ErrataRecord("§3.2.1 pose from H_0^B", "the inverse of H_0^B gives the body pose in the global frame", "wrong",
                      "H_ground^body = F_ground F_body^-1 (F: eqs 9-10 frame of the footholds / of the body-frame feet)",
-                     inv_err_general,
+                     inv_err,
                      {"samples": n, "table4_ground_frame_is_base_frame": bool(np.allclose(Fg, np.eye(4), atol=2e-3)),
                       "note": "true only when the ground frame is the base triangle's own frame (origin at the "
                               "centroid, x to foot 1, z normal), as for Table 4; max_abs_error: foot misplacement [m] "
@@ -292,12 +278,6 @@ def _table6_records() -> list[ErrataRecord]:
 
 def _text_records() -> list[ErrataRecord]:
     return [
-        ErrataRecord("§4.1 table reference", "Table 4 lists the results of these calculations for an elbow down scenario",
-                     "wrong", "Table 5 lists the results ...", None,
-                     {"note": "Table 4 is the foot positions (an input); the elbow-down joint angles are Table 5"}),
-        ErrataRecord("§3.1 eq 5 joint name", "The angle at the hip flexure joint, Θ2i, is found using Equation (5)",
-                     "wrong", "The angle at the hip rotator joint, Θ2i, ...", None,
-                     {"note": "Table 1 and §2.2: J2i is the hip rotator, J3i the hip flexure"}),
         ErrataRecord("§3.2.4 figure reference", "As shown in FIG.12, each leg has two sensed joint angles", "wrong",
                      "As shown in FIG.13, ...", None,
                      {"note": "FIG.12 is the 3-3-1 circular-plane case; the 2-2-2 case is FIG.13"}),
@@ -305,9 +285,10 @@ def _text_records() -> list[ErrataRecord]:
 
 
 def own_records(n_samples: int = 200, seed: int = 0) -> list[ErrataRecord]:
-    """This module's records (eqs 9-16, §3.2 counts, Table 6, text), without :mod:`.checks`."""
+    """This module's records (eq 10 line 3, §3.2.1, eqs 13-16, §3.2 counts, Table 6, text), without
+    :mod:`.checks`."""
     rng = np.random.default_rng(seed)
-    return (_eq9_10_records(n_samples, rng) + _eq15_records(n_samples, rng) + _count_records(max(10, n_samples // 4), seed)
+    return (_eq10_records(n_samples, rng) + _eq15_records(n_samples, rng) + _count_records(max(10, n_samples // 4), seed)
             + _table6_records() + _text_records())
 
 

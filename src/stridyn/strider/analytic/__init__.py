@@ -7,7 +7,7 @@ torus / annulus, the degree-16 polynomial of 2-2-2), for any choice of unsensed 
 solves many poses of one sensing pattern at once (a state estimator's per-cycle call).
 """
 
-from stridyn.strider.analytic.batch import BatchSolution, forward_displacement_batch
+from stridyn.strider.analytic.batch import forward_displacement_batch
 from stridyn.strider.analytic.cases import CANDIDATE_TOL, Candidates, solve
 
 
@@ -16,4 +16,4 @@ def supports(pattern) -> bool:
     return pattern.case in ("3-3-3", "3-3-2", "3-3-1", "3-2-2", "3-2-1", "2-2-2")
 
 
-__all__ = ["solve", "supports", "Candidates", "CANDIDATE_TOL", "forward_displacement_batch", "BatchSolution"]
+__all__ = ["solve", "supports", "Candidates", "CANDIDATE_TOL", "forward_displacement_batch"]

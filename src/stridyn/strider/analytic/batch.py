@@ -25,10 +25,6 @@ from stridyn.strider.sensing import classify
 VERIFY = ("pinocchio", "kinematic")
 
 
-class BatchSolution:
-    """Marker namespace (kept for API stability); solutions are :class:`stridyn.strider.forward.Solution`."""
-
-
 def _sensed_arrays(sensed) -> tuple[dict, int]:
     if not isinstance(sensed, Mapping) or not sensed:
         raise SensingError(f"sensed must be a non-empty mapping {{(leg, joint): angles (N,)}}, got {sensed!r}", sensed)

@@ -1,0 +1,70 @@
+"""Batched analytic forward displacement against the per-pose path (Pinocchio-verified)."""
+
+import numpy as np
+import pytest
+
+from stridyn.strider import Strider, forward_displacement, forward_displacement_batch
+from stridyn.strider.analytic.batch import foot_jacobian_singular_value
+from stridyn.strider.tripod import Tripod
+from strider_poses import random_stance
+
+PATTERNS = {"2-2-2": ((1, 2), (2, 3), (3, 4)), "3-2-1 torus": ((2, 4), (3, 2), (3, 4)), "3-3-2": ((1, 3),)}
+
+
+@pytest.fixture(scope="module")
+def robot():
+    return Strider()
+
+
+def _stances(robot, n, seed):
+    rng = np.random.default_rng(seed)
+    return [random_stance(robot, rng) for _ in range(n)]
+
+
+def _batch_input(stances, uns):
+    keep = [(l, j) for l in (1, 2, 3) for j in (2, 3, 4) if (l, j) not in uns]
+    return {k: np.array([th[k[0] - 1, k[1] - 2] for _, _, th in stances]) for k in keep}
+
+
+def _same(sols_a, sols_b):
+    assert len(sols_a) == len(sols_b)
+    for a in sols_a:
+        assert min(a.pose.distance(b.pose) for b in sols_b) < 1e-8
+
+
+@pytest.mark.parametrize("name", list(PATTERNS))
+def test_batch_equals_per_pose(robot, name):
+    uns = PATTERNS[name]
+    stances = _stances(robot, 12, 5)
+    feet = np.array([f for _, f, _ in stances])
+    sensed = _batch_input(stances, uns)
+    fast = forward_displacement_batch(robot, sensed, feet)
+    slow = forward_displacement_batch(robot, sensed, feet, verify="pinocchio")
+    assert len(fast) == len(slow) == 12
+    for i, (pose, f, th) in enumerate(stances):
+        ref = forward_displacement(robot, {k: v[i] for k, v in sensed.items()}, f, method="analytic")
+        for res in (fast[i], slow[i]):
+            assert res.case == ref.case and res.n_total == ref.n_total and res.method == "analytic"
+            _same(res.solutions, ref.solutions)
+            assert any(s.pose.distance(pose) < 1e-8 for s in res.solutions)
+            assert all(s.residual <= 1e-10 for s in res.solutions)
+        for s in fast[i].solutions:
+            r = min(ref.solutions, key=lambda t: t.pose.distance(s.pose))
+            assert s.stable == r.stable
+            assert s.min_singular_value == pytest.approx(r.min_singular_value, rel=1e-6, abs=1e-9)
+
+
+def test_shared_feet_and_the_constraint_jacobian_singular_value(robot):
+    """(3, 3) footholds broadcast to every pose; the batched singular value equals the one from the
+    Pinocchio tripod Jacobian restricted to the unknowns."""
+    pose, feet, th = random_stance(robot, np.random.default_rng(8))
+    sensed = {k: np.repeat(v, 3) for k, v in _batch_input([(pose, feet, th)], PATTERNS["2-2-2"]).items()}
+    out = forward_displacement_batch(robot, sensed, feet)
+    assert len(out) == 3 and all(len(o.solutions) == len(out[0].solutions) for o in out)
+    tripod = Tripod(robot, feet)
+    uns = [(1, 2), (2, 3), (3, 4)]
+    unknown_v = list(range(6)) + [int(robot.idx_v[l - 1, j - 2]) for l, j in uns]
+    for s in out[0].solutions:
+        _, J = tripod.errors_and_jacobian(s.q)
+        ref = np.linalg.svd(J[:, unknown_v], compute_uv=False).min()
+        assert foot_jacobian_singular_value(robot.geometry, s.angles[None], uns)[0] == pytest.approx(ref, rel=1e-9)
