@@ -154,3 +154,21 @@ def test_figures_written(run):
         img = np.asarray(Image.open(path).convert("RGB"))
         assert img.shape[0] > 200 and img.shape[1] > 400, key
         assert (img < 200).mean() > 0.01, f"{key} is blank"  # something is drawn on the white canvas
+
+
+def test_real_roots_of_the_degree16_polynomial_are_the_verified_solutions(run):
+    """The polynomial's real roots (figure table6_degree16_roots.png) are exactly the solutions that
+    close the tripod in Pinocchio; the complex ones come in conjugate pairs."""
+    t6 = run[0]["table6"]
+    roots = np.array([[complex(*z) for z in row] for row in t6["roots_deg"]])
+    assert roots.shape == (16, 3)
+    real = np.all(np.abs(roots.imag) < 1e-6, axis=1)
+    assert real.sum() == t6["n_real"]
+    cols = [(0, 0), (1, 1), (2, 2)]  # Θ21, Θ32, Θ43 in the (leg, joint-2) layout
+    solved = np.array([[s["angles_deg"][r][c] for r, c in cols] for s in t6["solutions"]])
+    for root in roots[real].real:
+        d = np.abs((solved - root + 180.0) % 360.0 - 180.0).max(axis=1)
+        assert d.min() < 1e-6, root
+    complex_roots = roots[~real]
+    for z in complex_roots:
+        assert np.min(np.abs(complex_roots - z.conjugate()).max(axis=1)) < 1e-6

@@ -25,7 +25,7 @@ FOOT_FRAMES = {"wright": ("foot_point",), "strider": ("leg1_foot", "leg2_foot", 
 ERRATA_SAMPLES = {"full": 200, "quick": 20}
 #: Figure files written (inside the figures folder).
 FIGURES = {"errata": "errata_magnitude.png", "table6": "table6_postures.png",
-           "wright_ik": "wright_ik_branches.png"}
+           "roots": "table6_degree16_roots.png", "wright_ik": "wright_ik_branches.png"}
 #: HTML scenes written (inside the output folder).
 SCENES = {"table6": "table6_solutions.html", "table5": "strider_table5.html", "wright_ik": "wright_ik_path.html"}
 
@@ -118,6 +118,7 @@ def table6(robot) -> tuple[dict, list, list]:
            "stability_matched": int(stability.sum()), "stability_total": int(stability.size),
            "unmatched_solutions_deg": res.unmatched, "sensed_from": res.sensed_from,
            "max_loop_residual_m": float(np.max(res.loop_residuals)), "text": format_table6(res),
+           "roots_deg": res.roots_deg,
            "solutions": [{"paper_row": rows_of[i], "angles_deg": np.degrees(result.solutions[i].angles),
                           "pose": result.solutions[i].pose, "residual_m": result.solutions[i].residual,
                           "min_singular_value": result.solutions[i].min_singular_value,
@@ -241,7 +242,7 @@ def reproduce(out_dir: str | Path = "out", figures_dir: str | Path = "docs/figur
     from tqdm import tqdm
 
     from stridyn import __version__
-    from stridyn.strider.paper import PAPER_FEET, PAPER_POSE
+    from stridyn.strider.paper import PAPER_FEET, PAPER_POSE, TABLE6_PRINTED
     from stridyn.strider.robot import Strider
     from stridyn.viz import Scene, figures, scenes
 
@@ -295,6 +296,8 @@ def reproduce(out_dir: str | Path = "out", figures_dir: str | Path = "docs/figur
         "errata": figures.errata_figure(records, figures_dir / FIGURES["errata"]),
         "table6": figures.strider_postures_figure(strider, solutions, PAPER_FEET,
                                                   figures_dir / FIGURES["table6"], titles=titles),
+        "roots": figures.degree16_roots_figure(report["table6"]["roots_deg"], figures_dir / FIGURES["roots"],
+                                               printed_deg=TABLE6_PRINTED),
         "wright_ik": figures.wright_ik_branches_figure(None, figures_dir / FIGURES["wright_ik"]),
     }
     done("figures", t0, "Figures: " + ", ".join(str(p) for p in report["figures"].values()))

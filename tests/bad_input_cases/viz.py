@@ -41,6 +41,8 @@ CASES = [
     Case("viz.solutions.labels", lambda: scenes.show_solutions(Scene(), None, [object()], labels=["a", "b"]),
          InputError, "got 2"),
     Case("viz.label.height", lambda: Scene().add_label("l", "x", [0, 0, 0], height=-1), InputError, "-1"),
+    Case("viz.roots.shape", lambda: __import__("stridyn.viz.figures", fromlist=["x"]).degree16_roots_figure(
+        np.zeros((4, 2)), "/tmp/never.png"), InputError, "(4, 2)"),
     Case("viz.ik_path.samples", lambda: scenes.wright_ik_path(n=1), InputError, "1"),
     Case("viz.view.case", lambda: __import__("stridyn.cli.view", fromlist=["parse_case"]).parse_case("9-9-9"),
          SensingError, "9-9-9"),

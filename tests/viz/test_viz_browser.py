@@ -174,3 +174,31 @@ def test_static_table6_stepped_shows_one_at_a_time(meshcat_page, tmp_path, strid
         assert visible == {paths[k]}, (k, visible)
     meshcat_page.screenshot(tmp_path / "table6_stepped.png")
     assert not meshcat_page.errors, meshcat_page.errors
+
+
+def test_cli_view_solutions_in_the_browser(meshcat_page, tmp_path):
+    """The user's path: ``stridyn view strider --solutions 2-2-2`` serves, the page shows every solution
+    with its label, and SIGTERM ends it cleanly."""
+    import subprocess
+    import sys
+
+    proc = subprocess.Popen([sys.executable, "-m", "stridyn", "view", "strider", "--solutions", "2-2-2",
+                             "--no-browser"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            stdin=subprocess.DEVNULL, text=True)
+    try:
+        head = [proc.stdout.readline(), proc.stdout.readline()]
+        url = next(line.split()[2] for line in head if line.startswith("serving at"))
+        n = int(head[0].split(": ")[1].split()[0])  # "... forward displacement: 6 real solutions of 16, ..."
+        objects = _by_path(meshcat_page.open(url, min_objects=n * 20))
+        for k in range(1, n + 1):
+            for part in ("robot/visuals/body_0", "label", "support_triangle/fill", "footholds/2"):
+                assert f"/meshcat/solutions/{k}/{part}" in objects, (k, part)
+        assert f"/meshcat/solutions/{n + 1}/label" not in objects
+        meshcat_page.screenshot(tmp_path / "cli_view_222.png")
+        proc.terminate()
+        assert proc.wait(timeout=20) == 0
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    assert not meshcat_page.errors, meshcat_page.errors

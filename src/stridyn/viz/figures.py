@@ -189,6 +189,51 @@ def _poly3d(polys, color: str):
     return Poly3DCollection(polys, facecolor=color, alpha=0.35, edgecolor="none")
 
 
+def degree16_roots_figure(roots_deg, path: str | Path, *, printed_deg=None,
+                          names: Sequence[str] = ("Θ21", "Θ32", "Θ43"), real_tol: float = 1e-6) -> Path:
+    """All roots of the 2-2-2 degree-16 polynomial in the complex plane, one panel per unsensed angle.
+
+    Real roots (imaginary part below ``real_tol`` [deg] in every angle) are filled, complex ones hollow
+    (they come in conjugate pairs); the printed Table 6 values, if given, are crosses on the real axis.
+
+    Args:
+        roots_deg: (n, 3) complex unsensed angles of every root [deg].
+        path: PNG to write.
+        printed_deg: (m, 3) printed real solutions [deg] (Table 6), optional.
+        names: the three unsensed angles.
+        real_tol: imaginary-part threshold for "real" [deg].
+
+    Returns:
+        The path written.
+    """
+    plt = _pyplot()
+    roots = np.asarray(roots_deg, dtype=complex)
+    if roots.ndim != 2 or roots.shape[1] != 3:
+        raise InputError(f"roots_deg must have shape (n, 3), got {roots.shape}", roots_deg)
+    real = np.all(np.abs(roots.imag) < real_tol, axis=1)
+    fig, axes = plt.subplots(1, 3, figsize=(13, 4.2))
+    for c, ax in enumerate(axes):
+        ax.axhline(0.0, color="0.6", lw=0.8)
+        ax.scatter(roots[~real, c].real, roots[~real, c].imag, s=40, facecolors="none", edgecolors="#1f5fd6",
+                   label=f"complex ({int((~real).sum())})")
+        ax.scatter(roots[real, c].real, roots[real, c].imag, s=40, color="#c8372d", label=f"real ({int(real.sum())})")
+        if printed_deg is not None:
+            printed = (np.asarray(printed_deg, dtype=float)[:, c] + 180.0) % 360.0 - 180.0
+            ax.scatter(printed, np.zeros_like(printed), marker="x", s=60, color="k", label="printed (Table 6)")
+        ax.set_xlim(-185, 185)
+        ax.set_xlabel(f"Re {names[c]} [deg]")
+        ax.set_ylabel(f"Im {names[c]} [deg]")
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=7, loc="upper left")
+    fig.suptitle(f"2-2-2 forward displacement: the {len(roots)} roots of the degree-16 polynomial "
+                 f"({int(real.sum())} real)", fontsize=10)
+    fig.tight_layout(rect=(0, 0, 1, 0.93))
+    out = _out_path(path)
+    fig.savefig(out, dpi=100)
+    plt.close(fig)
+    return out
+
+
 # --- Wright leg -----------------------------------------------------------------------------------
 
 def wright_ik_branches_figure(params, path: str | Path, *, target=None, foot_angle: float = 0.0) -> Path:
@@ -246,5 +291,5 @@ def wright_ik_branches_figure(params, path: str | Path, *, target=None, foot_ang
     return out
 
 
-__all__ = ["ERROR_FLOOR", "errata_figure", "stick_segments", "strider_postures_figure",
+__all__ = ["ERROR_FLOOR", "degree16_roots_figure", "errata_figure", "stick_segments", "strider_postures_figure",
            "wright_ik_branches_figure"]
