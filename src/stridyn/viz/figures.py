@@ -32,11 +32,15 @@ def _pyplot():
     return plt
 
 
-def _out_path(path: str | Path) -> Path:
+def _save(plt, fig, path: str | Path, *, dpi: int, rect=(0, 0, 1, 1)) -> Path:
+    """Lay out, write the PNG (creating its folder) and close the figure."""
     path = Path(path)
     if path.is_dir():
         raise InputError(f"figure path {str(path)!r} is a folder", str(path))
     path.parent.mkdir(parents=True, exist_ok=True)
+    fig.tight_layout(rect=rect)
+    fig.savefig(path, dpi=dpi)
+    plt.close(fig)
     return path
 
 
@@ -120,11 +124,7 @@ def errata_figure(records_by_paper: Mapping[str, Sequence], path: str | Path) ->
         ax.grid(axis="x", which="major", alpha=0.3)
     handles = [plt.Rectangle((0, 0), 1, 1, color=c) for c in _STATUS_COLOR.values()]
     axes[0, 0].legend(handles, list(_STATUS_COLOR), loc="lower right", fontsize=7)
-    fig.tight_layout()
-    out = _out_path(path)
-    fig.savefig(out, dpi=110)
-    plt.close(fig)
-    return out
+    return _save(plt, fig, path, dpi=110)
 
 
 # --- STriDER postures -----------------------------------------------------------------------------
@@ -176,11 +176,7 @@ def strider_postures_figure(robot, solutions: Sequence, feet, path: str | Path, 
         ax.tick_params(labelsize=6)
         title = titles[k] if titles else f"solution {k + 1}: {'stable' if sol.stable else 'unstable'}"
         ax.set_title(title, fontsize=9, color=color)
-    fig.tight_layout()
-    out = _out_path(path)
-    fig.savefig(out, dpi=100)
-    plt.close(fig)
-    return out
+    return _save(plt, fig, path, dpi=100)
 
 
 def _poly3d(polys, color: str):
@@ -227,11 +223,7 @@ def degree16_roots_figure(roots_deg, path: str | Path, *, printed_deg=None,
     axes[0].legend(fontsize=7, loc="upper left")
     fig.suptitle(f"2-2-2 forward displacement: the {len(roots)} roots of the degree-16 polynomial "
                  f"({int(real.sum())} real)", fontsize=10)
-    fig.tight_layout(rect=(0, 0, 1, 0.93))
-    out = _out_path(path)
-    fig.savefig(out, dpi=100)
-    plt.close(fig)
-    return out
+    return _save(plt, fig, path, dpi=100, rect=(0, 0, 1, 0.93))
 
 
 # --- Wright leg -----------------------------------------------------------------------------------
@@ -284,11 +276,7 @@ def wright_ik_branches_figure(params, path: str | Path, *, target=None, foot_ang
                      (f"\nsame joint positions as {twin}" if twin else ""), fontsize=8)
     fig.suptitle(f"Wright leg IK (eq 43, corrected): foot target {np.round(target, 3).tolist()} m in e0, "
                  f"foot angle {math.degrees(foot_angle):.0f} deg", fontsize=9)
-    fig.tight_layout(rect=(0, 0, 1, 0.88))
-    out = _out_path(path)
-    fig.savefig(out, dpi=100)
-    plt.close(fig)
-    return out
+    return _save(plt, fig, path, dpi=100, rect=(0, 0, 1, 0.88))
 
 
 __all__ = ["ERROR_FLOOR", "degree16_roots_figure", "errata_figure", "stick_segments", "strider_postures_figure",
