@@ -29,14 +29,14 @@ def _sensed_arrays(sensed) -> tuple[dict, int]:
     if not isinstance(sensed, Mapping) or not sensed:
         raise SensingError(f"sensed must be a non-empty mapping {{(leg, joint): angles (N,)}}, got {sensed!r}", sensed)
     arrays = {}
-    n = None
+    n = first = None
     for key, value in sensed.items():
-        arr = as_float_array(value, f"sensed[{key!r}]", (None,)) if np.ndim(value) == 1 else \
-            as_float_array(np.atleast_1d(value), f"sensed[{key!r}]", (None,))
+        arr = as_float_array(np.atleast_1d(value) if np.ndim(value) == 0 else value, f"sensed[{key!r}]", (None,))
         if n is None:
-            n = arr.shape[0]
+            n, first = arr.shape[0], key
         elif arr.shape[0] != n:
-            raise InputError(f"sensed[{key!r}] has {arr.shape[0]} angles, others {n}", arr.shape)
+            raise InputError(f"every sensed array must have the same length N: sensed[{key!r}] has {arr.shape[0]} "
+                             f"angles, sensed[{first!r}] has {n}", arr.shape)
         arrays[key] = arr
     return arrays, int(n)
 
