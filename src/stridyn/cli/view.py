@@ -128,6 +128,18 @@ def _simulate_wright(scene, seconds: float) -> str:
     return f"Wright leg released from q = {SIMULATE_Q0} rad, simulated for {seconds:g} s ({n} frames)"
 
 
+def _open_browser(url: str) -> None:
+    """Open ``url`` in a browser window, unless there is no display to show it on (then Python's
+    webbrowser would start a text-mode browser in this terminal, or fail noisily)."""
+    import os
+    import webbrowser
+
+    if sys.platform.startswith("linux") and not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
+        print("(no display: open the URL in a browser yourself)", flush=True)
+        return
+    webbrowser.open(url, new=2)
+
+
 def run(args) -> int:
     from stridyn.viz.meshcat_viewer import Scene
 
@@ -147,9 +159,7 @@ def run(args) -> int:
             what = build_scene(args, scene)
             print(f"{what}\nserving at {scene.url}  (Ctrl-C or SIGTERM to stop)", flush=True)
             if not args.no_browser:
-                import webbrowser
-
-                webbrowser.open(scene.url, new=2)
+                _open_browser(scene.url)
             while not stop.wait(0.5):  # signals only; stdin is never read
                 if not scene.server.running():
                     raise ServerError(f"the meshcat server at {scene.url} stopped unexpectedly", scene.url)
