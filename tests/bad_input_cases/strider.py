@@ -95,4 +95,12 @@ CASES = [
     Case("strider.classify.duplicate-type", lambda: __import__("stridyn.strider", fromlist=["x"]).classify(
         {**{(leg, j): 0.0 for leg in (1, 2, 3) for j in (2, 3, 4) if (leg, j) != (3, 4)}, (3, "4"): 0.0}),
          SensingError, "'4'"),
+    Case("strider.robot.q_from-shape", lambda: _robot().q_from(__import__("stridyn.strider", fromlist=["x"]).PAPER_POSE,
+                                                                np.zeros((3, 2))), InputError, "(3, 2)"),
+    Case("strider.robot.feet_world-nan", lambda: _robot().feet_world(np.full(16, np.nan)), InputError, "nan"),
+    Case("strider.tripod.collinear", lambda: __import__("stridyn.strider", fromlist=["x"]).Tripod(
+        _robot(), [[0, 0, 0], [1, 0, 0], [3, 0, 0]]), DegenerateGeometryError, "collinear"),
+    Case("strider.finalize.candidates-shape", lambda: __import__("stridyn.strider", fromlist=["x"]).finalize(
+        _robot(), __import__("stridyn.strider", fromlist=["x"]).classify(_sensed()),
+        __import__("stridyn.strider", fromlist=["x"]).PAPER_FEET, np.zeros((2, 4))), InputError, "candidate_angles"),
 ]

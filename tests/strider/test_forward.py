@@ -131,6 +131,7 @@ def test_near_double_root_pair_is_resolved(robot):
     assert len(res.solutions) == 4
     assert min(s.pose.distance(pose) for s in res.solutions) < 1e-9
     close = sorted(res.solutions, key=lambda s: s.min_singular_value)[:2]
-    assert all(s.min_singular_value < 1e-3 for s in close)
+    assert all(s.min_singular_value < 1e-3 and s.near_singular for s in close)
+    assert sum(s.near_singular for s in res.solutions) == 2
     assert 1e-5 < np.abs(close[0].angles - close[1].angles).max() < 1e-2
     assert all(s.residual < 1e-10 for s in res.solutions)

@@ -29,6 +29,9 @@ from stridyn.strider.tripod import Tripod
 METHODS = ("auto", "numeric", "analytic", "3-3-3")
 #: A polished candidate is a solution when every foot is within this of its foothold [m].
 RESIDUAL_TOL = 1e-9
+#: A solution whose min_singular_value is below this is flagged ``near_singular`` (Jacobian units,
+#: [m] and [m/rad]; generic stances have 0.05-0.5).
+SINGULAR_TOL = 1e-3
 #: Two solutions are the same pose when :meth:`BodyPose.distance` is below this ([m] + [rad]).
 DUPLICATE_TOL = 1e-7
 
@@ -57,6 +60,12 @@ class Solution:
     reasons: list[str]
     q: np.ndarray
     margins: dict = field(default_factory=dict)
+
+    @property
+    def near_singular(self) -> bool:
+        """True when ``min_singular_value < SINGULAR_TOL``: the sensed joints barely determine this pose
+        (a nearby solution may merge with it; sensor noise moves it a lot)."""
+        return self.min_singular_value < SINGULAR_TOL
 
 
 @dataclass(frozen=True)
@@ -116,7 +125,10 @@ def finalize(robot, pattern: SensingPattern, feet, candidate_angles, *, tripod: 
         DegenerateGeometryError: collinear or coincident footholds (or candidate feet).
         InputError: bad shapes.
     """
-    cands = np.asarray(candidate_angles, dtype=float).reshape(-1, 3, 3)
+    if isinstance(candidate_angles, (list, tuple)) and len(candidate_angles) == 0:
+        cands = np.zeros((0, 3, 3))
+    else:
+        cands = as_float_array(candidate_angles, "candidate_angles", (3, 3), batch=True).reshape(-1, 3, 3)
     feet = as_float_array(feet, "feet", (3, 3))
     return finalize_batch(robot, pattern, feet[None], cands, np.zeros(len(cands), dtype=int), tripod=tripod,
                           residual_tol=residual_tol, polish_iter=polish_iter)[0]
