@@ -135,3 +135,17 @@ def test_near_double_root_pair_is_resolved(robot):
     assert sum(s.near_singular for s in res.solutions) == 2
     assert 1e-5 < np.abs(close[0].angles - close[1].angles).max() < 1e-2
     assert all(s.residual < 1e-10 for s in res.solutions)
+
+
+@pytest.mark.parametrize("name", ["3-3-3", "3-3-2", "3-2-2", "3-3-1 torus"])
+def test_noisy_redundant_sensing_gives_least_squares_pose(robot, name):
+    """Redundant sensing with 1e-4 rad sensor noise has no exact solution: with a residual tolerance
+    the numeric method returns the least-squares pose, near the true one; with the default none."""
+    rng = np.random.default_rng(40)
+    pose, feet, angles = random_stance(robot, rng)
+    sensed = sensed_from_angles(angles + rng.normal(0, 1e-4, (3, 3)), PATTERNS[name])
+    assert forward_displacement(robot, sensed, feet, method="numeric").solutions == []
+    res = forward_displacement(robot, sensed, feet, method="numeric", residual_tol=2e-3)
+    assert 1 <= len(res.solutions) <= BOUNDS[name]
+    assert min(s.pose.distance(pose) for s in res.solutions) < 2e-3
+    assert all(1e-7 < s.residual <= 2e-3 for s in res.solutions)

@@ -223,12 +223,12 @@ def finalize_batch(robot, pattern: SensingPattern, feet, candidate_angles, owner
                                  list(rep.reasons), q[k].copy(),
                                  {"body_height": rep.body_height, "body_margin": rep.body_margin,
                                   "com_margin": rep.com_margin}))
-        out[st] = _unique(sols)
+        out[st] = _unique(sols, max(DUPLICATE_TOL, 10 * residual_tol))
     return out
 
 
-def _unique(sols: list[Solution]) -> list[Solution]:
-    """Drop solutions whose pose repeats an earlier one (:meth:`BodyPose.distance` < DUPLICATE_TOL)."""
+def _unique(sols: list[Solution], tol: float = DUPLICATE_TOL) -> list[Solution]:
+    """Drop solutions whose pose repeats an earlier one (:meth:`BodyPose.distance` < ``tol``)."""
     if len(sols) < 2:
         return sols
     R = np.stack([s.pose.rotation for s in sols])
@@ -236,7 +236,7 @@ def _unique(sols: list[Solution]) -> list[Solution]:
     dist = np.linalg.norm(p[:, None] - p[None], axis=-1) + rotation_angle(R[:, None], R[None])
     keep = []
     for i in range(len(sols)):
-        if all(dist[i, k] >= DUPLICATE_TOL for k in keep):
+        if all(dist[i, k] >= tol for k in keep):
             keep.append(i)
     return [sols[i] for i in keep]
 
@@ -313,7 +313,7 @@ def forward_displacement(robot, sensed, feet, *, method: str = "auto", residual_
     if method == "3-3-3":
         cands, n_total = closed_form_333(robot, pattern), 1
     elif method == "numeric":
-        cands = numeric.find_roots(robot.geometry, pattern, feet, grid=grid)
+        cands = numeric.find_roots(robot.geometry, pattern, feet, grid=grid, accept=residual_tol)
     else:
         if not _analytic_supports(mod, pattern):
             raise SolverError(f"no analytic forward displacement for case {pattern.case}"

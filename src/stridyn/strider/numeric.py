@@ -152,7 +152,7 @@ def newton(geom: StriderGeometry, pattern: SensingPattern, d: np.ndarray, u: np.
 
 
 def find_roots(geom: StriderGeometry, pattern: SensingPattern, feet: np.ndarray, *, grid: int | None = None,
-               max_iter: int = 80) -> np.ndarray:
+               max_iter: int = 80, accept: float = 1e-9) -> np.ndarray:
     """All roots of the side-length equations, (n_roots, 3, 3) full joint angles [rad] in (-pi, pi].
 
     Args:
@@ -161,20 +161,24 @@ def find_roots(geom: StriderGeometry, pattern: SensingPattern, feet: np.ndarray,
         feet: (3, 3) footholds in the ground frame [m] (only their side lengths matter).
         grid: starts per axis (default :data:`GRID`).
         max_iter: Gauss-Newton iterations per start.
+        accept: largest side-length error [m] of a returned root. Above 1e-9 (noisy redundant sensing,
+            where no exact root exists) least-squares minima within ``accept`` are returned too,
+            clustered at 1e-3 rad.
 
     Returns:
         The distinct roots found (one row per root), sorted by their unsensed angles.
     """
     unk = unknowns(pattern)
-    u, cost = newton(geom, pattern, side_lengths(feet), starts(len(unk), grid), max_iter=max_iter)
-    ok = cost < 1e-9
+    u, cost = newton(geom, pattern, side_lengths(feet), starts(len(unk), grid), max_iter=max_iter,
+                     stall=accept <= 1e-9)
+    ok = cost < max(accept, 1e-9)
     roots = np.mod(u[ok] + np.pi, 2 * np.pi) - np.pi
     if not unk:
         return _angles(pattern, roots, unk)
-    return _angles(pattern, _cluster(roots), unk)
+    return _angles(pattern, _cluster(roots, CLUSTER_TOL if accept <= 1e-9 else 1e-3), unk)
 
 
-def _cluster(roots: np.ndarray) -> np.ndarray:
+def _cluster(roots: np.ndarray, tol: float = CLUSTER_TOL) -> np.ndarray:
     """Greedy clustering on the torus: each cluster represented by its lexicographically first root."""
     if len(roots) == 0:
         return roots
@@ -185,5 +189,5 @@ def _cluster(roots: np.ndarray) -> np.ndarray:
         i = int(np.argmax(left))
         kept.append(roots[i])
         diff = np.abs(np.mod(roots - roots[i] + np.pi, 2 * np.pi) - np.pi).max(axis=1)
-        left &= diff >= CLUSTER_TOL
+        left &= diff >= tol
     return np.array(kept)
