@@ -217,8 +217,8 @@ def show_strider(scene: Scene, robot=None, pose=None, angles=None, feet=None, *,
 
     Args:
         scene: the scene.
-        robot: a :class:`stridyn.strider.Strider` (default ``Strider()``).
-        pose: :class:`stridyn.strider.BodyPose` (default the paper's Table 3 pose).
+        robot: a :class:`stridyn.strider.robot.Strider` (default ``Strider()``).
+        pose: :class:`stridyn.strider.pose.BodyPose` (default the paper's Table 3 pose).
         angles: (3, 3) leg angles [rad] (default: the inverse displacement at ``pose``, elbow down).
         feet: (3, 3) footholds in the ground frame [m] (default Table 4).
         name: scene path; the markers go under ``name/...``.
@@ -231,6 +231,10 @@ def show_strider(scene: Scene, robot=None, pose=None, angles=None, feet=None, *,
 
     Returns:
         The :class:`RobotView` (its configuration includes ``offset``).
+
+    Raises:
+        InputError: bad shapes or non-finite values (feet, angles, offset).
+        UnreachableError: ``angles`` not given and a foothold is out of reach at ``pose``.
     """
     from stridyn.strider.paper import PAPER_FEET, PAPER_POSE
     from stridyn.strider.pose import BodyPose
@@ -271,8 +275,8 @@ def show_solutions(scene: Scene, robot, result, feet=None, *, layout: str = "sid
 
     Args:
         scene: the scene.
-        robot: the :class:`stridyn.strider.Strider` the solutions belong to.
-        result: a :class:`stridyn.strider.ForwardResult` (or a sequence of its ``Solution``\\ s).
+        robot: the :class:`stridyn.strider.robot.Strider` the solutions belong to.
+        result: a :class:`stridyn.strider.forward.ForwardResult` (or a sequence of its ``Solution``\\ s).
         feet: (3, 3) footholds in the ground frame [m] (default Table 4).
         layout: ``"side_by_side"`` (a grid, ``spacing`` [m] apart, solution k under ``solutions/k``)
             or ``"stepped"`` (all at the same place, a meshcat animation showing one at a time for
