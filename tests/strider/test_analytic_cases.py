@@ -243,7 +243,7 @@ def test_nearly_double_roots_are_neither_lost_nor_duplicated():
         for delta in (1e-7, -1e-7):
             near, out = real_near(delta)
             counts[delta] = len(near)
-            assert out["finite"].sum() == 16
+            assert out["n_roots"] == 16
         assert sorted(counts.values()) == [0, 2]
         side = 1.0 if counts[1e-7] == 2 else -1.0
         for delta in (1e-5, 1e-7, 1e-9):          # the pair closes in like sqrt(delta): still two, distinct

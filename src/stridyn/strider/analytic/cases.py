@@ -261,7 +261,7 @@ def solve(geometry: kin.StriderGeometry, pattern, feet, *, tol: float = CANDIDAT
             cands += _three_three_one(geometry, _with_angle(A, j, uns[j][0], th), (i, j), k, uns[k], d, ROOT_TOL)
     elif pattern.case == "2-2-2":
         joints = tuple(uns[leg][0] for leg in legs)
-        out = two_two_two(geometry, A, joints, feet, ROOT_TOL)
+        out = two_two_two(geometry, A, joints, feet, tol)
         cands = []
         for th in out["real_theta"][out["accept"]]:
             B = A.copy()
@@ -273,7 +273,7 @@ def solve(geometry: kin.StriderGeometry, pattern, feet, *, tol: float = CANDIDAT
                 "real": out["real"], "G": out["G"]}
     else:  # classify() only produces the cases above
         raise AssertionError(pattern.case)
-    if cands and pattern.case != "3-3-3":
+    if cands and pattern.case not in ("3-3-3", "2-2-2"):      # 2-2-2: Newton-polished on the loops already
         unknown = [(leg, j) for leg in legs for j in uns[leg]]
         polished, miss = polish(geometry, np.array(cands), unknown, d)
         cands = [polished[m] for m in range(len(cands)) if miss[m] <= tol]

@@ -195,29 +195,35 @@ def loop_residuals(G12, G23, G31, theta: np.ndarray) -> np.ndarray:
 _NEXT = [1, 2, 0]
 
 
-def _solve3(J: np.ndarray, F: np.ndarray) -> np.ndarray:
-    """``J x = F`` for batched 3×3 J by the adjugate (no exception on singular J: x is then 0)."""
-    c0 = np.cross(J[..., 1, :], J[..., 2, :])
-    c1 = np.cross(J[..., 2, :], J[..., 0, :])
-    c2 = np.cross(J[..., 0, :], J[..., 1, :])
-    det = np.sum(J[..., 0, :] * c0, axis=-1)
-    adjF = c0 * F[..., 0:1] + c1 * F[..., 1:2] + c2 * F[..., 2:3]
+def _solve_cyclic(a: np.ndarray, b: np.ndarray, F: np.ndarray) -> np.ndarray:
+    """Solve the loop Jacobian system ``a_e x_e + b_e x_(e+1) = F_e`` (e = 0, 1, 2 cyclic), batched.
+
+    The Jacobian of the three loops is cyclic bidiagonal (loop e involves θ_e and θ_(e+1)), so
+    ``det = a0 a1 a2 + b0 b1 b2`` and ``x_e = (F_e a_(e+1) a_(e+2) - b_e (F_(e+1) a_(e+2) - b_(e+1) F_(e+2)))
+    / det``; a singular Jacobian gives x = 0 (no step) instead of an exception.
+    """
+    a1, a2 = np.roll(a, -1, axis=-1), np.roll(a, -2, axis=-1)
+    b1 = np.roll(b, -1, axis=-1)
+    F1, F2 = np.roll(F, -1, axis=-1), np.roll(F, -2, axis=-1)
+    det = a[..., 0] * a[..., 1] * a[..., 2] + b[..., 0] * b[..., 1] * b[..., 2]
     with np.errstate(all="ignore"):
-        x = adjF / det[..., None]
+        x = (F * a1 * a2 - b * (F1 * a2 - b1 * F2)) / det[..., None]
     return np.where(np.isfinite(x), x, 0)
 
 
-def newton(G12, G23, G31, theta: np.ndarray, iterations: int = 3, max_move=np.inf) -> np.ndarray:
-    """Newton steps on the three loop equations in θ (..., k, 3) (complex allowed), batched; returns
-    the iterate with the smallest residual seen (a diverging step is never kept), and never one
-    farther than ``max_move`` [rad] (scalar or per start, (..., k)) from the start, so a start near
-    one of two close roots stays with it instead of jumping to its neighbour."""
+def newton(G12, G23, G31, theta: np.ndarray, iterations: int = 3, max_move=np.inf, tol: float = 0.0,
+           active: np.ndarray | None = None) -> np.ndarray:
+    """Newton steps on the three loop equations in θ (..., k, 3) (complex allowed), batched.
+
+    Returns the iterate with the smallest residual seen (a diverging step is never kept), never one
+    farther than ``max_move`` [rad] (scalar or per start, (..., k)) from the start, so a start near one
+    of two close roots stays with it instead of jumping to its neighbour. Stops early once every
+    ``active`` start (default all) has a residual <= ``tol``.
+    """
     G = _stack_G(G12, G23, G31)
     theta = np.array(theta)
     start = theta
     best, best_res = theta, None
-    eye = np.eye(3, dtype=bool)
-    nxt = np.roll(eye, 1, axis=1)                                           # J[e, e+1]
     with np.errstate(all="ignore"):
         for it in range(iterations + 1):
             c, s = np.cos(theta), np.sin(theta)
@@ -226,12 +232,12 @@ def newton(G12, G23, G31, theta: np.ndarray, iterations: int = 3, max_move=np.in
             Gb = (G @ b[..., _NEXT, :, None])[..., 0]                       # G_e b(θ_(e+1))
             F = np.sum(b * Gb, axis=-1)
             best, best_res = keep_best(theta, F, best, best_res)
-            if it == iterations:
+            if it == iterations or (tol > 0 and np.all(np.where(active, best_res, 0.0) <= tol if active is not None
+                                                        else best_res <= tol)):
                 break
-            J = np.zeros(theta.shape + (3,), dtype=F.dtype)
-            J[..., eye] = np.sum(db * Gb, axis=-1)
-            J[..., nxt] = np.sum(b * (G @ db[..., _NEXT, :, None])[..., 0], axis=-1)
-            new = theta - _solve3(J, F)
+            da = np.sum(db * Gb, axis=-1)                                    # ∂E_e/∂θ_e
+            dnext = np.sum(b * (G @ db[..., _NEXT, :, None])[..., 0], axis=-1)   # ∂E_e/∂θ_(e+1)
+            new = theta - _solve_cyclic(da, dnext, F)
             # a step to |Im θ| > 40 (|z| beyond e^±40) or to non-finite values is not taken
             sane = np.all(np.isfinite(new) & (np.abs(np.imag(new)) < 40), axis=-1)
             sane &= np.abs(new - start).max(axis=-1) <= max_move
@@ -239,14 +245,14 @@ def newton(G12, G23, G31, theta: np.ndarray, iterations: int = 3, max_move=np.in
     return best
 
 
-def solve_loops(G12, G23, G31, *, real_tol: float = 1e-4, polish_complex: bool = False) -> dict:
+def solve_loops(G12, G23, G31, *, real_tol: float = 1e-3, polish_complex: bool = False) -> dict:
     """All solutions of the three loop equations, batched over the leading axes.
 
     Args:
         G12, G23, G31: (..., 3, 3) bilinear loop coefficients (eq 15, corrected).
         real_tol: a root counts as real when every ``|Im θ_i| = |ln |z_i||`` is below this (the angles
             are then polished as real numbers by Newton steps and verified by the caller). Rounding
-            leaves real roots ~1e-11 off the circle, nearly double ones up to ~1e-5 (Newton converges
+            leaves real roots ~1e-11 off the circle, nearly double ones up to ~1e-4 (Newton converges
             only linearly there): the loose threshold keeps them, verification removes anything that
             does not close the loops.
         polish_complex: one more Newton step on all roots (for reporting the complex ones to
@@ -271,18 +277,20 @@ def solve_loops(G12, G23, G31, *, real_tol: float = 1e-4, polish_complex: bool =
     theta = np.where(ok[..., None], theta, 0)
     # complex Newton on every start: near a cluster of roots the back-substituted z2, z3 are only
     # ~sqrt(eps) accurate, which could push a real solution off the unit circle
-    theta = newton(G12, G23, G31, theta, iterations=6 if polish_complex else 5)
+    theta = newton(G12, G23, G31, theta, iterations=6 if polish_complex else 3)
     with np.errstate(all="ignore"):
         rel = np.where(ok & (np.abs(theta.imag) < 30).all(axis=-1), relative_loop_residuals(G12, G23, G31, theta), np.inf)
     finite = _distinct(theta, rel <= 1e-10, score=rel)
     # real candidates: looser, because at a (nearly) double root Newton converges only linearly; the
     # real Newton steps below and the caller's verification decide
-    cand = (rel <= 1e-6) & np.all(np.abs(theta.imag) <= real_tol, axis=-1)
+    cand = (rel <= 1e-4) & np.all(np.abs(theta.imag) <= real_tol, axis=-1)
     cand = _distinct(theta, cand, tol=1e-9, score=rel)
     # a start may move ~10x its distance from a real root (imaginary part, or sqrt of its residual for
     # a slowly converging one): it converges to its own real root, not to a close neighbour
     move = 10 * np.maximum(np.abs(theta.imag).max(axis=-1), np.sqrt(np.minimum(rel, 1.0))) + 1e-7
-    real_theta = newton(G12, G23, G31, np.where(cand[..., None], theta.real, 0.0), iterations=8, max_move=move)
+    scale = np.abs(_stack_G(G12, G23, G31)).max(axis=(-4, -3, -2, -1))[..., None]
+    real_theta = newton(G12, G23, G31, np.where(cand[..., None], theta.real, 0.0), iterations=10, max_move=move,
+                        tol=1e-15 * float(np.max(scale)), active=cand)
     res_real = relative_loop_residuals(G12, G23, G31, real_theta)
     real = _distinct(real_theta, cand, tol=1e-6, score=res_real)   # closer than 1e-6 rad: one (double) solution
     return {"theta": theta, "finite": finite, "real": real, "real_theta": real_theta, "coeffs": c, "n_roots": n_roots,
