@@ -1,10 +1,10 @@
 """Forward displacement of STriDER: body pose(s) from sensed joint angles and known footholds (§3.2).
 
 Every method produces candidate joint-angle sets; one shared pipeline, :func:`finalize`, turns them
-into verified :class:`Solution` s: pose from the body-frame feet (eqs 9-10), a few Gauss-Newton steps on
-the Pinocchio tripod constraints with the sensed joints locked, the constraint residual, the smallest
-singular value of the constraint Jacobian over the unknowns, stability, de-duplication and a
-deterministic order. Methods: ``"3-3-3"`` (closed form, eqs 9-10), ``"numeric"`` (multi-start, any
+into verified :class:`Solution` s: a loop-closure polish of the unsensed angles, pose from the body-frame
+feet (eqs 9-10), evaluation on the Pinocchio tripod constraints (Gauss-Newton on them, sensed joints
+locked, where needed), the constraint residual, the smallest singular value of the constraint Jacobian
+over the unknowns, stability, de-duplication and a deterministic order. Methods: ``"3-3-3"`` (closed form, eqs 9-10), ``"numeric"`` (multi-start, any
 pattern, :mod:`stridyn.strider.numeric`), ``"analytic"`` (:mod:`stridyn.strider.analytic`).
 """
 
@@ -140,9 +140,9 @@ def finalize_batch(robot, pattern: SensingPattern, feet, candidate_angles, owner
 
     Args:
         robot: the robot.
-        pattern: the sensing pattern; its sensed angles are used for every stance unless the candidates
-            carry their own (they are re-imposed from ``candidate_angles`` themselves: each candidate's
-            sensed entries are kept as given).
+        pattern: the sensing pattern. It says which joints are sensed (locked); with one stance its
+            sensed values are re-imposed on the candidates, with several each candidate's own sensed
+            entries are used (the stances differ in their sensed values).
         feet: (N, 3, 3) footholds per stance, ground frame [m].
         candidate_angles: (M, 3, 3) candidates of all stances [rad].
         owner: (M,) stance index of each candidate.
@@ -167,7 +167,7 @@ def finalize_batch(robot, pattern: SensingPattern, feet, candidate_angles, owner
         for (leg, j), val in pattern.sensed.items():
             cands[:, leg - 1, j - 2] = val                                 # sensed joints are locked
     geom, model = robot.geometry, robot.model
-    tr = tripod if tripod is not None else Tripod(robot, feet[0])
+    tr = tripod if tripod is not None else _tripod_for(robot, feet[0])
     unknown = numeric.unknowns(pattern)
     unknown_v = _unknown_v(robot, pattern)
     if unknown:
