@@ -149,3 +149,16 @@ def test_noisy_redundant_sensing_gives_least_squares_pose(robot, name):
     assert 1 <= len(res.solutions) <= BOUNDS[name]
     assert min(s.pose.distance(pose) for s in res.solutions) < 2e-3
     assert all(1e-7 < s.residual <= 2e-3 for s in res.solutions)
+
+
+def test_overridden_lengths_flow_through(robot):
+    """A robot built with other xacro lengths: inverse and forward use the same geometry as its
+    Pinocchio model (the tripod residual of every solution is computed on that model)."""
+    other = Strider(L2=0.12, L3=0.6, L4=1.2, theta1=0.1)
+    pose, feet, angles = random_stance(other, np.random.default_rng(50))
+    assert np.abs(other.feet_world(other.q_from(pose, angles)) - feet).max() < 1e-12
+    res = forward_displacement(other, sensed_from_angles(angles, PATTERNS["2-2-2"]), feet, method="numeric")
+    assert min(s.pose.distance(pose) for s in res.solutions) < 1e-9
+    assert all(s.residual < 1e-10 for s in res.solutions)
+    # the default robot's kinematics do not fit this stance
+    assert np.abs(robot.feet_world(robot.q_from(pose, angles)) - feet).max() > 1e-2
