@@ -196,3 +196,25 @@ def test_simulation_replayed_at_its_own_times():
         np.testing.assert_allclose(clip.tracks["position"].values[frame],
                                    gdata.oMg[gmodel.getGeometryId("foot_0")].translation, atol=1e-12)
     assert np.linalg.norm(result.q[-1] - q0) > 1e-3  # it did move: the test would see a frozen replay
+
+
+def test_strider_sway_keeps_the_feet_on_the_footholds_and_the_com_marker_on_the_com():
+    from stridyn.strider.paper import PAPER_FEET
+    from stridyn.strider.robot import Strider
+
+    robot = Strider()
+    scene = Scene()
+    n = scenes.animate_strider_sway(scene, robot, n=8)
+    assert n == 8
+    poses, angles = scenes.strider_sway_path(robot, n=8)
+    model, data = robot.model, robot.model.createData()
+    clips = {str(p.lower()): c for p, c in scene._animation.clips.items()}
+    com_track = next(c for p, c in clips.items() if p.endswith("strider/com")).tracks["position"]
+    centres = np.array([p.translation for p in poses])
+    assert np.ptp(centres[:, 0]) > 0.2  # the body really moves (2 x 0.15 m circle)
+    for i, (pose, a) in enumerate(zip(poses, angles)):
+        q = robot.q_from(pose, a)
+        pin.framesForwardKinematics(model, data, q)
+        feet = np.array([data.oMf[model.getFrameId(f"leg{k}_foot")].translation for k in (1, 2, 3)])
+        np.testing.assert_allclose(feet, PAPER_FEET, atol=1e-9)
+        np.testing.assert_allclose(com_track.values[i], pin.centerOfMass(model, data, q), atol=1e-12)

@@ -37,7 +37,8 @@ def register(sub) -> None:
     p.add_argument("--layout", choices=("side_by_side", "stepped"), default="side_by_side",
                    help="solutions side by side (default) or stepped through one at a time")
     p.add_argument("--frames", action="store_true", help="show the joint frames")
-    p.add_argument("--no-animation", action="store_true", help="wright: no IK stepping animation")
+    p.add_argument("--no-animation", action="store_true",
+                   help="no animation (wright: IK stepping path; strider: the body shifting its weight)")
     p.add_argument("--simulate", type=float, metavar="SECONDS",
                    help="wright: animate a simulation instead (eq 18, the leg swinging from a bent pose under "
                         "gravity and its foot spring, zero motor torque, body at rest)")
@@ -94,6 +95,10 @@ def build_scene(args, scene) -> str:
     robot = Strider()
     if not args.solutions:
         scenes.show_strider(scene, robot, PAPER_POSE, None, PAPER_FEET, frames=args.frames)
+        if not args.no_animation:
+            n = scenes.animate_strider_sway(scene, robot)
+            return (f"STriDER at the paper's pose (Table 3) on the footholds of Table 4, shifting its weight "
+                    f"({n} frames, inverse displacement per frame)")
         return "STriDER at the paper's pose (Table 3) on the footholds of Table 4"
     unsensed = parse_case(args.solutions)
     angles = inverse_displacement(robot, PAPER_POSE, PAPER_FEET, elbow="down")

@@ -277,12 +277,14 @@ class Scene:
 
     # -- animation -------------------------------------------------------------------------------
     def animate(self, trajectories: dict[str, np.ndarray], *, fps: float = 30.0, play: bool = True,
-                repetitions: int = 1) -> int:
+                repetitions: int = 1, markers: dict[str, np.ndarray] | None = None) -> int:
         """Animate robots along configuration trajectories (one frame per row).
 
         Args:
             trajectories: robot name -> configurations (n_frames, nq), all with the same n_frames.
             fps: frames per second of playback.
+            markers: scene object name -> its translation per frame (n_frames, 3) [m] (markers that
+                follow the robots, e.g. the centre of mass).
             play: start playing at once (the browser's "Animations" panel replays it).
             repetitions: how many times it plays.
 
@@ -302,7 +304,9 @@ class Scene:
             if name not in self.robots:
                 raise InputError(f"no robot named {name!r} in the scene; robots: {', '.join(self.robots)}", name)
             arrays[name] = as_float_array(qs, f"trajectory of {name}", (None, self.robots[name].model.nq))
-        lengths = {len(a) for a in arrays.values()}
+        moves = {_check_name(name): as_float_array(p, f"marker path of {name}", (None, 3))
+                 for name, p in (markers or {}).items()}
+        lengths = {len(a) for a in arrays.values()} | {len(p) for p in moves.values()}
         if len(lengths) != 1 or 0 in lengths:
             raise InputError(f"trajectories must have the same non-zero number of frames, got {sorted(lengths)}",
                              lengths)
@@ -312,8 +316,12 @@ class Scene:
             frame = anim.at_frame(self.vis, i)
             for name, qs in arrays.items():
                 self.robots[name].display(qs[i], into=frame)
+            for name, p in moves.items():
+                frame[name].set_transform(_translation(p[i]))
         for name, qs in arrays.items():  # leave the static scene at the first frame
             self.robots[name].display(qs[0])
+        for name, p in moves.items():
+            self[name].set_transform(_translation(p[0]))
         self.vis.set_animation(anim, play=play, repetitions=int(repetitions))
         self._animation = anim
         return n
@@ -373,6 +381,12 @@ def _text_png(text: str, rgba) -> tuple[bytes, float]:
     buf = io.BytesIO()
     img.save(buf, format="PNG")
     return buf.getvalue(), w / h
+
+
+def _translation(p) -> np.ndarray:
+    T = np.eye(4)
+    T[:3, 3] = p
+    return T
 
 
 def _material(color):

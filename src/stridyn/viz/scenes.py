@@ -16,7 +16,7 @@ import pinocchio as pin
 
 from stridyn._validation import as_float_array, as_positive, check_option
 from stridyn.errors import InputError
-from stridyn.viz.meshcat_viewer import COLORS, RobotView, Scene, grid_offsets
+from stridyn.viz.meshcat_viewer import COLORS, RobotView, Scene, _translation, grid_offsets
 
 #: The Wright leg's joints in the Pinocchio model, in the paper's order q1..q4.
 WRIGHT_JOINTS = ("q1", "q2", "q3", "q4")
@@ -260,11 +260,70 @@ def show_strider(scene: Scene, robot=None, pose=None, angles=None, feet=None, *,
     scene.add_points(f"{name}/footholds", placed, radius=0.035)
     scene.add_polygon(f"{name}/support_triangle", placed + [0.0, 0.0, 0.003])
     com = robot.center_of_mass(q)
-    scene.add_points(f"{name}/com", [com], radius=0.03, color="path")
-    scene.add_line(f"{name}/com_projection", [com, [com[0], com[1], float(np.mean(placed[:, 2]))]], color="path")
+    scene.add_points(f"{name}/com", [[0.0, 0.0, 0.0]], radius=0.03, color="path")  # placed by its node
+    scene.add_line(f"{name}/com_projection", [[0.0, 0.0, 0.0], [0.0, 0.0, float(np.mean(placed[:, 2])) - com[2]]],
+                   color="path")
+    for marker in ("com", "com_projection"):
+        scene[f"{name}/{marker}"].set_transform(_translation(com))
     if camera:
         scene.set_camera(offset + [2.5, -2.9, 1.9], target=offset + [0.0, 0.0, 0.7])
     return view
+
+
+def strider_sway_path(robot=None, n: int = 60, *, radius: float = 0.15, tilt: float = 0.08, pose=None,
+                      feet=None) -> tuple[list, np.ndarray]:
+    """The body circling above its footholds (feet fixed), solved by the inverse displacement.
+
+    The body centre moves on a horizontal circle of ``radius`` [m] around ``pose``'s position while
+    the body tilts by ``tilt`` [rad] towards the direction of motion, as when STriDER shifts its weight.
+
+    Args:
+        robot: the :class:`stridyn.strider.robot.Strider` (default ``Strider()``).
+        n: samples over one circle.
+        radius: circle radius [m].
+        tilt: body tilt [rad].
+        pose: centre pose (default the paper's Table 3).
+        feet: (3, 3) footholds [m] (default Table 4).
+
+    Returns:
+        ``(poses, angles)``: n :class:`~stridyn.strider.pose.BodyPose` and the joint angles (n, 3, 3)
+        [rad] (elbow down).
+
+    Raises:
+        UnreachableError: a foothold is out of reach along the path.
+    """
+    from stridyn.strider.inverse import inverse_displacement
+    from stridyn.strider.paper import PAPER_FEET, PAPER_POSE
+    from stridyn.strider.pose import BodyPose, rot_x, rot_y
+
+    robot = _strider_robot(robot)
+    pose = PAPER_POSE if pose is None else pose
+    feet = PAPER_FEET if feet is None else as_float_array(feet, "feet", (3, 3))
+    n = int(n)
+    if n < 2:
+        raise InputError(f"n must be >= 2 samples, got {n}", n)
+    poses, angles = [], []
+    for s in np.linspace(0.0, 2 * np.pi, n, endpoint=False):
+        R = rot_y(tilt * np.cos(s)) @ rot_x(-tilt * np.sin(s)) @ pose.rotation
+        p = pose.translation + radius * np.array([np.cos(s), np.sin(s), 0.0])
+        poses.append(BodyPose(R, p))
+        angles.append(inverse_displacement(robot, poses[-1], feet, elbow="down"))
+    return poses, np.array(angles)
+
+
+def animate_strider_sway(scene: Scene, robot=None, n: int = 60, *, name: str = "strider", fps: float = 20.0,
+                         repetitions: int = 3) -> int:
+    """STriDER shifting its weight (:func:`strider_sway_path`) as a meshcat animation, feet on the
+    footholds throughout; the body centre's path is drawn. Returns the number of frames."""
+    robot = _strider_robot(robot)
+    poses, angles = strider_sway_path(robot, n)
+    view = scene.robots.get(f"{name}/robot") or show_strider(scene, robot, poses[0], angles[0], name=name)
+    qs = np.array([strider_q(robot, p, a) for p, a in zip(poses, angles)])
+    scene.add_line(f"{name}/body_path", np.array([p.translation for p in poses]), closed=True)
+    com = np.array([robot.center_of_mass(q) for q in qs])
+    # the projection line keeps its length: the centre of mass moves by millimetres in height here
+    return scene.animate({view.name: qs}, fps=fps, repetitions=repetitions,
+                         markers={f"{name}/com": com, f"{name}/com_projection": com})
 
 
 def show_solutions(scene: Scene, robot, result, feet=None, *, layout: str = "side_by_side",
@@ -342,5 +401,6 @@ def _step_through(scene: Scene, paths: Sequence[str], seconds: float) -> None:
     scene.vis.set_animation(anim, play=True, repetitions=1000)
 
 
-__all__ = ["COLORS", "LAYOUTS", "WRIGHT_JOINTS", "animate_wright_ik", "animate_wright_simulation", "show_solutions", "show_strider",
+__all__ = ["COLORS", "LAYOUTS", "WRIGHT_JOINTS", "animate_strider_sway", "animate_wright_ik",
+           "animate_wright_simulation", "show_solutions", "strider_sway_path", "show_strider",
            "show_wright", "strider_q", "wright_description", "wright_ik_path", "wright_q"]
