@@ -122,7 +122,8 @@ def test_all_sixteen_roots_satisfy_the_original_loop_equations(robot):
         _, feet, th = random_stance(robot, rng)
         uns = choices[n % len(choices)]
         joints = tuple(j for _, j in uns)
-        out = cases.two_two_two(GEOM, th, joints, feet)
+        _, G = cases.loop_matrices(GEOM, th, joints, feet)
+        out = degree16.solve_loops(*G, polish_complex=True)
         roots = out["theta"][out["finite"]]
         assert roots.shape == (16, 3)
         assert _complex_loops(GEOM, th, joints, feet, roots).max() < 1e-9

@@ -245,6 +245,19 @@ def newton(G12, G23, G31, theta: np.ndarray, iterations: int = 3, max_move=np.in
     return best
 
 
+def _masked_newton(Gs, theta: np.ndarray, mask: np.ndarray, *, max_move=np.inf, **kw) -> np.ndarray:
+    """:func:`newton` on the starts where ``mask`` (..., k) holds only: gathered into one flat batch,
+    polished, scattered back (the others are returned unchanged)."""
+    idx = np.nonzero(mask)
+    out = theta.copy()
+    if idx[0].size == 0:
+        return out
+    Gc = [np.broadcast_to(G, mask.shape[:-1] + G.shape[-2:])[idx[:-1]] for G in Gs]      # (M, 3, 3)
+    mv = np.broadcast_to(max_move, mask.shape)[idx][:, None] if np.ndim(max_move) else max_move
+    out[idx] = newton(*Gc, theta[idx][:, None, :], max_move=mv, **kw)[:, 0]
+    return out
+
+
 def solve_loops(G12, G23, G31, *, real_tol: float = 1e-3, polish_complex: bool = False) -> dict:
     """All solutions of the three loop equations, batched over the leading axes.
 
@@ -255,13 +268,13 @@ def solve_loops(G12, G23, G31, *, real_tol: float = 1e-3, polish_complex: bool =
             leaves real roots ~1e-11 off the circle, nearly double ones up to ~1e-4 (Newton converges
             only linearly there): the loose threshold keeps them, verification removes anything that
             does not close the loops.
-        polish_complex: one more Newton step on all roots (for reporting the complex ones to
-            machine precision).
+        polish_complex: more Newton steps on all roots and de-duplication of ``finite`` (for reporting
+            the complex solutions; the real ones do not need it).
 
     Returns:
         dict with ``theta`` (..., 64, 3) complex angles [rad] (θ1, θ2, θ3) of the polished Newton starts
-        (four per root of the polynomial), ``finite`` (..., 64) bool marking the distinct converged
-        solutions (16 of them in general: ``finite.sum(-1)`` counts all complex solutions), ``real``
+        (four per root of the polynomial), ``finite`` (..., 64) bool marking the converged starts (with
+        ``polish_complex``: the distinct converged solutions, 16 in general), ``real``
         (..., 64) the real ones, ``real_theta`` (..., 64, 3) their real polished angles, ``coeffs``
         (..., 17) the degree-16 polynomial in z1, ``n_roots`` (...,) its number of finite roots
         (with multiplicity: 16 unless its leading coefficient vanishes), ``alias`` (...,).
@@ -275,22 +288,29 @@ def solve_loops(G12, G23, G31, *, real_tol: float = 1e-3, polish_complex: bool =
         theta = -1j * np.log(z)
     ok = np.isfinite(theta).all(axis=-1) & np.repeat(finite, 4, axis=-1)
     theta = np.where(ok[..., None], theta, 0)
-    # complex Newton on every start: near a cluster of roots the back-substituted z2, z3 are only
-    # ~sqrt(eps) accurate, which could push a real solution off the unit circle
-    theta = newton(G12, G23, G31, theta, iterations=6 if polish_complex else 3)
+    # complex Newton on the plausible starts (each root's best combination, and any other that nearly
+    # closes the loops): near a cluster of roots the back-substituted z2, z3 are only ~sqrt(eps)
+    # accurate, which could push a real solution off the unit circle
     with np.errstate(all="ignore"):
-        rel = np.where(ok & (np.abs(theta.imag) < 30).all(axis=-1), relative_loop_residuals(G12, G23, G31, theta), np.inf)
-    finite = _distinct(theta, rel <= 1e-10, score=rel)
+        rel0 = np.where(ok, relative_loop_residuals(G12, G23, G31, theta), np.inf)
+    r4 = rel0.reshape(rel0.shape[:-1] + (-1, 4))
+    best = (r4 == r4.min(axis=-1, keepdims=True)).reshape(rel0.shape)
+    active = ok & (best | (rel0 <= 1e-3))
+    theta = _masked_newton((G12, G23, G31), theta, active, iterations=6 if polish_complex else 3)
+    with np.errstate(all="ignore"):
+        rel = np.where(active & (np.abs(theta.imag) < 30).all(axis=-1),
+                       relative_loop_residuals(G12, G23, G31, theta), np.inf)
+    # distinct converged solutions (de-duplication costs a pairwise comparison: only when reporting)
+    finite = _distinct(theta, rel <= 1e-10, score=rel) if polish_complex else rel <= 1e-10
     # real candidates: looser, because at a (nearly) double root Newton converges only linearly; the
     # real Newton steps below and the caller's verification decide
     cand = (rel <= 1e-4) & np.all(np.abs(theta.imag) <= real_tol, axis=-1)
-    cand = _distinct(theta, cand, tol=1e-9, score=rel)
     # a start may move ~10x its distance from a real root (imaginary part, or sqrt of its residual for
     # a slowly converging one): it converges to its own real root, not to a close neighbour
     move = 10 * np.maximum(np.abs(theta.imag).max(axis=-1), np.sqrt(np.minimum(rel, 1.0))) + 1e-7
-    scale = np.abs(_stack_G(G12, G23, G31)).max(axis=(-4, -3, -2, -1))[..., None]
-    real_theta = newton(G12, G23, G31, np.where(cand[..., None], theta.real, 0.0), iterations=10, max_move=move,
-                        tol=1e-15 * float(np.max(scale)), active=cand)
+    scale = float(np.max(np.abs(_stack_G(G12, G23, G31))))
+    real_theta = _masked_newton((G12, G23, G31), np.where(cand[..., None], theta.real, 0.0), cand, iterations=10,
+                                max_move=move, tol=1e-15 * scale)
     res_real = relative_loop_residuals(G12, G23, G31, real_theta)
     real = _distinct(real_theta, cand, tol=1e-6, score=res_real)   # closer than 1e-6 rad: one (double) solution
     return {"theta": theta, "finite": finite, "real": real, "real_theta": real_theta, "coeffs": c, "n_roots": n_roots,
