@@ -193,6 +193,7 @@ def loop_residuals(G12, G23, G31, theta: np.ndarray) -> np.ndarray:
 
 
 _NEXT = [1, 2, 0]
+_NEXT2 = [2, 0, 1]
 
 
 def _solve_cyclic(a: np.ndarray, b: np.ndarray, F: np.ndarray) -> np.ndarray:
@@ -202,9 +203,8 @@ def _solve_cyclic(a: np.ndarray, b: np.ndarray, F: np.ndarray) -> np.ndarray:
     ``det = a0 a1 a2 + b0 b1 b2`` and ``x_e = (F_e a_(e+1) a_(e+2) - b_e (F_(e+1) a_(e+2) - b_(e+1) F_(e+2)))
     / det``; a singular Jacobian gives x = 0 (no step) instead of an exception.
     """
-    a1, a2 = np.roll(a, -1, axis=-1), np.roll(a, -2, axis=-1)
-    b1 = np.roll(b, -1, axis=-1)
-    F1, F2 = np.roll(F, -1, axis=-1), np.roll(F, -2, axis=-1)
+    a1, a2, b1 = a[..., _NEXT], a[..., _NEXT2], b[..., _NEXT]
+    F1, F2 = F[..., _NEXT], F[..., _NEXT2]
     det = a[..., 0] * a[..., 1] * a[..., 2] + b[..., 0] * b[..., 1] * b[..., 2]
     with np.errstate(all="ignore"):
         x = (F * a1 * a2 - b * (F1 * a2 - b1 * F2)) / det[..., None]

@@ -30,17 +30,21 @@ def q_coefficients(Qi, Ui, Vi, Qj, Uj, Vj, d, *, published: bool = False) -> np.
         (..., 9) q_1..q_9 [m²].
     """
     dQ = Qj - Qi
+    Bi, Bj = np.stack([Ui, Vi], axis=-2), np.stack([Uj, Vj], axis=-2)        # rows r u, r v
+    M = Bi @ np.swapaxes(Bj, -1, -2)            # [[u_i·u_j, u_i·v_j], [v_i·u_j, v_i·v_j]] r_i r_j
+    wi = np.einsum("...k,...rk->...r", dQ, Bi)  # r_i (Q_j - Q_i)·(u_i, v_i)
+    wj = np.einsum("...k,...rk->...r", dQ, Bj)  # r_j (Q_j - Q_i)·(u_j, v_j)
     ri2 = 0.5 * (_dot(Ui, Ui) + _dot(Vi, Vi))
     rj2 = 0.5 * (_dot(Uj, Uj) + _dot(Vj, Vj))
     q = np.stack([
-        2 * _dot(Ui, Uj),                                   # 15.1  2 r_i r_(i+1) u_i·u_(i+1)
-        2 * _dot(Ui, Vj),                                   # 15.2  2 r_i r_(i+1) u_i·v_(i+1)
-        2 * _dot(Vi, Uj),                                   # 15.3  2 r_i r_(i+1) v_i·u_(i+1)
-        2 * (_dot(Vi, Uj) if published else _dot(Vi, Vj)),  # 15.4  printed v_i u_(i+1); corrected v_i v_(i+1)
-        2 * _dot(dQ, Ui),                                   # 15.5  2 r_i (Q_(i+1) - Q_i)·u_i
-        2 * _dot(dQ, Vi),                                   # 15.6  2 r_i (Q_(i+1) - Q_i)·v_i
-        -2 * _dot(dQ, Uj),                                  # 15.7  2 r_(i+1) (Q_i - Q_(i+1))·u_(i+1)
-        -2 * _dot(dQ, Vj),                                  # 15.8  2 r_(i+1) (Q_i - Q_(i+1))·v_(i+1)
+        2 * M[..., 0, 0],                                   # 15.1  2 r_i r_(i+1) u_i·u_(i+1)
+        2 * M[..., 0, 1],                                   # 15.2  2 r_i r_(i+1) u_i·v_(i+1)
+        2 * M[..., 1, 0],                                   # 15.3  2 r_i r_(i+1) v_i·u_(i+1)
+        2 * (M[..., 1, 0] if published else M[..., 1, 1]),  # 15.4  printed v_i u_(i+1); corrected v_i v_(i+1)
+        2 * wi[..., 0],                                     # 15.5  2 r_i (Q_(i+1) - Q_i)·u_i
+        2 * wi[..., 1],                                     # 15.6  2 r_i (Q_(i+1) - Q_i)·v_i
+        -2 * wj[..., 0],                                    # 15.7  2 r_(i+1) (Q_i - Q_(i+1))·u_(i+1)
+        -2 * wj[..., 1],                                    # 15.8  2 r_(i+1) (Q_i - Q_(i+1))·v_(i+1)
         np.asarray(d) ** 2 - ri2 - rj2 - _dot(dQ, dQ),      # 15.9  d² - r_i² - r_(i+1)² - |Q_(i+1) - Q_i|²
     ], axis=-1)
     return q
