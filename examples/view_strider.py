@@ -11,11 +11,8 @@ import sys
 import time
 from pathlib import Path
 
-from stridyn.strider.forward import forward_displacement
-from stridyn.strider.inverse import inverse_displacement
+from stridyn.strider import Strider, forward_displacement, inverse_displacement, sensed_from_angles
 from stridyn.strider.paper import PAPER_FEET, PAPER_POSE, TABLE6_UNSENSED
-from stridyn.strider.robot import Strider
-from stridyn.strider.sensing import sensed_from_angles
 from stridyn.viz import Scene, scenes
 
 

@@ -15,9 +15,8 @@ import pinocchio as pin
 import pytest
 import umsgpack
 
+from stridyn.strider import BodyPose, Strider
 from stridyn.strider.paper import PAPER_FEET, PAPER_POSE, TABLE5, TABLE5_DECIMALS, TABLE6_PRINTED
-from stridyn.strider.pose import BodyPose
-from stridyn.strider.robot import Strider
 from stridyn.viz.scenes import wright_description
 
 

@@ -75,7 +75,7 @@ def model_summary(description, foot_frames) -> dict:
 
 def table5(robot) -> dict:
     """Table 5 (inverse displacement, elbow down) computed vs printed, to the printed decimals."""
-    from stridyn.strider.inverse import inverse_displacement
+    from stridyn.strider import inverse_displacement
     from stridyn.strider.paper import PAPER_FEET, PAPER_POSE, TABLE5, TABLE5_DECIMALS
 
     angles = inverse_displacement(robot, PAPER_POSE, PAPER_FEET, elbow="down")
@@ -95,9 +95,8 @@ def table6(robot) -> tuple[dict, list, list]:
         ``(report, solutions, rows)``: the JSON-ready comparison, the ``Solution``\\ s in the paper's
         row order (solutions the paper does not print last), and each one's printed row (or None).
     """
-    from stridyn.strider.forward import forward_displacement
+    from stridyn.strider import forward_displacement, sensed_from_angles
     from stridyn.strider.paper import PAPER_FEET, TABLE6_UNSENSED
-    from stridyn.strider.sensing import sensed_from_angles
     from stridyn.strider.table6 import format_table6, reproduce_table6, sensed_angles
 
     res = reproduce_table6(robot)
@@ -180,10 +179,9 @@ def summary_items(report: dict) -> list[dict]:
     items.append({"item": "Table 5 values", "matched": t5["matched"], "total": t5["total"],
                   "unmatched": [f"leg {i + 1} Θ{j + 2}" for i in range(3) for j in range(3) if not t5["match"][i][j]]})
     t6 = report["table6"]
-    items.append({"item": "Table 6 solution counts (16 total, 6 real)",
-                  "matched": int(t6["n_total"] == t6["paper_n_total"]) + int(t6["n_real"] == t6["paper_n_real"]),
-                  "total": 2, "unmatched": [k for k, a, b in (("n_total", t6["n_total"], t6["paper_n_total"]),
-                                                               ("n_real", t6["n_real"], t6["paper_n_real"])) if a != b]})
+    counts = [(key, t6[key] == t6[f"paper_{key}"]) for key in ("n_total", "n_real")]
+    items.append({"item": "Table 6 solution counts (16 total, 6 real)", "matched": sum(ok for _, ok in counts),
+                  "total": len(counts), "unmatched": [key for key, ok in counts if not ok]})
     items.append({"item": "Table 6 values", "matched": t6["values_matched"], "total": t6["values_total"],
                   "unmatched": [f"row {r['number']} col {c + 1}" for r in t6["rows"]
                                 for c, m in enumerate(r["match"]) if not m]})
@@ -242,8 +240,8 @@ def reproduce(out_dir: str | Path = "out", figures_dir: str | Path = "docs/figur
     from tqdm import tqdm
 
     from stridyn import __version__
+    from stridyn.strider import Strider
     from stridyn.strider.paper import PAPER_FEET, PAPER_POSE, TABLE6_PRINTED
-    from stridyn.strider.robot import Strider
     from stridyn.viz import Scene, figures, scenes
 
     say = echo or (lambda _text: None)

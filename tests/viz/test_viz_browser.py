@@ -50,7 +50,8 @@ def test_served_wright_scene(meshcat_page, tmp_path):
         expected = _visual_positions(view)
         objects = _by_path(meshcat_page.open(scene.url, min_objects=len(expected) + 6))
         _assert_placed(objects, expected)
-        assert {"/meshcat/wright/frames/q1", "/meshcat/wright/frames/foot_point", "/meshcat/wright_ground"} <= set(objects)
+        frames = {"/meshcat/wright/frames/q1", "/meshcat/wright/frames/foot_point", "/meshcat/wright_ground"}
+        assert frames <= set(objects)
         with_robot = meshcat_page.screenshot(tmp_path / "wright_served.png")
 
         scene.set_visible("wright", False)  # goes through the websocket like any live update
@@ -87,7 +88,7 @@ def test_static_html_animation(meshcat_page, tmp_path):
 
 @pytest.fixture(scope="module")
 def strider():
-    from stridyn.strider.robot import Strider
+    from stridyn.strider import Strider
 
     return Strider()
 
@@ -95,10 +96,8 @@ def strider():
 @pytest.fixture(scope="module")
 def table6_solutions(strider):
     """The paper's 2-2-2 example (Table 6): sensed angles from the exact inverse displacement."""
-    from stridyn.strider.forward import forward_displacement
-    from stridyn.strider.inverse import inverse_displacement
+    from stridyn.strider import forward_displacement, inverse_displacement, sensed_from_angles
     from stridyn.strider.paper import PAPER_FEET, PAPER_POSE, TABLE6_UNSENSED
-    from stridyn.strider.sensing import sensed_from_angles
 
     angles = inverse_displacement(strider, PAPER_POSE, PAPER_FEET)
     return forward_displacement(strider, sensed_from_angles(angles, TABLE6_UNSENSED), PAPER_FEET).solutions

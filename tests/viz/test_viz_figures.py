@@ -62,9 +62,8 @@ def test_errata_figure_bars_are_the_errors(tmp_path):
 def test_posture_and_branch_figures_are_drawn(tmp_path):
     from types import SimpleNamespace
 
-    from stridyn.strider.inverse import inverse_displacement
+    from stridyn.strider import Strider, inverse_displacement
     from stridyn.strider.paper import PAPER_FEET, PAPER_POSE
-    from stridyn.strider.robot import Strider
 
     robot = Strider()
     angles = inverse_displacement(robot, PAPER_POSE, PAPER_FEET)

@@ -86,11 +86,8 @@ def build_scene(args, scene) -> str:
             n = len(scenes.animate_wright_ik(scene))
             return f"Wright leg following an IK stepping path ({n} frames)"
         return "Wright leg"
-    from stridyn.strider.forward import forward_displacement
-    from stridyn.strider.inverse import inverse_displacement
-    from stridyn.strider.robot import Strider
+    from stridyn.strider import Strider, forward_displacement, inverse_displacement, sensed_from_angles
     from stridyn.strider.paper import PAPER_FEET, PAPER_POSE
-    from stridyn.strider.sensing import sensed_from_angles
 
     robot = Strider()
     if not args.solutions:
@@ -128,7 +125,8 @@ def _simulate_wright(scene, seconds: float) -> str:
     seconds = as_positive(seconds, "--simulate")
     params = LegParameters.example()
     t_eval = np.linspace(0.0, seconds, max(2, int(seconds * 100) + 1))
-    result = simulate(params, SIMULATE_Q0, np.zeros(4), (0.0, seconds), t_eval=t_eval, rtol=1e-6, atol=1e-8)  # for the eye
+    # tolerances for the eye, not for the energy budget: a 3 s swing takes a few seconds to integrate
+    result = simulate(params, SIMULATE_Q0, np.zeros(4), (0.0, seconds), t_eval=t_eval, rtol=1e-6, atol=1e-8)
     n = scenes.animate_wright_simulation(scene, result, repetitions=1000)
     return f"Wright leg released from q = {SIMULATE_Q0} rad, simulated for {seconds:g} s ({n} frames)"
 

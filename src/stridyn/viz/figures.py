@@ -137,7 +137,7 @@ def strider_postures_figure(robot, solutions: Sequence, feet, path: str | Path, 
     and the centre of mass with its vertical projection; green for stable, red for unstable.
 
     Args:
-        robot: the :class:`stridyn.strider.robot.Strider`.
+        robot: the :class:`stridyn.strider.Strider`.
         solutions: objects with ``pose``, ``angles`` (3, 3) [rad] and ``stable`` (``Solution``\\ s).
         feet: (3, 3) footholds in the ground frame [m].
         path: PNG to write.

@@ -407,7 +407,8 @@ class RobotView:
         self.name = name
         self.model = robot.model
         self.data = self.model.createData()
-        viz = MeshcatVisualizer(self.model, None, robot.visual_model, data=self.data)  # visuals only: collision meshes would double the page
+        # visuals only: the collision meshes would double the size of an exported page
+        viz = MeshcatVisualizer(self.model, None, robot.visual_model, data=self.data)
         with contextlib.redirect_stdout(io.StringIO()):
             viz.initViewer(viewer=scene.vis)
         viz.loadViewerModel(rootNodeName=name, visual_color=None if color is None else list(color))

@@ -63,8 +63,8 @@ def wright_ik_path(params=None, n: int = 60, *, stride: float = 0.25, lift: floa
     The foot point follows, in body components e0 (e03 down), a stance stroke along e02 (the leg
     plane at q1 = 0) at depth ``height`` and a swing back lifted by ``lift`` with a ``sway`` along e01
     about ``offset`` (which turns q1; the offset keeps the foot away from the q1 axis, where q1 is
-    singular), the foot link kept along e03 (foot angle 0). At each sample the reached IK branch nearest the previous solution is
-    taken, so the joint path is continuous.
+    singular), the foot link kept along e03 (foot angle 0). At each sample the reached IK branch
+    nearest the previous solution is taken, so the joint path is continuous.
 
     Args:
         params: the leg (``LegParameters.example()`` by default).
@@ -197,7 +197,7 @@ def animate_wright_simulation(scene: Scene, result, *, name: str = "wright", fps
 # --- STriDER ---------------------------------------------------------------------------------------
 
 def _strider_robot(robot):
-    from stridyn.strider.robot import Strider
+    from stridyn.strider import Strider
 
     return Strider() if robot is None else robot
 
@@ -217,8 +217,8 @@ def show_strider(scene: Scene, robot=None, pose=None, angles=None, feet=None, *,
 
     Args:
         scene: the scene.
-        robot: a :class:`stridyn.strider.robot.Strider` (default ``Strider()``).
-        pose: :class:`stridyn.strider.pose.BodyPose` (default the paper's Table 3 pose).
+        robot: a :class:`stridyn.strider.Strider` (default ``Strider()``).
+        pose: :class:`stridyn.strider.BodyPose` (default the paper's Table 3 pose).
         angles: (3, 3) leg angles [rad] (default: the inverse displacement at ``pose``, elbow down).
         feet: (3, 3) footholds in the ground frame [m] (default Table 4).
         name: scene path; the markers go under ``name/...``.
@@ -236,14 +236,14 @@ def show_strider(scene: Scene, robot=None, pose=None, angles=None, feet=None, *,
         InputError: bad shapes or non-finite values (feet, angles, offset).
         UnreachableError: ``angles`` not given and a foothold is out of reach at ``pose``.
     """
+    from stridyn.strider import BodyPose
     from stridyn.strider.paper import PAPER_FEET, PAPER_POSE
-    from stridyn.strider.pose import BodyPose
 
     robot = _strider_robot(robot)
     pose = PAPER_POSE if pose is None else pose
     feet = np.array(PAPER_FEET if feet is None else as_float_array(feet, "feet", (3, 3)))
     if angles is None:
-        from stridyn.strider.inverse import inverse_displacement
+        from stridyn.strider import inverse_displacement
 
         angles = inverse_displacement(robot, pose, feet, elbow="down")
     offset = as_float_array(offset, "offset", (3,))
@@ -278,7 +278,7 @@ def strider_sway_path(robot=None, n: int = 60, *, radius: float = 0.15, tilt: fl
     the body tilts by ``tilt`` [rad] towards the direction of motion, as when STriDER shifts its weight.
 
     Args:
-        robot: the :class:`stridyn.strider.robot.Strider` (default ``Strider()``).
+        robot: the :class:`stridyn.strider.Strider` (default ``Strider()``).
         n: samples over one circle.
         radius: circle radius [m].
         tilt: body tilt [rad].
@@ -286,15 +286,15 @@ def strider_sway_path(robot=None, n: int = 60, *, radius: float = 0.15, tilt: fl
         feet: (3, 3) footholds [m] (default Table 4).
 
     Returns:
-        ``(poses, angles)``: n :class:`~stridyn.strider.pose.BodyPose` and the joint angles (n, 3, 3)
+        ``(poses, angles)``: n :class:`~stridyn.strider.BodyPose` and the joint angles (n, 3, 3)
         [rad] (elbow down).
 
     Raises:
         UnreachableError: a foothold is out of reach along the path.
     """
-    from stridyn.strider.inverse import inverse_displacement
+    from stridyn.strider import BodyPose, inverse_displacement
     from stridyn.strider.paper import PAPER_FEET, PAPER_POSE
-    from stridyn.strider.pose import BodyPose, rot_x, rot_y
+    from stridyn.strider.pose import rot_x, rot_y
 
     robot = _strider_robot(robot)
     pose = PAPER_POSE if pose is None else pose
@@ -334,8 +334,8 @@ def show_solutions(scene: Scene, robot, result, feet=None, *, layout: str = "sid
 
     Args:
         scene: the scene.
-        robot: the :class:`stridyn.strider.robot.Strider` the solutions belong to.
-        result: a :class:`stridyn.strider.forward.ForwardResult` (or a sequence of its ``Solution``\\ s).
+        robot: the :class:`stridyn.strider.Strider` the solutions belong to.
+        result: a :class:`stridyn.strider.ForwardResult` (or a sequence of its ``Solution``\\ s).
         feet: (3, 3) footholds in the ground frame [m] (default Table 4).
         layout: ``"side_by_side"`` (a grid, ``spacing`` [m] apart, solution k under ``solutions/k``)
             or ``"stepped"`` (all at the same place, a meshcat animation showing one at a time for
