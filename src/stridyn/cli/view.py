@@ -11,7 +11,7 @@ import signal
 import sys
 import threading
 
-from stridyn.errors import SensingError, UnknownRobotError
+from stridyn.errors import InputError, SensingError, UnknownRobotError
 from stridyn.viz.server import ServerError
 
 #: ``--solutions`` case -> the joints left unsensed, as (leg, joint). 2-2-2 is the paper's Table 6.
@@ -89,6 +89,8 @@ def build_scene(args, scene) -> str:
     from stridyn.strider import Strider, forward_displacement, inverse_displacement, sensed_from_angles
     from stridyn.strider.paper import PAPER_FEET, PAPER_POSE
 
+    if args.simulate is not None:
+        raise InputError(f"--simulate applies to wright only, got it for {args.robot!r}", args.simulate)
     robot = Strider()
     if not args.solutions:
         scenes.show_strider(scene, robot, PAPER_POSE, None, PAPER_FEET, frames=args.frames)
