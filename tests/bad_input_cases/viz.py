@@ -56,6 +56,8 @@ CLI_CASES = [
             "leg 1"),
     CliCase("cli.view.solutions-wright", ("view", "wright", "--solutions", "2-2-2", "--html", "/tmp/never.html"),
             "strider only"),
+    CliCase("cli.view.layout-alone", ("view", "strider", "--layout", "stepped", "--html", "/tmp/never.html"),
+            "needs --solutions"),
     CliCase("cli.view.simulate-strider", ("view", "strider", "--simulate", "1", "--html", "/tmp/never.html"),
             "wright only"),
     CliCase("cli.view.simulate-negative", ("view", "wright", "--simulate", "-1", "--html", "/tmp/never.html"), "-1"),

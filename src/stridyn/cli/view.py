@@ -34,8 +34,8 @@ def register(sub) -> None:
                    help="strider: show every forward displacement solution of a sensing case at the paper's "
                         "pose (" + ", ".join(CASE_UNSENSED) + "; or the unsensed joints as LEG.JOINT,... "
                         "e.g. 1.2,2.3,3.4), green stable, red unstable")
-    p.add_argument("--layout", choices=("side_by_side", "stepped"), default="side_by_side",
-                   help="solutions side by side (default) or stepped through one at a time")
+    p.add_argument("--layout", choices=("side_by_side", "stepped"), default=None,
+                   help="with --solutions: side by side (default) or stepped through one at a time")
     p.add_argument("--frames", action="store_true", help="show the joint frames")
     p.add_argument("--no-animation", action="store_true",
                    help="no animation (wright: IK stepping path; strider: the body shifting its weight)")
@@ -77,8 +77,9 @@ def build_scene(args, scene) -> str:
     from stridyn.viz import scenes
 
     if args.robot == "wright":
-        if args.solutions:
-            raise SensingError(f"--solutions applies to strider only, got it for {args.robot!r}", args.solutions)
+        if args.solutions or args.layout:
+            raise SensingError(f"--solutions / --layout apply to strider only, got them for {args.robot!r}",
+                               args.solutions or args.layout)
         scenes.show_wright(scene, frames=args.frames)
         if args.simulate is not None:
             return _simulate_wright(scene, args.simulate)
@@ -91,6 +92,8 @@ def build_scene(args, scene) -> str:
 
     if args.simulate is not None:
         raise InputError(f"--simulate applies to wright only, got it for {args.robot!r}", args.simulate)
+    if args.layout and not args.solutions:
+        raise InputError(f"--layout {args.layout} needs --solutions CASE", args.layout)
     robot = Strider()
     if not args.solutions:
         scenes.show_strider(scene, robot, PAPER_POSE, None, PAPER_FEET, frames=args.frames)
@@ -100,11 +103,12 @@ def build_scene(args, scene) -> str:
                     f"({n} frames, inverse displacement per frame)")
         return "STriDER at the paper's pose (Table 3) on the footholds of Table 4"
     unsensed = parse_case(args.solutions)
+    layout = args.layout or "side_by_side"
     angles = inverse_displacement(robot, PAPER_POSE, PAPER_FEET, elbow="down")
     result = forward_displacement(robot, sensed_from_angles(angles, unsensed), PAPER_FEET)
     if not result.solutions:
         raise SensingError(f"sensing case {result.case} has no real solution at the paper's pose", args.solutions)
-    scenes.show_solutions(scene, robot, result, PAPER_FEET, layout=args.layout)
+    scenes.show_solutions(scene, robot, result, PAPER_FEET, layout=layout)
     stable = sum(s.stable for s in result.solutions)
     total = f" of {result.n_total}" if result.n_total is not None else ""
     n = len(result.solutions)
