@@ -162,7 +162,7 @@ def finalize_batch(robot, pattern: SensingPattern, feet, candidate_angles, owner
     if owner.shape != (len(cands),) or owner.min() < 0 or owner.max() >= n_st:
         raise InputError(f"owner must give a stance index in [0, {n_st}) for each of the {len(cands)} candidates, "
                          f"got {owner!r}", owner)
-    triangle_frame(feet)                                                   # degenerate footholds
+    ground_frames = triangle_frame(feet)                                   # rejects degenerate footholds
     if n_st == 1:
         for (leg, j), val in pattern.sensed.items():
             cands[:, leg - 1, j - 2] = val                                 # sensed joints are locked
@@ -179,7 +179,7 @@ def finalize_batch(robot, pattern: SensingPattern, feet, candidate_angles, owner
             cands[:, i, j] = u[:, k]
     cands = wrap_angle(cands)
     body = feet_in_body(geom, cands)
-    R, p = rigid_fit(body, feet[owner])                                    # eqs 9-10, batched
+    R, p = rigid_fit(body, feet[owner], ground_frames=ground_frames[owner])  # eqs 9-10, batched
     m = len(cands)
     q = np.zeros((m, model.nq))
     q[:, :3] = p
@@ -192,7 +192,7 @@ def finalize_batch(robot, pattern: SensingPattern, feet, candidate_angles, owner
     for k in np.argsort(owner, kind="stable"):
         if owner[k] != current:
             current = int(owner[k])
-            if tripod is not None or current != 0 or not np.array_equal(tr.feet, feet[current]):
+            if not np.array_equal(tr.feet, feet[current]):
                 tr.set_feet(feet[current], check=False)
         q[k, 3:7] = pin.Quaternion(R[k]).coeffs()
         e, J = tr.errors_and_jacobian(q[k])
@@ -200,6 +200,9 @@ def finalize_batch(robot, pattern: SensingPattern, feet, candidate_angles, owner
             q[k], _, _ = tr.solve(q[k], unknown_v, max_iter=polish_iter)
             q[k, robot.idx_q] = wrap_angle(q[k, robot.idx_q])
             e, J = tr.errors_and_jacobian(q[k])
+            quat = q[k, 3:7] / np.linalg.norm(q[k, 3:7])
+            R[k] = pin.Quaternion(quat[3], *quat[:3]).toRotationMatrix()
+            p[k] = q[k, :3]
         errs[k], jacs[k] = e, J[:, unknown_v]
         coms[k] = pin.centerOfMass(model, data, pin.KinematicLevel.POSITION, False)
     residual = np.linalg.norm(errs.reshape(m, 3, 3), axis=2).max(axis=1)
@@ -207,38 +210,35 @@ def finalize_batch(robot, pattern: SensingPattern, feet, candidate_angles, owner
     smin = np.full(m, np.nan)
     if ok.any():
         smin[ok] = np.linalg.svd(jacs[ok], compute_uv=False).min(axis=1)
+    dup_tol = max(DUPLICATE_TOL, 10 * residual_tol)
     out: list[list[Solution]] = [[] for _ in range(n_st)]
     for st in range(n_st):
         idx = np.flatnonzero(ok & (owner == st))
         if idx.size == 0:
             continue
-        keys = np.round(np.concatenate([q[idx][:, robot.idx_q].reshape(-1, 9), q[idx, :3]], axis=1), 9)
+        keys = np.round(np.concatenate([q[idx][:, robot.idx_q].reshape(-1, 9), p[idx]], axis=1), 9)
         idx = idx[np.lexsort(keys.T[::-1])]                             # by angles, then position
-        reps = stability_reports(q[idx, :3], coms[idx], feet[st])
-        sols = []
-        for rep, k in zip(reps, idx):
-            quat = q[k, 3:7] / np.linalg.norm(q[k, 3:7])
-            pose = BodyPose._trusted(pin.Quaternion(quat[3], *quat[:3]).toRotationMatrix(), q[k, :3])
-            sols.append(Solution(q[k, robot.idx_q].copy(), pose, float(residual[k]), float(smin[k]), rep.stable,
-                                 list(rep.reasons), q[k].copy(),
-                                 {"body_height": rep.body_height, "body_margin": rep.body_margin,
-                                  "com_margin": rep.com_margin}))
-        out[st] = _unique(sols, max(DUPLICATE_TOL, 10 * residual_tol))
+        idx = idx[_unique(R[idx], p[idx], dup_tol)]
+        reps = stability_reports(p[idx], coms[idx], feet[st])
+        out[st] = [Solution(q[k, robot.idx_q].copy(), BodyPose._trusted(R[k], p[k]), float(residual[k]),
+                            float(smin[k]), rep.stable, list(rep.reasons), q[k].copy(),
+                            {"body_height": rep.body_height, "body_margin": rep.body_margin,
+                             "com_margin": rep.com_margin})
+                   for rep, k in zip(reps, idx)]
     return out
 
 
-def _unique(sols: list[Solution], tol: float = DUPLICATE_TOL) -> list[Solution]:
-    """Drop solutions whose pose repeats an earlier one (:meth:`BodyPose.distance` < ``tol``)."""
-    if len(sols) < 2:
-        return sols
-    R = np.stack([s.pose.rotation for s in sols])
-    p = np.stack([s.pose.translation for s in sols])
+def _unique(R: np.ndarray, p: np.ndarray, tol: float = DUPLICATE_TOL) -> list[int]:
+    """Indices of the poses (R (n, 3, 3), p (n, 3)) that do not repeat an earlier one
+    (:meth:`BodyPose.distance` < ``tol``), in order."""
+    if len(R) < 2:
+        return list(range(len(R)))
     dist = np.linalg.norm(p[:, None] - p[None], axis=-1) + rotation_angle(R[:, None], R[None])
-    keep = []
-    for i in range(len(sols)):
+    keep: list[int] = []
+    for i in range(len(R)):
         if all(dist[i, k] >= tol for k in keep):
             keep.append(i)
-    return [sols[i] for i in keep]
+    return keep
 
 
 def _tripod_for(robot, feet: np.ndarray) -> Tripod:

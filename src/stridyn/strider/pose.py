@@ -218,18 +218,21 @@ def kabsch(body_points: np.ndarray, ground_points: np.ndarray) -> tuple[np.ndarr
     return R, p
 
 
-def rigid_fit(body_feet, ground_feet) -> tuple[np.ndarray, np.ndarray]:
+def rigid_fit(body_feet, ground_feet, *, ground_frames: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Batched body pose (R (..., 3, 3), p (..., 3)) carrying body-frame feet onto ground footholds.
 
     Congruent triangles (sides equal to :data:`CONGRUENCE_TOL`) use the eqs 9-10 construction
     ``H_0^B = F_ground F_body^-1``; others the least-squares (Kabsch) fit, which the caller should verify.
+
+    ``ground_frames`` may pass precomputed :func:`triangle_frame` s of ``ground_feet``.
 
     Raises:
         DegenerateGeometryError: coincident or collinear feet in either triangle.
     """
     B = as_float_array(body_feet, "body_feet", (3, 3), batch=True)
     G = as_float_array(ground_feet, "ground_feet", (3, 3), batch=True)
-    Fb, Fg = triangle_frame(B), triangle_frame(G)
+    Fb = triangle_frame(B)
+    Fg = triangle_frame(G) if ground_frames is None else ground_frames
     R = Fg[..., :3, :3] @ np.swapaxes(Fb[..., :3, :3], -1, -2)
     p = Fg[..., :3, 3] - np.einsum("...ij,...j->...i", R, Fb[..., :3, 3])
     mismatch = np.abs(_side_lengths(B) - _side_lengths(G)).max(axis=-1)
