@@ -136,13 +136,13 @@ def loop_matrices(geom, A: np.ndarray, joints: tuple[int, int, int], feet: np.nd
         ``(circles, (G12, G23, G31))``: circles a list of (Q, U, V) per leg; G (..., 3, 3).
     """
     circles = [loci.circle(geom, leg, A[..., leg - 1, :], joints[leg - 1]) for leg in (1, 2, 3)]
-    Gs = []
-    for i in range(3):
-        j = (i + 1) % 3
-        d = np.linalg.norm(feet[..., j, :] - feet[..., i, :], axis=-1)
-        q = loops.q_coefficients(*circles[i], *circles[j], d)
-        Gs.append(loops.eq15_matrix(q) / (2 * d[..., None, None]))
-    return circles, tuple(Gs)
+    Q, U, V = (np.stack([c[k] for c in circles], axis=-2) for k in range(3))    # (..., 3 legs, 3)
+    nxt = [1, 2, 0]
+    d = np.linalg.norm(feet[..., nxt, :] - feet, axis=-1)                      # d_12, d_23, d_31
+    # the three loops (i, i+1) in one batched call of eq 15
+    G = loops.eq15_matrix(loops.q_coefficients(Q, U, V, Q[..., nxt, :], U[..., nxt, :], V[..., nxt, :], d))
+    G = G / (2 * d[..., None, None])
+    return circles, (G[..., 0, :, :], G[..., 1, :, :], G[..., 2, :, :])
 
 
 def two_two_two(geom, A: np.ndarray, joints, feet: np.ndarray, tol: float = ROOT_TOL) -> dict:
