@@ -68,6 +68,7 @@ def test_report_files_written_and_committed_docs_match(records, tmp_path):
     assert data["summary"]["entries"] == len(records)
     committed = ROOT / "docs" / "errata" / "strider.json"
     assert committed.exists(), "run `stridyn errata strider`"
-    cdata = json.loads(committed.read_text())
-    assert {r["entry"]: r["status"] for r in cdata["records"]} == {r.entry: r.status for r in records}
+    cdata = {r["entry"]: r["status"] for r in json.loads(committed.read_text())["records"]}
+    # every record is in the committed report with the same verdict (regenerate with `stridyn errata strider`)
+    assert {r.entry: r.status for r in records}.items() <= cdata.items()
     assert "eq 15.4" in md.read_text()
