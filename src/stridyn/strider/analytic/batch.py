@@ -139,28 +139,29 @@ def forward_displacement_batch(robot, sensed, feet, *, verify: str = "kinematic"
     res = np.linalg.norm(body @ np.swapaxes(R, -1, -2) + p[:, None, :] - feet[owner], axis=-1).max(axis=-1) \
         if flat.size else np.zeros(0)
     smin = foot_jacobian_singular_value(geom, flat, unsensed) if flat.size else np.zeros(0)
+    key = np.concatenate([np.round(flat.reshape(-1, 9), 9), np.round(p, 9)], axis=1) if flat.size else None
+    pose_vec = np.concatenate([R.reshape(-1, 9), p], axis=1) if flat.size else None
+    starts = np.concatenate([[0], np.cumsum(counts)])
     results = []
-    k = 0
     data = robot.model.createData()
     for i in range(n):
-        pat_i = None
+        ks = [k for k in range(starts[i], starts[i + 1]) if res[k] <= residual_tol]
+        ks.sort(key=lambda k: tuple(key[k]))             # the order of finalize: angles, then position
+        keep: list[int] = []
+        for k in ks:                                      # joint-space twins of one pose: keep the first
+            if all(np.abs(pose_vec[k] - pose_vec[m]).max() >= 1e-8 for m in keep):
+                keep.append(k)
         sols = []
-        for _ in range(counts[i]):
-            if res[k] <= residual_tol:
-                pose = BodyPose(R[k], p[k])
-                if all(s.pose.distance(pose) >= 1e-7 for s in sols):
-                    q = np.zeros(robot.model.nq)
-                    q[:3] = p[k]
-                    q[3:7] = pin.Quaternion(R[k]).coeffs()
-                    q[robot.idx_q] = flat[k]
-                    rep = evaluate(robot, q, feet[i], data=data)
-                    sols.append(Solution(flat[k].copy(), pose, float(res[k]), float(smin[k]), rep.stable,
-                                         list(rep.reasons), q,
-                                         {"body_height": rep.body_height, "body_margin": rep.body_margin,
-                                          "com_margin": rep.com_margin}))
-            k += 1
-        sols.sort(key=lambda s: tuple(np.round(s.angles.ravel(), 9)) + tuple(np.round(s.pose.translation, 9)))
-        if pat_i is None:
-            pat_i = classify({kk: float(v[i]) for kk, v in arrays.items()})
+        for k in keep:
+            q = np.zeros(robot.model.nq)
+            q[:3] = p[k]
+            q[3:7] = pin.Quaternion(R[k]).coeffs()
+            q[robot.idx_q] = flat[k]
+            rep = evaluate(robot, q, feet[i], data=data)
+            sols.append(Solution(flat[k].copy(), BodyPose(R[k], p[k]), float(res[k]), float(smin[k]), rep.stable,
+                                 list(rep.reasons), q,
+                                 {"body_height": rep.body_height, "body_margin": rep.body_margin,
+                                  "com_margin": rep.com_margin}))
+        pat_i = classify({kk: float(v[i]) for kk, v in arrays.items()})
         results.append(ForwardResult(pattern.case, pattern.subcase, sols, n_total[i], "analytic", pat_i))
     return results

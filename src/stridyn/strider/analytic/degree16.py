@@ -160,16 +160,23 @@ def relative_loop_residuals(G12, G23, G31, theta: np.ndarray) -> np.ndarray:
     ``Σ |G| |b| |b|``: ~1e-16 at a root whatever |Im θ| is."""
     b = basis(theta)
     G = _stack_G(G12, G23, G31)
-    num = np.abs(np.einsum("...ep,...epq,...eq->...e", b, G, b[..., _NEXT, :]))
-    den = np.einsum("...ep,...epq,...eq->...e", np.abs(b), np.abs(G), np.abs(b[..., _NEXT, :]))
+    bn = b[..., _NEXT, :, None]
+    num = np.abs(np.sum(b * (G @ bn)[..., 0], axis=-1))
+    den = np.sum(np.abs(b) * (np.abs(G) @ np.abs(bn))[..., 0], axis=-1)
     return (num / np.where(den > 0, den, 1.0)).max(axis=-1)
 
 
 def _distinct(theta: np.ndarray, valid: np.ndarray, tol: float = 1e-8, score: np.ndarray | None = None) -> np.ndarray:
-    """``valid`` minus every entry equal (in z = e^{iθ}, to ``tol``) to a better valid entry of the same
-    row: lower ``score`` (e.g. residual) wins, then the earlier index."""
-    z = np.exp(1j * np.where(valid[..., None], theta, 0))
-    close = np.all(np.abs(z[..., :, None, :] - z[..., None, :, :]) <= tol * (1 + np.abs(z[..., :, None, :])), axis=-1)
+    """``valid`` minus every entry equal (to ``tol``: in z = e^{iθ} for complex θ, in wrapped angle for
+    real θ) to a better valid entry of the same row: lower ``score`` (e.g. residual) wins, then the
+    earlier index."""
+    if np.iscomplexobj(theta):
+        z = np.exp(1j * np.where(valid[..., None], theta, 0))
+        diff = np.abs(z[..., :, None, :] - z[..., None, :, :]) / (1 + np.abs(z[..., :, None, :]))
+    else:
+        d = theta[..., :, None, :] - theta[..., None, :, :]
+        diff = np.abs((d + np.pi) % (2 * np.pi) - np.pi)
+    close = np.all(diff <= tol, axis=-1)
     close &= valid[..., None, :] & valid[..., :, None]
     k = theta.shape[-2]
     earlier = np.tril(np.ones((k, k), dtype=bool), k=-1)
