@@ -170,6 +170,22 @@ def _distinct(theta: np.ndarray, valid: np.ndarray, tol: float = 1e-8, score: np
     """``valid`` minus every entry equal (to ``tol``: in z = e^{iθ} for complex θ, in wrapped angle for
     real θ) to a better valid entry of the same row: lower ``score`` (e.g. residual) wins, then the
     earlier index."""
+    # compare only the valid entries: move them to the front, keep the widest row's count
+    order = np.argsort(~valid, axis=-1, kind="stable")
+    K = int(valid.sum(axis=-1).max()) if valid.size else 0
+    if K == 0:
+        return valid.copy()
+    order = order[..., :K]
+    theta_c = np.take_along_axis(theta, order[..., None], axis=-2)
+    valid_c = np.take_along_axis(valid, order, axis=-1)
+    score_c = None if score is None else np.take_along_axis(score, order, axis=-1)
+    keep_c = _distinct_dense(theta_c, valid_c, tol, score_c)
+    out = np.zeros_like(valid)
+    np.put_along_axis(out, order, keep_c, axis=-1)
+    return out
+
+
+def _distinct_dense(theta, valid, tol, score):
     if np.iscomplexobj(theta):
         z = np.exp(1j * np.where(valid[..., None], theta, 0))
         diff = np.abs(z[..., :, None, :] - z[..., None, :, :]) / (1 + np.abs(z[..., :, None, :]))
@@ -208,14 +224,12 @@ def _solve_cyclic(a: np.ndarray, b: np.ndarray, F: np.ndarray) -> np.ndarray:
 
     The Jacobian of the three loops is cyclic bidiagonal (loop e involves θ_e and θ_(e+1)), so
     ``det = a0 a1 a2 + b0 b1 b2`` and ``x_e = (F_e a_(e+1) a_(e+2) - b_e (F_(e+1) a_(e+2) - b_(e+1) F_(e+2)))
-    / det``; a singular Jacobian gives x = 0 (no step) instead of an exception.
+    / det``; a singular Jacobian gives a non-finite x (the caller does not take that step).
     """
     a1, a2, b1 = a[..., _NEXT], a[..., _NEXT2], b[..., _NEXT]
     F1, F2 = F[..., _NEXT], F[..., _NEXT2]
     det = a[..., 0] * a[..., 1] * a[..., 2] + b[..., 0] * b[..., 1] * b[..., 2]
-    with np.errstate(all="ignore"):
-        x = (F * a1 * a2 - b * (F1 * a2 - b1 * F2)) / det[..., None]
-    return np.where(np.isfinite(x), x, 0)
+    return (F * a1 * a2 - b * (F1 * a2 - b1 * F2)) / det[..., None]     # non-finite if singular
 
 
 def newton(G12, G23, G31, theta: np.ndarray, iterations: int = 3, max_move=np.inf, tol: float = 0.0,
@@ -231,11 +245,12 @@ def newton(G12, G23, G31, theta: np.ndarray, iterations: int = 3, max_move=np.in
     theta = np.array(theta)
     start = theta
     best, best_res = theta, None
+    one, zero = np.ones(theta.shape), np.zeros(theta.shape)
     with np.errstate(all="ignore"):
         for it in range(iterations + 1):
             c, s = np.cos(theta), np.sin(theta)
-            b = np.stack([np.ones_like(c), c, s], axis=-1)
-            db = np.stack([np.zeros_like(c), -s, c], axis=-1)
+            b = np.stack([one, c, s], axis=-1)
+            db = np.stack([zero, -s, c], axis=-1)
             Gb = (G @ b[..., _NEXT, :, None])[..., 0]                       # G_e b(θ_(e+1))
             F = np.sum(b * Gb, axis=-1)
             best, best_res = keep_best(theta, F, best, best_res)
@@ -245,9 +260,9 @@ def newton(G12, G23, G31, theta: np.ndarray, iterations: int = 3, max_move=np.in
             da = np.sum(db * Gb, axis=-1)                                    # ∂E_e/∂θ_e
             dnext = np.sum(b * (G @ db[..., _NEXT, :, None])[..., 0], axis=-1)   # ∂E_e/∂θ_(e+1)
             new = theta - _solve_cyclic(da, dnext, F)
-            # a step to |Im θ| > 40 (|z| beyond e^±40) or to non-finite values is not taken
-            sane = np.all(np.isfinite(new) & (np.abs(np.imag(new)) < 40), axis=-1)
-            sane &= np.abs(new - start).max(axis=-1) <= max_move
+            # a step to |Im θ| > 40 (|z| beyond e^±40), too far, or to non-finite values (NaN compares
+            # false) is not taken
+            sane = (np.abs(new - start).max(axis=-1) <= max_move) & (np.abs(np.imag(new)).max(axis=-1) < 40)
             theta = np.where(sane[..., None], new, theta)
     return best
 
