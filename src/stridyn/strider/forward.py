@@ -20,7 +20,7 @@ from stridyn._validation import as_float_array, check_option
 from stridyn.errors import InputError, SensingError, SolverError
 from stridyn.strider import numeric
 from stridyn.strider.inverse import wrap_angle
-from stridyn.strider.kinematics import feet_in_body
+from stridyn.strider.chains import leg_chains
 from stridyn.strider.pose import BodyPose, rigid_fit, rotation_angle, triangle_frame
 from stridyn.strider.sensing import SensingPattern, classify
 from stridyn.strider.stability import reports as stability_reports
@@ -166,19 +166,19 @@ def finalize_batch(robot, pattern: SensingPattern, feet, candidate_angles, owner
     if n_st == 1:
         for (leg, j), val in pattern.sensed.items():
             cands[:, leg - 1, j - 2] = val                                 # sensed joints are locked
-    geom, model = robot.geometry, robot.model
+    model = robot.model
     tr = tripod if tripod is not None else _tripod_for(robot, feet[0])
     unknown = numeric.unknowns(pattern)
     unknown_v = _unknown_v(robot, pattern)
     if unknown:
         cols = [(leg - 1, j - 2) for leg, j in unknown]
         u = np.stack([cands[:, i, j] for i, j in cols], axis=1)
-        u, _ = numeric.newton(geom, pattern, numeric.side_lengths(feet)[owner], u, max_iter=polish_iter,
+        u, _ = numeric.newton(robot, pattern, numeric.side_lengths(feet)[owner], u, max_iter=polish_iter,
                               stall=False, sensed=cands)
         for k, (i, j) in enumerate(cols):
             cands[:, i, j] = u[:, k]
     cands = wrap_angle(cands)
-    body = feet_in_body(geom, cands)
+    body = leg_chains(robot).feet(cands)                                  # Pinocchio model's leg chains
     R, p = rigid_fit(body, feet[owner], ground_frames=ground_frames[owner])  # eqs 9-10, batched
     m = len(cands)
     q = np.zeros((m, model.nq))
@@ -313,7 +313,7 @@ def forward_displacement(robot, sensed, feet, *, method: str = "auto", residual_
     if method == "3-3-3":
         cands, n_total = closed_form_333(robot, pattern), 1
     elif method == "numeric":
-        cands = numeric.find_roots(robot.geometry, pattern, feet, grid=grid, accept=residual_tol)
+        cands = numeric.find_roots(robot, pattern, feet, grid=grid, accept=residual_tol)
     else:
         if not _analytic_supports(mod, pattern):
             raise SolverError(f"no analytic forward displacement for case {pattern.case}"

@@ -1,6 +1,7 @@
 """All-solutions numeric forward displacement for any sensing pattern: multi-start Newton on loop closure.
 
-With the sensed joints fixed, every foot P_i (body frame) is a function of its leg's unsensed angles u.
+With the sensed joints fixed, every foot P_i (body frame) is a function of its leg's unsensed angles u,
+evaluated with the Pinocchio model's own leg chains (:mod:`stridyn.strider.chains`, vectorised).
 A pose exists exactly when the body-frame foot triangle is congruent to the foothold triangle, i.e.
 ``|P_i(u) - P_j(u)| = d_ij`` for the three sides (the rigid motion is then unique and proper). This
 module finds ALL roots u of those three equations: a deterministic grid of starts over the torus of
@@ -13,6 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from stridyn.strider.chains import leg_chains
 from stridyn.strider.kinematics import LEGS, StriderGeometry, all_leg_frames
 from stridyn.strider.sensing import SensingPattern
 
@@ -49,14 +51,33 @@ def _angles(pattern: SensingPattern, u: np.ndarray, unk: list[tuple[int, int]],
     return th
 
 
-def _feet_and_jacobian(geom: StriderGeometry, th: np.ndarray, unk):
+class _DHKinematics:
+    """The DH-table kinematics (:mod:`stridyn.strider.kinematics`) behind the :class:`LegChains` interface."""
+
+    def __init__(self, geom: StriderGeometry):
+        self.geom = geom
+
+    def kinematics(self, th: np.ndarray):
+        F = all_leg_frames(self.geom, th)
+        return F[:, :, 3, :3, 3], F[:, :, :3, :3, 3], F[:, :, :3, :3, 2]
+
+
+def kinematics_of(robot_or_geometry):
+    """Batched leg kinematics: a Strider's Pinocchio leg chains (a :class:`LegChains` passes through),
+    or the DH kinematics of a bare :class:`StriderGeometry`."""
+    if isinstance(robot_or_geometry, StriderGeometry):
+        return _DHKinematics(robot_or_geometry)
+    if hasattr(robot_or_geometry, "kinematics"):
+        return robot_or_geometry
+    return leg_chains(robot_or_geometry)
+
+
+def _feet_and_jacobian(kin, th: np.ndarray, unk):
     """Body-frame feet (S, 3, 3) and dP_leg/du_k (S, 3, n_u, 3) for the unknown angles."""
-    F = all_leg_frames(geom, th)                                  # (S, 3 legs, 4 frames, 4, 4)
-    feet = F[:, :, 3, :3, 3]
+    feet, points, dirs = kin.kinematics(th)
     dP = np.zeros(th.shape[:1] + (3, len(unk), 3))
     for k, (leg, j) in enumerate(unk):
-        Fj = F[:, leg - 1, j - 2]            # joint j turns about z of DH frame j-1 (index j-2)
-        w, r = Fj[:, :3, 2], feet[:, leg - 1] - Fj[:, :3, 3]
+        w, r = dirs[:, leg - 1, j - 2], feet[:, leg - 1] - points[:, leg - 1, j - 2]
         dP[:, leg - 1, k, 0] = w[:, 1] * r[:, 2] - w[:, 2] * r[:, 1]
         dP[:, leg - 1, k, 1] = w[:, 2] * r[:, 0] - w[:, 0] * r[:, 2]
         dP[:, leg - 1, k, 2] = w[:, 0] * r[:, 1] - w[:, 1] * r[:, 0]
@@ -94,12 +115,13 @@ def side_lengths(feet: np.ndarray) -> np.ndarray:
     return np.linalg.norm(feet - feet[..., [1, 2, 0], :], axis=-1)
 
 
-def newton(geom: StriderGeometry, pattern: SensingPattern, d: np.ndarray, u: np.ndarray, *, max_iter: int = 60,
+def newton(robot, pattern: SensingPattern, d: np.ndarray, u: np.ndarray, *, max_iter: int = 60,
            stall: bool = True, sensed: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Damped Gauss-Newton on the side-length equations from many starts at once.
 
     Args:
-        geom: the geometry.
+        robot: the :class:`~stridyn.strider.robot.Strider` (its Pinocchio leg chains), or a
+            :class:`StriderGeometry` (its DH kinematics).
         pattern: sensing pattern (sensed angles fixed).
         d: (3,) or (S, 3) foothold triangle sides [m] (:func:`side_lengths`), per start if 2-D.
         u: (S, n_unknown) start values of the unsensed angles [rad] (:func:`unknowns` order).
@@ -112,6 +134,7 @@ def newton(geom: StriderGeometry, pattern: SensingPattern, d: np.ndarray, u: np.
         ``(u, cost)``: the final angles (S, n_unknown) [rad] and largest side-length error (S,) [m].
     """
     unk = unknowns(pattern)
+    kin = kinematics_of(robot)
     u = np.array(u, dtype=float)
     d = np.broadcast_to(np.asarray(d, dtype=float), (len(u), 3))
     active = np.ones(len(u), dtype=bool)
@@ -124,7 +147,7 @@ def newton(geom: StriderGeometry, pattern: SensingPattern, d: np.ndarray, u: np.
         if idx.size == 0:
             break
         th = _angles(pattern, u[idx], unk, None if sensed is None else sensed[idx])
-        g, J = _equations(*_feet_and_jacobian(geom, th, unk), d[idx])
+        g, J = _equations(*_feet_and_jacobian(kin, th, unk), d[idx])
         cost = np.abs(g).max(axis=1)
         cost_all[idx] = cost
         done = cost < ROOT_TOL
@@ -151,12 +174,12 @@ def newton(geom: StriderGeometry, pattern: SensingPattern, d: np.ndarray, u: np.
     return u, cost_all
 
 
-def find_roots(geom: StriderGeometry, pattern: SensingPattern, feet: np.ndarray, *, grid: int | None = None,
+def find_roots(robot, pattern: SensingPattern, feet: np.ndarray, *, grid: int | None = None,
                max_iter: int = 80, accept: float = 1e-9) -> np.ndarray:
     """All roots of the side-length equations, (n_roots, 3, 3) full joint angles [rad] in (-pi, pi].
 
     Args:
-        geom: the geometry.
+        robot: the :class:`~stridyn.strider.robot.Strider` (or a :class:`StriderGeometry`, see :func:`newton`).
         pattern: the sensing pattern (sensed angles fixed).
         feet: (3, 3) footholds in the ground frame [m] (only their side lengths matter).
         grid: starts per axis (default :data:`GRID`).
@@ -169,7 +192,7 @@ def find_roots(geom: StriderGeometry, pattern: SensingPattern, feet: np.ndarray,
         The distinct roots found (one row per root), sorted by their unsensed angles.
     """
     unk = unknowns(pattern)
-    u, cost = newton(geom, pattern, side_lengths(feet), starts(len(unk), grid), max_iter=max_iter,
+    u, cost = newton(robot, pattern, side_lengths(feet), starts(len(unk), grid), max_iter=max_iter,
                      stall=accept <= 1e-9)
     ok = cost < max(accept, 1e-9)
     roots = np.mod(u[ok] + np.pi, 2 * np.pi) - np.pi
