@@ -177,12 +177,14 @@ def polish(geom, angles: np.ndarray, unsensed: list, d: np.ndarray, iterations: 
         angles: (M, 3, 3) candidate angles [rad].
         unsensed: the unknown (leg, joint) pairs.
         d: (3, 3) foothold distances [m].
-        iterations: Gauss-Newton steps at most (the best iterate is kept).
+        iterations: Gauss-Newton steps at most (the best iterate is kept; stops once every candidate
+            is exact to 1e-14 relative).
 
     Returns:
         ``(angles (M, 3, 3), miss (M,))``: polished angles and the largest |distance error| [m].
     """
     pairs = ((0, 1), (1, 2), (2, 0))
+    scale = float(np.max(d))
     A = np.array(angles, dtype=float)
     best, best_miss = A.copy(), np.full(A.shape[0], np.inf)
     for it in range(iterations + 1):
@@ -194,7 +196,7 @@ def polish(geom, angles: np.ndarray, unsensed: list, d: np.ndarray, iterations: 
         miss = np.abs(r).max(axis=-1)
         take = miss < best_miss
         best[take], best_miss[take] = A[take], miss[take]
-        if it == iterations or not unsensed:
+        if it == iterations or not unsensed or best_miss.max() <= 1e-14 * scale:
             break
         unit = diff / dist[..., None]
         J = np.zeros((A.shape[0], 3, len(unsensed)))
