@@ -5,7 +5,8 @@ Start with :class:`Strider` (the Xacro model in Pinocchio), :data:`PAPER_POSE` /
 (paper Tables 3-4), :func:`inverse_displacement` (eqs 1-8) and :func:`forward_displacement` (§3.2).
 """
 
-from stridyn.strider.forward import ForwardResult, Solution, finalize, forward_displacement
+from stridyn.strider.chains import LegChains
+from stridyn.strider.forward import ForwardResult, Solution, finalize, finalize_batch, forward_displacement
 from stridyn.strider.inverse import inverse_displacement
 from stridyn.strider.kinematics import StriderGeometry, dh_corrected, dh_published, feet_in_body, foot_in_body, \
     joint_axes_in_body
@@ -17,8 +18,9 @@ from stridyn.strider.stability import StabilityReport
 from stridyn.strider.tripod import Tripod
 
 __all__ = [
-    "BodyPose", "ForwardResult", "PAPER_FEET", "PAPER_POSE", "SensingPattern", "Solution", "StabilityReport",
-    "Strider", "StriderGeometry", "Tripod", "classify", "dh_corrected", "dh_published", "feet_in_body", "finalize",
+    "BodyPose", "ForwardResult", "LegChains", "PAPER_FEET", "PAPER_POSE", "SensingPattern", "Solution",
+    "StabilityReport", "Strider", "StriderGeometry", "Tripod", "classify", "dh_corrected", "dh_published",
+    "feet_in_body", "finalize", "finalize_batch",
     "foot_in_body", "forward_displacement", "inverse_displacement", "joint_axes_in_body", "pose_from_feet",
     "sensed_from_angles",
 ]
