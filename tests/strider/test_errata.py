@@ -9,7 +9,7 @@ import pytest
 
 from stridyn.errata import write_report
 from stridyn.strider import errata as se
-from stridyn.strider.analytic import loci, loops
+from stridyn.strider.analytic import loops
 
 ROOT = Path(__file__).resolve().parents[2]
 

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from stridyn.strider.analytic.trig import T_EXP, basis, dbasis, keep_best, quadratic_roots, to_exp
+from stridyn.strider.analytic.trig import basis, keep_best, quadratic_roots, to_exp
 
 N_EVAL = 32
 _W = np.exp(2j * np.pi * np.arange(N_EVAL) / N_EVAL)
@@ -356,5 +356,5 @@ def coeffs_in_tan(c: np.ndarray) -> np.ndarray:
     return out / np.abs(out).max(axis=-1, keepdims=True)
 
 
-__all__ = ["univariate", "solve_loops", "coeffs_in_tan", "loop_residuals", "newton", "resultant_z3",
-           "sylvester", "companion_roots", "back_substitute", "T_EXP"]
+__all__ = ["univariate", "solve_loops", "coeffs_in_tan", "loop_residuals", "relative_loop_residuals", "newton",
+           "resultant_z3", "sylvester", "companion_roots", "back_substitute"]

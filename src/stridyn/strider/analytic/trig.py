@@ -128,20 +128,6 @@ def bilinear_eval(G: np.ndarray, ta, tb) -> np.ndarray:
     return np.einsum("...p,...pq,...q->...", basis(ta), G, basis(tb))
 
 
-def quadratic_common_root(p: np.ndarray, q: np.ndarray) -> np.ndarray:
-    """For quadratics p, q (ascending coefficients, (..., 3)) with a common root, that root.
-
-    Chosen among the roots of both as the one where the other polynomial is smallest relative to its
-    coefficient size; batched over the leading axes.
-    """
-    cand = np.concatenate([quadratic_roots(p), quadratic_roots(q)], axis=-1)        # (..., 4)
-    pw = cand[..., None] ** np.arange(3)
-    rp = np.abs(np.einsum("...ck,...k->...c", pw, p)) / (np.abs(p).sum(-1, keepdims=True) * (1 + np.abs(cand) ** 2))
-    rq = np.abs(np.einsum("...ck,...k->...c", pw, q)) / (np.abs(q).sum(-1, keepdims=True) * (1 + np.abs(cand) ** 2))
-    best = np.argmin(rp + rq, axis=-1)
-    return np.take_along_axis(cand, best[..., None], axis=-1)[..., 0]
-
-
 def quadratic_roots(c: np.ndarray) -> np.ndarray:
     """Both roots of ``c0 + c1 x + c2 x²`` (..., 3) complex, by the cancellation-free formula.
 
