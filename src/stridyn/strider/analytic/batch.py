@@ -88,7 +88,7 @@ def forward_displacement_batch(robot, sensed, feet, *, verify: str = "kinematic"
         UnknownOptionError: bad ``verify``.
     """
     from stridyn.strider.forward import ForwardResult, Solution, finalize
-    from stridyn.strider.stability import evaluate
+    from stridyn.strider.stability import reports
 
     check_option(verify, "verify", VERIFY)
     arrays, n = _sensed_arrays(sensed)
@@ -152,16 +152,17 @@ def forward_displacement_batch(robot, sensed, feet, *, verify: str = "kinematic"
             if all(np.abs(pose_vec[k] - pose_vec[m]).max() >= 1e-8 for m in keep):
                 keep.append(k)
         sols = []
-        for k in keep:
-            q = np.zeros(robot.model.nq)
-            q[:3] = p[k]
-            q[3:7] = pin.Quaternion(R[k]).coeffs()
-            q[robot.idx_q] = flat[k]
-            rep = evaluate(robot, q, feet[i], data=data)
-            sols.append(Solution(flat[k].copy(), BodyPose(R[k], p[k]), float(res[k]), float(smin[k]), rep.stable,
-                                 list(rep.reasons), q,
-                                 {"body_height": rep.body_height, "body_margin": rep.body_margin,
-                                  "com_margin": rep.com_margin}))
+        if keep:
+            qs = np.zeros((len(keep), robot.model.nq))
+            qs[:, :3] = p[keep]
+            qs[:, 3:7] = [pin.Quaternion(R[k]).coeffs() for k in keep]
+            qs[:, robot.idx_q] = flat[keep]
+            com = np.array([pin.centerOfMass(robot.model, data, qk) for qk in qs])
+            for k, qk, rep in zip(keep, qs, reports(p[keep], com, np.asarray(feet[i]))):
+                sols.append(Solution(flat[k].copy(), BodyPose(R[k], p[k]), float(res[k]), float(smin[k]), rep.stable,
+                                     list(rep.reasons), qk,
+                                     {"body_height": rep.body_height, "body_margin": rep.body_margin,
+                                      "com_margin": rep.com_margin}))
         pat_i = classify({kk: float(v[i]) for kk, v in arrays.items()})
         results.append(ForwardResult(pattern.case, pattern.subcase, sols, n_total[i], "analytic", pat_i))
     return results
