@@ -19,7 +19,7 @@ from stridyn._validation import as_float_array, check_option
 from stridyn.errors import InputError, SensingError
 from stridyn.strider import kinematics as kin
 from stridyn.strider.analytic.cases import CANDIDATE_TOL, base_angles, solve, two_two_two, wrap
-from stridyn.strider.pose import BodyPose, rigid_fit
+from stridyn.strider.pose import BodyPose, check_rotation, rigid_fit
 from stridyn.strider.sensing import classify
 
 VERIFY = ("pinocchio", "kinematic")
@@ -39,6 +39,21 @@ def _sensed_arrays(sensed) -> tuple[dict, int]:
                              f"angles, sensed[{first!r}] has {n}", arr.shape)
         arrays[key] = arr
     return arrays, int(n)
+
+
+def _poses(R: np.ndarray, p: np.ndarray) -> list:
+    """BodyPose objects for (M, 3, 3) rotations and (M, 3) translations [m], validated in one batched
+    :func:`~stridyn.strider.pose.check_rotation` call instead of once per object."""
+    check_rotation(R, "rotation")
+    out = []
+    for Rk, pk in zip(R, p):
+        pose = object.__new__(BodyPose)
+        Rk, pk = Rk.copy(), pk.copy()
+        Rk.flags.writeable = pk.flags.writeable = False
+        object.__setattr__(pose, "rotation", Rk)
+        object.__setattr__(pose, "translation", pk)
+        out.append(pose)
+    return out
 
 
 def foot_jacobian_singular_value(geom, angles: np.ndarray, unsensed: list) -> np.ndarray:
@@ -158,8 +173,9 @@ def forward_displacement_batch(robot, sensed, feet, *, verify: str = "kinematic"
             qs[:, 3:7] = [pin.Quaternion(R[k]).coeffs() for k in keep]
             qs[:, robot.idx_q] = flat[keep]
             com = np.array([pin.centerOfMass(robot.model, data, qk) for qk in qs])
-            for k, qk, rep in zip(keep, qs, reports(p[keep], com, np.asarray(feet[i]))):
-                sols.append(Solution(flat[k].copy(), BodyPose(R[k], p[k]), float(res[k]), float(smin[k]), rep.stable,
+            poses = _poses(R[keep], p[keep])
+            for k, qk, rep, pose in zip(keep, qs, reports(p[keep], com, np.asarray(feet[i])), poses):
+                sols.append(Solution(flat[k].copy(), pose, float(res[k]), float(smin[k]), rep.stable,
                                      list(rep.reasons), qk,
                                      {"body_height": rep.body_height, "body_margin": rep.body_margin,
                                       "com_margin": rep.com_margin}))
