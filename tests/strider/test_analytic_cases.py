@@ -264,3 +264,20 @@ def test_foot_on_an_unsensed_axis_is_reported_as_singular():
         solve(GEOM, classify(sensed_from_angles(th, ((1, 2), (2, 3), (3, 4)))), feet)
     with pytest.raises(SingularityError, match="leg 1"):
         solve(GEOM, classify(sensed_from_angles(th, ((1, 2), (2, 3)))), feet)
+
+
+def test_noisy_redundant_sensing_needs_a_tolerance_and_gets_the_least_squares_pose(robot):
+    """3-3-2 / 3-2-2 with 1e-4 rad sensor noise has no exact solution: none by default (1e-10 m), the
+    least-squares one (minimum of the summed squared distance errors) with ``tol``; it lies within the
+    noise of the true pose and passes ``finalize`` with a matching ``residual_tol``."""
+    from stridyn.strider import finalize
+
+    rng = np.random.default_rng(21)
+    for uns in (((3, 4),), ((2, 3), (3, 4))):
+        for _ in range(5):
+            pose, feet, th = random_stance(robot, rng)
+            p = classify(sensed_from_angles(th + rng.normal(0, 1e-4, th.shape), uns))
+            assert solve(GEOM, p, feet).angles == []
+            cand = solve(GEOM, p, feet, tol=1e-3)
+            sols = finalize(robot, p, feet, cand.angles, residual_tol=1e-3)
+            assert any(s.pose.distance(pose) < 2e-3 for s in sols)

@@ -234,6 +234,7 @@ def solve(geometry: kin.StriderGeometry, pattern, feet, *, tol: float = CANDIDAT
     feet = as_float_array(feet, "feet", (3, 3))
     d = _distances(feet)
     A = base_angles(pattern)
+    root_tol = max(ROOT_TOL, tol)       # noisy redundant data: keep the least-squares roots too
     uns = pattern.unsensed
     counts = pattern.counts
     legs = (1, 2, 3)
@@ -244,23 +245,23 @@ def solve(geometry: kin.StriderGeometry, pattern, feet, *, tol: float = CANDIDAT
         cands, n_total = [A], 1
     elif pattern.case == "3-3-2":
         k = next(leg for leg in legs if counts[leg - 1] == 2)
-        cands = _three_three_two(geometry, A, tuple(full), k, uns[k][0], d, ROOT_TOL)
+        cands = _three_three_two(geometry, A, tuple(full), k, uns[k][0], d, root_tol)
     elif pattern.case == "3-3-1":
         k = next(leg for leg in legs if counts[leg - 1] == 1)
-        cands = _three_three_one(geometry, A, tuple(full), k, uns[k], d, ROOT_TOL)
+        cands = _three_three_one(geometry, A, tuple(full), k, uns[k], d, root_tol)
     elif pattern.case == "3-2-2":
         i = full[0]
         j, k = (leg for leg in legs if counts[leg - 1] == 2)
         cands = []
         for th in _first_loop(geometry, A, i, j, uns[j][0], d):
-            cands += _three_three_two(geometry, _with_angle(A, j, uns[j][0], th), (i, j), k, uns[k][0], d, ROOT_TOL)
+            cands += _three_three_two(geometry, _with_angle(A, j, uns[j][0], th), (i, j), k, uns[k][0], d, root_tol)
     elif pattern.case == "3-2-1":
         i = full[0]
         j = next(leg for leg in legs if counts[leg - 1] == 2)
         k = next(leg for leg in legs if counts[leg - 1] == 1)
         cands = []
         for th in _first_loop(geometry, A, i, j, uns[j][0], d):
-            cands += _three_three_one(geometry, _with_angle(A, j, uns[j][0], th), (i, j), k, uns[k], d, ROOT_TOL)
+            cands += _three_three_one(geometry, _with_angle(A, j, uns[j][0], th), (i, j), k, uns[k], d, root_tol)
     elif pattern.case == "2-2-2":
         joints = tuple(uns[leg][0] for leg in legs)
         out = two_two_two(geometry, A, joints, feet, tol)
