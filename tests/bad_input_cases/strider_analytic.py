@@ -61,3 +61,6 @@ CASES = [
          "approximate"),
     Case("strider.table6.sensed-from", lambda: reproduce_table6(sensed_from="tabel5"), UnknownOptionError, "tabel5"),
 ]
+CASES.append(Case("strider.analytic.batch.angle-columns",
+                  lambda: _batch(sensed=([(1, 3), (1, 4), (2, 2), (2, 4), (3, 2), (3, 3)], np.zeros((2, 5)))),
+                  InputError, "(2, 5)"))

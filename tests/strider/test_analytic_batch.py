@@ -68,3 +68,15 @@ def test_shared_feet_and_the_constraint_jacobian_singular_value(robot):
         _, J = tripod.errors_and_jacobian(s.q)
         ref = np.linalg.svd(J[:, unknown_v], compute_uv=False).min()
         assert foot_jacobian_singular_value(robot.geometry, s.angles[None], uns)[0] == pytest.approx(ref, rel=1e-9)
+
+
+def test_joints_and_angle_matrix_form(robot):
+    """``(joints, angles (N, k))`` is the same call as the mapping form."""
+    stances = _stances(robot, 4, 9)
+    sensed = _batch_input(stances, PATTERNS["2-2-2"])
+    joints = list(sensed)
+    angles = np.stack([sensed[j] for j in joints], axis=1)
+    a = forward_displacement_batch(robot, sensed, np.array([f for _, f, _ in stances]))
+    b = forward_displacement_batch(robot, (joints, angles), np.array([f for _, f, _ in stances]))
+    for ra, rb in zip(a, b):
+        _same(ra.solutions, rb.solutions)

@@ -26,6 +26,11 @@ VERIFY = ("pinocchio", "kinematic")
 
 
 def _sensed_arrays(sensed) -> tuple[dict, int]:
+    if isinstance(sensed, tuple) and len(sensed) == 2 and not isinstance(sensed[0], (int, np.integer)):
+        joints, angles = sensed                       # the (joints, angles (N, k)) form
+        joints = [tuple(j) for j in joints]
+        angles = as_float_array(angles, "angles", (None, len(joints)))
+        sensed = {j: angles[:, c] for c, j in enumerate(joints)}
     if not isinstance(sensed, Mapping) or not sensed:
         raise SensingError(f"sensed must be a non-empty mapping {{(leg, joint): angles (N,)}}, got {sensed!r}", sensed)
     arrays = {}
@@ -87,7 +92,8 @@ def forward_displacement_batch(robot, sensed, feet, *, verify: str = "kinematic"
     Args:
         robot: the :class:`~stridyn.strider.robot.Strider`.
         sensed: ``{(leg, joint): angles (N,) [rad]}``, the same keys for every pose (>= 6 joints, >= 1 per
-            leg).
+            leg); or a pair ``(joints, angles)`` with ``joints`` a sequence of k (leg, joint) and
+            ``angles`` (N, k) [rad].
         feet: (3, 3) footholds in the ground frame [m] shared by all poses, or (N, 3, 3) per pose.
         verify: ``"kinematic"`` (batched eqs 9-10 pose, forward-kinematics residual, analytic Jacobian;
             fast) or ``"pinocchio"`` (:func:`~stridyn.strider.forward.finalize` per pose: Gauss-Newton polish
