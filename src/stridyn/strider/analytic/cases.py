@@ -19,6 +19,7 @@ import numpy as np
 from stridyn._validation import as_float_array
 from stridyn.errors import SingularityError
 from stridyn.strider import kinematics as kin
+from stridyn.strider.inverse import wrap_angle as wrap
 from stridyn.strider.analytic import degree16, loci, loops
 from stridyn.strider.analytic.trig import (
     bilinear_eval, solve_bilinear_pair, stationary_angles, univariate_real_roots)
@@ -45,12 +46,6 @@ class Candidates:
     angles: list
     n_total: int | None = None
     info: dict = field(default_factory=dict)
-
-
-def wrap(angle):
-    """Angles [rad] to (-π, π]."""
-    a = np.mod(np.asarray(angle) + np.pi, 2 * np.pi) - np.pi
-    return np.where(a == -np.pi, np.pi, a)
 
 
 def _distances(feet: np.ndarray) -> np.ndarray:
