@@ -162,3 +162,19 @@ def test_overridden_lengths_flow_through(robot):
     assert all(s.residual < 1e-10 for s in res.solutions)
     # the default robot's kinematics do not fit this stance
     assert np.abs(robot.feet_world(robot.q_from(pose, angles)) - feet).max() > 1e-2
+
+
+@pytest.mark.parametrize("name", ["3-3-1 sphere", "3-3-1 plane", "3-2-1 plane"])
+def test_joint_space_twins_kept_and_least_folded_first(robot, stances, name):
+    """With two intersecting (sphere) or parallel (plane) unsensed joints in one leg, each pose is
+    reached by two angle sets: one is the solution (the smaller sum of |angles|), the other its twin;
+    both put the feet on the footholds in Pinocchio."""
+    pose, feet, angles = stances[1]
+    res = forward_displacement(robot, sensed_from_angles(angles, PATTERNS[name]), feet, method="numeric")
+    tri = Tripod(robot, feet)
+    for s in res.solutions:
+        assert len(s.twins) == 1
+        t = s.twins[0]
+        assert np.abs(t - s.angles).max() > 1e-3
+        assert np.abs(s.angles).sum() <= np.abs(t).sum()
+        assert tri.residual(robot.q_from(s.pose, t)) < 1e-10

@@ -6,7 +6,7 @@ heading or on the labels of the legs; every solution closes the Pinocchio tripod
 """
 
 import numpy as np
-from hypothesis import given
+from hypothesis import example, given
 from hypothesis import strategies as st
 
 from stridyn.strider import BodyPose, Strider, forward_displacement
@@ -58,6 +58,7 @@ def test_invariant_under_ground_rotation_about_vertical(seed, name, psi, dx, dy)
 
 
 @given(seeds, patterns, st.sampled_from([1, 2]))
+@example(68913, "3-2-1 plane", 1)      # found by hypothesis: a joint-space twin was missed in one labelling
 def test_invariant_under_cyclic_relabelling_of_legs(seed, name, shift):
     """The legs are identical and 120 deg apart: calling leg k leg k + shift (feet and sensed joints
     permuted with it) permutes the angle rows of every solution and turns the body frame by

@@ -50,6 +50,9 @@ class Solution:
         reasons: the failed stability criteria, one sentence each.
         q: the Pinocchio configuration (nq,).
         margins: stability margins [m]: ``body_height``, ``body_margin``, ``com_margin``.
+        twins: other (3, 3) joint-angle sets [rad] that give the same pose (e.g. elbow up and down of a
+            leg whose parallel J3, J4 are both unsensed); ``angles`` is the least folded of them
+            (smallest sum of |angle|).
     """
 
     angles: np.ndarray
@@ -60,6 +63,7 @@ class Solution:
     reasons: list[str]
     q: np.ndarray
     margins: dict = field(default_factory=dict)
+    twins: list = field(default_factory=list)
 
     @property
     def near_singular(self) -> bool:
@@ -177,6 +181,11 @@ def finalize_batch(robot, pattern: SensingPattern, feet, candidate_angles, owner
                               stall=False, sensed=cands)
         for k, (i, j) in enumerate(cols):
             cands[:, i, j] = u[:, k]
+        # the joint-space twins of legs with two unsensed joints: same pose, other angles
+        extra, src = numeric.twins(robot, pattern, cands)
+        if len(extra):
+            cands = np.concatenate([cands, extra])
+            owner = np.concatenate([owner, owner[src]])
     cands = wrap_angle(cands)
     body = leg_chains(robot).feet(cands)                                  # Pinocchio model's leg chains
     R, p = rigid_fit(body, feet[owner], ground_frames=ground_frames[owner])  # eqs 9-10, batched
@@ -216,29 +225,54 @@ def finalize_batch(robot, pattern: SensingPattern, feet, candidate_angles, owner
         idx = np.flatnonzero(ok & (owner == st))
         if idx.size == 0:
             continue
-        keys = np.round(np.concatenate([q[idx][:, robot.idx_q].reshape(-1, 9), p[idx]], axis=1), 9)
-        idx = idx[np.lexsort(keys.T[::-1])]                             # by angles, then position
-        idx = idx[_unique(R[idx], p[idx], dup_tol)]
-        reps = stability_reports(p[idx], coms[idx], feet[st])
+        # joint-space twins: one pose, several unsensed-angle sets. The representative is the least
+        # folded set (smallest sum of |angles|: independent of how the legs are numbered), the others
+        # are kept in Solution.twins; solutions are then ordered by angles, then position.
+        groups = [idx[g] for g in _pose_groups(R[idx], p[idx], dup_tol)]
+        fold = np.abs(q[:, robot.idx_q]).sum(axis=(1, 2))
+        rep_of = []
+        for g in groups:
+            ang = np.round(q[g][:, robot.idx_q].reshape(len(g), 9), 9)
+            order = np.lexsort(np.vstack([ang.T[::-1], np.round(fold[g], 9)]))   # fold first, then angles
+            rep_of.append(int(g[order[0]]))
+        twins = {r: _distinct_angles(q[r, robot.idx_q], [q[k, robot.idx_q] for k in g if k != r])
+                 for r, g in zip(rep_of, groups)}
+        reps_idx = np.array(rep_of, dtype=int)
+        keys = np.round(np.concatenate([q[reps_idx][:, robot.idx_q].reshape(-1, 9), p[reps_idx]], axis=1), 9)
+        reps_idx = reps_idx[np.lexsort(keys.T[::-1])]
+        reports = stability_reports(p[reps_idx], coms[reps_idx], feet[st])
         out[st] = [Solution(q[k, robot.idx_q].copy(), BodyPose._trusted(R[k], p[k]), float(residual[k]),
                             float(smin[k]), rep.stable, list(rep.reasons), q[k].copy(),
                             {"body_height": rep.body_height, "body_margin": rep.body_margin,
-                             "com_margin": rep.com_margin})
-                   for rep, k in zip(reps, idx)]
+                             "com_margin": rep.com_margin}, twins[int(k)])
+                   for rep, k in zip(reports, reps_idx)]
     return out
 
 
-def _unique(R: np.ndarray, p: np.ndarray, tol: float = DUPLICATE_TOL) -> list[int]:
-    """Indices of the poses (R (n, 3, 3), p (n, 3)) that do not repeat an earlier one
-    (:meth:`BodyPose.distance` < ``tol``), in order."""
+def _distinct_angles(first: np.ndarray, others: list[np.ndarray], tol: float = 1e-6) -> list[np.ndarray]:
+    """``others`` without the angle sets (3, 3) [rad] that repeat ``first`` or an earlier one (mod 2 pi)."""
+    kept: list[np.ndarray] = []
+    for a in others:
+        if all(np.abs(np.mod(a - b + np.pi, 2 * np.pi) - np.pi).max() > tol for b in [first, *kept]):
+            kept.append(a.copy())
+    return kept
+
+
+def _pose_groups(R: np.ndarray, p: np.ndarray, tol: float = DUPLICATE_TOL) -> list[list[int]]:
+    """Group poses (R (n, 3, 3), p (n, 3)) closer than ``tol`` (:meth:`BodyPose.distance`) to a group's
+    first member; groups in order of their first member."""
     if len(R) < 2:
-        return list(range(len(R)))
+        return [[i] for i in range(len(R))]
     dist = np.linalg.norm(p[:, None] - p[None], axis=-1) + rotation_angle(R[:, None], R[None])
-    keep: list[int] = []
+    groups: list[list[int]] = []
     for i in range(len(R)):
-        if all(dist[i, k] >= tol for k in keep):
-            keep.append(i)
-    return keep
+        for g in groups:
+            if dist[i, g[0]] < tol:
+                g.append(i)
+                break
+        else:
+            groups.append([i])
+    return groups
 
 
 def _tripod_for(robot, feet: np.ndarray) -> Tripod:
