@@ -239,7 +239,7 @@ def test_nearly_double_roots_are_neither_lost_nor_duplicated():
 
         at, out = real_near(0.0)
         assert len(at) == 1 and np.abs(at[0] - t_star).max() < 1e-5
-        assert out["n_roots"] == 16 and out["finite"].sum() >= 14    # a double root converges slowly
+        assert out["n_roots"] == 16
         counts = {}
         for delta in (1e-7, -1e-7):
             near, out = real_near(delta)

@@ -295,8 +295,9 @@ def solve_loops(G12, G23, G31, *, real_tol: float = 1e-3, polish_complex: bool =
 
     Returns:
         dict with ``theta`` (..., 64, 3) complex angles [rad] (θ1, θ2, θ3) of the polished Newton starts
-        (four per root of the polynomial), ``finite`` (..., 64) bool marking the converged starts (with
-        ``polish_complex``: the distinct converged solutions, 16 in general), ``real``
+        (four per root of the polynomial), ``finite`` (..., 64) bool marking the converged starts (only
+        meaningful with ``polish_complex``: the distinct converged solutions, 16 in general; otherwise
+        roots far from the real axis are not polished), ``real``
         (..., 64) the real ones, ``real_theta`` (..., 64, 3) their real polished angles, ``coeffs``
         (..., 17) the degree-16 polynomial in z1, ``n_roots`` (...,) its number of finite roots
         (with multiplicity: 16 unless its leading coefficient vanishes), ``alias`` (...,).
@@ -318,7 +319,9 @@ def solve_loops(G12, G23, G31, *, real_tol: float = 1e-3, polish_complex: bool =
     r4 = rel0.reshape(rel0.shape[:-1] + (-1, 4))
     best = (r4 == r4.min(axis=-1, keepdims=True)).reshape(rel0.shape)
     active = ok & (best | (rel0 <= 1e-3))
-    theta = _masked_newton((G12, G23, G31), theta, active, iterations=6 if polish_complex else 3)
+    # without reporting, only starts near the real axis matter (|Im θ| < 0.5 rad in every angle)
+    polish = active if polish_complex else active & (np.abs(theta.imag).max(axis=-1) < 0.5)
+    theta = _masked_newton((G12, G23, G31), theta, polish, iterations=6 if polish_complex else 3)
     with np.errstate(all="ignore"):
         rel = np.where(active & (np.abs(theta.imag) < 30).all(axis=-1),
                        relative_loop_residuals(G12, G23, G31, theta), np.inf)
