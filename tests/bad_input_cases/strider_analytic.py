@@ -64,3 +64,5 @@ CASES = [
 CASES.append(Case("strider.analytic.batch.angle-columns",
                   lambda: _batch(sensed=([(1, 3), (1, 4), (2, 2), (2, 4), (3, 2), (3, 3)], np.zeros((2, 5)))),
                   InputError, "(2, 5)"))
+CASES.append(Case("strider.analytic.solve.pattern-dict",
+                  lambda: solve(StriderGeometry(), {(1, 3): 0.1}, PAPER_FEET), SensingError, "(1, 3)"))

@@ -17,9 +17,10 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from stridyn._validation import as_float_array
-from stridyn.errors import SingularityError
+from stridyn.errors import SensingError, SingularityError
 from stridyn.strider import kinematics as kin
 from stridyn.strider.inverse import wrap_angle as wrap
+from stridyn.strider.sensing import SensingPattern
 from stridyn.strider.analytic import degree16, loci, loops
 from stridyn.strider.analytic.trig import (
     bilinear_eval, solve_bilinear_pair, stationary_angles, univariate_real_roots)
@@ -224,8 +225,11 @@ def solve(geometry: kin.StriderGeometry, pattern, feet, *, tol: float = CANDIDAT
 
     Raises:
         SingularityError: a degenerate locus (foot on an unsensed axis, circle on a surface).
+        SensingError: ``pattern`` is not a :class:`~stridyn.strider.sensing.SensingPattern`.
         InputError: bad ``feet``.
     """
+    if not isinstance(pattern, SensingPattern):
+        raise SensingError(f"pattern must be a SensingPattern (from sensing.classify), got {pattern!r}", pattern)
     feet = as_float_array(feet, "feet", (3, 3))
     d = _distances(feet)
     A = base_angles(pattern)
