@@ -252,19 +252,26 @@ def twins(robot, pattern: SensingPattern, angles: np.ndarray, *, tol: float = 1e
         th = np.repeat(angles, n_st, axis=0)
         u = np.tile(grid, (len(angles), 1))
         goal = np.repeat(target[:, leg - 1], n_st, axis=0)
-        for _ in range(40):
+        err = np.full(len(u), np.inf)
+        active = np.arange(len(u))
+        for it in range(41):
             for k, (_, j) in enumerate(unk):
-                th[:, leg - 1, j - 2] = u[:, k]
-            feet, dP = _feet_and_jacobian(kin, th, unk)
-            e = feet[:, leg - 1] - goal                                   # (S, 3)
+                th[active, leg - 1, j - 2] = u[active, k]
+            feet, dP = _feet_and_jacobian(kin, th[active], unk)
+            e = feet[:, leg - 1] - goal[active]                           # (S, 3)
+            err[active] = np.linalg.norm(e, axis=1)
+            # converged, or (every 10 iterations) not converging: leave the active set
+            going = err[active] > 1e-13
+            if it % 10 == 9:
+                going &= err[active] < 1e-3
+            if it == 40 or not going.any():
+                break
+            active, e, dP = active[going], e[going], dP[going]
             J = np.swapaxes(dP[:, leg - 1], 1, 2)                        # (S, 3, 2)
             JT = np.swapaxes(J, 1, 2)
             step = -np.linalg.solve(JT @ J + 1e-12 * np.eye(2), JT @ e[..., None])[..., 0]
             n = np.linalg.norm(step, axis=1)
-            u += step * np.minimum(1.0, 0.4 / np.maximum(n, 1e-300))[:, None]
-        for k, (_, j) in enumerate(unk):
-            th[:, leg - 1, j - 2] = u[:, k]
-        err = np.linalg.norm(kin.kinematics(th)[0][:, leg - 1] - goal, axis=1)
+            u[active] += step * np.minimum(1.0, 0.4 / np.maximum(n, 1e-300))[:, None]
         for s in range(len(angles)):
             blk = slice(s * n_st, (s + 1) * n_st)
             ok = err[blk] < tol
