@@ -181,13 +181,16 @@ def _newton_pair(G1: np.ndarray, G2: np.ndarray, th: np.ndarray, iterations: int
     return best
 
 
-def _unique(th: np.ndarray, tol: float = 1e-7) -> np.ndarray:
-    """Drop solutions (k, n) equal (modulo 2π in the real part) to an earlier one."""
+def _unique(th: np.ndarray, tol: float = 1e-6, score: np.ndarray | None = None) -> np.ndarray:
+    """Drop solutions (k, n) equal (in z = e^{iθ}, to ``tol``) to a better one: lower ``score``
+    first (e.g. residual), then earlier; closer than 1e-6 rad is one (double) solution."""
+    order = np.arange(th.shape[0]) if score is None else np.argsort(score, kind="stable")
+    z = np.exp(1j * th)
     keep: list[int] = []
-    for k in range(th.shape[0]):
-        if not any(np.abs(np.exp(1j * th[k]) - np.exp(1j * th[m])).max() < tol for m in keep):
-            keep.append(k)
-    return th[keep]
+    for k in order:
+        if not any(np.abs(z[k] - z[m]).max() < tol for m in keep):
+            keep.append(int(k))
+    return th[sorted(keep)]
 
 
 def relative_residual(A: np.ndarray, th: np.ndarray) -> np.ndarray:
@@ -255,8 +258,9 @@ def solve_bilinear_pair(G1: np.ndarray, G2: np.ndarray, *, real_tol: float = 1e-
         return np.zeros((0, 2)), np.zeros((0, 2), dtype=complex)
     th = _newton_pair(G1, G2, th, 7)
     th = th[np.all(np.abs(th.imag) < 15, axis=-1)]     # |z| in (3e-7, 3e6): za -> 0, ∞ are spurious
-    th = th[(relative_residual(A1, th) <= 1e-9) & (relative_residual(A2, th) <= 1e-9)]
-    th = _unique(th)
+    r1, r2 = relative_residual(A1, th), relative_residual(A2, th)
+    good = (r1 <= 1e-9) & (r2 <= 1e-9)
+    th = _unique(th[good], score=np.maximum(r1, r2)[good])
     real = np.all(np.abs(th.imag) <= real_tol, axis=-1)
     move = 10 * np.abs(th[real].imag).max(axis=-1) + 1e-7           # stay with its own root
     thr = _newton_pair(G1, G2, th[real].real, 3, max_move=move) if np.any(real) else np.zeros((0, 2))
