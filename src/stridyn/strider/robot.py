@@ -16,11 +16,13 @@ import pinocchio as pin
 
 from stridyn import descriptions
 from stridyn._validation import as_float_array
-from stridyn.errors import XacroArgumentError
+from stridyn.errors import ParameterError, XacroArgumentError
 from stridyn.strider.kinematics import LEGS, StriderGeometry
 from stridyn.strider.pose import BodyPose
 
 GEOMETRY_ARGS = ("L0", "L1", "L2", "L3", "L4", "theta1")
+#: Xacro arguments that must be > 0: assumed masses [kg] and shape sizes [m].
+POSITIVE_ARGS = ("m_body", "m_pelvis", "m_thigh", "m_shank", "body_radius", "body_height", "link_radius")
 
 
 class Strider:
@@ -39,10 +41,19 @@ class Strider:
 
     Raises:
         XacroArgumentError: unknown or invalid override.
-        ParameterError: lengths that :class:`StriderGeometry` rejects.
+        ParameterError: lengths that :class:`StriderGeometry` rejects, non-positive masses or sizes.
     """
 
     def __init__(self, **overrides: Any):
+        for name in POSITIVE_ARGS:
+            if name in overrides:
+                value = overrides[name]
+                try:
+                    x = float(value)
+                except (TypeError, ValueError):
+                    raise XacroArgumentError(f"xacro argument {name}={value!r} must be a number", value) from None
+                if not x > 0 or not np.isfinite(x):
+                    raise ParameterError(f"{name} must be a finite number > 0, got {value!r}", value)
         self.description = descriptions.load("strider", overrides)
         declared = descriptions.xacro_arguments("strider")
         values = {}
