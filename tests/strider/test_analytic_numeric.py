@@ -1,8 +1,8 @@
 """Analytic vs numeric forward displacement: the same solution sets on random feasible stances, for
 every sensing class (the unsensed joints cycling over all legs and joints).
 
-The numeric multi-start solver costs 0.05-0.5 s per pose, so CI runs 10 poses per class; set
-``STRIDYN_THOROUGH=1`` for 100 poses per class (about 75 s on 2 cores). The analytic method's
+The numeric multi-start solver costs 0.05-0.5 s per pose: CI (``CI=true``) and ``STRIDYN_THOROUGH=1``
+run 100 poses per class (about 80 s on 2 cores); a plain local run takes 10 per class. The analytic method's
 completeness is also certified without the numeric one: in ``test_analytic_cases`` every 2-2-2 pose
 yields all 16 roots of its degree-16 polynomial (the Bezout bound), and every class finds the true pose
 on 100 stances.
@@ -18,7 +18,7 @@ from stridyn.strider.sensing import sensed_from_angles
 from strider_poses import random_stance
 from test_analytic_cases import CLASSES, IDS
 
-N_POSES = 100 if os.environ.get("STRIDYN_THOROUGH") else 10
+N_POSES = 100 if os.environ.get("STRIDYN_THOROUGH") or os.environ.get("CI", "").lower() == "true" else 10
 
 
 @pytest.fixture(scope="module")
