@@ -94,6 +94,8 @@ CASES = [
     Case("strider.forward.collinear-feet", _forward(feet=[[0, 0, 0], [1, 0, 0], [2, 0, 0]]),
          DegenerateGeometryError, "collinear"),
     Case("strider.forward.method", _forward(method="guess"), UnknownOptionError, "guess"),
+    Case("strider.forward.residual-tol", _forward(residual_tol=-1e-9), InputError, "residual_tol"),
+    Case("strider.forward.grid", _forward(method="numeric", grid=1), InputError, "grid"),
     Case("strider.forward.333-needs-all", lambda: _forward(sensed=_sensed(((3, 4),)), method="3-3-3")(),
          SensingError, "3-3-2"),
     Case("strider.pose_from_feet.collinear", lambda: __import__("stridyn.strider", fromlist=["x"]).pose_from_feet(

@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import pinocchio as pin
 
-from stridyn._validation import as_float_array, check_option
+from stridyn._validation import as_float_array, as_positive, check_option
 from stridyn.errors import InputError, SensingError, SolverError
 from stridyn.strider import numeric
 from stridyn.strider.inverse import wrap_angle
@@ -333,9 +333,13 @@ def forward_displacement(robot, sensed, feet, *, method: str = "auto", residual_
         SensingError: invalid sensing (or a method that cannot handle the pattern).
         DegenerateGeometryError: coincident or collinear footholds.
         UnknownOptionError: bad ``method``.
+        InputError: ``residual_tol`` not > 0, ``grid`` not an integer >= 2, bad ``feet``.
         SolverError: the analytic method was asked for but is not available for this pattern.
     """
     check_option(method, "method", METHODS)
+    residual_tol = as_positive(residual_tol, "residual_tol")
+    if grid is not None and (isinstance(grid, bool) or not isinstance(grid, (int, np.integer)) or grid < 2):
+        raise InputError(f"grid must be an integer >= 2 (starts per unsensed-angle axis), got {grid!r}", grid)
     pattern = classify(sensed)
     feet = as_float_array(feet, "feet", (3, 3))
     tripod = _tripod_for(robot, feet)
