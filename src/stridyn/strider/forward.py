@@ -156,6 +156,7 @@ def finalize_batch(robot, pattern: SensingPattern, feet, candidate_angles, owner
         N lists of solutions, one per stance.
     """
     feet = as_float_array(feet, "feet", (3, 3), batch=True).reshape(-1, 3, 3)
+    residual_tol = as_positive(residual_tol, "residual_tol")
     n_st = len(feet)
     cands = np.asarray(candidate_angles, dtype=float)
     if cands.size == 0:
