@@ -178,3 +178,26 @@ def test_joint_space_twins_kept_and_least_folded_first(robot, stances, name):
         assert np.abs(t - s.angles).max() > 1e-3
         assert np.abs(s.angles).sum() <= np.abs(t).sum()
         assert tri.residual(robot.q_from(s.pose, t)) < 1e-10
+
+
+def test_finalize_batch_equals_finalize_per_stance(robot):
+    """The batched pipeline gives, stance by stance, what finalize gives (same solutions, same order)."""
+    from stridyn.strider import classify, finalize, finalize_batch
+    from stridyn.strider.numeric import find_roots
+
+    rng = np.random.default_rng(60)
+    stances = [random_stance(robot, rng) for _ in range(3)]
+    unsensed = PATTERNS["3-2-1 plane"]
+    cands, owner, singles = [], [], []
+    for i, (_, feet, angles) in enumerate(stances):
+        pattern = classify(sensed_from_angles(angles, unsensed))
+        roots = find_roots(robot, pattern, feet)
+        cands.append(roots)
+        owner += [i] * len(roots)
+        singles.append(finalize(robot, pattern, feet, roots))
+    batch = finalize_batch(robot, pattern, np.stack([s[1] for s in stances]), np.concatenate(cands), owner)
+    assert [len(b) for b in batch] == [len(s) for s in singles]
+    for b, s in zip(batch, singles):
+        for x, y in zip(b, s):
+            np.testing.assert_allclose(x.angles, y.angles, atol=1e-12)
+            assert x.pose.distance(y.pose) < 1e-12 and len(x.twins) == len(y.twins)
