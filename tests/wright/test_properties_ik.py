@@ -3,7 +3,7 @@
 import warnings
 
 import numpy as np
-from hypothesis import given
+from hypothesis import example, given
 from hypothesis import strategies as st
 
 from stridyn.wright import kinematics as kin
@@ -13,6 +13,7 @@ angles = st.floats(-np.pi, np.pi, allow_nan=False)
 
 
 @given(seed=st.integers(0, 2**32 - 1), q=st.tuples(angles, angles, angles, angles))
+@example(seed=535064, q=(0.0, 0.0, 6.103515625e-05, 0.0))  # a branch 1.09e-9 m outside the workspace
 def test_ik_of_fk_reaches_the_target_on_every_reachable_branch(seed, q):
     params = LegParameters.random(np.random.default_rng(seed))
     q = np.array(q)

@@ -395,8 +395,9 @@ def _all(p: LegParameters, X: np.ndarray, phi: np.ndarray, form: str) -> IKSolut
     q = _wrap(q)
     pos_err = np.linalg.norm(_fk(p, q) - X[..., None, :], axis=-1)
     ang_err = np.abs(_wrap(q[..., 1] + q[..., 2] + q[..., 3] - phi[..., None]))
-    scale = max(1.0, float(p.L.sum()))
-    reached = (pos_err <= REACH_TOL * scale) & (ang_err <= REACH_TOL)
+    # absolute, as documented: a branch that only grazes the workspace boundary within a length-scaled
+    # tolerance (found by hypothesis: 1.09e-9 m outside on a 1.1 m leg) is not "reached"
+    reached = (pos_err <= REACH_TOL) & (ang_err <= REACH_TOL)
     return IKSolutions(q=q, reached=reached, position_error=pos_err, angle_error=ang_err, gap=gap,
                        singular=singular, branches=BRANCHES if form == "corrected" else PUBLISHED_BRANCHES,
                        form=form)
