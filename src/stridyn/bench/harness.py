@@ -97,7 +97,7 @@ class Budget:
 
 
 QUICK = Budget(min_sample_s=0.002, time_s=0.25, min_repeats=5, max_repeats=15, warmup_calls=1, quick=True)
-FULL = Budget(min_sample_s=0.01, time_s=1.5, min_repeats=7, max_repeats=40, warmup_calls=3)
+FULL = Budget(min_sample_s=0.01, time_s=2.0, min_repeats=7, max_repeats=40, warmup_calls=3)
 
 
 @dataclass

@@ -29,7 +29,7 @@ PATTERNS = {
     "2-2-2": ((1, 2), (2, 3), (3, 4)),
 }
 #: Poses per forward case (full run, quick run), per method; the numeric poses are the first of the analytic ones.
-POSES = {"analytic": (60, 15), "numeric": (12, 3)}
+POSES = {"analytic": (200, 15), "numeric": (150, 5)}
 TARGET_MS = 1.0
 TARGET_SPEEDUP = 100.0
 SAME_POSE_TOL = 1e-6  # [m] + [rad]: two solutions closer than this are one solution
