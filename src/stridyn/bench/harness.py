@@ -161,6 +161,7 @@ class Result:
 
     @property
     def ok(self) -> bool:
+        """True when the case ran and was timed."""
         return self.status == "ok"
 
     @property
@@ -169,6 +170,7 @@ class Result:
         return self.per_call.scaled(1.0 / self.case.units) if self.per_call else None
 
     def to_dict(self) -> dict:
+        """The result as JSON-ready data: statistics per call and per unit [s], rates [1/s], extras."""
         c = self.case
         out = {"name": c.name, "description": c.description, "status": self.status, "units": c.units,
                "unit": c.unit, "params": dict(c.params), "elapsed_s": self.elapsed_s}

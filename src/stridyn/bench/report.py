@@ -36,6 +36,7 @@ def _grid(header: list[str], rows: list[list[str]], right: set[int]) -> list[str
 
 
 def machine_lines(machine: dict) -> list[str]:
+    """Three header lines: CPU and cores, library versions, BLAS and the OpenBLAS environment."""
     v = machine["versions"]
     blas = ", ".join(f"{b.get('internal_api')} {b.get('version')}" for b in machine.get("blas", [])[:1]) or "unknown"
     env = " ".join(f"{k}={val}" for k, val in machine.get("env", {}).items()) or "none"

@@ -129,6 +129,7 @@ class Report:
         return curves
 
     def to_dict(self) -> dict:
+        """The JSON document (schema :data:`SCHEMA`)."""
         return {
             "schema": SCHEMA,
             "mode": self.mode,

@@ -50,6 +50,7 @@ class Summary:
                                                          self.min, self.max)))
 
     def to_dict(self) -> dict:
+        """The fields as a dict (same unit as the samples)."""
         return asdict(self)
 
 

@@ -29,6 +29,7 @@ class Table:
     note: str = ""
 
     def to_dict(self) -> dict:
+        """The table as JSON-ready data."""
         return {"title": self.title, "columns": list(self.columns), "rows": [list(r) for r in self.rows],
                 "note": self.note}
 

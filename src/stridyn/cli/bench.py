@@ -10,6 +10,7 @@ from stridyn.errors import StridynError
 
 
 def register(sub) -> None:
+    """Add the ``bench`` sub-command to the ``stridyn`` parser."""
     p = sub.add_parser("bench", help="benchmark the closed-form models against Pinocchio and each other",
                        description="Time each case (median and interquartile range of repeated samples), form "
                                    "speed ratios against baselines measured in the same run, and judge the speed "
@@ -35,6 +36,12 @@ def _check_writable(path: str | None, what: str) -> None:
 
 
 def run(args) -> int:
+    """Plan, run and report; returns 1 if a case raised, else 0.
+
+    Raises:
+        UnknownOptionError: an ``--only`` name matches no case.
+        StridynError: the folder of ``--json`` / ``--plot`` does not exist, or a file cannot be written.
+    """
     from stridyn.bench import report as fmt
     from stridyn.bench.runner import plan, run as run_plan
 

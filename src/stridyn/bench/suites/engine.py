@@ -63,6 +63,7 @@ def _collect(state):
 
 
 def cases() -> list[Case]:
+    """CRBA, RNEA and ABA for each robot of :data:`ROBOTS`, one call per sample loop iteration."""
     out = []
     for robot, loader in ROBOTS:
         for algorithm in ALGORITHMS:

@@ -25,6 +25,7 @@ def _paths() -> dict:
 
 
 def cases() -> list[Case]:
+    """One case per batched path and batch size of :data:`SIZES` (up to the path's largest N)."""
     out = []
     for path, factory in _paths().items():
         qmax = QUICK_MAX.get(path, QUICK_MAX["default"])

@@ -113,6 +113,7 @@ def _call_run(state):
 
 
 def inverse_case(n: int | None, *, name: str | None = None) -> Case:
+    """Inverse displacement of one pose (``n=None``) or of a batch of ``n`` poses in one call."""
     if n is None:
         return Case(name or "strider.inverse.single", "inverse_displacement, one pose (eqs 1-8, elbow down)",
                     _inv_single_setup, _call_run, units=1, unit="pose", params={"N": 1, "batched": False})
@@ -194,6 +195,7 @@ def recall(analytic: dict, numeric: dict) -> dict:
 
 
 def fd_case(pattern: str, method: str) -> Case:
+    """Forward displacement of one sensing case of :data:`PATTERNS` by ``method``, one pose per sample."""
     full, quick = POSES[method]
     return Case(f"strider.fd.{pattern}.{method}",
                 f"forward_displacement {pattern} (unsensed {', '.join(f'Θ{j}{l}' for l, j in PATTERNS[pattern]) or 'none'}),"
@@ -227,6 +229,7 @@ def _fd_batch_collect(state) -> dict:
 
 
 def fd_batch_case(n: int, *, name: str | None = None) -> Case:
+    """The batched analytic 2-2-2 entry point over ``n`` poses in one call (keeps the solutions for recall)."""
     return Case(name or f"strider.fd.2-2-2.batch.n{n}",
                 f"forward_displacement_batch 2-2-2 (verify='kinematic'), one call over N={n} poses", _fd_batch_setup(n),
                 _fd_batch_run, units=n, unit="pose", params={"case": "2-2-2", "N": n, "batched": True},
@@ -234,6 +237,7 @@ def fd_batch_case(n: int, *, name: str | None = None) -> Case:
 
 
 def cases() -> list[Case]:
+    """Inverse displacement (per pose, N=100, N=10^4), forward per case and method, batched 2-2-2."""
     out = [inverse_case(None), inverse_case(100), inverse_case(10_000)]
     for pattern in PATTERNS:
         out += [fd_case(pattern, "analytic"), fd_case(pattern, "numeric")]
@@ -242,6 +246,7 @@ def cases() -> list[Case]:
 
 
 def ratios() -> list[Ratio]:
+    """Batched vs per-pose, and analytic vs numeric per sensing case."""
     out = [Ratio("strider.inverse.batched_vs_single.n10000", "strider.inverse.n10000", "strider.inverse.single",
                  "batched vs per-pose inverse displacement, per pose")]
     out += [Ratio(f"strider.fd.{p}.analytic_vs_numeric", f"strider.fd.{p}.analytic", f"strider.fd.{p}.numeric",
@@ -266,6 +271,7 @@ def _judge_222(case: str):
 
 
 def targets() -> list[Target]:
+    """Issue 5's 2-2-2 speed target, judged for the per-pose and the batched analytic paths."""
     goal = f"<= {TARGET_MS:g} ms median per pose and >= {TARGET_SPEEDUP:g}x faster than numeric at equal recall"
     return [Target("strider.fd.2-2-2", f"analytic 2-2-2 (per pose, Pinocchio-verified) {goal}",
                    ("strider.fd.2-2-2.analytic", "strider.fd.2-2-2.numeric"), _judge_222("strider.fd.2-2-2.analytic")),
@@ -287,6 +293,7 @@ def _table_row(label: str, a, n) -> tuple:
 
 
 def tables(results) -> list[Table]:
+    """The forward displacement table: time per pose, solutions per pose, truth found, recall."""
     rows = []
     for p in PATTERNS:
         a, n = results.get(f"strider.fd.{p}.analytic"), results.get(f"strider.fd.{p}.numeric")
@@ -305,6 +312,7 @@ def tables(results) -> list[Table]:
 
 
 def scaling_paths() -> dict:
+    """Batched paths for the scaling suite: path -> ``factory(N, name)`` -> :class:`Case`."""
     return {"strider.inverse": lambda n, name: inverse_case(n, name=name),
             "strider.fd.batch": lambda n, name: fd_batch_case(n, name=name)}
 

@@ -141,6 +141,7 @@ def _loop_run(state):
 
 
 def reference_case(n: int) -> Case:
+    """``reference_eom`` called per configuration from Python over ``n`` configurations (the baseline)."""
     return Case(f"wright.eom.pinocchio_loop.n{n}",
                 f"reference_eom (Pinocchio CRBA+RNEA+Jacobian) in a Python loop over N={n} configurations",
                 _reference_setup(n), _loop_run, units=n, unit="config", params={"N": n},
@@ -148,6 +149,7 @@ def reference_case(n: int) -> Case:
 
 
 def raw_case(n: int) -> Case:
+    """The bare Pinocchio calls of one state per configuration over ``n`` configurations."""
     return Case(f"wright.eom.pinocchio_raw.n{n}",
                 f"bare Pinocchio calls for one state (CRBA, gravity, NLE, foot Jacobian, RNEA x2; no B columns), "
                 f"Python loop over N={n}",
@@ -170,6 +172,7 @@ def _ik_setup(n: int | None):
 
 
 def ik_case(n: int | None, *, name: str | None = None, quick: bool = True) -> Case:
+    """Inverse kinematics of one target (``n=None``) or of ``n`` targets in one batched call."""
     tag = "scalar" if n is None else f"n{n}"
     what = "one target" if n is None else f"one batched call over N={n} targets"
     return Case(name or f"wright.ik.{tag}", f"inverse_kinematics (corrected eq 43, first reaching branch), {what}",
@@ -178,6 +181,7 @@ def ik_case(n: int | None, *, name: str | None = None, quick: bool = True) -> Ca
 
 
 def cases() -> list[Case]:
+    """eom corrected/published (scalar, N=1, 100, 10^4), the Pinocchio baselines, IK scalar and batched."""
     out = [eom_case("corrected", None)]
     out += [eom_case("corrected", n) for n in SIZES]
     out += [eom_case("published", None), eom_case("published", TARGET_N)]
@@ -188,6 +192,7 @@ def cases() -> list[Case]:
 
 
 def ratios() -> list[Ratio]:
+    """Closed form vs Pinocchio at each N, stricter and context baselines, batched vs scalar."""
     out = [Ratio(f"wright.eom.corrected_vs_pinocchio.n{n}", f"wright.eom.corrected.n{n}",
                  f"wright.eom.pinocchio_loop.n{n}",
                  f"batched corrected eom over N={n} vs reference_eom per configuration (throughput per config)")
@@ -226,6 +231,7 @@ def _judge_eom(results) -> Verdict:
 
 
 def targets() -> list[Target]:
+    """Issue 7's Wright target: batched corrected eom >= 10x the Pinocchio loop at N=10^4."""
     return [Target("wright.eom.batched_10x",
                    f"batched corrected Wright eom >= {TARGET_RATIO:g}x the Pinocchio per-configuration loop at "
                    f"N={TARGET_N}",
