@@ -83,8 +83,9 @@ class MeshcatPage:
         self.errors: list[str] = []
         page.on("pageerror", lambda exc: self.errors.append(str(exc)))
 
-    def open(self, url: str, *, min_objects: int, timeout_ms: int = 60_000) -> list[dict]:
-        """Load ``url`` and wait until at least ``min_objects`` meshes/lines are under /meshcat."""
+    def open(self, url: str, *, min_objects: int, timeout_ms: int = 60_000, pause: bool = False) -> list[dict]:
+        """Load ``url``, wait until at least ``min_objects`` meshes/lines are under /meshcat and the
+        scene has settled; ``pause`` stops a playing animation first (it would never settle)."""
         self.page.goto(url)
         self.page.wait_for_function(
             """(n) => { if (!window.viewer || !viewer.scene) return false;
@@ -92,7 +93,25 @@ class MeshcatPage:
                         const root = viewer.scene.getObjectByName("meshcat"); if (!root) return false;
                         let k = 0; root.traverse(o => { if (o.isMesh || o.isLine) k++; }); return k >= n; }""",
             arg=min_objects, timeout=timeout_ms)
-        return self.objects()
+        if pause:
+            self.page.evaluate("() => viewer.animator.pause()")
+        return self.settled(timeout_ms)
+
+    def settled(self, timeout_ms: int = 30_000, quiet_ms: int = 300) -> list[dict]:
+        """The scene once it stops changing: objects and transforms arrive as separate, asynchronous
+        messages, so having all objects does not yet mean having all placements."""
+        import time
+
+        deadline = time.monotonic() + timeout_ms / 1000
+        last, stable_since = self.objects(), time.monotonic()
+        while time.monotonic() < deadline:
+            self.page.wait_for_timeout(50)
+            now = self.objects()
+            if now != last:
+                last, stable_since = now, time.monotonic()
+            elif time.monotonic() - stable_since >= quiet_ms / 1000:
+                return now
+        return last
 
     def wait_for(self, js_condition: str, arg=None, timeout_ms: int = 30_000) -> None:
         self.page.wait_for_function(js_condition, arg=arg, timeout=timeout_ms)

@@ -70,9 +70,9 @@ def test_static_html_animation(meshcat_page, tmp_path):
     q_leg = scenes.animate_wright_ik(scene, n=20, fps=10)
     view = scene.robots["wright"]
     html = scene.save_html(tmp_path / "wright.html")
-    objects = _by_path(meshcat_page.open(html.as_uri(), min_objects=len(view.viz.visual_model.geometryObjects) + 2))
+    objects = _by_path(meshcat_page.open(html.as_uri(), min_objects=len(view.viz.visual_model.geometryObjects) + 2,
+                                         pause=True))
     assert "/meshcat/wright_foot_path" in objects and objects["/meshcat/wright_foot_path"]["kind"] == "line"
-    meshcat_page.page.evaluate("() => viewer.animator.pause()")
     qs = scenes.wright_q(view.model, q_leg)
     for frame in (0, 7, 13):
         meshcat_page.page.evaluate("(t) => viewer.animator.seek(t)", frame / 10)
@@ -164,8 +164,7 @@ def test_static_table6_stepped_shows_one_at_a_time(meshcat_page, tmp_path, strid
     scene = Scene()
     paths = scenes.show_solutions(scene, strider, table6_solutions, layout="stepped", seconds_per_solution=1.0)
     html = scene.save_html(tmp_path / "table6_stepped.html")
-    meshcat_page.open(html.as_uri(), min_objects=20)
-    meshcat_page.page.evaluate("() => viewer.animator.pause()")
+    meshcat_page.open(html.as_uri(), min_objects=20, pause=True)
     for k in range(len(paths)):
         meshcat_page.page.evaluate("(t) => viewer.animator.seek(t)", k + 0.5)
         visible = {p for p in paths
