@@ -175,20 +175,30 @@ def finalize_batch(robot, pattern: SensingPattern, feet, candidate_angles, owner
     tr = tripod if tripod is not None else _tripod_for(robot, feet[0])
     unknown = numeric.unknowns(pattern)
     unknown_v = _unknown_v(robot, pattern)
+    chains = leg_chains(robot)                                            # Pinocchio model's leg chains
+    cands = wrap_angle(cands)
+    body = chains.feet(cands)
     if unknown:
-        cols = [(leg - 1, j - 2) for leg, j in unknown]
-        u = np.stack([cands[:, i, j] for i, j in cols], axis=1)
-        u, _ = numeric.newton(robot, pattern, numeric.side_lengths(feet)[owner], u, max_iter=polish_iter,
-                              stall=False, sensed=cands)
-        for k, (i, j) in enumerate(cols):
-            cands[:, i, j] = u[:, k]
+        # loop-closure polish of the candidates whose foot triangle misses the foothold sides by more
+        # than numeric.ROOT_TOL (Gauss-Newton would leave the others unchanged: it stops there)
+        sides = numeric.side_lengths(feet)[owner]
+        todo = np.flatnonzero(np.abs(numeric.side_lengths(body) - sides).max(axis=1) >= numeric.ROOT_TOL)
+        if todo.size:
+            cols = [(leg - 1, j - 2) for leg, j in unknown]
+            u = np.stack([cands[todo, i, j] for i, j in cols], axis=1)
+            u, _ = numeric.newton(robot, pattern, sides[todo], u, max_iter=polish_iter, stall=False,
+                                  sensed=cands[todo])
+            for k, (i, j) in enumerate(cols):
+                cands[todo, i, j] = u[:, k]
+            cands[todo] = wrap_angle(cands[todo])
+            body[todo] = chains.feet(cands[todo])
         # the joint-space twins of legs with two unsensed joints: same pose, other angles
         extra, src = numeric.twins(robot, pattern, cands)
         if len(extra):
+            extra = wrap_angle(extra)
             cands = np.concatenate([cands, extra])
             owner = np.concatenate([owner, owner[src]])
-    cands = wrap_angle(cands)
-    body = leg_chains(robot).feet(cands)                                  # Pinocchio model's leg chains
+            body = np.concatenate([body, chains.feet(extra)])
     R, p = rigid_fit(body, feet[owner], ground_frames=ground_frames[owner])  # eqs 9-10, batched
     m = len(cands)
     q = np.zeros((m, model.nq))
@@ -233,11 +243,14 @@ def finalize_batch(robot, pattern: SensingPattern, feet, candidate_angles, owner
         fold = np.abs(q[:, robot.idx_q]).sum(axis=(1, 2))
         rep_of = []
         for g in groups:
+            if len(g) == 1:
+                rep_of.append(int(g[0]))
+                continue
             ang = np.round(q[g][:, robot.idx_q].reshape(len(g), 9), 9)
             order = np.lexsort(np.vstack([ang.T[::-1], np.round(fold[g], 9)]))   # fold first, then angles
             rep_of.append(int(g[order[0]]))
-        twins = {r: _distinct_angles(q[r, robot.idx_q], [q[k, robot.idx_q] for k in g if k != r])
-                 for r, g in zip(rep_of, groups)}
+        twins = {r: _distinct_angles(q[r, robot.idx_q], [q[k, robot.idx_q] for k in g if k != r]) if len(g) > 1
+                 else [] for r, g in zip(rep_of, groups)}
         reps_idx = np.array(rep_of, dtype=int)
         keys = np.round(np.concatenate([q[reps_idx][:, robot.idx_q].reshape(-1, 9), p[reps_idx]], axis=1), 9)
         reps_idx = reps_idx[np.lexsort(keys.T[::-1])]

@@ -158,11 +158,16 @@ def back_substitute(G12, G23, G31, z1: np.ndarray) -> np.ndarray:
 def relative_loop_residuals(G12, G23, G31, theta: np.ndarray) -> np.ndarray:
     """Largest |loop equation| over the three loops at θ (..., k, 3) divided by its evaluation bound
     ``Σ |G| |b| |b|``: ~1e-16 at a root whatever |Im θ| is."""
-    b = basis(theta)
-    G = _stack_G(G12, G23, G31)
-    bn = b[..., _NEXT, :, None]
-    num = np.abs(np.sum(b * (G @ bn)[..., 0], axis=-1))
-    den = np.sum(np.abs(b) * (np.abs(G) @ np.abs(bn))[..., 0], axis=-1)
+    theta = np.asarray(theta)
+    G = np.stack([G12, G23, G31], axis=-3)[..., None, :, :, :]             # (..., 1, 3 eqs, 3, 3)
+    aG = np.abs(G)
+    c, s = np.cos(theta), np.sin(theta)
+    cn, sn = c[..., _NEXT, None], s[..., _NEXT, None]
+    Gb = G[..., 0] + G[..., 1] * cn + G[..., 2] * sn                      # G_e b(θ_(e+1))
+    num = np.abs(Gb[..., 0] + c * Gb[..., 1] + s * Gb[..., 2])
+    ac, as_, acn, asn = np.abs(c), np.abs(s), np.abs(cn), np.abs(sn)
+    aGb = aG[..., 0] + aG[..., 1] * acn + aG[..., 2] * asn                # |G_e| |b(θ_(e+1))|
+    den = aGb[..., 0] + ac * aGb[..., 1] + as_ * aGb[..., 2]
     return (num / np.where(den > 0, den, 1.0)).max(axis=-1)
 
 
@@ -241,24 +246,26 @@ def newton(G12, G23, G31, theta: np.ndarray, iterations: int = 3, max_move=np.in
     of two close roots stays with it instead of jumping to its neighbour. Stops early once every
     ``active`` start (default all) has a residual <= ``tol``.
     """
-    G = _stack_G(G12, G23, G31)
+    # G[..., e, p, q]: loop e, basis index p of θ_e, q of θ_(e+1); (..., 1, 3, 3, 3) against θ (..., k, 3)
+    G = np.stack([G12, G23, G31], axis=-3)[..., None, :, :, :]
+    G0, G1, G2 = G[..., 0], G[..., 1], G[..., 2]                         # columns q = 1, cos, sin of θ_(e+1)
     theta = np.array(theta)
     start = theta
     best, best_res = theta, None
-    one, zero = np.ones(theta.shape), np.zeros(theta.shape)
+    act = None if active is None else np.asarray(active)
     with np.errstate(all="ignore"):
         for it in range(iterations + 1):
             c, s = np.cos(theta), np.sin(theta)
-            b = np.stack([one, c, s], axis=-1)
-            db = np.stack([zero, -s, c], axis=-1)
-            Gb = (G @ b[..., _NEXT, :, None])[..., 0]                       # G_e b(θ_(e+1))
-            F = np.sum(b * Gb, axis=-1)
+            cn, sn = c[..., _NEXT, None], s[..., _NEXT, None]
+            Gb = G0 + G1 * cn + G2 * sn                                      # G_e b(θ_(e+1)), (..., k, 3, 3)
+            F = Gb[..., 0] + c * Gb[..., 1] + s * Gb[..., 2]
             best, best_res = keep_best(theta, F, best, best_res)
-            if it == iterations or (tol > 0 and np.all(np.where(active, best_res, 0.0) <= tol if active is not None
+            if it == iterations or (tol > 0 and np.all(np.where(act, best_res, 0.0) <= tol if act is not None
                                                         else best_res <= tol)):
                 break
-            da = np.sum(db * Gb, axis=-1)                                    # ∂E_e/∂θ_e
-            dnext = np.sum(b * (G @ db[..., _NEXT, :, None])[..., 0], axis=-1)   # ∂E_e/∂θ_(e+1)
+            da = c * Gb[..., 2] - s * Gb[..., 1]                              # ∂E_e/∂θ_e
+            Gd = G2 * cn - G1 * sn                                           # G_e b'(θ_(e+1))
+            dnext = Gd[..., 0] + c * Gd[..., 1] + s * Gd[..., 2]             # ∂E_e/∂θ_(e+1)
             new = theta - _solve_cyclic(da, dnext, F)
             # a step to |Im θ| > 40 (|z| beyond e^±40), too far, or to non-finite values (NaN compares
             # false) is not taken
