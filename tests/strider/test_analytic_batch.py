@@ -6,7 +6,7 @@ import pytest
 from stridyn.strider import Strider, forward_displacement, forward_displacement_batch
 from stridyn.strider.analytic.batch import foot_jacobian_singular_value
 from stridyn.strider.tripod import Tripod
-from strider_poses import random_stance
+from strider_poses import PATTERNS as ALL_PATTERNS, random_stance
 
 PATTERNS = {"2-2-2": ((1, 2), (2, 3), (3, 4)), "3-2-1 torus": ((2, 4), (3, 2), (3, 4)), "3-3-2": ((1, 3),)}
 
@@ -80,3 +80,38 @@ def test_joints_and_angle_matrix_form(robot):
     b = forward_displacement_batch(robot, (joints, angles), np.array([f for _, f, _ in stances]))
     for ra, rb in zip(a, b):
         _same(ra.solutions, rb.solutions)
+
+
+def _angle_gap(a, b):
+    return float(np.abs(np.angle(np.exp(1j * (np.asarray(a) - np.asarray(b))))).max())
+
+
+@pytest.mark.parametrize("verify", ["kinematic", "pinocchio"])
+@pytest.mark.parametrize("name", list(ALL_PATTERNS))
+def test_batch_gives_the_per_pose_solutions_in_every_class(robot, name, verify):
+    """For every sensing class (3-3-1 / 3-2-1 included, whose legs with two unsensed joints have
+    joint-space twins) the batch returns, pose by pose, exactly the solutions of
+    ``forward_displacement(method="analytic")``: same count, same order, same angles, the same
+    least-folded representative and the same twins, same stability."""
+    uns = ALL_PATTERNS[name]
+    stances = _stances(robot, 5, 70 + len(name))
+    feet = np.array([f for _, f, _ in stances])
+    sensed = _batch_input(stances, uns)
+    out = forward_displacement_batch(robot, sensed, feet, verify=verify)
+    n_twins = 0
+    for i, (pose, f, th) in enumerate(stances):
+        ref = forward_displacement(robot, {k: v[i] for k, v in sensed.items()}, f, method="analytic")
+        got = out[i]
+        assert (got.case, got.subcase, got.n_total) == (ref.case, ref.subcase, ref.n_total)
+        assert len(got.solutions) == len(ref.solutions) >= 1
+        assert any(s.pose.distance(pose) < 1e-8 for s in got.solutions)
+        for s, r in zip(got.solutions, ref.solutions):
+            assert s.pose.distance(r.pose) < 1e-8
+            assert _angle_gap(s.angles, r.angles) < 1e-8
+            assert s.stable == r.stable and s.residual <= 1e-10
+            assert len(s.twins) == len(r.twins)
+            for a, b in zip(s.twins, r.twins):
+                assert _angle_gap(a, b) < 1e-8
+            n_twins += len(s.twins)
+    if name.endswith(("sphere", "plane")):
+        assert n_twins > 0          # intersecting / parallel unsensed pairs have twins: the test sees them

@@ -201,3 +201,27 @@ def test_finalize_batch_equals_finalize_per_stance(robot):
         for x, y in zip(b, s):
             np.testing.assert_allclose(x.angles, y.angles, atol=1e-12)
             assert x.pose.distance(y.pose) < 1e-12 and len(x.twins) == len(y.twins)
+
+
+@pytest.mark.parametrize("name", ["3-3-2", "3-2-2", "3-3-1 torus"])
+def test_noisy_redundant_sensing_analytic_agrees_with_numeric(robot, name):
+    """``residual_tol`` reaches the analytic solver too: with 1e-4 rad sensor noise on redundant
+    sensing, neither method finds an exact pose at the strict default (1e-10 m); at 1e-3 m both return
+    the same least-squares poses (same count, same angles, within 1e-9), each within 1e-3 m of the
+    Pinocchio footholds, one within the noise of the true pose."""
+    rng = np.random.default_rng(41)
+    for _ in range(3):
+        pose, feet, angles = random_stance(robot, rng)
+        sensed = sensed_from_angles(angles + rng.normal(0, 1e-4, (3, 3)), PATTERNS[name])
+        assert forward_displacement(robot, sensed, feet, method="analytic").solutions == []
+        ana = forward_displacement(robot, sensed, feet, method="analytic", residual_tol=1e-3).solutions
+        num = forward_displacement(robot, sensed, feet, method="numeric", residual_tol=1e-3).solutions
+        assert 1 <= len(ana) == len(num) <= BOUNDS[name]
+        for a, n in zip(ana, num):
+            assert a.pose.distance(n.pose) < 1e-9
+            assert np.abs(np.angle(np.exp(1j * (a.angles - n.angles)))).max() < 1e-9
+        tri = Tripod(robot, feet)
+        for s in ana:
+            assert 1e-7 < s.residual <= 1e-3
+            assert abs(tri.residual(robot.q_from(s.pose, s.angles)) - s.residual) < 1e-12
+        assert min(s.pose.distance(pose) for s in ana) < 2e-3

@@ -27,8 +27,9 @@ from stridyn.strider.stability import reports as stability_reports
 from stridyn.strider.tripod import Tripod
 
 METHODS = ("auto", "numeric", "analytic", "3-3-3")
-#: A polished candidate is a solution when every foot is within this of its foothold [m].
-RESIDUAL_TOL = 1e-9
+#: A polished candidate is a solution when every foot is within this of its foothold [m] (the spec's
+#: 1e-10 m; Pinocchio's Gauss-Newton brings exact solutions to ~1e-15 m).
+RESIDUAL_TOL = 1e-10
 #: A solution whose min_singular_value is below this is flagged ``near_singular`` (Jacobian units,
 #: [m] and [m/rad]; generic stances have 0.05-0.5).
 SINGULAR_TOL = 1e-3
@@ -232,28 +233,14 @@ def finalize_batch(robot, pattern: SensingPattern, feet, candidate_angles, owner
         smin[ok] = np.linalg.svd(jacs[ok], compute_uv=False).min(axis=1)
     dup_tol = max(DUPLICATE_TOL, 10 * residual_tol)
     out: list[list[Solution]] = [[] for _ in range(n_st)]
+    angles = q[:, robot.idx_q]
     for st in range(n_st):
         idx = np.flatnonzero(ok & (owner == st))
         if idx.size == 0:
             continue
-        # joint-space twins: one pose, several unsensed-angle sets. The representative is the least
-        # folded set (smallest sum of |angles|: independent of how the legs are numbered), the others
-        # are kept in Solution.twins; solutions are then ordered by angles, then position.
-        groups = [idx[g] for g in _pose_groups(R[idx], p[idx], dup_tol)]
-        fold = np.abs(q[:, robot.idx_q]).sum(axis=(1, 2))
-        rep_of = []
-        for g in groups:
-            if len(g) == 1:
-                rep_of.append(int(g[0]))
-                continue
-            ang = np.round(q[g][:, robot.idx_q].reshape(len(g), 9), 9)
-            order = np.lexsort(np.vstack([ang.T[::-1], np.round(fold[g], 9)]))   # fold first, then angles
-            rep_of.append(int(g[order[0]]))
-        twins = {r: _distinct_angles(q[r, robot.idx_q], [q[k, robot.idx_q] for k in g if k != r]) if len(g) > 1
-                 else [] for r, g in zip(rep_of, groups)}
-        reps_idx = np.array(rep_of, dtype=int)
-        keys = np.round(np.concatenate([q[reps_idx][:, robot.idx_q].reshape(-1, 9), p[reps_idx]], axis=1), 9)
-        reps_idx = reps_idx[np.lexsort(keys.T[::-1])]
+        ordered = representatives(angles, R, p, idx, dup_tol)
+        reps_idx = np.array([k for k, _ in ordered], dtype=int)
+        twins = dict(ordered)
         reports = stability_reports(p[reps_idx], coms[reps_idx], feet[st])
         out[st] = [Solution(q[k, robot.idx_q].copy(), BodyPose._trusted(R[k], p[k]), float(residual[k]),
                             float(smin[k]), rep.stable, list(rep.reasons), q[k].copy(),
@@ -261,6 +248,45 @@ def finalize_batch(robot, pattern: SensingPattern, feet, candidate_angles, owner
                              "com_margin": rep.com_margin}, twins[int(k)])
                    for rep, k in zip(reports, reps_idx)]
     return out
+
+
+def representatives(angles: np.ndarray, R: np.ndarray, p: np.ndarray, idx: np.ndarray,
+                    tol: float = DUPLICATE_TOL) -> list[tuple[int, list[np.ndarray]]]:
+    """One verified solution per distinct pose among the candidates ``idx``, in the order of
+    :func:`finalize`; shared by every entry point so that they return the same solutions.
+
+    Joint-space twins (one pose, several unsensed-angle sets) are grouped (poses closer than ``tol``,
+    :meth:`BodyPose.distance`); the representative is the least folded set (smallest sum of |angles|,
+    then the angles: independent of how the legs are numbered), the others are its twins. The
+    representatives are ordered by angles, then position (rounded to 1e-9).
+
+    Args:
+        angles: (m, 3, 3) joint angles [rad] of all candidates.
+        R, p: (m, 3, 3) rotations and (m, 3) positions [m] of their body poses in the ground frame.
+        idx: indices of the candidates to consider (e.g. the verified ones of one stance).
+        tol: pose distance [m] + [rad] under which two candidates are one pose.
+
+    Returns:
+        ``[(index of the representative, [twin angles (3, 3) [rad], ...]), ...]`` in solution order.
+    """
+    idx = np.asarray(idx, dtype=int)
+    if idx.size == 0:
+        return []
+    groups = [idx[g] for g in _pose_groups(R[idx], p[idx], tol)]
+    fold = np.abs(angles).sum(axis=(1, 2))
+    rep_of = []
+    for g in groups:
+        if len(g) == 1:
+            rep_of.append(int(g[0]))
+            continue
+        ang = np.round(angles[g].reshape(len(g), 9), 9)
+        order = np.lexsort(np.vstack([ang.T[::-1], np.round(fold[g], 9)]))   # fold first, then angles
+        rep_of.append(int(g[order[0]]))
+    twins = {r: _distinct_angles(angles[r], [angles[k] for k in g if k != r]) if len(g) > 1 else []
+             for r, g in zip(rep_of, groups)}
+    reps = np.array(rep_of, dtype=int)
+    keys = np.round(np.concatenate([angles[reps].reshape(-1, 9), p[reps]], axis=1), 9)
+    return [(int(k), twins[int(k)]) for k in reps[np.lexsort(keys.T[::-1])]]
 
 
 def _distinct_angles(first: np.ndarray, others: list[np.ndarray], tol: float = 1e-6) -> list[np.ndarray]:
@@ -336,7 +362,13 @@ def forward_displacement(robot, sensed, feet, *, method: str = "auto", residual_
         feet: (3, 3) footholds P_1..P_3 in the ground frame [m].
         method: ``"auto"`` (3-3-3 closed form, else analytic where available, else numeric),
             ``"numeric"``, ``"analytic"`` or ``"3-3-3"``.
-        residual_tol: accepted foot error [m] (see :func:`finalize`).
+        residual_tol: largest accepted foot-to-foothold distance [m] of a solution on the Pinocchio
+            tripod constraints (default :data:`RESIDUAL_TOL`, 1e-10 m). Every method uses it: the
+            analytic solver keeps roots that miss the foothold distances by at most this
+            (``analytic.solve(tol=)``), the numeric one minima of the side-length errors up to it, and
+            :func:`finalize` verifies against it. Raise it (e.g. 1e-3 m) for noisy redundant sensing
+            (3-3-3, 3-3-2, 3-3-1, 3-2-2), where no pose fits every sensed angle exactly: the
+            least-squares poses within it are then returned.
         grid: numeric method only: starts per unsensed-angle axis (default
             :data:`stridyn.strider.numeric.GRID`).
 
@@ -370,7 +402,7 @@ def forward_displacement(robot, sensed, feet, *, method: str = "auto", residual_
         if not _analytic_supports(mod, pattern):
             raise SolverError(f"no analytic forward displacement for case {pattern.case}"
                               f"{'' if mod else ' (stridyn.strider.analytic is not available)'}", pattern.case)
-        result = mod.solve(robot.geometry, pattern, feet)
+        result = mod.solve(robot.geometry, pattern, feet, tol=residual_tol)
         cands, n_total = result.angles, result.n_total
     sols = finalize(robot, pattern, feet, cands, tripod=tripod, residual_tol=residual_tol)
     return ForwardResult(pattern.case, pattern.subcase, sols, n_total, method, pattern)

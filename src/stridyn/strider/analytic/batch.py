@@ -3,9 +3,10 @@
 The expensive case, 2-2-2, runs fully vectorised: the loop coefficients, the degree-16 polynomials
 (one FFT per pose), all companion eigenproblems in one stacked call, back-substitution and Newton
 polish over every root at once. The other cases are closed form and run per pose. Verification is
-either Pinocchio's (:func:`stridyn.strider.forward.finalize`, the reference, per pose) or ``"kinematic"``:
-poses from eqs 9-10 for all candidates in one call, the foot residual from the forward kinematics,
-and the constraint Jacobian's smallest singular value from the joint axes, all batched.
+either Pinocchio's (:func:`stridyn.strider.forward.finalize_batch`, the per-pose pipeline batched over
+all candidates) or ``"kinematic"``: poses from eqs 9-10 for all candidates in one call, the foot
+residual from the forward kinematics, and the constraint Jacobian's smallest singular value from the
+joint axes, all batched; both keep the per-pose path's solutions, order and joint-space twins.
 """
 
 from __future__ import annotations
@@ -15,10 +16,12 @@ from collections.abc import Mapping
 import numpy as np
 import pinocchio as pin
 
-from stridyn._validation import as_float_array, check_option
+from stridyn._validation import as_float_array, as_positive, check_option
 from stridyn.errors import InputError, SensingError
 from stridyn.strider import kinematics as kin
-from stridyn.strider.analytic.cases import CANDIDATE_TOL, base_angles, solve, two_two_two, wrap
+from stridyn.strider import numeric
+from stridyn.strider.analytic.cases import base_angles, solve, two_two_two, wrap
+from stridyn.strider.forward import RESIDUAL_TOL
 from stridyn.strider.pose import BodyPose, check_rotation, rigid_fit
 from stridyn.strider.sensing import classify
 
@@ -85,8 +88,8 @@ def foot_jacobian_singular_value(geom, angles: np.ndarray, unsensed: list) -> np
     return np.linalg.svd(J, compute_uv=False)[:, -1]
 
 
-def forward_displacement_batch(robot, sensed, feet, *, verify: str = "kinematic", residual_tol: float = 1e-9,
-                               tol: float = CANDIDATE_TOL) -> list:
+def forward_displacement_batch(robot, sensed, feet, *, verify: str = "kinematic", residual_tol: float = RESIDUAL_TOL,
+                               tol: float | None = None) -> list:
     """Analytic forward displacement for N poses with the same sensing pattern.
 
     Args:
@@ -96,22 +99,31 @@ def forward_displacement_batch(robot, sensed, feet, *, verify: str = "kinematic"
             ``angles`` (N, k) [rad].
         feet: (3, 3) footholds in the ground frame [m] shared by all poses, or (N, 3, 3) per pose.
         verify: ``"kinematic"`` (batched eqs 9-10 pose, forward-kinematics residual, analytic Jacobian;
-            fast) or ``"pinocchio"`` (:func:`~stridyn.strider.forward.finalize` per pose: Gauss-Newton polish
-            and residual on the Pinocchio tripod constraints).
-        residual_tol: largest accepted foot error [m].
-        tol: distance mismatch [m] above which a root is not a candidate.
+            fast) or ``"pinocchio"`` (:func:`~stridyn.strider.forward.finalize_batch` over all poses:
+            Gauss-Newton polish and residual on the Pinocchio tripod constraints, as
+            ``forward_displacement(method="analytic")``). Both pick and order the solutions and their
+            joint-space ``twins`` with :func:`~stridyn.strider.forward.representatives`, as the
+            per-pose path does.
+        residual_tol: largest accepted foot error [m] (default 1e-10 m, as ``forward_displacement``).
+        tol: foot-distance mismatch [m] above which a root is not a candidate (default ``residual_tol``,
+            as ``forward_displacement`` passes it to :func:`~stridyn.strider.analytic.solve`).
 
     Returns:
-        list of N :class:`~stridyn.strider.forward.ForwardResult` (method ``"analytic"``), in input order.
+        list of N :class:`~stridyn.strider.forward.ForwardResult` (method ``"analytic"``), in input order;
+        pose i's solutions are those of ``forward_displacement(robot, sensed_i, feet_i, method="analytic",
+        residual_tol=residual_tol)`` (same order, angles and twins).
 
     Raises:
         SensingError: invalid pattern or mapping. InputError: bad shapes or non-finite angles / feet.
         UnknownOptionError: bad ``verify``.
     """
-    from stridyn.strider.forward import ForwardResult, Solution, finalize
+    from stridyn.strider.forward import (DUPLICATE_TOL, ForwardResult, Solution, finalize_batch,
+                                         representatives)
     from stridyn.strider.stability import reports
 
     check_option(verify, "verify", VERIFY)
+    residual_tol = as_positive(residual_tol, "residual_tol")
+    tol = residual_tol if tol is None else as_positive(tol, "tol")
     arrays, n = _sensed_arrays(sensed)
     pattern = classify({k: float(v[0]) if n else 0.0 for k, v in arrays.items()})
     feet = as_float_array(feet, "feet", (3, 3), batch=True)
@@ -144,34 +156,33 @@ def forward_displacement_batch(robot, sensed, feet, *, verify: str = "kinematic"
             cands.append(c.angles)
             n_total.append(c.n_total)
 
-    if verify == "pinocchio":
-        results = []
-        for i in range(n):
-            pat_i = classify({k: float(v[i]) for k, v in arrays.items()})
-            sols = finalize(robot, pat_i, feet[i], cands[i], residual_tol=residual_tol)
-            results.append(ForwardResult(pattern.case, pattern.subcase, sols, n_total[i], "analytic", pat_i))
-        return results
-
+    patterns = [pattern if n == 1 else classify({k: float(v[i]) for k, v in arrays.items()}) for i in range(n)]
     counts = [len(c) for c in cands]
     flat = np.array([a for c in cands for a in c]).reshape(-1, 3, 3)
     owner = np.repeat(np.arange(n), counts)
+    if verify == "pinocchio":
+        # the per-pose pipeline itself, its numpy work batched over every candidate of every pose
+        sols = finalize_batch(robot, pattern, feet, flat, owner, residual_tol=residual_tol)
+        return [ForwardResult(pattern.case, pattern.subcase, sols[i], n_total[i], "analytic", patterns[i])
+                for i in range(n)]
+
+    if flat.size and any(len(pattern.unsensed[leg]) == 2 for leg in (1, 2, 3)):
+        # the joint-space twins, as finalize finds them (a leg with two unsensed joints)
+        extra, src = numeric.twins(robot, pattern, flat)
+        if len(extra):
+            flat = np.concatenate([flat, wrap(extra)])
+            owner = np.concatenate([owner, owner[src]])
     body = kin.feet_in_body(geom, flat) if flat.size else np.zeros((0, 3, 3))
     R, p = rigid_fit(body, feet[owner]) if flat.size else (np.zeros((0, 3, 3)), np.zeros((0, 3)))
     res = np.linalg.norm(body @ np.swapaxes(R, -1, -2) + p[:, None, :] - feet[owner], axis=-1).max(axis=-1) \
         if flat.size else np.zeros(0)
     smin = foot_jacobian_singular_value(geom, flat, unsensed) if flat.size else np.zeros(0)
-    key = np.concatenate([np.round(flat.reshape(-1, 9), 9), np.round(p, 9)], axis=1) if flat.size else None
-    pose_vec = np.concatenate([R.reshape(-1, 9), p], axis=1) if flat.size else None
-    starts = np.concatenate([[0], np.cumsum(counts)])
+    dup_tol = max(DUPLICATE_TOL, 10 * residual_tol)
     results = []
     data = robot.model.createData()
     for i in range(n):
-        ks = [k for k in range(starts[i], starts[i + 1]) if res[k] <= residual_tol]
-        ks.sort(key=lambda k: tuple(key[k]))             # the order of finalize: angles, then position
-        keep: list[int] = []
-        for k in ks:                                      # joint-space twins of one pose: keep the first
-            if all(np.abs(pose_vec[k] - pose_vec[m]).max() >= 1e-8 for m in keep):
-                keep.append(k)
+        ordered = representatives(flat, R, p, np.flatnonzero((owner == i) & (res <= residual_tol)), dup_tol)
+        keep = [k for k, _ in ordered]
         sols = []
         if keep:
             qs = np.zeros((len(keep), robot.model.nq))
@@ -180,11 +191,10 @@ def forward_displacement_batch(robot, sensed, feet, *, verify: str = "kinematic"
             qs[:, robot.idx_q] = flat[keep]
             com = np.array([pin.centerOfMass(robot.model, data, qk) for qk in qs])
             poses = _poses(R[keep], p[keep])
-            for k, qk, rep, pose in zip(keep, qs, reports(p[keep], com, np.asarray(feet[i])), poses):
+            for (k, twins), qk, rep, pose in zip(ordered, qs, reports(p[keep], com, np.asarray(feet[i])), poses):
                 sols.append(Solution(flat[k].copy(), pose, float(res[k]), float(smin[k]), rep.stable,
                                      list(rep.reasons), qk,
                                      {"body_height": rep.body_height, "body_margin": rep.body_margin,
-                                      "com_margin": rep.com_margin}))
-        pat_i = classify({kk: float(v[i]) for kk, v in arrays.items()})
-        results.append(ForwardResult(pattern.case, pattern.subcase, sols, n_total[i], "analytic", pat_i))
+                                      "com_margin": rep.com_margin}, twins))
+        results.append(ForwardResult(pattern.case, pattern.subcase, sols, n_total[i], "analytic", patterns[i]))
     return results
