@@ -131,8 +131,8 @@ def loop_matrices(geom, A: np.ndarray, joints: tuple[int, int, int], feet: np.nd
     Returns:
         ``(circles, (G12, G23, G31))``: circles a list of (Q, U, V) per leg; G (..., 3, 3).
     """
-    circles = [loci.circle(geom, leg, A[..., leg - 1, :], joints[leg - 1]) for leg in (1, 2, 3)]
-    Q, U, V = (np.stack([c[k] for c in circles], axis=-2) for k in range(3))    # (..., 3 legs, 3)
+    Q, U, V = loci.circles(geom, A, joints)                                   # (..., 3 legs, 3)
+    circles = [(Q[..., k, :], U[..., k, :], V[..., k, :]) for k in range(3)]
     nxt = [1, 2, 0]
     d = np.linalg.norm(feet[..., nxt, :] - feet, axis=-1)                      # d_12, d_23, d_31
     # the three loops (i, i+1) in one batched call of eq 15

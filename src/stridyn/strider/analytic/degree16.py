@@ -162,7 +162,7 @@ def relative_loop_residuals(G12, G23, G31, theta: np.ndarray) -> np.ndarray:
     G = np.stack([G12, G23, G31], axis=-3)[..., None, :, :, :]             # (..., 1, 3 eqs, 3, 3)
     aG = np.abs(G)
     c, s = np.cos(theta), np.sin(theta)
-    cn, sn = c[..., _NEXT, None], s[..., _NEXT, None]
+    cn, sn = c.take(_NEXT_I, -1)[..., None], s.take(_NEXT_I, -1)[..., None]
     Gb = G[..., 0] + G[..., 1] * cn + G[..., 2] * sn                      # G_e b(θ_(e+1))
     num = np.abs(Gb[..., 0] + c * Gb[..., 1] + s * Gb[..., 2])
     ac, as_, acn, asn = np.abs(c), np.abs(s), np.abs(cn), np.abs(sn)
@@ -222,6 +222,7 @@ def loop_residuals(G12, G23, G31, theta: np.ndarray) -> np.ndarray:
 
 _NEXT = [1, 2, 0]
 _NEXT2 = [2, 0, 1]
+_NEXT_I, _NEXT2_I = np.array(_NEXT), np.array(_NEXT2)      # for ndarray.take (far cheaper than list indexing)
 
 
 def _solve_cyclic(a: np.ndarray, b: np.ndarray, F: np.ndarray) -> np.ndarray:
@@ -231,8 +232,8 @@ def _solve_cyclic(a: np.ndarray, b: np.ndarray, F: np.ndarray) -> np.ndarray:
     ``det = a0 a1 a2 + b0 b1 b2`` and ``x_e = (F_e a_(e+1) a_(e+2) - b_e (F_(e+1) a_(e+2) - b_(e+1) F_(e+2)))
     / det``; a singular Jacobian gives a non-finite x (the caller does not take that step).
     """
-    a1, a2, b1 = a[..., _NEXT], a[..., _NEXT2], b[..., _NEXT]
-    F1, F2 = F[..., _NEXT], F[..., _NEXT2]
+    a1, a2, b1 = a.take(_NEXT_I, -1), a.take(_NEXT2_I, -1), b.take(_NEXT_I, -1)
+    F1, F2 = F.take(_NEXT_I, -1), F.take(_NEXT2_I, -1)
     det = a[..., 0] * a[..., 1] * a[..., 2] + b[..., 0] * b[..., 1] * b[..., 2]
     return (F * a1 * a2 - b * (F1 * a2 - b1 * F2)) / det[..., None]     # non-finite if singular
 
@@ -256,7 +257,7 @@ def newton(G12, G23, G31, theta: np.ndarray, iterations: int = 3, max_move=np.in
     with np.errstate(all="ignore"):
         for it in range(iterations + 1):
             c, s = np.cos(theta), np.sin(theta)
-            cn, sn = c[..., _NEXT, None], s[..., _NEXT, None]
+            cn, sn = c.take(_NEXT_I, -1)[..., None], s.take(_NEXT_I, -1)[..., None]
             Gb = G0 + G1 * cn + G2 * sn                                      # G_e b(θ_(e+1)), (..., k, 3, 3)
             F = Gb[..., 0] + c * Gb[..., 1] + s * Gb[..., 2]
             best, best_res = keep_best(theta, F, best, best_res)

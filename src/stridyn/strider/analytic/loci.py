@@ -41,6 +41,26 @@ def circle(geom: kin.StriderGeometry, leg: int, angles, joint: int) -> tuple[np.
     return c[..., 0, :], c[..., 1, :], c[..., 2, :]
 
 
+
+def circles(geom: kin.StriderGeometry, angles, joints: tuple[int, int, int]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`circle` of all three legs in one batched forward-kinematics call (the 2-2-2 case).
+
+    Args:
+        geom: the geometry.
+        angles: (..., 3, 3) rows legs 1-3, columns Θ2, Θ3, Θ4 [rad]; the unsensed entries are ignored.
+        joints: the unsensed joint (2, 3 or 4) of legs 1, 2, 3.
+
+    Returns:
+        ``(Q, U, V)``, each (..., 3 legs, 3) in the body frame [m]: foot of leg i = Q_i + U_i cos Θ + V_i sin Θ.
+    """
+    angles = np.asarray(angles, dtype=float)
+    grid = np.repeat(angles[..., None, :, :], SAMPLE_ANGLES.size, axis=-3)       # (..., samples, legs, 3)
+    for leg, joint in enumerate(joints):
+        grid[..., leg, joint - 2] = SAMPLE_ANGLES
+    f = kin.all_leg_frames(geom, grid)[..., 3, :3, 3]                             # (..., samples, legs, 3)
+    c = np.einsum("bk,...klx->...blx", D_FIT, f)
+    return c[..., 0, :, :], c[..., 1, :, :], c[..., 2, :, :]
+
 def surface_samples(geom: kin.StriderGeometry, leg: int, angles, joints: tuple[int, int]) -> np.ndarray:
     """Foot of ``leg`` on the 3×3 grid of sample angles of its two unsensed ``joints`` (a < b).
 
