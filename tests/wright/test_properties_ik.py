@@ -14,6 +14,7 @@ angles = st.floats(-np.pi, np.pi, allow_nan=False)
 
 @given(seed=st.integers(0, 2**32 - 1), q=st.tuples(angles, angles, angles, angles))
 @example(seed=535064, q=(0.0, 0.0, 6.103515625e-05, 0.0))  # a branch 1.09e-9 m outside the workspace
+@example(seed=1, q=(1.0, 1e-09, 0.0, 0.0))  # foot 1e-9 m off the shoulder axis: q1 still from atan2
 def test_ik_of_fk_reaches_the_target_on_every_reachable_branch(seed, q):
     params = LegParameters.random(np.random.default_rng(seed))
     q = np.array(q)

@@ -324,7 +324,9 @@ def _solve_corrected(p: LegParameters, X, phi):
     phi = phi[..., None, None]
     on_axis = np.hypot(X1, X2) <= REACH_TOL * max(1.0, float(p.L.sum()))
     # axes (..., reach, knee) broadcast over the 2 x 2 branches, in the order of BRANCHES
-    q1 = np.where(on_axis, 0.0, q1_corrected(X1, X2)) + np.array([0.0, np.pi])[:, None]
+    # atan2 stays accurate however close the foot is to the shoulder axis (its error in position is
+    # ~eps, not ~the distance to the axis), so q1 is not replaced by 0 there: on_axis only flags it
+    q1 = q1_corrected(X1, X2) + np.array([0.0, np.pi])[:, None]
     rho1 = rho1_line(p.L, X3, phi)
     rho2 = rho2_corrected(p.L, q1, X1, X2, phi)
     q3, gap = _knee(p, rho1, rho2, np.array([1.0, -1.0]))
