@@ -115,3 +115,27 @@ def test_batch_gives_the_per_pose_solutions_in_every_class(robot, name, verify):
             n_twins += len(s.twins)
     if name.endswith(("sphere", "plane")):
         assert n_twins > 0          # intersecting / parallel unsensed pairs have twins: the test sees them
+
+
+def test_batch_noisy_redundant_sensing_with_a_residual_tolerance(robot):
+    """Noisy 3-3-2 (1e-4 rad): ``residual_tol`` reaches the batch's analytic solve too. With Pinocchio
+    verification the batch returns the per-pose least-squares poses exactly; the kinematic path (no
+    Gauss-Newton on the tripod constraints) a Kabsch fit within the noise of them; nothing at the
+    strict default."""
+    rng = np.random.default_rng(3)
+    stances = _stances(robot, 4, 3)
+    uns = ALL_PATTERNS["3-3-2"]
+    noisy = [(p, f, th + rng.normal(0, 1e-4, (3, 3))) for p, f, th in stances]
+    sensed = _batch_input(noisy, uns)
+    feet = np.array([f for _, f, _ in stances])
+    assert all(r.solutions == [] for r in forward_displacement_batch(robot, sensed, feet))
+    pin_out = forward_displacement_batch(robot, sensed, feet, verify="pinocchio", residual_tol=1e-3)
+    kin_out = forward_displacement_batch(robot, sensed, feet, residual_tol=1e-3)
+    for i, (pose, f, _) in enumerate(stances):
+        ref = forward_displacement(robot, {k: v[i] for k, v in sensed.items()}, f, method="analytic",
+                                   residual_tol=1e-3).solutions
+        assert len(ref) == len(pin_out[i].solutions) == len(kin_out[i].solutions) >= 1
+        for a, b, r in zip(pin_out[i].solutions, kin_out[i].solutions, ref):
+            assert a.pose.distance(r.pose) < 1e-9 and abs(a.residual - r.residual) < 1e-12
+            assert b.pose.distance(r.pose) < 1e-3 and b.residual <= 1e-3
+        assert min(s.pose.distance(pose) for s in ref) < 2e-3
