@@ -12,6 +12,8 @@ three original equations, and the real ones (|z| = 1) are polished again as real
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
 from stridyn.strider.analytic.trig import basis, keep_best, quadratic_roots, to_exp
@@ -20,15 +22,26 @@ N_EVAL = 32
 _W = np.exp(2j * np.pi * np.arange(N_EVAL) / N_EVAL)
 
 
+@functools.lru_cache(maxsize=16)
+def _pmul2_scatter(m1: int, n1: int, m2: int, n2: int) -> np.ndarray:
+    """0/1 matrix (m1 n1 m2 n2, (m1+m2-1)(n1+n2-1)) sending each product a_ij b_kl to power (i+k, j+l)."""
+    T = np.zeros((m1, n1, m2, n2, m1 + m2 - 1, n1 + n2 - 1))
+    for i, j, k, l in np.ndindex(m1, n1, m2, n2):
+        T[i, j, k, l, i + k, j + l] = 1.0
+    T = T.reshape(m1 * n1 * m2 * n2, -1)
+    T.flags.writeable = False
+    return T
+
+
 def _pmul2(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Product of bivariate polynomials (..., m1, n1) × (..., m2, n2) (ascending powers)."""
+    """Product of bivariate polynomials (..., m1, n1) × (..., m2, n2) (ascending powers): all products
+    of coefficients, summed into their powers by one matrix product."""
     m1, n1 = a.shape[-2:]
     m2, n2 = b.shape[-2:]
-    out = np.zeros(np.broadcast_shapes(a.shape[:-2], b.shape[:-2]) + (m1 + m2 - 1, n1 + n2 - 1), dtype=complex)
-    for i in range(m1):
-        for j in range(n1):
-            out[..., i:i + m2, j:j + n2] += a[..., i:i + 1, j:j + 1] * b
-    return out
+    prod = a[..., :, :, None, None] * b[..., None, None, :, :]
+    # einsum, not @: a BLAS product here would wake OpenBLAS's threads, which then spin in every batch
+    out = np.einsum("...k,kp->...p", prod.reshape(prod.shape[:-4] + (-1,)), _pmul2_scatter(m1, n1, m2, n2))
+    return out.reshape(out.shape[:-1] + (m1 + m2 - 1, n1 + n2 - 1))
 
 
 def _outer(x: np.ndarray, y: np.ndarray) -> np.ndarray:
