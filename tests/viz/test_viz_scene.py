@@ -177,7 +177,7 @@ def test_bad_configuration_rejected():
 def test_simulation_replayed_at_its_own_times():
     """A simulate() result becomes one frame per 1/fps s; frame 0 is q0, the last the final state."""
     from stridyn.wright import LegParameters
-    from stridyn.wright.simulate import simulate
+    from stridyn.wright.simulation import simulate
 
     params = LegParameters.example()
     q0 = np.array([0.3, 0.8, -1.2, 0.4])

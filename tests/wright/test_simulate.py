@@ -8,7 +8,7 @@ import pinocchio as pin
 import pytest
 
 from stridyn.errors import InputError, UnknownOptionError
-from stridyn.wright.simulate import METHODS, _Aba, simulate, total_energy
+from stridyn.wright.simulation import METHODS, _Aba, simulate, total_energy
 from stridyn.wright.model import base_state, wright_model
 from stridyn.wright.params import BaseMotion, LegParameters
 

@@ -126,7 +126,7 @@ def _simulate_wright(scene, seconds: float) -> str:
     from stridyn._validation import as_positive
     from stridyn.viz import scenes
     from stridyn.wright import LegParameters
-    from stridyn.wright.simulate import simulate
+    from stridyn.wright.simulation import simulate
 
     seconds = as_positive(seconds, "--simulate")
     params = LegParameters.example()

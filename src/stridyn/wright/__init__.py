@@ -8,7 +8,7 @@ from stridyn.wright.model import wright_model
 from stridyn.wright.kinematics import (IKSolutions, SingularityWarning, foot_angle, foot_jacobian, foot_orientation,
                                        foot_position, inverse_kinematics, inverse_kinematics_all)
 from stridyn.wright.ik_errata import ik_errata_records
-from stridyn.wright.simulate import SimulationResult, simulate, total_energy
+from stridyn.wright.simulation import SimulationResult, simulate, total_energy
 
 __all__ = ["BaseMotion", "LegParameters", "LegEquations", "eom", "reference_eom", "wright_model",
            "IKSolutions", "SingularityWarning", "foot_angle", "foot_jacobian", "foot_orientation", "foot_position",
