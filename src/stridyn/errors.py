@@ -65,3 +65,7 @@ class SolverError(StridynError):
 
 class UnknownOptionError(InputError):
     """An option (``form=``, ``method=``, ``elbow=``, ...) has a value that is not accepted."""
+
+
+class ServerError(StridynError):
+    """The meshcat server could not start (address not available, port in use) or died."""

@@ -19,16 +19,12 @@ import tempfile
 import threading
 import time
 
-from stridyn.errors import InputError, StridynError
+from stridyn.errors import InputError, ServerError
 
 #: Address the web server binds to unless the user passes another one explicitly.
 DEFAULT_HOST = "127.0.0.1"
 _ZMQ_HOST = "127.0.0.1"
 _START_TIMEOUT = 30.0  # [s] a cold Python start on a busy 2-core machine
-
-
-class ServerError(StridynError):
-    """The meshcat server could not start (address not available, port in use) or died."""
 
 
 def _drain(stream) -> None:
