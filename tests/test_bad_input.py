@@ -50,5 +50,6 @@ def test_cli_bad_input(case: CliCase):
     assert proc.returncode == 2, proc.stderr
     lines = [ln for ln in proc.stderr.splitlines() if ln.strip()]
     assert "Traceback" not in proc.stderr
-    assert case.fragment in proc.stderr, proc.stderr
-    assert len(lines) <= 2, proc.stderr  # argparse prints usage + one error line; ours one line
+    # one error line naming the value (argparse puts its usage lines before it; our errors print only it)
+    assert lines[-1].startswith("stridyn") and case.fragment in lines[-1], proc.stderr
+    assert all(ln.startswith(("usage:", " ")) for ln in lines[:-1]), proc.stderr

@@ -18,12 +18,24 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pinocchio as pin
 
 from stridyn.errors import DescriptionError, UnknownRobotError, XacroArgumentError
 
 #: Bundled robots: short name -> Xacro file name under ``robots/urdf/``.
 BUNDLED = {"wright": "wright_leg.urdf.xacro", "strider": "strider.urdf.xacro"}
+
+#: Xacro arguments of the bundled robots that are lengths, masses or moments: they must be > 0, or
+#: >= 0 where the paper itself uses 0 (STriDER's hip link L1). A negative one would still expand to a
+#: URDF (a mirrored link, a negative mass) that Pinocchio accepts without complaint.
+POSITIVE_ARGS = {
+    "wright_leg.urdf.xacro": {"L1", "L2", "L3", "L4", "m1", "m2", "m3", "m4", "body_mass", "body_length",
+                              "body_width", "body_height"} | {f"I{i}_{a}" for i in range(1, 5) for a in ("11", "22", "33")},
+    "strider.urdf.xacro": {"L0", "L2", "L3", "L4", "m_body", "m_pelvis", "m_thigh", "m_shank", "body_radius",
+                           "body_height", "link_radius"},
+}
+NONNEGATIVE_ARGS = {"wright_leg.urdf.xacro": {"k"}, "strider.urdf.xacro": {"L1"}}
 
 #: example-robot-data robots: name -> (description folder, URDF path inside it).
 EXAMPLE_ROBOTS = {
@@ -117,6 +129,10 @@ def _check_overrides(path: Path, overrides: Mapping[str, Any]) -> dict[str, str]
                 raise XacroArgumentError(f"xacro argument {key}={text!r} must be a number (default {default})", value)
             if not math.isfinite(float(text)):
                 raise XacroArgumentError(f"xacro argument {key}={text!r} must be finite", value)
+            if key in POSITIVE_ARGS.get(path.name, ()) and float(text) <= 0:
+                raise XacroArgumentError(f"xacro argument {key}={text} must be > 0 (a length, mass or moment)", value)
+            if key in NONNEGATIVE_ARGS.get(path.name, ()) and float(text) < 0:
+                raise XacroArgumentError(f"xacro argument {key}={text} must be >= 0", value)
         mappings[key] = text
     return mappings
 
@@ -211,7 +227,27 @@ def build_models(urdf: str, *, free_flyer: bool = True, package_dirs: list[str] 
         collision = pin.buildGeomFromUrdfString(model, urdf, pin.GeometryType.COLLISION, package_dirs=dirs)
     except Exception as exc:  # noqa: BLE001 - Pinocchio raises plain RuntimeError/ValueError
         raise DescriptionError(f"Pinocchio cannot build {name!r} from its URDF: {exc}", name) from exc
+    _check_inertias(model, name)
     return model, visual, collision
+
+
+def _check_inertias(model: pin.Model, name: str) -> None:
+    """Reject non-physical bodies, which Pinocchio's URDF parser accepts: a negative or non-finite mass,
+    or a rotational inertia that is not positive semi-definite or violates the triangle inequality."""
+    for jid in range(1, model.njoints):
+        inertia = model.inertias[jid]
+        mass, moments = inertia.mass, np.linalg.eigvalsh(inertia.inertia)
+        tol = 1e-9 * max(1.0, float(np.abs(moments).max()))
+        bad = None
+        if not (np.isfinite(mass) and np.isfinite(moments).all()):
+            bad = "is not finite"
+        elif mass < 0:
+            bad = f"has negative mass {mass!r} kg"
+        elif moments.min() < -tol or 2 * moments.max() > moments.sum() + tol:
+            bad = f"has non-physical principal moments {moments.tolist()} kg m^2"
+        if bad:
+            raise DescriptionError(f"robot {name!r}: the body moved by joint {model.names[jid]!r} {bad}",
+                                   model.names[jid])
 
 
 def load(name_or_path: str | Path, overrides: Mapping[str, Any] | None = None, *,
