@@ -54,7 +54,6 @@ class Strider:
                     raise XacroArgumentError(f"xacro argument {name}={value!r} must be a number", value) from None
                 if not x > 0 or not np.isfinite(x):
                     raise ParameterError(f"{name} must be a finite number > 0, got {value!r}", value)
-        self.description = descriptions.load("strider", overrides)
         declared = descriptions.xacro_arguments("strider")
         values = {}
         for name in GEOMETRY_ARGS:
@@ -63,7 +62,8 @@ class Strider:
                 values[name] = float(text)
             except (TypeError, ValueError):
                 raise XacroArgumentError(f"xacro argument {name}={text!r} must be a number", text) from None
-        self.geometry = StriderGeometry(**values)
+        self.geometry = StriderGeometry(**values)  # lengths checked here first: ParameterError names them
+        self.description = descriptions.load("strider", overrides)
         self.model: pin.Model = self.description.model
         self.data: pin.Data = self.model.createData()
         self.foot_frame_ids = tuple(self.model.getFrameId(f"leg{leg}_foot") for leg in LEGS)
