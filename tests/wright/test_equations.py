@@ -11,11 +11,6 @@ from stridyn.wright.model import base_state, wright_model
 FIELDS = ("H", "B", "products", "coriolis", "G", "gravity_direction", "gravity", "A", "d", "spring")
 
 
-def _random_base(rng):
-    return BaseMotion(euler=rng.uniform(-np.pi, np.pi, 3), omega=rng.normal(0, 1.5, 3),
-                      alpha=rng.normal(0, 3, 3), accel=rng.normal(0, 5, 3))
-
-
 def _assert_close(a, b, what):
     for f in FIELDS:
         x, y = getattr(a, f), getattr(b, f)
@@ -31,7 +26,7 @@ def test_corrected_equals_pinocchio(moving):
     for _ in range(125):
         params = LegParameters.random(rng)
         q, qd = rng.uniform(-np.pi, np.pi, (4, 4)), rng.uniform(-4, 4, (4, 4))
-        base = _random_base(rng) if moving else None
+        base = BaseMotion.random(rng) if moving else None
         _assert_close(eom(params, q, qd, base), reference_eom(params, q, qd, base), "corrected vs pinocchio")
 
 
@@ -49,7 +44,7 @@ def test_tilted_body_at_rest_changes_only_gravity():
 
 def test_batch_axes_match_single_calls():
     rng = np.random.default_rng(7)
-    params, base = LegParameters.random(rng), _random_base(rng)
+    params, base = LegParameters.random(rng), BaseMotion.random(rng)
     q, qd = rng.uniform(-3, 3, (2, 3, 4)), rng.uniform(-3, 3, (2, 3, 4))
     batch = eom(params, q, qd, base)
     assert batch.H.shape == (2, 3, 4, 4) and batch.B.shape == (2, 3, 4, 10) and batch.A.shape == (2, 3, 4, 3)
@@ -84,7 +79,7 @@ def test_residual_vanishes_on_pinocchio_dynamics():
         params = LegParameters.random(rng)
         wm = wright_model(params)
         model, data = wm.model, wm.model.createData()
-        base = _random_base(rng)
+        base = BaseMotion.random(rng)
         q, qd, qdd = rng.uniform(-3, 3, 4), rng.uniform(-3, 3, 4), rng.uniform(-5, 5, 4)
         F_G = rng.normal(0, 20, 3)  # foot-frame components
         q_base, v_base, a_base = base_state(wm, base)

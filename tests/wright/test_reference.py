@@ -131,8 +131,7 @@ def test_free_flyer_acceleration_convention():
     params = LegParameters.random(rng)
     wm = wright_model(params)
     model, data = wm.model, wm.model.createData()
-    base = BaseMotion(euler=rng.normal(size=3), omega=rng.normal(size=3), alpha=rng.normal(size=3),
-                      accel=rng.normal(size=3))
+    base = BaseMotion.random(rng)
     q_base, v_base, a_base = base_state(wm, base)
     q, qd = rng.uniform(-3, 3, 4), rng.uniform(-3, 3, 4)
     qf = np.r_[q_base, q]

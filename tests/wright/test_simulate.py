@@ -20,11 +20,6 @@ def _soft_leg(rng):
     return dataclasses.replace(LegParameters.random(rng), k=float(rng.uniform(2, 6)))
 
 
-def _random_base(rng):
-    return BaseMotion(euler=rng.normal(size=3), omega=rng.normal(size=3), alpha=rng.normal(size=3),
-                      accel=rng.normal(size=3) * 3)
-
-
 def test_aba_acceleration_equals_crba_rnea_split():
     """Leg accelerations with a prescribed body acceleration: M_ll qdd = tau - RNEA(q, v, [a_b, 0], f_ext)."""
     rng = np.random.default_rng(0)
@@ -32,7 +27,7 @@ def test_aba_acceleration_equals_crba_rnea_split():
         params = LegParameters.random(rng)
         wm = wright_model(params)
         model, data = wm.model, wm.model.createData()
-        base = _random_base(rng)
+        base = BaseMotion.random(rng)
         q, qd, tau, F = rng.normal(size=4), rng.normal(size=4), rng.normal(size=3), rng.normal(size=3)
         qb, vb, ab = base_state(wm, base)
         qf, vf = np.concatenate([qb, q]), np.concatenate([vb, qd])
@@ -56,7 +51,7 @@ def test_closed_form_and_aba_trajectories_agree_with_a_moving_body():
     rng = np.random.default_rng(1)
     params = _soft_leg(rng)
     q0, qd0 = rng.uniform(-1, 1, 4), rng.uniform(-1, 1, 4)
-    b0 = _random_base(rng)
+    b0 = BaseMotion.random(rng)
 
     def base(t):  # the body rolls and heaves
         return BaseMotion(euler=b0.euler + 0.2 * np.sin(t), omega=b0.omega * np.cos(t), alpha=-b0.omega * np.sin(t),

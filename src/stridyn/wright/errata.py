@@ -50,8 +50,7 @@ def _samples(n_samples: int, seed: int):
         params = LegParameters.random(rng)
         q = rng.uniform(-np.pi, np.pi, (_CONFIGS_PER_SET, 4))
         qd = rng.uniform(-3.0, 3.0, (_CONFIGS_PER_SET, 4))
-        base = BaseMotion(euler=rng.uniform(-np.pi, np.pi, 3), omega=rng.normal(0, 1.0, 3),
-                          alpha=rng.normal(0, 2.0, 3), accel=rng.normal(0, 3.0, 3))
+        base = BaseMotion.random(rng)
         yield params, q, qd, base
 
 

@@ -153,6 +153,13 @@ class BaseMotion:
             object.__setattr__(self, name, val)
 
     @classmethod
+    def random(cls, rng: np.random.Generator) -> BaseMotion:
+        """A random body motion (for tests and errata sampling): Euler angles uniform in [-pi, pi) [rad],
+        omega ~ N(0, 1) [rad/s], alpha ~ N(0, 2) [rad/s^2], accel ~ N(0, 3) [m/s^2], body components."""
+        return cls(euler=rng.uniform(-np.pi, np.pi, 3), omega=rng.normal(0, 1.0, 3),
+                   alpha=rng.normal(0, 2.0, 3), accel=rng.normal(0, 3.0, 3))
+
+    @classmethod
     def resolve(cls, base: BaseMotion | None) -> BaseMotion:
         """``base`` itself, or a body at rest and level for ``None``."""
         if base is None:
