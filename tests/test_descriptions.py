@@ -83,3 +83,26 @@ def test_cli_urdf_override_changes_text(name, capsys):
     doubled = capsys.readouterr().out
     assert main(["urdf", name]) == 0
     assert doubled != capsys.readouterr().out
+
+
+@pytest.mark.parametrize("name", ["talos", "ur5", "panda", "bolt"])
+def test_load_accepts_any_example_robot_data_name(name):
+    """stridyn.load takes every robot example-robot-data ships, not an allow-list; the joint count is
+    yourdfpy's independent parse of the same file."""
+    robot = descriptions.load(name)
+    moving = [j for j in robot.yourdfpy().robot.joints if j.type in ("revolute", "continuous", "prismatic")]
+    assert robot.model.nq == 7 + len(moving)
+    assert name in descriptions.example_robots() and name in descriptions.robot_names()
+
+
+def test_example_catalogue_covers_every_shipped_urdf():
+    """Each URDF file under example-robot-data's robots/ folder is reachable by at least one name."""
+    robots = descriptions.example_robot_data_share() / "example-robot-data" / "robots"
+    reachable = {descriptions._example_catalogue()[n].resolve() for n in descriptions.example_robots()}
+    shipped = {p.resolve() for p in robots.glob("*/*/*.urdf")}
+    assert shipped and shipped <= reachable
+
+
+def test_load_passes_a_loaded_description_through():
+    robot = descriptions.load("wright")
+    assert descriptions.load(robot) is robot

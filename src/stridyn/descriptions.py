@@ -37,17 +37,32 @@ POSITIVE_ARGS = {
 }
 NONNEGATIVE_ARGS = {"wright_leg.urdf.xacro": {"k"}, "strider.urdf.xacro": {"L1"}}
 
-#: example-robot-data robots: name -> (description folder, URDF path inside it).
-EXAMPLE_ROBOTS = {
+#: example-robot-data robots whose short name is not derivable from the file layout (several URDFs in one
+#: folder, or a name the community uses): name -> (description folder, URDF path inside it). Every other
+#: URDF the package ships is found by :func:`example_robots` under its file stem.
+EXAMPLE_ALIASES = {
     "solo12": ("solo_description", "robots/solo12.urdf"),
     "solo": ("solo_description", "robots/solo.urdf"),
     "anymal": ("anymal_b_simple_description", "robots/anymal.urdf"),
     "anymal_c": ("anymal_c_simple_description", "urdf/anymal.urdf"),
+    "anymal_kinova": ("anymal_b_simple_description", "robots/anymal-kinova.urdf"),
     "go1": ("go1_description", "urdf/go1.urdf"),
     "go2": ("go2_description", "urdf/go2.urdf"),
     "a1": ("a1_description", "urdf/a1.urdf"),
     "hyq": ("hyq_description", "robots/hyq_no_sensors.urdf"),
+    "talos": ("talos_data", "robots/talos_reduced.urdf"),
+    "talos_full": ("talos_data", "robots/talos_full_v2.urdf"),
+    "ur3": ("ur_description", "urdf/ur3_robot.urdf"),
+    "ur5": ("ur_description", "urdf/ur5_robot.urdf"),
+    "ur10": ("ur_description", "urdf/ur10_robot.urdf"),
+    "g1": ("g1_description", "urdf/g1_29dof_rev_1_0.urdf"),
+    "tiago": ("tiago_description", "robots/tiago.urdf"),
+    "icub": ("icub_description", "robots/icub_reduced.urdf"),
+    "romeo": ("romeo_description", "urdf/romeo.urdf"),
+    "double_pendulum": ("double_pendulum_description", "urdf/double_pendulum.urdf"),
 }
+#: Kept for callers of the first release: the curated names (every name of :func:`example_robots` loads).
+EXAMPLE_ROBOTS = EXAMPLE_ALIASES
 
 
 def urdf_dir() -> Path:
@@ -72,7 +87,8 @@ def _resolve(name_or_path: str | Path) -> Path:
     if isinstance(name_or_path, str) and path.suffix == "" and not path.exists():
         raise UnknownRobotError(
             f"unknown robot {name_or_path!r}: bundled robots are {', '.join(BUNDLED)}; "
-            f"example-robot-data robots are {', '.join(EXAMPLE_ROBOTS)}", name_or_path)
+            f"example-robot-data robots include {', '.join(EXAMPLE_ALIASES)} "
+            f"(all {len(_example_catalogue())}: stridyn.descriptions.example_robots())", name_or_path)
     if not path.is_file():
         raise DescriptionError(f"robot description file not found: {str(path)!r}", str(path))
     return path
@@ -250,31 +266,53 @@ def _check_inertias(model: pin.Model, name: str) -> None:
                                    model.names[jid])
 
 
-def load(name_or_path: str | Path, overrides: Mapping[str, Any] | None = None, *,
+def load(source: str | Path | RobotDescription, overrides: Mapping[str, Any] | None = None, *,
          free_flyer: bool = True) -> RobotDescription:
-    """Load a bundled Xacro robot (or any Xacro/URDF file) into Pinocchio.
+    """Load a robot description into Pinocchio: a bundled Xacro robot, any robot example-robot-data
+    ships, or a Xacro/URDF file.
 
     Args:
-        name_or_path: ``"wright"``, ``"strider"``, or a path to a ``.xacro`` / ``.urdf`` file.
-        overrides: xacro argument values (see :func:`expand_xacro`).
+        source: ``"wright"``, ``"strider"``, an example-robot-data name (``"solo12"``, ``"talos"``,
+            ``"ur5"``, any of :func:`example_robots`), a path to a ``.xacro`` / ``.urdf`` file, or an
+            already loaded :class:`RobotDescription` (returned as it is).
+        overrides: xacro argument values (see :func:`expand_xacro`); Xacro sources only.
         free_flyer: root the model on a ``JointModelFreeFlyer`` (default) instead of fixing it.
 
     Returns:
         The :class:`RobotDescription`.
 
     Raises:
-        UnknownRobotError, DescriptionError, XacroArgumentError: as :func:`expand_xacro`.
+        UnknownRobotError: a name that is neither bundled, nor shipped by example-robot-data, nor a file.
+        DescriptionError, XacroArgumentError: as :func:`expand_xacro`.
     """
-    path = _resolve(name_or_path)
+    if isinstance(source, RobotDescription):
+        if overrides:
+            raise XacroArgumentError(f"overrides {dict(overrides)} given with an already loaded robot "
+                                     f"{source.name!r}", overrides)
+        return source
+    if isinstance(source, str) and source not in BUNDLED and source in _example_catalogue():
+        if overrides:
+            raise XacroArgumentError(f"overrides {dict(overrides)} given for the example-robot-data URDF "
+                                     f"{source!r}", overrides)
+        return load_example_robot(source, free_flyer=free_flyer)
+    if not isinstance(source, (str, Path)):
+        raise DescriptionError(f"a robot source is a name, a path or a RobotDescription, got "
+                               f"{type(source).__name__}", source)
+    path = _resolve(source)
     if path.suffix == ".xacro":
         urdf = expand_xacro(path, overrides)
     else:
         if overrides:
             raise XacroArgumentError(f"overrides {dict(overrides)} given for a plain URDF {path.name}", overrides)
         urdf = path.read_text()
-    name = name_or_path if isinstance(name_or_path, str) and name_or_path in BUNDLED else path.name.split(".")[0]
+    name = source if isinstance(source, str) and source in BUNDLED else path.name.split(".")[0]
     model, visual, collision = build_models(urdf, free_flyer=free_flyer, package_dirs=[str(path.parent)], name=name)
     return RobotDescription(name, urdf, model, visual, collision, [str(path.parent)], dict(overrides or {}))
+
+
+def robot_names() -> tuple[str, ...]:
+    """Every name :func:`load` accepts besides a path: the bundled robots, then example-robot-data's."""
+    return (*BUNDLED, *example_robots())
 
 
 def example_robot_data_share() -> Path:
@@ -290,23 +328,65 @@ def example_robot_data_share() -> Path:
     raise DescriptionError("example-robot-data is not installed (pip install example-robot-data)", candidates)
 
 
+@functools.lru_cache(maxsize=1)
+def _example_catalogue() -> dict[str, Path]:
+    """Name -> URDF file of every robot the installed example-robot-data ships: the curated
+    :data:`EXAMPLE_ALIASES`, then each URDF under its file stem (``ur5_gripper``, ``talos_full_v2``), and
+    the description folder's own name (``panda`` for ``panda_description``) where that folder holds one
+    URDF or one named like it. A file whose stem names another file is ``folder/stem``
+    (``ur/ur3``, ``anymal_c_simple/anymal``)."""
+    try:
+        robots = example_robot_data_share() / "example-robot-data" / "robots"
+    except DescriptionError:
+        return {}
+    out = {name: robots / folder / rel for name, (folder, rel) in EXAMPLE_ALIASES.items()}
+    files = sorted(robots.glob("*/*/*.urdf"))
+    stems: dict[str, list[Path]] = {}
+    for f in files:
+        stems.setdefault(f.stem, []).append(f)
+    for stem, paths in stems.items():
+        if len(paths) == 1:
+            out.setdefault(stem, paths[0])
+    for f in files:  # a file whose stem is taken (by an alias or a twin): folder-qualified, "ur/ur3"
+        if out.get(f.stem) != f:
+            folder = f.parents[1].name.removesuffix("_description").removesuffix("_data")
+            out.setdefault(f"{folder}/{f.stem}", f)
+    for folder in sorted(p for p in robots.iterdir() if p.is_dir()):
+        short = folder.name.removesuffix("_description").removesuffix("_data")
+        inside = [f for f in files if f.parents[1] == folder]
+        named = [f for f in inside if f.stem == short]
+        pick = named[0] if named else (inside[0] if len(inside) == 1 else None)
+        if pick is not None:
+            out.setdefault(short, pick)
+    return out
+
+
+def example_robots() -> tuple[str, ...]:
+    """Names of every robot the installed example-robot-data ships (see :func:`load_example_robot`)."""
+    return tuple(_example_catalogue())
+
+
 def load_example_robot(name: str, *, free_flyer: bool = True) -> RobotDescription:
     """Load a robot shipped by the ``example-robot-data`` package, without ROS.
 
     Args:
-        name: one of :data:`EXAMPLE_ROBOTS` (``"solo12"``, ``"anymal"``, ``"go2"``, ...).
+        name: any of :func:`example_robots`: a curated short name (``"solo12"``, ``"anymal"``,
+            ``"talos"``, ``"ur5"``, see :data:`EXAMPLE_ALIASES`), a URDF file stem
+            (``"talos_full_v2"``), a description folder's name (``"panda"``), or ``folder/stem``
+            where a stem alone would be ambiguous (``"ur/ur3"``).
         free_flyer: root the model on a free-flyer joint (default).
 
     Raises:
-        UnknownRobotError: ``name`` is not known.
+        UnknownRobotError: ``name`` is not shipped by the installed example-robot-data.
         DescriptionError: the package or the file is missing, or Pinocchio cannot parse it.
     """
-    if name not in EXAMPLE_ROBOTS:
-        raise UnknownRobotError(f"unknown example-robot-data robot {name!r}; known: {', '.join(EXAMPLE_ROBOTS)}",
-                                name)
+    catalogue = _example_catalogue()
+    if name not in catalogue:
+        share = example_robot_data_share()  # raises when the package is missing
+        raise UnknownRobotError(f"unknown example-robot-data robot {name!r}; known: {', '.join(catalogue)} "
+                                f"(in {share})", name)
     share = example_robot_data_share()
-    folder, rel = EXAMPLE_ROBOTS[name]
-    path = share / "example-robot-data" / "robots" / folder / rel
+    path = catalogue[name]
     if not path.is_file():
         raise DescriptionError(f"example-robot-data has no file {str(path)!r} for robot {name!r}", str(path))
     urdf = path.read_text()

@@ -15,7 +15,7 @@ import sys
 from stridyn.errors import StridynError
 
 #: Sub-command modules, in the order ``stridyn --help`` lists them.
-COMMANDS = ("urdf", "errata", "reproduce", "view", "bench")
+COMMANDS = ("urdf", "errata", "reproduce", "view", "bench", "generate", "stance", "study")
 
 
 def build_parser() -> argparse.ArgumentParser:
