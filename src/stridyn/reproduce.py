@@ -28,6 +28,15 @@ FIGURES = {"errata": "errata_magnitude.png", "table6": "table6_postures.png",
            "roots": "table6_degree16_roots.png", "wright_ik": "wright_ik_branches.png"}
 #: HTML scenes written (inside the output folder).
 SCENES = {"table6": "table6_solutions.html", "table5": "strider_table5.html", "wright_ik": "wright_ik_path.html"}
+#: What the papers' results are for, each a step after the reproduction: name -> "module:function".
+#: The function is ``demo(out_dir: Path, figures_dir: Path, *, quick: bool) -> (dict, str)``: a
+#: JSON-ready report and the text printed for it.
+DEMO_STEPS = {
+    "equation generator": "stridyn.symbolic.demo:demo",
+    "tracked posture change": "stridyn.strider.tracker_demo:demo",
+    "wright control and design": "stridyn.wright.studies:demo",
+    "strider workspace": "stridyn.strider.workspace_demo:demo",
+}
 
 
 def jsonable(value: Any) -> Any:
@@ -129,6 +138,7 @@ def table6(robot) -> tuple[dict, list, list]:
 def errata_summary(paper: str, n_samples: int, seed: int = 0) -> tuple[dict, list]:
     """Errata of one paper (``"wright"`` or ``"strider"``): counts, worst error, every record."""
     import importlib
+    import importlib.util
 
     from stridyn.cli.errata import PAPERS
     from stridyn.errata import summary
@@ -222,6 +232,20 @@ def _posture_title(k: int, row: int | None, sol) -> str:
 
 # --- the run ------------------------------------------------------------------------------------------
 
+def _demo_steps() -> dict[str, Callable]:
+    """The :data:`DEMO_STEPS` functions, imported."""
+    import importlib
+    import importlib.util
+
+    out = {}
+    for name, target in DEMO_STEPS.items():
+        modname, _, func = target.partition(":")
+        if importlib.util.find_spec(modname) is None:  # FIXME(merge): every step must exist on main
+            continue
+        out[name] = getattr(importlib.import_module(modname), func)
+    return out
+
+
 def reproduce(out_dir: str | Path = "out", figures_dir: str | Path = "docs/figures", *, quick: bool = False,
               progress: bool = True, echo: Callable[[str], None] | None = print) -> dict:
     """Run every step; print each result as it comes (through ``echo``); return the report.
@@ -251,7 +275,8 @@ def reproduce(out_dir: str | Path = "out", figures_dir: str | Path = "docs/figur
     n_samples = ERRATA_SAMPLES["quick" if quick else "full"]
     report: dict[str, Any] = {"stridyn_version": __version__, "quick": quick, "errata_samples": n_samples,
                               "timings_s": {}}
-    steps = ["models", "table5", "table6", "errata wright", "errata strider", "figures", "scenes"]
+    demos = _demo_steps()
+    steps = ["models", "table5", "table6", "errata wright", "errata strider", "figures", "scenes", *demos]
     bar = tqdm(total=len(steps), desc="reproduce", unit="step", disable=not progress, leave=False)
     t_all = time.perf_counter()
 
@@ -314,6 +339,12 @@ def reproduce(out_dir: str | Path = "out", figures_dir: str | Path = "docs/figur
     html["wright_ik"] = scene.save_html(out_dir / SCENES["wright_ik"])
     report["scenes"] = html
     done("scenes", t0, "HTML scenes (open offline in a browser): " + ", ".join(str(p) for p in html.values()))
+
+    report["demos"] = {}
+    for name, fn in demos.items():
+        t0 = step(name)
+        report["demos"][name], text = fn(out_dir, figures_dir, quick=quick)
+        done(name, t0, text)
     bar.close()
 
     items = summary_items(jsonable(report))
