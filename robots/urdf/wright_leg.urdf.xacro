@@ -31,13 +31,13 @@
 
   <!-- Leg: link lengths L_i, CM positions x_Ci along e_i1, masses m_i (defaults: LegParameters.example()) -->
   <xacro:arg name="L1" default="0.08"/>
-  <xacro:arg name="L2" default="0.4"/>
-  <xacro:arg name="L3" default="0.4"/>
+  <xacro:arg name="L2" default="0.42"/>
+  <xacro:arg name="L3" default="0.36"/>
   <xacro:arg name="L4" default="0.12"/>
-  <xacro:arg name="xc1" default="0.04"/>
-  <xacro:arg name="xc2" default="0.18"/>
-  <xacro:arg name="xc3" default="0.17"/>
-  <xacro:arg name="xc4" default="0.06"/>
+  <xacro:arg name="xc1" default="0.035"/>
+  <xacro:arg name="xc2" default="0.19"/>
+  <xacro:arg name="xc3" default="0.16"/>
+  <xacro:arg name="xc4" default="0.05"/>
   <xacro:arg name="m1" default="0.6"/>
   <xacro:arg name="m2" default="1.6"/>
   <xacro:arg name="m3" default="1.2"/>
@@ -47,13 +47,13 @@
   <xacro:arg name="I1_22" default="0.0004450000000000001"/>
   <xacro:arg name="I1_33" default="0.0005"/>
   <xacro:arg name="I2_11" default="0.0005466666666666668"/>
-  <xacro:arg name="I2_22" default="0.021546666666666672"/>
-  <xacro:arg name="I2_33" default="0.02166666666666667"/>
+  <xacro:arg name="I2_22" default="0.02373333333333333"/>
+  <xacro:arg name="I2_33" default="0.023853333333333334"/>
   <xacro:arg name="I3_11" default="0.00025"/>
-  <xacro:arg name="I3_22" default="0.016090000000000004"/>
-  <xacro:arg name="I3_33" default="0.01616"/>
-  <xacro:arg name="I4_11" default="4.5e-05"/>
-  <xacro:arg name="I4_22" default="0.0003825"/>
+  <xacro:arg name="I3_22" default="0.013049999999999999"/>
+  <xacro:arg name="I3_33" default="0.013119999999999998"/>
+  <xacro:arg name="I4_11" default="3.8125e-05"/>
+  <xacro:arg name="I4_22" default="0.00037562500000000004"/>
   <xacro:arg name="I4_33" default="0.0003825"/>
   <!-- foot-spring stiffness [N m/rad] and shoulder position X0 relative to the body CM (e0 components) -->
   <xacro:arg name="k" default="40.0"/>

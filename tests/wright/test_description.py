@@ -97,7 +97,7 @@ def test_override_changes_the_pinocchio_model():
     base = descriptions.load("wright")
     longer = descriptions.load("wright", {"L2": 0.55})
     j3 = base.model.getJointId("q3")
-    assert base.model.jointPlacements[j3].translation[0] == pytest.approx(0.4)
+    assert base.model.jointPlacements[j3].translation[0] == pytest.approx(LegParameters.example().L[1])
     assert longer.model.jointPlacements[j3].translation[0] == pytest.approx(0.55)
     assert foot_spring_stiffness(descriptions.load("wright", {"k": 12.5}).urdf) == 12.5
     heavier = descriptions.load("wright", {"m3": 2.5})

@@ -44,10 +44,11 @@ TOL = 1e-9
 _CONFIGS_PER_SET = 4
 
 
-def _samples(n_samples: int, seed: int):
+def _samples(n_samples: int, seed: int, fixed: LegParameters | None = None):
     rng = np.random.default_rng(seed)
     for _ in range(n_samples):
-        params = LegParameters.random(rng)
+        drawn = LegParameters.random(rng)  # drawn either way: the configurations follow the same stream
+        params = drawn if fixed is None else fixed
         q = rng.uniform(-np.pi, np.pi, (_CONFIGS_PER_SET, 4))
         qd = rng.uniform(-3.0, 3.0, (_CONFIGS_PER_SET, 4))
         base = BaseMotion.random(rng)
@@ -69,7 +70,7 @@ def _text_vertical(params: LegParameters, q: np.ndarray, base: BaseMotion) -> np
 
 
 def errata(n_samples: int = 200, seed: int = 0, *, published: Mapping[str, str | None] | None = None,
-           include_ik: bool = True) -> list[ErrataRecord]:
+           include_ik: bool = True, params: LegParameters | None = None) -> list[ErrataRecord]:
     """One record per published entry of eqs 18-24, 25-39 (and eq 43 if available).
 
     Args:
@@ -78,10 +79,22 @@ def errata(n_samples: int = 200, seed: int = 0, *, published: Mapping[str, str |
         published: replace some published expressions (entry name -> expression) before comparing,
             e.g. to check that a planted typo is flagged; default: the paper's.
         include_ik: append the eq 43 records of ``stridyn.wright.ik_errata`` (if installed).
+        params: evaluate every sample on this leg instead of random ones (configurations and body
+            motions stay random): an entry that is wrong in general but right for ``params`` shows
+            a coincidence of those parameters (``LegParameters.example`` has none).
 
     Returns:
         list of :class:`~stridyn.errata.ErrataRecord`.
+
+    Raises:
+        InputError: an unknown entry in ``published``.
+        ParameterError: ``params`` is not a :class:`LegParameters`.
     """
+    if params is not None and not isinstance(params, LegParameters):
+        from stridyn.errors import ParameterError
+
+        raise ParameterError(f"params must be a LegParameters or None, got {type(params).__name__}: {params!r}",
+                             params)
     pub = eqs.published_entries()
     if published:
         unknown = set(published) - set(pub)
@@ -103,10 +116,10 @@ def errata(n_samples: int = 200, seed: int = 0, *, published: Mapping[str, str |
     unrepresented = 0.0  # Coriolis torque outside the paper's 7 products [N m]
     vertical_err = 0.0
     count = 0
-    for params, q, qd, base in _samples(n_samples, seed):
+    for leg, q, qd, base in _samples(n_samples, seed, params):
         count += q.shape[0]
-        ref = reference_eom(params, q, qd, base)
-        ns = eqs.symbols(params, q, base.euler)
+        ref = reference_eom(leg, q, qd, base)
+        ns = eqs.symbols(leg, q, base.euler)
         mats = {"H": ref.H, "B": ref.B, "G": ref.G, "A": ref.A, "gravity_direction": ref.gravity_direction}
         scale = {k: _nonzero(np.abs(v).reshape(len(q), -1).max(axis=1)) for k, v in mats.items()}
         for name in names:
@@ -120,13 +133,13 @@ def errata(n_samples: int = 200, seed: int = 0, *, published: Mapping[str, str |
                 if errs is err_pub:
                     rel_pub[name] = max(rel_pub[name], float((e / scale[head]).max()))
         d_scale = _nonzero(np.abs(ref.d).max(axis=1, keepdims=True))
-        e = np.abs(eqs.disturbance_published(params, q, qd, base) - ref.d)
+        e = np.abs(eqs.disturbance_published(leg, q, qd, base) - ref.d)
         d_err, d_rel = np.maximum(d_err, e.max(axis=0)), np.maximum(d_rel, (e / d_scale).max(axis=0))
-        d_cor = np.maximum(d_cor, np.abs(eqs.disturbance_corrected(params, q, qd, base) - ref.d).max(axis=0))
-        d_rest = np.maximum(d_rest, np.abs(eqs.disturbance_published(params, q, qd, BaseMotion())).max(axis=0))
+        d_cor = np.maximum(d_cor, np.abs(eqs.disturbance_corrected(leg, q, qd, base) - ref.d).max(axis=0))
+        d_rest = np.maximum(d_rest, np.abs(eqs.disturbance_published(leg, q, qd, BaseMotion())).max(axis=0))
         unrepresented = max(unrepresented, float(np.abs(np.einsum("nij,nj->ni", ref.B[:, :, 7:],
                                                                    ref.products[:, 7:])).max()))
-        vertical_err = max(vertical_err, float(np.abs(_text_vertical(params, q, base) - ns_vector(ns, pub)).max()))
+        vertical_err = max(vertical_err, float(np.abs(_text_vertical(leg, q, base) - ns_vector(ns, pub)).max()))
 
     records = []
     for entry in eqs.ENTRIES:
@@ -175,7 +188,7 @@ def errata(n_samples: int = 200, seed: int = 0, *, published: Mapping[str, str |
          "note": "max_abs_error = difference between eq 18's gravity-direction vector and the components gravity "
                  "would have if it were along E2; with E3 along gravity the vector agrees with Pinocchio"}))
     if include_ik:
-        records += _ik_records(n_samples, seed)
+        records += _ik_records(n_samples, seed, params)
     return records
 
 
@@ -195,12 +208,12 @@ def _pair(p: tuple[int, int]) -> str:
     return f"qd{j}^2" if j == k else f"qd{j} qd{k}"
 
 
-def _ik_records(n_samples: int, seed: int) -> list[ErrataRecord]:
+def _ik_records(n_samples: int, seed: int, params: LegParameters | None) -> list[ErrataRecord]:
     for mod in ("stridyn.wright.kinematics", "stridyn.wright.ik_errata"):
         try:
             fn = getattr(importlib.import_module(mod), "ik_errata_records", None)
         except ImportError:
             continue
         if fn is not None:
-            return list(fn(n_samples, seed))
+            return list(fn(n_samples, seed) if params is None else fn(n_samples, seed, params=params))
     return []

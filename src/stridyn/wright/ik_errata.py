@@ -73,14 +73,16 @@ def pinocchio_foot(params: LegParameters, q: np.ndarray) -> tuple[np.ndarray, np
     return X, R
 
 
-def _samples(n_samples: int, seed: int):
-    """Random legs (a few, each loaded once into Pinocchio) x random joint angles."""
+def _samples(n_samples: int, seed: int, params: LegParameters | None = None):
+    """Random legs (a few, each loaded once into Pinocchio; or ``params`` every time) x random joint
+    angles."""
     rng = np.random.default_rng(seed)
     n_sets = max(1, min(10, n_samples))
     per = -(-n_samples // n_sets)
     out = []
     for _ in range(n_sets):
-        p = LegParameters.random(rng)
+        drawn = LegParameters.random(rng)  # drawn either way: the angles follow the same stream
+        p = drawn if params is None else params
         q = rng.uniform(-np.pi, np.pi, (per, 4))
         X, R = pinocchio_foot(p, q)
         out.append((p, q, X, R))
@@ -102,7 +104,8 @@ def _record(entry: str, errors: np.ndarray, unit: str, tol: float, n: int, *, co
                         max_abs_error=err, evidence=ev)
 
 
-def ik_errata_records(n_samples: int = 200, seed: int = 0) -> list[ErrataRecord]:
+def ik_errata_records(n_samples: int = 200, seed: int = 0, *,
+                      params: LegParameters | None = None) -> list[ErrataRecord]:
     """One errata record per line of eqs 42-43, plus one for the published eq 43 as a whole.
 
     Each printed line is evaluated on the true values (random legs ``LegParameters.random`` and joint
@@ -115,6 +118,8 @@ def ik_errata_records(n_samples: int = 200, seed: int = 0) -> list[ErrataRecord]
     Args:
         n_samples: number of (leg, configuration) samples (spread over up to 10 random legs).
         seed: random seed.
+        params: evaluate every sample on this leg instead of random ones (the joint angles stay
+            random); see :func:`stridyn.wright.errata.errata`.
 
     Returns:
         Records with entries ``ik:eq42``, ``ik:tan(q1)``, ``ik:cos(q1+q2+q3)``, ``ik:rho1``,
@@ -128,7 +133,12 @@ def ik_errata_records(n_samples: int = 200, seed: int = 0) -> list[ErrataRecord]
     errs: dict[str, list[np.ndarray]] = {k: [] for k in PUBLISHED}
     fixed: dict[str, list[np.ndarray]] = {k: [] for k in PUBLISHED}
     recovered, corrected_miss = [], []
-    for p, q, X, R in _samples(n_samples, seed):
+    if params is not None and not isinstance(params, LegParameters):
+        from stridyn.errors import ParameterError
+
+        raise ParameterError(f"params must be a LegParameters or None, got {type(params).__name__}: {params!r}",
+                             params)
+    for p, q, X, R in _samples(n_samples, seed, params):
         L = p.L
         q1, q2, q3, q4 = q.T
         X1, X2, X3 = X.T

@@ -91,15 +91,21 @@ class LegParameters:
     def example(cls) -> LegParameters:
         """stridyn's documented default leg (an assumption: the paper gives no numbers).
 
-        Links 0.08 / 0.40 / 0.40 / 0.12 m, aluminium-box-like masses 0.6 / 1.6 / 1.2 / 0.3 kg with CMs
-        slightly proximal of mid-link, box inertias (cross-sections 6x5, 5x4, 4x3, 3x3 cm), foot
-        spring 40 N m/rad, shoulder 0.25 m forward (e01), 0.10 m to the side (e02) and 0.15 m below
-        (e03, the axis the equations treat as vertical, pointing down; see ``docs/wright.md``) the body CM.
+        Links 0.08 / 0.42 / 0.36 / 0.12 m, aluminium-box-like masses 0.6 / 1.6 / 1.2 / 0.3 kg with CMs
+        slightly proximal of mid-link (0.035 / 0.19 / 0.16 / 0.05 m), box inertias (cross-sections
+        6x5, 5x4, 4x3, 3x2.5 cm), foot spring 40 N m/rad, shoulder 0.25 m forward (e01), 0.10 m to the
+        side (e02) and 0.15 m below (e03, the axis the equations treat as vertical, pointing down; see
+        ``docs/wright.md``) the body CM.
+
+        The numbers avoid coincidences (no two lengths equal, no square cross-section, no CM at
+        mid-link) so that every published entry the errata call wrong is wrong for this leg too: with
+        L2 = L3, for instance, the misprinted gamma24 of h22 equals the correct gamma22 and the
+        published H would agree with Pinocchio (``tests/wright/test_params.py`` checks this).
         """
-        L = np.array([0.08, 0.40, 0.40, 0.12])
+        L = np.array([0.08, 0.42, 0.36, 0.12])
         m = np.array([0.6, 1.6, 1.2, 0.3])
-        xc = np.array([0.04, 0.18, 0.17, 0.06])
-        sections = [(0.06, 0.05), (0.05, 0.04), (0.04, 0.03), (0.03, 0.03)]
+        xc = np.array([0.035, 0.19, 0.16, 0.05])
+        sections = [(0.06, 0.05), (0.05, 0.04), (0.04, 0.03), (0.03, 0.025)]
         inertia = np.array([_box_inertia(mi, li, w, h) for mi, li, (w, h) in zip(m, L, sections)])
         return cls(L=L, xc=xc, m=m, inertia=inertia, k=40.0, X0=np.array([0.25, 0.10, 0.15]), g=9.81)
 
