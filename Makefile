@@ -14,8 +14,8 @@ $(STAMP): $(PY) pyproject.toml
 	$(PY) -m pip install --quiet -e '.[test]'
 	touch $(STAMP)
 
-demo: $(STAMP)  ## reproduce both papers on the bundled robots
-	$(VENV)/bin/stridyn reproduce
+demo: $(STAMP)  ## reproduce both papers on the bundled robots (figures -> docs/figures, scenes -> stridyn-out/)
+	$(VENV)/bin/stridyn reproduce --figures docs/figures
 
 test: $(STAMP)  ## the test suite (CI runs this)
 	$(PY) -m pytest $(PYTEST_ARGS)
@@ -27,8 +27,8 @@ bench: $(STAMP)  ## full benchmark run; results in benchmarks/results.json
 	$(VENV)/bin/stridyn bench --json benchmarks/results.json
 
 errata: $(STAMP)  ## regenerate docs/errata/
-	$(VENV)/bin/stridyn errata wright
-	$(VENV)/bin/stridyn errata strider
+	$(VENV)/bin/stridyn errata wright --out docs/errata
+	$(VENV)/bin/stridyn errata strider --out docs/errata
 
 clean:
 	rm -rf $(VENV) build dist .pytest_cache .hypothesis

@@ -106,18 +106,11 @@ def table6(robot) -> tuple[dict, list, list]:
     """
     from stridyn.strider import forward_displacement, sensed_from_angles
     from stridyn.strider.paper import PAPER_FEET, TABLE6_UNSENSED
-    from stridyn.strider.table6 import format_table6, reproduce_table6, sensed_angles
+    from stridyn.strider.table6 import format_table6, paper_order, reproduce_table6, sensed_angles
 
     res = reproduce_table6(robot)
     result = forward_displacement(robot, sensed_from_angles(sensed_angles(robot), TABLE6_UNSENSED), PAPER_FEET)
-    cols = [(leg - 1, j - 2) for leg, j in TABLE6_UNSENSED]
-
-    def paper_row(sol) -> int | None:  # the printed row reproduce_table6 assigned to this solution
-        deg = np.degrees([sol.angles[c] for c in cols])
-        return next((r.number for r in res.rows if np.allclose(r.computed, deg, atol=1e-6)), None)
-
-    rows_of = [paper_row(s) for s in result.solutions]
-    order = sorted(range(len(result.solutions)), key=lambda i: (rows_of[i] is None, rows_of[i] or 0, i))
+    solutions, rows = paper_order(result, robot, table=res)
     values = np.array([r.match for r in res.rows])
     stability = np.array([r.stable == r.paper_stable for r in res.rows])
     out = {"n_total": res.n_total, "n_real": res.n_real, "paper_n_total": 16, "paper_n_real": len(res.rows),
@@ -127,12 +120,11 @@ def table6(robot) -> tuple[dict, list, list]:
            "unmatched_solutions_deg": res.unmatched, "sensed_from": res.sensed_from,
            "max_loop_residual_m": float(np.max(res.loop_residuals)), "text": format_table6(res),
            "roots_deg": res.roots_deg,
-           "solutions": [{"paper_row": rows_of[i], "angles_deg": np.degrees(result.solutions[i].angles),
-                          "pose": result.solutions[i].pose, "residual_m": result.solutions[i].residual,
-                          "min_singular_value": result.solutions[i].min_singular_value,
-                          "stable": result.solutions[i].stable, "reasons": result.solutions[i].reasons}
-                         for i in order]}
-    return out, [result.solutions[i] for i in order], [rows_of[i] for i in order]
+           "solutions": [{"paper_row": row, "angles_deg": np.degrees(sol.angles), "pose": sol.pose,
+                          "residual_m": sol.residual, "min_singular_value": sol.min_singular_value,
+                          "stable": sol.stable, "reasons": sol.reasons}
+                         for sol, row in zip(solutions, rows)]}
+    return out, solutions, rows
 
 
 def errata_summary(paper: str, n_samples: int, seed: int = 0) -> tuple[dict, list]:
@@ -240,19 +232,24 @@ def _demo_steps() -> dict[str, Callable]:
     out = {}
     for name, target in DEMO_STEPS.items():
         modname, _, func = target.partition(":")
-        if importlib.util.find_spec(modname) is None:  # FIXME(merge): every step must exist on main
+        try:  # a step whose package is not merged yet is skipped (find_spec imports the parents)
+            found = importlib.util.find_spec(modname) is not None
+        except ModuleNotFoundError:
+            found = False
+        if not found:  # FIXME(merge): every step must exist on main
             continue
         out[name] = getattr(importlib.import_module(modname), func)
     return out
 
 
-def reproduce(out_dir: str | Path = "out", figures_dir: str | Path = "docs/figures", *, quick: bool = False,
-              progress: bool = True, echo: Callable[[str], None] | None = print) -> dict:
+def reproduce(out_dir: str | Path = "stridyn-out", figures_dir: str | Path = "stridyn-out/figures", *,
+              quick: bool = False, progress: bool = True, echo: Callable[[str], None] | None = print) -> dict:
     """Run every step; print each result as it comes (through ``echo``); return the report.
 
     Args:
-        out_dir: folder for the HTML scenes (created).
-        figures_dir: folder for the PNG figures (created).
+        out_dir: folder for the HTML scenes (created); ``stridyn-out`` by default, the command line's
+            default output folder (``make demo`` keeps it).
+        figures_dir: folder for the PNG figures (created); ``make demo`` passes ``docs/figures``.
         quick: fewer errata samples (:data:`ERRATA_SAMPLES`), same checks.
         progress: show a tqdm progress bar on stderr.
         echo: where the text goes (``None``: silent).

@@ -7,8 +7,16 @@ offending value that the message must contain.
 
 from __future__ import annotations
 
+import sys
 from collections.abc import Callable
 from dataclasses import dataclass
+from pathlib import Path
+
+#: A path below an existing file (the Python interpreter): no output can be created there, whoever runs
+#: the tests (a missing folder would simply be created: outputs create their folders).
+UNDER_A_FILE = str(Path(sys.executable).resolve())
+#: An existing folder, where a file was expected.
+A_FOLDER = str(Path(sys.executable).resolve().parent)
 
 
 @dataclass(frozen=True)

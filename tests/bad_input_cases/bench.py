@@ -1,6 +1,6 @@
 """Bad inputs of stridyn.bench and ``stridyn bench``."""
 
-from bad_input_cases import Case, CliCase
+from bad_input_cases import A_FOLDER, UNDER_A_FILE, Case, CliCase
 from stridyn.bench import plan, speed_ratio, summarize
 from stridyn.errors import InputError, UnknownOptionError
 
@@ -14,7 +14,9 @@ CASES = [
 
 CLI_CASES = [
     CliCase("cli.bench.unknown-only", ("bench", "--only", "nosuchcase"), "nosuchcase"),
-    CliCase("cli.bench.json-missing-dir", ("bench", "--only", "engine.solo12.crba", "--json", "/nonexistent-dir/r.json"),
-            "/nonexistent-dir/r.json"),
+    CliCase("cli.bench.json-under-a-file", ("bench", "--only", "engine.solo12.crba", "--json", f"{UNDER_A_FILE}/r.json"),
+            "is a file, not a folder"),
+    CliCase("cli.bench.json-is-a-folder", ("bench", "--only", "engine.solo12.crba", "--json", A_FOLDER),
+            "is a folder"),
 ]
 CASES = CASES + CLI_CASES

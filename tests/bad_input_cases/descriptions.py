@@ -1,6 +1,6 @@
 """Bad inputs of stridyn.descriptions and ``stridyn urdf``."""
 
-from bad_input_cases import Case, CliCase
+from bad_input_cases import UNDER_A_FILE, Case, CliCase
 from stridyn import descriptions
 from stridyn.errors import DescriptionError, UnknownRobotError, XacroArgumentError
 
@@ -44,6 +44,9 @@ CLI_CASES = [
     CliCase("cli.urdf.negative-mass", ("urdf", "wright", "--set", "m2=-1"), "m2=-1.0"),
     CliCase("cli.errata.unknown-paper", ("errata", "nosuchpaper"), "nosuchpaper"),
     CliCase("cli.errata.zero-samples", ("errata", "wright", "--samples", "0"), "0"),
-    CliCase("cli.urdf.unwritable", ("urdf", "wright", "-o", "/nonexistent-dir/x.urdf"), "/nonexistent-dir/x.urdf"),
+    CliCase("cli.urdf.under-a-file", ("urdf", "wright", "-o", f"{UNDER_A_FILE}/x.urdf"), f"{UNDER_A_FILE}/x.urdf"),
+    CliCase("cli.errata.out-under-a-file", ("errata", "wright", "--samples", "1", "--out", f"{UNDER_A_FILE}/e"),
+            "is a file, not a folder"),
+    CliCase("cli.urdf.unknown-file", ("urdf", "./no-such-robot.urdf"), "no-such-robot.urdf"),
 ]
 CASES = CASES + CLI_CASES

@@ -2,7 +2,7 @@
 
 import numpy as np
 
-from bad_input_cases import Case, CliCase
+from bad_input_cases import UNDER_A_FILE, Case, CliCase
 from stridyn.errors import InputError, SensingError, UnknownOptionError
 from stridyn.viz import MeshcatServer, Scene, scenes
 
@@ -61,10 +61,14 @@ CLI_CASES = [
     CliCase("cli.view.simulate-strider", ("view", "strider", "--simulate", "1", "--html", "/tmp/never.html"),
             "wright only"),
     CliCase("cli.view.simulate-negative", ("view", "wright", "--simulate", "-1", "--html", "/tmp/never.html"), "-1"),
-    CliCase("cli.view.unwritable-html", ("view", "wright", "--html", "/nonexistent-dir/w.html"),
-            "/nonexistent-dir/w.html"),
+    CliCase("cli.view.html-under-a-file", ("view", "wright", "--html", f"{UNDER_A_FILE}/w.html"),
+            f"{UNDER_A_FILE}/w.html"),
+    CliCase("cli.view.host-not-here", ("view", "wright", "--no-browser", "--host", "10.9.9.9"),
+            "10.9.9.9 is not an address of this machine"),
     CliCase("cli.view.bad-port", ("view", "wright", "--no-browser", "--port", "99999"), "99999"),
-    CliCase("cli.reproduce.unwritable-json", ("reproduce", "--quick", "--json", "/nonexistent-dir/r.json"),
-            "/nonexistent-dir/r.json"),
+    CliCase("cli.reproduce.json-under-a-file", ("reproduce", "--quick", "--json", f"{UNDER_A_FILE}/r.json"),
+            f"{UNDER_A_FILE}/r.json"),
+    CliCase("cli.reproduce.figures-under-a-file", ("reproduce", "--quick", "--figures", f"{UNDER_A_FILE}/fig"),
+            "is a file, not a folder"),
 ]
 CASES = CASES + CLI_CASES

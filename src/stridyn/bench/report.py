@@ -148,7 +148,7 @@ def plot_scaling(report, path: str | Path) -> Path | None:
     fig.tight_layout()
     path = Path(path)
     try:
-        fig.savefig(path, dpi=110)
+        fig.savefig(path, dpi=110, metadata={"Software": None})
     except OSError as exc:
         raise StridynError(f"cannot write the scaling plot to {str(path)!r}: {exc.strerror}", str(path)) from None
     finally:

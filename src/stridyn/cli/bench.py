@@ -6,7 +6,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from stridyn.errors import StridynError
+from stridyn.cli._common import output_file
 
 
 def register(sub) -> None:
@@ -15,24 +15,21 @@ def register(sub) -> None:
                        description="Time each case (median and interquartile range of repeated samples), form "
                                    "speed ratios against baselines measured in the same run, and judge the speed "
                                    "targets. Absolute times are for context; the ratios are the result.")
-    p.add_argument("--quick", action="store_true", help="short budgets and fewer cases (about a minute)")
+    p.add_argument("--quick", action="store_true",
+                   help="short budgets and fewer cases, about a minute (default: off, the full run)")
     p.add_argument("--only", nargs="+", action="extend", metavar="NAME", default=[],
                    help="case names, dotted prefixes (wright, wright.eom) or globs ('*.n10000'); the baselines "
-                        "of their ratios are added")
-    p.add_argument("--json", metavar="FILE", help="write the results as JSON here")
-    p.add_argument("--plot", metavar="FILE",
-                   help="write the scaling plot here (default with --json: <FILE stem>_scaling.png beside it)")
-    p.add_argument("--list", action="store_true", help="list the cases and exit")
-    p.add_argument("--no-progress", action="store_true", help="no progress bar")
-    p.set_defaults(func=run)
-
-
-def _check_writable(path: str | None, what: str) -> None:
-    if path is None:
-        return
-    parent = Path(path).resolve().parent
-    if not parent.is_dir():
-        raise StridynError(f"cannot write {what} to {path!r}: folder {str(parent)!r} does not exist", path)
+                        "of their ratios are added (default: every case)")
+    p.add_argument("--json", metavar="FILE", default=None,
+                   help="write the results as JSON to FILE, its folder created if missing (default: none; "
+                        "make bench writes benchmarks/results.json)")
+    p.add_argument("--plot", metavar="FILE", default=None,
+                   help="write the scaling plot to FILE (default: with --json, <FILE stem>_scaling.png beside "
+                        "it; else none)")
+    p.add_argument("--list", action="store_true", help="list the cases and exit (default: off, run them)")
+    p.add_argument("--no-progress", action="store_true",
+                   help="no progress bar (default: a bar on standard error)")
+    p.set_defaults(func=run, keeps_working=lambda args: bool(args.json or args.plot) and not args.list)
 
 
 def run(args) -> int:
@@ -40,7 +37,7 @@ def run(args) -> int:
 
     Raises:
         UnknownOptionError: an ``--only`` name matches no case.
-        StridynError: the folder of ``--json`` / ``--plot`` does not exist, or a file cannot be written.
+        InputError: ``--json`` / ``--plot`` is a folder or lies under a file.
     """
     from stridyn.bench import report as fmt
     from stridyn.bench.runner import plan, run as run_plan
@@ -53,8 +50,9 @@ def run(args) -> int:
     plot = args.plot
     if plot is None and args.json:
         plot = str(Path(args.json).with_name(Path(args.json).stem + "_scaling.png"))
-    _check_writable(args.json, "benchmark results")
-    _check_writable(plot, "the scaling plot")
+    for path, option in ((args.json, "--json"), (plot, "--plot")):
+        if path is not None:
+            output_file(path, option)  # folders made (and files refused) before the long run
     argv = ["stridyn", "bench", *(["--quick"] if args.quick else []), *(["--only", *args.only] if args.only else []),
             *(["--json", args.json] if args.json else [])]
     rep = run_plan(the_plan, quick=args.quick, progress=not args.no_progress, argv=argv)

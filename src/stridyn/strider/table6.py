@@ -184,3 +184,42 @@ def format_table6(res: Table6Result) -> str:
     for u in res.unmatched:
         lines.append("computed solution not in the paper: " + " ".join(f"{v:.3f}" for v in u))
     return "\n".join(lines)
+
+
+def paper_order(solutions, robot=None, *, table: Table6Result | None = None) -> tuple[list, list]:
+    """The solutions of the paper's 2-2-2 example in Table 6's row order, with each one's printed row.
+
+    Every view of the example (``stridyn view strider --solutions 2-2-2``, the reproduce scene, the
+    posture figure, the Table 6 comparison) numbers the solutions this way: solution k is the paper's
+    row k; solutions the paper does not print come last (row ``None``). Solutions of any other
+    sensing problem (other sensed joints or angles) keep their order and have no row.
+
+    Args:
+        solutions: a :class:`~stridyn.strider.forward.ForwardResult` or a sequence of its solutions.
+        robot: the :class:`~stridyn.strider.robot.Strider` (default: the bundled one).
+        table: :func:`reproduce_table6`'s result for ``robot`` if already computed.
+
+    Returns:
+        ``(ordered, rows)``: the solutions reordered, and the 1-based printed row of each (or None).
+        The input order is that of :func:`~stridyn.strider.forward.forward_displacement`, untouched.
+    """
+    from stridyn.strider.robot import Strider
+
+    sols = list(getattr(solutions, "solutions", solutions))
+    robot = robot if robot is not None else Strider()
+    th = sensed_angles(robot)
+    cols = [(leg - 1, j - 2) for leg, j in TABLE6_UNSENSED]
+    sensed = np.ones((3, 3), dtype=bool)
+    for r, c in cols:
+        sensed[r, c] = False
+    if not sols or not all(np.allclose(np.asarray(s.angles)[sensed], th[sensed], atol=1e-9) for s in sols):
+        return sols, [None] * len(sols)
+    res = table if table is not None else reproduce_table6(robot)
+
+    def row_of(sol) -> int | None:  # the printed row reproduce_table6 assigned to this solution
+        deg = np.degrees([sol.angles[c] for c in cols])
+        return next((r.number for r in res.rows if np.allclose(r.computed, deg, atol=1e-6)), None)
+
+    rows = [row_of(s) for s in sols]
+    order = sorted(range(len(sols)), key=lambda i: (rows[i] is None, rows[i] or 0, i))
+    return [sols[i] for i in order], [rows[i] for i in order]

@@ -39,7 +39,8 @@ def _save(plt, fig, path: str | Path, *, dpi: int, rect=(0, 0, 1, 1)) -> Path:
         raise InputError(f"figure path {str(path)!r} is a folder", str(path))
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.tight_layout(rect=rect)
-    fig.savefig(path, dpi=dpi)
+    # no "Software" (matplotlib version) entry: the same figure gives the same bytes
+    fig.savefig(path, dpi=dpi, metadata={"Software": None})
     plt.close(fig)
     return path
 
@@ -105,6 +106,7 @@ def errata_figure(records_by_paper: Mapping[str, Sequence], path: str | Path) ->
     height = max(3.0, 0.13 * max(len(recs) for _, recs in papers) + 1.2)
     fig, axes = plt.subplots(1, len(papers), figsize=(6.0 * len(papers), height), squeeze=False)
     for ax, (name, recs) in zip(axes[0], papers):
+        recs = [r.reported() if hasattr(r, "reported") else r for r in recs]  # rounding noise drawn as none
         errs = np.array([r.max_abs_error if isinstance(r.max_abs_error, (int, float))
                          and math.isfinite(r.max_abs_error) else np.nan for r in recs], dtype=float)
         shown = np.where(np.isnan(errs) | (errs < ERROR_FLOOR), ERROR_FLOOR, errs)

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from stridyn.errata import ErrataRecord
+from stridyn.errata import ErrataRecord, reported_number
 from stridyn.wright import kinematics as kin
 from stridyn.wright.params import LegParameters
 
@@ -124,6 +124,10 @@ def ik_errata_records(n_samples: int = 200, seed: int = 0, *,
     Returns:
         Records with entries ``ik:eq42``, ``ik:tan(q1)``, ``ik:cos(q1+q2+q3)``, ``ik:rho1``,
         ``ik:rho2``, ``ik:cos(q3)``, ``ik:tan(q2)``, ``ik:round-trip``.
+
+    Raises:
+        InputError: ``n_samples`` < 1.
+        ParameterError: ``params`` is not a :class:`LegParameters`.
     """
     n_samples = int(n_samples)
     if n_samples < 1:
@@ -202,8 +206,8 @@ def ik_errata_records(n_samples: int = 200, seed: int = 0, *,
                  note=(f"published eq 43 (lines 1, 3-6; lines 3-4 fed phi since line 2 cannot give q4) reaches the "
                        f"foot position on {rec.sum()} of {n} samples with its best of 8 candidates "
                        f"(median miss {np.median(cat['ik:round-trip']):.3g} m); the corrected form reaches "
-                       f"all {n} (worst miss {cmiss.max():.3g} m) and recovers the sampled q on one of its "
-                       f"branches to {fix['ik:round-trip'].max():.3g} rad."))
+                       f"all {n} (worst miss {reported_number(cmiss.max()):.3g} m) and recovers the sampled q on "
+                       f"one of its branches to {reported_number(fix['ik:round-trip'].max()):.3g} rad."))
     rt.evidence["recovered_fraction"] = float(rec.mean())
     rt.evidence["corrected_q_recovery_rad"] = float(fix["ik:round-trip"].max())
     out.append(rt)
