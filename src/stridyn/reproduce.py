@@ -212,16 +212,6 @@ def format_summary(items: list[dict]) -> str:
     return "\n".join(lines)
 
 
-def _posture_title(k: int, row: int | None, sol) -> str:
-    import textwrap
-
-    head = f"Table 6 row {row}" if row is not None else f"solution {k} (not in the paper)"
-    head += f": {'stable' if sol.stable else 'unstable'}"
-    if sol.reasons:
-        head += "\n" + textwrap.shorten(sol.reasons[0], 48, placeholder="...")
-    return head
-
-
 # --- the run ------------------------------------------------------------------------------------------
 
 def _demo_steps() -> dict[str, Callable]:
@@ -311,7 +301,7 @@ def reproduce(out_dir: str | Path = "stridyn-out", figures_dir: str | Path = "st
         done(f"errata {paper}", t0, format_errata(paper, report["errata"][paper]))
 
     t0 = step("figures")
-    titles = [_posture_title(k, row, sol) for k, (row, sol) in enumerate(zip(rows, solutions), start=1)]
+    titles = [scenes.solution_title(k, row, sol, paper=True) for k, (row, sol) in enumerate(zip(rows, solutions), 1)]
     report["figures"] = {
         "errata": figures.errata_figure(records, figures_dir / FIGURES["errata"]),
         "table6": figures.strider_postures_figure(strider, solutions, PAPER_FEET,
@@ -325,14 +315,20 @@ def reproduce(out_dir: str | Path = "stridyn-out", figures_dir: str | Path = "st
     t0 = step("scenes")
     html = {}
     scene = Scene()
-    labels = [_posture_title(k, row, sol).split("\n")[0] for k, (row, sol) in enumerate(zip(rows, solutions), 1)]
+    labels = [scenes.solution_title(k, row, sol, paper=True, reason=False)
+              for k, (row, sol) in enumerate(zip(rows, solutions), 1)]
     scenes.show_solutions(scene, strider, solutions, PAPER_FEET, labels=labels)
+    scene.set_title("STriDER, Table 6: the 2-2-2 forward displacement solutions",
+                    "numbered as the paper's rows; green stable, red unstable; see-through ground")
     html["table6"] = scene.save_html(out_dir / SCENES["table6"])
     scene = Scene()
     scenes.show_strider(scene, strider, PAPER_POSE, report["table5"]["angles_rad"], PAPER_FEET)
+    scene.set_title("STriDER at the paper's pose (Table 3) on the footholds of Table 4",
+                    "joint angles of Table 5 (inverse displacement, elbow down)")
     html["table5"] = scene.save_html(out_dir / SCENES["table5"])
     scene = Scene()
     scenes.animate_wright_ik(scene)
+    scene.set_title("Wright's leg following an IK stepping path", "corrected eq 43, LegParameters.example()")
     html["wright_ik"] = scene.save_html(out_dir / SCENES["wright_ik"])
     report["scenes"] = html
     done("scenes", t0, "HTML scenes (open offline in a browser): " + ", ".join(str(p) for p in html.values()))

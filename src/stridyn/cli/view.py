@@ -1,8 +1,10 @@
-"""``stridyn view {wright,strider} [--solutions CASE] [--html FILE] [--no-browser] [--host H] [--port P]``.
+"""``stridyn view ROBOT [--solutions CASE] [--html FILE] [--no-browser] [--host H] [--port P]``.
 
-Serves a meshcat scene of a bundled robot on 127.0.0.1 (unless ``--host`` says otherwise), prints its
-URL and keeps serving until interrupted (Ctrl-C or SIGTERM); or, with ``--html``, writes meshcat's
-self-contained static page and exits.
+Serves a meshcat scene of a robot (bundled, example-robot-data or a URDF/Xacro file) on 127.0.0.1
+(unless ``--host`` says otherwise), prints its URL and keeps serving until interrupted (Ctrl-C or
+SIGTERM); or, with ``--html``, writes meshcat's self-contained static page and exits. The STriDER
+solutions are numbered as everywhere else: the paper's Table 6 rows for its 2-2-2 example
+(:func:`stridyn.strider.table6.paper_order`).
 """
 
 from __future__ import annotations
@@ -11,7 +13,8 @@ import signal
 import sys
 import threading
 
-from stridyn.errors import InputError, SensingError, UnknownRobotError
+from stridyn.cli._common import add_robot_argument, output_file
+from stridyn.errors import InputError, SensingError
 from stridyn.viz.server import ServerError
 
 #: ``--solutions`` case -> the joints left unsensed, as (leg, joint). 2-2-2 is the paper's Table 6.
@@ -27,27 +30,37 @@ CASE_UNSENSED = {
 
 def register(sub) -> None:
     p = sub.add_parser("view", help="show a robot in the browser (meshcat)",
-                       description="Show a bundled robot in a meshcat scene: served on 127.0.0.1 until "
-                                   "Ctrl-C / SIGTERM, or written as a self-contained HTML file (--html).")
-    p.add_argument("robot", metavar="{wright,strider}", help="bundled robot to show")
-    p.add_argument("--solutions", metavar="CASE",
+                       description="Show a robot in a meshcat scene, camera fitted, on a grid: served on "
+                                   "127.0.0.1 until Ctrl-C / SIGTERM, or written as a self-contained HTML file "
+                                   "(--html). wright and strider get their papers' scenes; any other robot is "
+                                   "shown at its neutral configuration.")
+    add_robot_argument(p, what="robot to show")
+    p.add_argument("--solutions", metavar="CASE", default=None,
                    help="strider: show every forward displacement solution of a sensing case at the paper's "
                         "pose (" + ", ".join(CASE_UNSENSED) + "; or the unsensed joints as LEG.JOINT,... "
-                        "e.g. 1.2,2.3,3.4), green stable, red unstable")
+                        "e.g. 1.2,2.3,3.4), green stable, red unstable, numbered as the paper's Table 6 rows "
+                        "for 2-2-2 (default: none, the robot at the paper's pose)")
     p.add_argument("--layout", choices=("side_by_side", "stepped"), default=None,
-                   help="with --solutions: side by side (default) or stepped through one at a time")
-    p.add_argument("--frames", action="store_true", help="show the joint frames")
+                   help="with --solutions: side by side or stepped through one at a time "
+                        "(default: side_by_side)")
+    p.add_argument("--frames", action="store_true", help="show the joint frames (default: off)")
     p.add_argument("--no-animation", action="store_true",
-                   help="no animation (wright: IK stepping path; strider: the body shifting its weight)")
-    p.add_argument("--simulate", type=float, metavar="SECONDS",
-                   help="wright: animate a simulation instead (eq 18, the leg swinging from a bent pose under "
-                        "gravity and its foot spring, zero motor torque, body at rest)")
-    p.add_argument("--html", metavar="FILE", help="write a self-contained HTML file and exit")
-    p.add_argument("--no-browser", action="store_true", help="do not open a browser window")
+                   help="no animation (wright: IK stepping path; strider: the body shifting its weight) "
+                        "(default: animated)")
+    p.add_argument("--simulate", type=float, metavar="SECONDS", default=None,
+                   help="wright: animate a simulation of SECONDS instead (eq 18, the leg swinging from a bent "
+                        "pose under gravity and its foot spring, zero motor torque, body at rest) (default: none)")
+    p.add_argument("--html", metavar="FILE", default=None,
+                   help="write a self-contained HTML file (its folder created if missing) and exit "
+                        "(default: serve the scene instead)")
+    p.add_argument("--no-browser", action="store_true",
+                   help="do not open a browser window (default: open one when there is a display)")
     p.add_argument("--host", default="127.0.0.1",
-                   help="interface the server listens on (default 127.0.0.1; 0.0.0.0 shares it on the network)")
-    p.add_argument("--port", type=int, default=None, help="server port (default: first free from 7000)")
-    p.set_defaults(func=run)
+                   help="address of this machine the server listens on; 0.0.0.0 shares it on the network "
+                        "(default: %(default)s, this machine only)")
+    p.add_argument("--port", type=int, default=None,
+                   help="server port (default: the first free one from 7000)")
+    p.set_defaults(func=run, keeps_working=lambda args: True)
 
 
 def parse_case(text: str) -> tuple[tuple[int, int], ...]:
@@ -68,14 +81,26 @@ def parse_case(text: str) -> tuple[tuple[int, int], ...]:
     return tuple(pairs)
 
 
-#: Robots ``stridyn view`` can show.
-ROBOTS = ("wright", "strider")
-
-
 def build_scene(args, scene) -> str:
-    """Fill ``scene`` as the arguments ask; return a one-line description."""
+    """Fill ``scene`` as the arguments ask (title included); return a one-line description."""
+    what = _fill_scene(args, scene)
+    scene.set_title(what, f"stridyn view {args.robot}" + (f" --solutions {args.solutions}" if args.solutions else ""))
+    return what
+
+
+def _fill_scene(args, scene) -> str:
     from stridyn.viz import scenes
 
+    if args.robot not in ("wright", "strider"):
+        from stridyn.descriptions import load
+
+        for option in ("solutions", "layout", "simulate"):
+            if getattr(args, option) is not None:
+                raise InputError(f"--{option} applies to wright or strider only, got it for {args.robot!r}",
+                                 getattr(args, option))
+        robot = load(args.robot)
+        view = scenes.show_robot(scene, robot, frames=args.frames)
+        return f"{robot.name}: {view.model.njoints - 1} joints (nq={view.model.nq}), neutral configuration"
     if args.robot == "wright":
         if args.solutions or args.layout:
             raise SensingError(f"--solutions / --layout apply to strider only, got them for {args.robot!r}",
@@ -89,6 +114,7 @@ def build_scene(args, scene) -> str:
         return "Wright leg"
     from stridyn.strider import Strider, forward_displacement, inverse_displacement, sensed_from_angles
     from stridyn.strider.paper import PAPER_FEET, PAPER_POSE
+    from stridyn.strider.table6 import paper_order
 
     if args.simulate is not None:
         raise InputError(f"--simulate applies to wright only, got it for {args.robot!r}", args.simulate)
@@ -108,12 +134,17 @@ def build_scene(args, scene) -> str:
     result = forward_displacement(robot, sensed_from_angles(angles, unsensed), PAPER_FEET)
     if not result.solutions:
         raise SensingError(f"sensing case {result.case} has no real solution at the paper's pose", args.solutions)
-    scenes.show_solutions(scene, robot, result, PAPER_FEET, layout=layout)
+    solutions, rows = paper_order(result, robot)
+    paper = any(r is not None for r in rows)
+    labels = [scenes.solution_title(k, row, sol, paper=paper, reason=False)
+              for k, (sol, row) in enumerate(zip(solutions, rows), start=1)]
+    scenes.show_solutions(scene, robot, solutions, PAPER_FEET, layout=layout, labels=labels)
     stable = sum(s.stable for s in result.solutions)
     total = f" of {result.n_total}" if result.n_total is not None else ""
     n = len(result.solutions)
+    numbering = ", numbered as the rows of the paper's Table 6" if paper else ""
     return (f"STriDER {result.case} forward displacement: {n} real solution{'s' if n != 1 else ''}{total}, "
-            f"{stable} stable")
+            f"{stable} stable{numbering}")
 
 
 #: Initial joint angles [rad] of ``--simulate``: a bent leg that swings when released.
@@ -151,16 +182,16 @@ def _open_browser(url: str) -> None:
 
 def run(args) -> int:
     from stridyn.viz.meshcat_viewer import Scene
-
-    if args.robot not in ROBOTS:  # checked here, not by argparse, so the error is one line
-        raise UnknownRobotError(f"unknown robot {args.robot!r}: stridyn view shows {', '.join(ROBOTS)}", args.robot)
+    from stridyn.viz.server import check_host_is_local
 
     if args.html:
+        path = output_file(args.html, "--html")
         scene = Scene()
         what = build_scene(args, scene)
-        path = scene.save_html(args.html)
+        path = scene.save_html(path)
         print(f"wrote {path}: {what}")
         return 0
+    check_host_is_local(args.host)  # before any scene work: a wrong address is the user's first error
     stop = threading.Event()
     previous = {sig: signal.signal(sig, lambda *_: stop.set()) for sig in (signal.SIGINT, signal.SIGTERM)}
     try:  # handlers first: a SIGTERM right after the URL is printed must still stop cleanly

@@ -23,13 +23,20 @@ from stridyn._validation import as_float_array, as_positive
 from stridyn.errors import InputError
 from stridyn.viz.server import DEFAULT_HOST, MeshcatServer
 
+#: Vertical field of view of meshcat's default camera [deg] (``THREE.PerspectiveCamera(75, ...)``).
+CAMERA_FOV_DEG = 75.0
+#: Direction from the content to the camera that :meth:`Scene.fit_camera` uses by default (front
+#: left, above: the robots' -y side, as the labels face).
+CAMERA_DIRECTION = (0.55, -1.0, 0.55)
+
 #: RGBA colours used across stridyn's scenes.
 COLORS = {
     "robot": (0.55, 0.60, 0.70, 1.0),
     "stable": (0.20, 0.70, 0.30, 1.0),
     "unstable": (0.85, 0.25, 0.20, 1.0),
     "ground": (0.85, 0.85, 0.80, 1.0),
-    "ground_see_through": (0.85, 0.85, 0.80, 0.55),
+    "ground_see_through": (0.85, 0.85, 0.80, 0.3),
+    "grid": (0.35, 0.35, 0.35, 1.0),
     "foothold": (0.10, 0.10, 0.10, 1.0),
     "triangle": (0.95, 0.70, 0.10, 0.45),
     "path": (0.10, 0.35, 0.90, 1.0),
@@ -139,6 +146,9 @@ class Scene:
         self.vis = meshcat.Visualizer(window=window)
         self.robots: dict[str, RobotView] = {}
         self._animation = None
+        self._marker_points: dict[str, np.ndarray] = {}  # what fit_camera frames besides the robots [m]
+        self.title: str | None = None
+        self.caption: str = ""
 
     # -- scene-wide ------------------------------------------------------------------------------
     @property
@@ -166,6 +176,56 @@ class Scene:
         self.vis["/Cameras/default/rotated/<object>"].set_property(
             "position", [float(offset[0]), float(offset[2]), float(-offset[1])])
 
+    def content_bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """Axis-aligned box (lo, hi) [m, world frame] around the robots' visual geometry at their
+        displayed configurations and the markers (points, lines, polygons); grounds, grids and labels
+        are background and not counted.
+
+        Raises:
+            InputError: the scene shows nothing to frame.
+        """
+        boxes = [view.bounds() for view in self.robots.values()]
+        boxes += [(p.min(axis=0), p.max(axis=0)) for p in self._marker_points.values() if len(p)]
+        if not boxes:
+            raise InputError("the scene has no robot or marker to frame", list(self.robots))
+        return np.min([b[0] for b in boxes], axis=0), np.max([b[1] for b in boxes], axis=0)
+
+    def fit_camera(self, direction=CAMERA_DIRECTION, *, margin: float = 1.1) -> tuple[np.ndarray, np.ndarray]:
+        """Aim the camera at the centre of :meth:`content_bounds` from ``direction`` (world frame), at
+        the distance where the box's bounding sphere, enlarged by ``margin``, just fills the vertical
+        field of view (:data:`CAMERA_FOV_DEG`): a 0.4 m quadruped and a 10 m row of robots both fill
+        the page.
+
+        Returns:
+            ``(position, target)`` of the camera [m, world frame].
+
+        Raises:
+            InputError: nothing to frame, a zero direction or a margin <= 0.
+        """
+        direction = as_float_array(direction, "direction", (3,))
+        margin = as_positive(margin, "margin")
+        norm = float(np.linalg.norm(direction))
+        if norm < 1e-12:
+            raise InputError(f"camera direction must not be zero, got {direction.tolist()}", direction)
+        lo, hi = self.content_bounds()
+        target = (lo + hi) / 2
+        radius = max(float(np.linalg.norm(hi - lo)) / 2, 0.05)
+        distance = margin * radius / math.sin(math.radians(CAMERA_FOV_DEG) / 2)
+        position = target + direction / norm * distance
+        self.set_camera(position, target)
+        return position, target
+
+    def set_title(self, title: str, caption: str = "") -> None:
+        """A title (and a caption under it) written in the page: an overlay at the top left of the
+        exported HTML (:meth:`static_html`) and, in a served scene, a label card above the content."""
+        if not isinstance(title, str) or not title.strip():
+            raise InputError(f"title must be a non-empty string, got {title!r}", title)
+        self.title, self.caption = title.strip(), str(caption).strip()
+        if self.server is not None and (self.robots or self._marker_points):
+            lo, hi = self.content_bounds()
+            height = max(0.04, 0.06 * float(np.linalg.norm(hi - lo)))
+            self.add_label("title", self.title, [(lo[0] + hi[0]) / 2, lo[1], hi[2] + 1.5 * height], height=height)
+
     def set_visible(self, name: str, visible: bool) -> None:
         """Show or hide a scene object (a robot's name hides the whole robot)."""
         self.vis[_check_name(name)].set_property("visible", bool(visible))
@@ -178,6 +238,9 @@ class Scene:
         """Remove a scene object and its children."""
         self.vis[_check_name(name)].delete()
         self.robots.pop(_check_name(name), None)
+        prefix = _check_name(name)
+        for key in [k for k in self._marker_points if k == prefix or k.startswith(prefix + "/")]:
+            del self._marker_points[key]
 
     # -- robots ----------------------------------------------------------------------------------
     def add_robot(self, robot, name: str = "robot", *, color=None, q=None) -> RobotView:
@@ -222,6 +285,38 @@ class Scene:
         T[2, 3] = z - thickness / 2
         self[name].set_transform(T)
 
+    def add_grid(self, size: float, spacing: float, *, z: float = 0.0, center=(0.0, 0.0), name: str = "grid",
+                 color="grid", label: bool = True) -> None:
+        """A square grid of lines ``spacing`` [m] apart on the plane ``z`` [m], ``size`` [m] wide and
+        centred on ``center`` (x, y) [m]: the scale of what stands on it. With ``label``, a card
+        "grid: <spacing> m" at its front-left corner. Replaces meshcat's default 1 m grid.
+
+        Raises:
+            InputError: ``size`` or ``spacing`` <= 0, or more than 400 lines.
+        """
+        import meshcat.geometry as mg
+
+        size, spacing = as_positive(size, "size"), as_positive(spacing, "spacing")
+        z = float(as_float_array(z, "z", ()))
+        cx, cy = as_float_array(center, "center", (2,))
+        n = int(round(size / spacing))
+        if n > 200:
+            raise InputError(f"a grid of {size} m every {spacing} m has {n + 1} lines per side (at most 201)",
+                             spacing)
+        half = n * spacing / 2
+        ticks = np.linspace(-half, half, n + 1)
+        segs = []
+        for t in ticks:
+            segs += [(cx + t, cy - half, z), (cx + t, cy + half, z), (cx - half, cy + t, z), (cx + half, cy + t, z)]
+        pts = np.array(segs, dtype=np.float32).T
+        self[name].set_object(mg.LineSegments(mg.PointsGeometry(pts),
+                                              mg.LineBasicMaterial(color=_hex(_rgba(color)), linewidth=1)))
+        self.hide_grid()
+        if label:
+            height = max(spacing * 0.35, 0.02)
+            self.add_label(f"{name}_scale", f"grid: {spacing:g} m", [cx - half + 2.5 * height, cy - half, z + height],
+                           height=height, color=color)
+
     def add_points(self, name: str, points, *, radius: float = 0.03, color="foothold") -> None:
         """Spheres of ``radius`` [m] at ``points`` (n, 3) [m], as ``name/0``, ``name/1``, ..."""
         import meshcat.geometry as mg
@@ -229,6 +324,7 @@ class Scene:
         pts = as_float_array(points, "points", (None, 3))
         radius = as_positive(radius, "radius")
         material = _material(color)
+        self._marker_points[_check_name(name)] = np.concatenate([pts - radius, pts + radius]) if len(pts) else pts
         for i, p in enumerate(pts):
             self[f"{name}/{i}"].set_object(mg.Sphere(radius), material)
             T = np.eye(4)
@@ -243,6 +339,7 @@ class Scene:
         if len(pts) < 2:
             raise InputError(f"a line needs at least 2 points, got {len(pts)}", points)
         kind = mg.LineLoop if closed else mg.Line
+        self._marker_points[_check_name(name)] = pts
         self[name].set_object(kind(mg.PointsGeometry(pts.T.astype(np.float32)),
                                    mg.LineBasicMaterial(color=_hex(_rgba(color)), linewidth=2)))
 
@@ -254,6 +351,7 @@ class Scene:
         if len(pts) < 3:
             raise InputError(f"a polygon needs at least 3 vertices, got {len(pts)}", vertices)
         faces = np.array([[0, i, i + 1] for i in range(1, len(pts) - 1)], dtype=np.uint32)
+        self._marker_points[_check_name(name)] = pts
         rgba = _rgba(color)
         material = mg.MeshLambertMaterial(color=_hex(rgba), opacity=rgba[3], transparent=rgba[3] < 1,
                                           side=2)  # THREE.DoubleSide: visible from below too
@@ -328,21 +426,33 @@ class Scene:
 
     # -- export ----------------------------------------------------------------------------------
     def static_html(self) -> str:
-        """The scene as one self-contained HTML page (meshcat's static export, opens offline)."""
-        return self.vis.static_html()
+        """The scene as one self-contained HTML page (meshcat's static export, opens offline), with
+        the :meth:`set_title` title and caption as an overlay."""
+        page = self.vis.static_html()
+        if self.title:
+            import html
+
+            overlay = ('<div id="stridyn-title" style="position:absolute;left:12px;top:8px;max-width:60%;'
+                       'font:15px sans-serif;color:#fff;text-shadow:0 0 3px #000;pointer-events:none">'
+                       f'<div style="font-weight:bold;font-size:18px">{html.escape(self.title)}</div>'
+                       + (f'<div>{html.escape(self.caption)}</div>' if self.caption else "") + "</div>")
+            page = page.replace("<body>", "<body>\n" + overlay, 1)
+        return page
 
     def save_html(self, path: str | Path) -> Path:
-        """Write :meth:`static_html` to ``path`` (parent folders must exist).
+        """Write :meth:`static_html` to ``path``, creating its folder if missing.
 
         Raises:
-            InputError: ``path`` is a folder or its parent does not exist.
+            InputError: ``path`` is a folder, or a parent of it is a file.
             PermissionError: ``path`` is not writable.
         """
         path = Path(path)
         if path.is_dir():
             raise InputError(f"HTML output path {str(path)!r} is a folder", str(path))
-        if not path.parent.is_dir():
-            raise InputError(f"folder of the HTML output path {str(path)!r} does not exist", str(path))
+        for parent in path.parents:
+            if parent.exists() and not parent.is_dir():
+                raise InputError(f"HTML output path {str(path)!r}: {str(parent)!r} is a file, not a folder", str(path))
+        path.parent.mkdir(parents=True, exist_ok=True)
         path.write_text(self.static_html(), encoding="utf-8")
         return path
 
@@ -393,7 +503,9 @@ def _material(color):
     import meshcat.geometry as mg
 
     rgba = _rgba(color)
-    return mg.MeshLambertMaterial(color=_hex(rgba), opacity=rgba[3], transparent=rgba[3] < 1)
+    if rgba[3] < 1:  # no depth write: a body behind (below) a see-through tile is drawn, not culled
+        return mg.MeshLambertMaterial(color=_hex(rgba), opacity=rgba[3], transparent=True, depthWrite=False)
+    return mg.MeshLambertMaterial(color=_hex(rgba), opacity=rgba[3], transparent=False)
 
 
 class RobotView:
@@ -407,6 +519,8 @@ class RobotView:
         self.name = name
         self.model = robot.model
         self.data = self.model.createData()
+        self.visual_model = robot.visual_model
+        self.visual_data = pin.GeometryData(self.visual_model)
         # visuals only: the collision meshes would double the size of an exported page
         viz = MeshcatVisualizer(self.model, None, robot.visual_model, data=self.data)
         with contextlib.redirect_stdout(io.StringIO()):
@@ -484,6 +598,25 @@ class RobotView:
             pin.forwardKinematics(self.model, self.data, self.q)
             self.viz.updateFrames()
         return [self.model.frames[i].name for i in ids]
+
+    def bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """Axis-aligned box (lo, hi) [m, world frame] around the visual geometry at the displayed
+        configuration (each geometry's local box placed by Pinocchio's ``oMg``; a geometry without a
+        box counts as its origin; a model without visuals as its joint origins)."""
+        pin.forwardKinematics(self.model, self.data, self.q)
+        pin.updateGeometryPlacements(self.model, self.data, self.visual_model, self.visual_data)
+        corners = [np.array([M.translation for M in self.data.oMi[1:]])] if self.model.njoints > 1 else []
+        signs = np.array([[i >> 2 & 1, i >> 1 & 1, i & 1] for i in range(8)], dtype=float)
+        for geom, oMg in zip(self.visual_model.geometryObjects, self.visual_data.oMg):
+            try:
+                geom.geometry.computeLocalAABB()
+                lo, hi = np.array(geom.geometry.aabb_local.min_), np.array(geom.geometry.aabb_local.max_)
+            except (AttributeError, RuntimeError):
+                lo = hi = np.zeros(3)
+            local = lo + signs * (hi - lo)
+            corners.append(local @ oMg.rotation.T + oMg.translation)
+        pts = np.concatenate(corners) if corners else np.zeros((1, 3))
+        return pts.min(axis=0), pts.max(axis=0)
 
     def frame_position(self, frame: str) -> np.ndarray:
         """World position [m] of ``frame`` at the displayed configuration."""

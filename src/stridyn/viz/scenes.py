@@ -9,6 +9,7 @@ ground frame is the scene's world frame, z up, lengths in [m].
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 
 import numpy as np
@@ -136,8 +137,8 @@ def show_wright(scene: Scene, params=None, q_leg=(0.0, 0.35, -0.7, 0.35), *, nam
         pin.framesForwardKinematics(robot.model, data, q0)
         z = data.oMf[robot.model.getFrameId("foot_point")].translation[2]
         scene.add_ground(2.0, z=z - 0.02, name=f"{name}_ground")
-        scene.hide_grid()
-    scene.set_camera([1.3, -1.8, 0.35], target=(0.2, 0.0, -0.55))
+        scene.add_grid(2.0, 0.1, z=z - 0.019, name=f"{name}_grid")
+    scene.fit_camera()
     return view
 
 
@@ -254,9 +255,9 @@ def show_strider(scene: Scene, robot=None, pose=None, angles=None, feet=None, *,
         view.show_frames(True, axis_length=0.12)
     placed = feet + offset
     if ground:
-        scene.add_ground(3.0, z=float(np.min(placed[:, 2])) - 0.002, center=placed[:, :2].mean(axis=0),
-                         name=f"{name}/ground", color=ground_color)
-        scene.hide_grid()
+        z0, centre = float(np.min(placed[:, 2])), placed[:, :2].mean(axis=0)
+        scene.add_ground(3.0, z=z0 - 0.002, center=centre, name=f"{name}/ground", color=ground_color)
+        scene.add_grid(3.0, 0.25, z=z0 - 0.001, center=centre, name=f"{name}/grid", label=camera)
     scene.add_points(f"{name}/footholds", placed, radius=0.035)
     scene.add_polygon(f"{name}/support_triangle", placed + [0.0, 0.0, 0.003])
     com = robot.center_of_mass(q)
@@ -266,7 +267,7 @@ def show_strider(scene: Scene, robot=None, pose=None, angles=None, feet=None, *,
     for marker in ("com", "com_projection"):
         scene[f"{name}/{marker}"].set_transform(_translation(com))
     if camera:
-        scene.set_camera(offset + [2.5, -2.9, 1.9], target=offset + [0.0, 0.0, 0.7])
+        scene.fit_camera()
     return view
 
 
@@ -294,7 +295,6 @@ def strider_sway_path(robot=None, n: int = 60, *, radius: float = 0.15, tilt: fl
     """
     from stridyn.strider import BodyPose, inverse_displacement
     from stridyn.strider.paper import PAPER_FEET, PAPER_POSE
-    from stridyn.strider.pose import rot_x, rot_y
 
     robot = _strider_robot(robot)
     pose = PAPER_POSE if pose is None else pose
@@ -304,7 +304,7 @@ def strider_sway_path(robot=None, n: int = 60, *, radius: float = 0.15, tilt: fl
         raise InputError(f"n must be >= 2 samples, got {n}", n)
     poses, angles = [], []
     for s in np.linspace(0.0, 2 * np.pi, n, endpoint=False):
-        R = rot_y(tilt * np.cos(s)) @ rot_x(-tilt * np.sin(s)) @ pose.rotation
+        R = pin.rpy.rpyToMatrix(-tilt * np.sin(s), tilt * np.cos(s), 0.0) @ pose.rotation  # Ry(.) Rx(.)
         p = pose.translation + radius * np.array([np.cos(s), np.sin(s), 0.0])
         poses.append(BodyPose(R, p))
         angles.append(inverse_displacement(robot, poses[-1], feet, elbow="down"))
@@ -326,23 +326,38 @@ def animate_strider_sway(scene: Scene, robot=None, n: int = 60, *, name: str = "
                          markers={f"{name}/com": com, f"{name}/com_projection": com})
 
 
+def solution_title(k: int, row: int | None, solution, *, paper: bool = False, reason: bool = True) -> str:
+    """How every view names forward displacement solution ``k``: ``"Table 6 row 4: stable"`` where the
+    paper prints it (``row``, see :func:`stridyn.strider.table6.paper_order`), else
+    ``"solution 7: unstable"`` (``"(not in the paper)"`` added when ``paper``: the paper's example); with
+    ``reason``, the first failed stability criterion on a second line."""
+    import textwrap
+
+    head = f"Table 6 row {row}" if row is not None else f"solution {k}" + (" (not in the paper)" if paper else "")
+    head += f": {'stable' if solution.stable else 'unstable'}"
+    if reason and solution.reasons:
+        head += "\n" + textwrap.shorten(solution.reasons[0], 48, placeholder="...")
+    return head
+
+
 def show_solutions(scene: Scene, robot, result, feet=None, *, layout: str = "side_by_side",
                    spacing: float = 3.6, seconds_per_solution: float = 1.5,
                    labels: Sequence[str] | None = None) -> list[str]:
     """Forward displacement solutions (like the paper's Figs 14-19), coloured stable (green) /
-    unstable (red).
+    unstable (red), on see-through grounds with a grid (a body below the ground stays visible).
 
     Args:
         scene: the scene.
         robot: the :class:`stridyn.strider.Strider` the solutions belong to.
-        result: a :class:`stridyn.strider.ForwardResult` (or a sequence of its ``Solution``\\ s).
+        result: a :class:`stridyn.strider.ForwardResult` (or a sequence of its ``Solution``\\ s), in
+            the order to number them (:func:`stridyn.strider.table6.paper_order` gives the paper's).
         feet: (3, 3) footholds in the ground frame [m] (default Table 4).
         layout: ``"side_by_side"`` (a grid, ``spacing`` [m] apart, solution k under ``solutions/k``)
             or ``"stepped"`` (all at the same place, a meshcat animation showing one at a time for
             ``seconds_per_solution`` [s]; the browser's Animations panel pauses and scrubs it).
         spacing: grid spacing [m].
         seconds_per_solution: dwell time of the stepped layout [s].
-        labels: one text label per solution (default ``"k: stable"`` / ``"k: unstable"``).
+        labels: one text label per solution (default :func:`solution_title` without a row).
 
     Returns:
         The scene paths of the solutions, in the order of ``result.solutions``.
@@ -367,21 +382,55 @@ def show_solutions(scene: Scene, robot, result, feet=None, *, layout: str = "sid
         show_strider(scene, robot, sol.pose, sol.angles, feet, name=path, offset=off,
                      color="stable" if sol.stable else "unstable", ground=layout == "side_by_side",
                      camera=False, ground_color="ground_see_through")
-        label = (labels[k - 1] if labels else f"{k}: {'stable' if sol.stable else 'unstable'}")
+        label = labels[k - 1] if labels else solution_title(k, None, sol, reason=False)
         scene.add_label(f"{path}/label", label, off + [0.0, -1.25, 2.1], height=0.22,
                         color="stable" if sol.stable else "unstable")
         paths.append(path)
-    if layout == "side_by_side":
-        span = float(np.ptp(offsets[:, 0])) + spacing
-        scene.set_camera([0.0, -0.7 * span, 0.45 * span], target=(0.0, 0.0, 0.3))
-    else:  # one ground for all: it must not blink with the solutions
+    if layout == "stepped":  # one ground for all: it must not blink with the solutions
         feet_arr = np.asarray(feet, dtype=float)
-        scene.add_ground(3.0, z=float(feet_arr[:, 2].min()) - 0.002, center=feet_arr[:, :2].mean(axis=0),
-                         name="solutions_ground", color="ground_see_through")
-        scene.hide_grid()
+        z0, centre = float(feet_arr[:, 2].min()), feet_arr[:, :2].mean(axis=0)
+        scene.add_ground(3.0, z=z0 - 0.002, center=centre, name="solutions_ground", color="ground_see_through")
+        scene.add_grid(3.0, 0.25, z=z0 - 0.001, center=centre, name="solutions_grid")
         _step_through(scene, paths, seconds_per_solution)
-        scene.set_camera([3.2, -3.6, 2.4], target=(0.0, 0.0, 0.6))
+    scene.fit_camera()
     return paths
+
+
+def show_robot(scene: Scene, robot, q=None, *, name: str = "robot", frames: bool = False,
+               grid: bool = True) -> RobotView:
+    """Any robot (a :class:`~stridyn.descriptions.RobotDescription`, e.g. ``stridyn.load("solo12")``)
+    at configuration ``q`` (default: Pinocchio's neutral one, a free-flyer base lifted so that the
+    lowest visual point touches z = 0), on a grid whose spacing suits its size, the camera fitted.
+
+    Returns:
+        The :class:`RobotView`.
+
+    Raises:
+        InputError: ``q`` of the wrong size or with a non-unit base quaternion.
+    """
+    view = scene.add_robot(robot, name, q=q)
+    root = view.model.joints[1] if view.model.njoints > 1 else None
+    if q is None and root is not None and root.shortname() == "JointModelFreeFlyer":
+        lifted = view.q.copy()
+        lifted[root.idx_q + 2] -= view.bounds()[0][2]
+        view.display(lifted)
+    if frames:
+        view.show_frames(True, axis_length=0.05)
+    lo, hi = view.bounds()
+    extent = float(np.max(hi[:2] - lo[:2]))
+    spacing = _grid_spacing(extent)
+    if grid:
+        size = spacing * (2 * math.ceil(extent / spacing) + 2)
+        scene.add_grid(size, spacing, z=min(0.0, float(lo[2])), center=(lo[:2] + hi[:2]) / 2, name=f"{name}_grid")
+    scene.fit_camera()
+    return view
+
+
+def _grid_spacing(extent: float) -> float:
+    """A 1-2-5 spacing [m] giving about 5 lines across ``extent`` [m]."""
+    raw = max(extent, 1e-3) / 5
+    power = 10.0 ** math.floor(math.log10(raw))
+    return next(m * power for m in (1, 2, 5, 10) if m * power >= raw)
 
 
 def _step_through(scene: Scene, paths: Sequence[str], seconds: float) -> None:
@@ -402,5 +451,6 @@ def _step_through(scene: Scene, paths: Sequence[str], seconds: float) -> None:
 
 
 __all__ = ["COLORS", "LAYOUTS", "WRIGHT_JOINTS", "animate_strider_sway", "animate_wright_ik",
-           "animate_wright_simulation", "show_solutions", "strider_sway_path", "show_strider",
+           "animate_wright_simulation", "show_robot", "show_solutions", "solution_title", "strider_sway_path",
+           "show_strider",
            "show_wright", "strider_q", "wright_description", "wright_ik_path", "wright_q"]

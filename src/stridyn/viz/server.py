@@ -41,6 +41,38 @@ def _check_host(host: str) -> str:
     return host
 
 
+def check_host_is_local(host: str) -> str:
+    """``host`` if the server can listen on it: an address (or a name resolving to one) of this
+    machine, or a wildcard (``0.0.0.0``, ``::``). Tried by binding a throw-away socket to an
+    ephemeral port (nothing listens, nothing is sent).
+
+    Raises:
+        InputError: malformed, not resolvable, or not an address of this machine (the message says
+            so, instead of the server's later "no free port").
+    """
+    import errno
+    import socket
+
+    host = _check_host(host)
+    bare = host.strip("[]")
+    try:
+        infos = socket.getaddrinfo(bare, 0, type=socket.SOCK_STREAM)
+    except socket.gaierror as exc:
+        raise InputError(f"host {host!r} does not resolve to an address: {exc.strerror}", host) from None
+    last = None
+    for family, kind, proto, _, addr in infos:
+        with socket.socket(family, kind, proto) as probe:
+            try:
+                probe.bind(addr[:2] if family == socket.AF_INET else addr)
+                return host
+            except OSError as exc:
+                last = exc
+    if last is not None and last.errno in (errno.EADDRNOTAVAIL, errno.EAFNOSUPPORT):
+        raise InputError(f"{bare} is not an address of this machine: the server can only listen on one of its "
+                         "own interfaces (127.0.0.1 for this machine only, 0.0.0.0 for all of them)", host)
+    raise InputError(f"cannot listen on {host!r}: {last.strerror if last else 'no address'}", host)
+
+
 def _check_port(port: int | None) -> int | None:
     if port is None:
         return None
@@ -66,13 +98,13 @@ class MeshcatServer:
         host, port: where the web server listens.
 
     Raises:
-        InputError: ``host`` or ``port`` is malformed.
+        InputError: ``host`` or ``port`` is malformed, or ``host`` is not an address of this machine.
         ServerError: the server did not start (port in use, address not available); the message
             carries the server's own error output.
     """
 
     def __init__(self, host: str = DEFAULT_HOST, port: int | None = None):
-        self.host = _check_host(host)
+        self.host = check_host_is_local(host)
         self.port = _check_port(port)
         args = [sys.executable, "-u", "-m", "stridyn.viz.server", "--host", self.host, "--parent-pid", str(os.getpid())]
         if self.port is not None:
