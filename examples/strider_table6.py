@@ -11,6 +11,7 @@ Run: ``.venv/bin/python examples/strider_table6.py``
 import time
 
 import numpy as np
+import pinocchio as pin
 
 from stridyn.strider import Strider, forward_displacement, forward_displacement_batch, sensed_from_angles
 from stridyn.strider.inverse import inverse_displacement
@@ -33,8 +34,8 @@ for r, e in zip(res.roots_deg, res.loop_residuals):
 rng = np.random.default_rng(0)
 sensed, feet = [], PAPER_FEET
 while len(sensed) < 20:
-    from stridyn.strider.pose import rot_x, rot_y
-    pose = BodyPose(rot_y(rng.uniform(-0.1, 0.1)) @ rot_x(rng.uniform(-0.1, 0.1)) @ PAPER_POSE.rotation,
+    tilt = pin.rpy.rpyToMatrix(rng.uniform(-0.1, 0.1), rng.uniform(-0.1, 0.1), 0.0)  # Ry(.) Rx(.)
+    pose = BodyPose(tilt @ PAPER_POSE.rotation,
                     PAPER_POSE.translation + rng.uniform(-0.05, 0.05, 3))
     sensed.append(sensed_from_angles(inverse_displacement(robot, pose, feet), TABLE6_UNSENSED))
 for method in ("analytic", "numeric"):

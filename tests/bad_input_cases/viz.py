@@ -12,6 +12,12 @@ def _wright_scene():
     return scene, scene.add_robot(scenes.wright_description(), "w")
 
 
+def _with_point():
+    scene = Scene()
+    scene.add_points("p", [[0.0, 0.0, 0.0]])
+    return scene
+
+
 def _bad_quaternion():
     scene, view = _wright_scene()
     q = view.q.copy()
@@ -32,8 +38,18 @@ CASES = [
     Case("viz.points.shape", lambda: Scene().add_points("p", [[0.0, 1.0]]), InputError, "points"),
     Case("viz.color.unknown", lambda: Scene().add_points("p", [[0, 0, 0]], color="mauve"), InputError, "mauve"),
     Case("viz.camera.degenerate", lambda: Scene().set_camera([1, 2, 3], target=[1, 2, 3]), InputError, "[1.0, 2.0, 3.0]"),
-    Case("viz.html.missing-folder", lambda: Scene().save_html("/nonexistent-dir/scene.html"), InputError,
-         "/nonexistent-dir/scene.html"),
+    Case("viz.html.under-a-file", lambda: Scene().save_html(f"{UNDER_A_FILE}/scene.html"), InputError,
+         "is a file, not a folder"),
+    Case("viz.camera.fit-empty", lambda: Scene().fit_camera(), InputError, "no robot or marker"),
+    Case("viz.camera.fit-zero-direction", lambda: _with_point().fit_camera([0, 0, 0]), InputError, "[0.0, 0.0, 0.0]"),
+    Case("viz.camera.fit-margin", lambda: _with_point().fit_camera(margin=-1), InputError, "-1"),
+    Case("viz.grid.too-dense", lambda: Scene().add_grid(100.0, 0.01), InputError, "0.01"),
+    Case("viz.grid.spacing", lambda: Scene().add_grid(1.0, 0.0), InputError, "0.0"),
+    Case("viz.title.empty", lambda: Scene().set_title("  "), InputError, "'  '"),
+    Case("viz.server.host-not-here", lambda: MeshcatServer(host="10.9.9.9"), InputError,
+         "10.9.9.9 is not an address of this machine"),
+    Case("viz.show-robot.bad-q", lambda: scenes.show_robot(Scene(), __import__("stridyn").load("solo12"),
+                                                           q=[0.0] * 5), InputError, "(5,)"),
     Case("viz.server.port", lambda: MeshcatServer(port=70000), InputError, "70000"),
     Case("viz.server.host", lambda: MeshcatServer(host="bad host"), InputError, "bad host"),
     Case("viz.solutions.layout", lambda: scenes.show_solutions(Scene(), None, [object()], layout="spiral"),

@@ -10,7 +10,7 @@ from hypothesis import example, given
 from hypothesis import strategies as st
 
 from stridyn.strider import BodyPose, Strider, forward_displacement
-from stridyn.strider.pose import rot_z
+from scipy.spatial.transform import Rotation
 from stridyn.strider.sensing import sensed_from_angles
 from stridyn.strider.tripod import Tripod
 from strider_poses import BOUNDS, PATTERNS, random_stance, relabel
@@ -48,7 +48,7 @@ def test_inverse_then_forward_recovers_pose_and_closes_the_tripod(seed, name, sh
 def test_invariant_under_ground_rotation_about_vertical(seed, name, psi, dx, dy):
     pose, feet, angles = random_stance(ROBOT, np.random.default_rng(seed))
     sensed = sensed_from_angles(angles, PATTERNS[name])
-    Rz, t = rot_z(psi), np.array([dx, dy, 0.0])
+    Rz, t = Rotation.from_euler("z", psi).as_matrix(), np.array([dx, dy, 0.0])
     a = _solve(sensed, feet)
     b = _solve(sensed, feet @ Rz.T + t)
     assert _same_sets([s.angles for s in a], [s.angles for s in b])
@@ -69,7 +69,7 @@ def test_invariant_under_cyclic_relabelling_of_legs(seed, name, shift):
     a = _solve(sensed_from_angles(angles, unsensed), feet)
     b = _solve(sensed_from_angles(angles[perm], relabel(unsensed, shift)), feet[perm])
     assert _same_sets([s.angles[perm] for s in a], [s.angles for s in b])
-    turn = rot_z(-2 * np.pi / 3 * shift)
+    turn = Rotation.from_euler("z", -2 * np.pi / 3 * shift).as_matrix()
     for s in a:
         moved = BodyPose(s.pose.rotation @ turn, s.pose.translation)
         assert min(moved.distance(x.pose) for x in b) < 1e-7

@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 from PIL import Image
 
-from stridyn.errata import ErrataRecord
+from stridyn.errata import ErrataRecord, reported_number
 from stridyn.viz import figures, scenes
 
 
@@ -53,8 +53,12 @@ def test_errata_figure_bars_are_the_errors(tmp_path):
         plt.Figure.savefig = original
     axes = captured["fig"].axes
     widths = [[bar.get_width() for bar in ax.patches if bar.get_height() == 0.75] for ax in axes[:2]]
-    assert widths[0] == [1e-15, 0.25, figures.ERROR_FLOOR]
-    assert widths[1] == [1e-15, 0.25]
+    # bars are the errors as reported (errata.reported_number: rounding noise is 0), at the floor if below
+    def bar(err):
+        return figures.ERROR_FLOOR if err is None or reported_number(err) < figures.ERROR_FLOOR else reported_number(err)
+
+    assert widths[0] == [bar(r.max_abs_error) for r in recs] == [figures.ERROR_FLOOR, 0.25, figures.ERROR_FLOOR]
+    assert widths[1] == [bar(r.max_abs_error) for r in recs[:2]]
     assert sorted(t.get_text() for t in axes[0].get_yticklabels()) == sorted(r.entry for r in recs)
     assert _drawn_fraction(path) > 0.02
 

@@ -11,13 +11,14 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pinocchio as pin
 
 from stridyn.errata import ErrataRecord
 from stridyn.errors import UnreachableError
 from stridyn.strider import kinematics as kin
 from stridyn.strider import paper
 from stridyn.strider.inverse import _elbow, feet_in_rotator_frames, inverse_displacement, wrap_angle
-from stridyn.strider.pose import BodyPose, rot_x, rot_y, rot_z, triangle_frame
+from stridyn.strider.pose import BodyPose, triangle_frame
 
 
 def _robot():
@@ -64,8 +65,9 @@ def _table2(records: list[ErrataRecord]) -> None:
 
 def _table3(records: list[ErrataRecord]) -> None:
     x, y = math.radians(10.0), math.radians(5.0)
-    orders = {"Rz Ry Rx (fixed X, then Y, then Z)": rot_y(y) @ rot_x(x),
-              "Rx Ry Rz (fixed Z, then Y, then X)": rot_x(x) @ rot_y(y)}
+    Rx, Ry = pin.utils.rotate("x", x), pin.utils.rotate("y", y)
+    orders = {"Rz Ry Rx (fixed X, then Y, then Z)": Ry @ Rx,
+              "Rx Ry Rz (fixed Z, then Y, then X)": Rx @ Ry}
     errs = {k: _table5_feet_error(kin.dh_corrected(), R) for k, R in orders.items()}
     best = min(errs, key=errs.get)
     records.append(ErrataRecord(

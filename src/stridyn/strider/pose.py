@@ -1,41 +1,25 @@
 """Body pose of STriDER in the ground frame, and the pose that carries body-frame feet onto footholds.
 
 A :class:`BodyPose` is the body frame {x_B, y_B, z_B} expressed in the ground frame {X0, Y0, Z0}
-(rotation R and translation p: ``x_ground = R x_body + p``). :func:`pose_from_feet` is the 3-3-3
-construction of paper eqs 9-10: a frame at the centroid of each foot triangle, one from the feet in the
+(rotation R and translation p: ``x_ground = R x_body + p``), interchangeable with Pinocchio's
+``pin.SE3`` (``BodyPose(se3)``, :meth:`BodyPose.to_se3`) and with a 4x4 homogeneous matrix
+(``BodyPose(H)``, :attr:`BodyPose.homogeneous`). :func:`pose_from_feet` is the 3-3-3 construction of
+paper eqs 9-10: a frame at the centroid of each foot triangle, one from the feet in the
 body frame and one from the footholds, composed into the body pose.
 """
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
+import pinocchio as pin
 
 from stridyn._validation import as_float_array
 from stridyn.errors import DegenerateGeometryError, InputError
 
 #: Triangles whose side lengths differ by more than this [m] are fitted by least squares (Kabsch).
 CONGRUENCE_TOL = 1e-9
-
-
-def rot_x(angle: float) -> np.ndarray:
-    """Rotation matrix about x by ``angle`` [rad]."""
-    c, s = math.cos(angle), math.sin(angle)
-    return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
-
-
-def rot_y(angle: float) -> np.ndarray:
-    """Rotation matrix about y by ``angle`` [rad]."""
-    c, s = math.cos(angle), math.sin(angle)
-    return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
-
-
-def rot_z(angle: float) -> np.ndarray:
-    """Rotation matrix about z by ``angle`` [rad]."""
-    c, s = math.cos(angle), math.sin(angle)
-    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
 def check_rotation(rotation, name: str = "rotation", tol: float = 1e-9) -> np.ndarray:
@@ -57,9 +41,17 @@ def check_rotation(rotation, name: str = "rotation", tol: float = 1e-9) -> np.nd
 
 
 def rotation_angle(Ra, Rb) -> np.ndarray:
-    """Angle [rad] of the rotation between Ra and Rb, (..., 3, 3) each, accurate for small angles."""
-    f = np.linalg.norm(np.asarray(Ra) - np.asarray(Rb), axis=(-2, -1)) / (2 * math.sqrt(2))
-    return 2 * np.arcsin(np.clip(f, 0.0, 1.0))
+    """Angle [rad] of the rotation between Ra and Rb, (..., 3, 3) each (broadcast), in [0, pi]:
+    ``|log3(Ra^T Rb)|``, through scipy's quaternion ``magnitude`` (2 atan2(|v|, |w|): accurate near 0,
+    where the arccos of the trace loses half the digits)."""
+    from scipy.spatial.transform import Rotation
+
+    Ra, Rb = np.asarray(Ra, dtype=float), np.asarray(Rb, dtype=float)
+    rel = np.swapaxes(Ra, -1, -2) @ Rb
+    flat = rel.reshape(-1, 3, 3)
+    if flat.shape[0] == 0:
+        return np.zeros(rel.shape[:-2])
+    return Rotation.from_matrix(flat).magnitude().reshape(rel.shape[:-2])
 
 
 @dataclass(frozen=True, eq=False)
@@ -67,19 +59,23 @@ class BodyPose:
     """Body frame in the ground frame.
 
     Args:
-        rotation: (3, 3) orientation of the body axes in the ground frame (columns x_B, y_B, z_B).
+        rotation: (3, 3) orientation of the body axes in the ground frame (columns x_B, y_B, z_B);
+            or, with no ``translation``, the whole pose as a ``pin.SE3`` (body -> ground) or a (4, 4)
+            homogeneous matrix ``[[R, p], [0, 0, 0, 1]]``.
         translation: (3,) position of the body centre in the ground frame [m].
 
     Raises:
-        InputError: ``rotation`` not orthonormal with det +1, bad shapes, non-finite values.
+        InputError: ``rotation`` not orthonormal with det +1, bad shapes, non-finite values, a
+            homogeneous matrix whose last row is not (0, 0, 0, 1), or a translation given twice.
     """
 
     rotation: np.ndarray
-    translation: np.ndarray
+    translation: np.ndarray | None = None
 
     def __post_init__(self):
-        R = check_rotation(self.rotation, "rotation").copy()
-        p = as_float_array(self.translation, "translation", (3,)).copy()
+        R, p = _split_pose(self.rotation, self.translation)
+        R = check_rotation(R, "rotation").copy()
+        p = as_float_array(p, "translation", (3,)).copy()
         R.flags.writeable = False
         p.flags.writeable = False
         object.__setattr__(self, "rotation", R)
@@ -98,7 +94,7 @@ class BodyPose:
             translation: (3,) body centre in the ground frame [m].
         """
         ang = as_float_array([x, y, z], "rotations (x, y, z)", (3,))
-        return cls(rot_z(ang[2]) @ rot_y(ang[1]) @ rot_x(ang[0]), translation)
+        return cls(pin.rpy.rpyToMatrix(*ang), translation)  # Rz(z) Ry(y) Rx(x)
 
     @classmethod
     def _trusted(cls, rotation: np.ndarray, translation: np.ndarray) -> BodyPose:
@@ -116,11 +112,16 @@ class BodyPose:
         """Body frame coincident with the ground frame."""
         return cls(np.eye(3), np.zeros(3))
 
+    @property
     def homogeneous(self) -> np.ndarray:
-        """(4, 4) homogeneous transform H_0^B (body -> ground)."""
+        """(4, 4) homogeneous transform H_0^B (body -> ground), as ``pin.SE3.homogeneous``."""
         H = np.eye(4)
         H[:3, :3], H[:3, 3] = self.rotation, self.translation
         return H
+
+    def to_se3(self) -> pin.SE3:
+        """The pose as Pinocchio's ``pin.SE3`` (body -> ground; ``oMb`` in Pinocchio's naming)."""
+        return pin.SE3(np.array(self.rotation), np.array(self.translation))
 
     def to_ground(self, points_body) -> np.ndarray:
         """Map (..., 3) points [m] from the body frame to the ground frame."""
@@ -133,12 +134,12 @@ class BodyPose:
         return (P - self.translation) @ self.rotation
 
     def distance(self, other: BodyPose) -> float:
-        """A pose distance: |Δp| [m] + rotation angle between the two [rad].
+        """A pose distance: |Δp| [m] + rotation angle between the two [rad] (:func:`rotation_angle`).
 
-        The angle comes from ``||R_a - R_b||_F = 2 sqrt(2) sin(angle / 2)``, accurate near 0 (the
-        arccos of the trace loses half the digits there)."""
-        return float(np.linalg.norm(self.translation - other.translation)) + rotation_angle(self.rotation,
-                                                                                            other.rotation)
+        ``other`` may be a :class:`BodyPose`, a ``pin.SE3`` or a (4, 4) homogeneous matrix."""
+        other = as_pose(other, "other")
+        return float(np.linalg.norm(self.translation - other.translation)
+                     + rotation_angle(self.rotation, other.rotation))
 
     def __eq__(self, other):
         if not isinstance(other, BodyPose):
@@ -150,6 +151,39 @@ class BodyPose:
     def __repr__(self):
         return (f"BodyPose(rotation={np.array2string(self.rotation, precision=6)}, "
                 f"translation={np.array2string(self.translation, precision=6)})")
+
+
+def _split_pose(rotation, translation):
+    """(R, p) of a BodyPose's arguments: (R, p), a ``pin.SE3`` or a (4, 4) homogeneous matrix."""
+    if isinstance(rotation, pin.SE3):
+        if translation is not None:
+            raise InputError(f"a pin.SE3 pose carries its translation; got another one: {translation!r}", translation)
+        return rotation.rotation, rotation.translation
+    if translation is not None:
+        return rotation, translation
+    H = as_float_array(rotation, "pose", (None, None))
+    if H.shape != (4, 4):
+        raise InputError(f"a pose without translation must be a pin.SE3 or a (4, 4) homogeneous matrix; got "
+                         f"shape {H.shape}", rotation)
+    if not np.allclose(H[3], [0.0, 0.0, 0.0, 1.0], atol=1e-12):
+        raise InputError(f"the last row of a homogeneous pose must be (0, 0, 0, 1), got {H[3].tolist()}", H[3])
+    return H[:3, :3], H[:3, 3]
+
+
+def as_pose(value, name: str = "pose") -> BodyPose:
+    """``value`` as a :class:`BodyPose`: a BodyPose (returned as is), a ``pin.SE3`` or a (4, 4)
+    homogeneous matrix (body -> ground, translation [m]); what every function taking one pose accepts.
+
+    Raises:
+        InputError: anything else, or an invalid rotation / homogeneous matrix (the message shows it).
+    """
+    if isinstance(value, BodyPose):
+        return value
+    if isinstance(value, pin.SE3) or (isinstance(value, (np.ndarray, list, tuple)) and np.shape(value) == (4, 4)):
+        return BodyPose(value)
+    what = f"shape {np.shape(value)}" if isinstance(value, (np.ndarray, list, tuple)) else repr(value)
+    raise InputError(f"{name} must be a BodyPose, a pin.SE3 or a (4, 4) homogeneous matrix; got "
+                     f"{type(value).__name__} ({what})", value)
 
 
 def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -203,17 +237,21 @@ def _side_lengths(P: np.ndarray) -> np.ndarray:
     return np.linalg.norm(P[..., [1, 2, 0], :] - P, axis=-1)
 
 
-def kabsch(body_points: np.ndarray, ground_points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Least-squares rigid transform (R, p) with ``ground ≈ R body + p``, batched over (..., n, 3)."""
-    cb, cg = body_points.mean(axis=-2), ground_points.mean(axis=-2)
-    Hm = np.swapaxes(body_points - cb[..., None, :], -1, -2) @ (ground_points - cg[..., None, :])
-    U, _, Vt = np.linalg.svd(Hm)
-    d = np.sign(np.linalg.det(np.swapaxes(Vt, -1, -2) @ np.swapaxes(U, -1, -2)))
-    D = np.zeros(Hm.shape)
-    D[..., 0, 0] = 1.0
-    D[..., 1, 1] = 1.0
-    D[..., 2, 2] = np.where(d == 0, 1.0, d)
-    R = np.swapaxes(Vt, -1, -2) @ D @ np.swapaxes(U, -1, -2)
+def least_squares_fit(body_points: np.ndarray, ground_points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Least-squares rigid transform (R, p) with ``ground ≈ R body + p``, batched over (..., n, 3):
+    the centred points aligned by ``scipy.spatial.transform.Rotation.align_vectors`` (Kabsch)."""
+    from scipy.spatial.transform import Rotation
+
+    B = np.asarray(body_points, dtype=float)
+    G = np.asarray(ground_points, dtype=float)
+    cb, cg = B.mean(axis=-2), G.mean(axis=-2)
+    batch = B.shape[:-2]
+    Bc = (B - cb[..., None, :]).reshape(-1, *B.shape[-2:])
+    Gc = (G - cg[..., None, :]).reshape(-1, *G.shape[-2:])
+    R = np.empty((Bc.shape[0], 3, 3))
+    for k in range(Bc.shape[0]):
+        R[k] = Rotation.align_vectors(Gc[k], Bc[k])[0].as_matrix()  # R with Gc ≈ R Bc
+    R = R.reshape(batch + (3, 3))
     p = cg - np.einsum("...ij,...j->...i", R, cb)
     return R, p
 
@@ -222,7 +260,8 @@ def rigid_fit(body_feet, ground_feet, *, ground_frames: np.ndarray | None = None
     """Batched body pose (R (..., 3, 3), p (..., 3)) carrying body-frame feet onto ground footholds.
 
     Congruent triangles (sides equal to :data:`CONGRUENCE_TOL`) use the eqs 9-10 construction
-    ``H_0^B = F_ground F_body^-1``; others the least-squares (Kabsch) fit, which the caller should verify.
+    ``H_0^B = F_ground F_body^-1``; others the least-squares fit (:func:`least_squares_fit`), which the
+    caller should verify.
 
     ``ground_frames`` may pass precomputed :func:`triangle_frame` s of ``ground_feet``.
 
@@ -236,12 +275,12 @@ def rigid_fit(body_feet, ground_feet, *, ground_frames: np.ndarray | None = None
     R = Fg[..., :3, :3] @ np.swapaxes(Fb[..., :3, :3], -1, -2)
     p = Fg[..., :3, 3] - np.einsum("...ij,...j->...i", R, Fb[..., :3, 3])
     mismatch = np.abs(_side_lengths(B) - _side_lengths(G)).max(axis=-1)
-    if np.any(mismatch > CONGRUENCE_TOL):
-        Rk, pk = kabsch(np.broadcast_to(B, np.broadcast_shapes(B.shape, G.shape)),
-                        np.broadcast_to(G, np.broadcast_shapes(B.shape, G.shape)))
-        sel = mismatch > CONGRUENCE_TOL
-        R = np.where(sel[..., None, None], Rk, R)
-        p = np.where(sel[..., None], pk, p)
+    sel = mismatch > CONGRUENCE_TOL
+    if np.any(sel):  # fitted only where needed: one scipy call per stance
+        shape = np.broadcast_shapes(B.shape, G.shape)
+        Bs, Gs = np.broadcast_to(B, shape), np.broadcast_to(G, shape)
+        R, p = np.array(R), np.array(p)
+        R[sel], p[sel] = least_squares_fit(Bs[sel], Gs[sel])
     return R, p
 
 

@@ -18,7 +18,7 @@ from stridyn import descriptions
 from stridyn._validation import as_float_array
 from stridyn.errors import ParameterError, XacroArgumentError
 from stridyn.strider.kinematics import LEGS, StriderGeometry
-from stridyn.strider.pose import BodyPose
+from stridyn.strider.pose import BodyPose, as_pose
 
 GEOMETRY_ARGS = ("L0", "L1", "L2", "L3", "L4", "theta1")
 #: Xacro arguments that must be > 0: assumed masses [kg] and shape sizes [m].
@@ -85,16 +85,21 @@ class Strider:
         """Configuration from a body pose and the nine joint angles.
 
         Args:
-            pose: body frame in the ground frame.
+            pose: body frame in the ground frame: a :class:`BodyPose`, a ``pin.SE3`` or a (4, 4)
+                homogeneous matrix (translation [m]).
             angles: (3, 3) rows legs 1-3, columns Θ2, Θ3, Θ4 [rad].
 
         Returns:
-            q (nq,): body position [m], quaternion (x, y, z, w), joint angles [rad].
+            q (nq,): body position [m], quaternion (x, y, z, w), joint angles [rad] (Pinocchio's layout:
+            ``pin.SE3ToXYZQUAT`` of the pose, then the joints).
+
+        Raises:
+            InputError: a pose of another type or an invalid one, angles of the wrong shape.
         """
+        pose = as_pose(pose)
         angles = as_float_array(angles, "angles", (3, 3))
         q = np.zeros(self.model.nq)
-        q[:3] = pose.translation
-        q[3:7] = pin.Quaternion(np.asarray(pose.rotation)).coeffs()
+        q[:7] = pin.SE3ToXYZQUAT(pose.to_se3())
         q[self.idx_q] = angles
         return q
 
@@ -106,8 +111,9 @@ class Strider:
     def pose_from(self, q) -> BodyPose:
         """Body pose (body frame in the ground frame) of a configuration ``q``."""
         q = as_float_array(q, "q", (self.model.nq,))
-        quat = q[3:7] / np.linalg.norm(q[3:7])
-        return BodyPose(pin.Quaternion(quat[3], *quat[:3]).toRotationMatrix(), q[:3])
+        base = q[:7].copy()
+        base[3:] /= np.linalg.norm(base[3:])
+        return BodyPose(pin.XYZQUATToSE3(base))
 
     def feet_world(self, q) -> np.ndarray:
         """(3, 3) foot contact points P_1..P_3 in the ground frame [m] at configuration ``q`` (Pinocchio FK)."""

@@ -53,7 +53,7 @@ def _poses(n: int, seed: int = 7):
     BodyPose, PAPER_POSE, PAPER_FEET, inverse_displacement = api("BodyPose", "PAPER_POSE", "PAPER_FEET",
                                                                  "inverse_displacement")
     from stridyn.errors import StridynError
-    from stridyn.strider.pose import rot_x, rot_y, rot_z
+    import pinocchio as pin
 
     robot, feet = _robot(), np.asarray(PAPER_FEET)
     rng = np.random.default_rng(seed)
@@ -64,7 +64,7 @@ def _poses(n: int, seed: int = 7):
         if tries > 50 * n:
             raise Unavailable(f"could not draw {n} feasible STriDER poses (got {len(poses)})")
         a = rng.uniform(-0.15, 0.15, 3)
-        R = rot_z(a[2]) @ rot_y(a[1]) @ rot_x(a[0]) @ PAPER_POSE.rotation
+        R = pin.rpy.rpyToMatrix(*a) @ PAPER_POSE.rotation  # Rz(a2) Ry(a1) Rx(a0)
         t = PAPER_POSE.translation + rng.uniform([-0.1, -0.1, -0.2], [0.1, 0.1, 0.1])
         pose = BodyPose(R, t)
         try:
