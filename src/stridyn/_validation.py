@@ -22,7 +22,7 @@ def _short(value: Any) -> str:
 def _is_arraylike(value: Any) -> bool:
     try:
         np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):
         return False
     return True
 
@@ -45,7 +45,11 @@ def as_float_array(value: Any, name: str, shape: tuple[int | None, ...] | None =
     """
     if isinstance(value, (str, bytes)) or value is None:
         raise InputError(f"{name} must be a numeric array, got {value!r}", value)
-    arr_in = np.asarray(value)
+    try:
+        arr_in = np.asarray(value)
+    except ValueError:  # ragged nesting: numpy refuses to build the array
+        raise InputError(f"{name} must be a rectangular numeric array, got a ragged nesting: {value!r}",
+                         value) from None
     if arr_in.dtype == bool or np.iscomplexobj(arr_in) or arr_in.dtype == object:
         raise InputError(f"{name} must be a real numeric array, got dtype {arr_in.dtype}: {_short(value)}",
                          value)

@@ -49,6 +49,12 @@ def _geometry(**kw):
     return lambda: StriderGeometry(**kw)
 
 
+def _angles():
+    from stridyn.strider import PAPER_FEET, PAPER_POSE, inverse_displacement
+
+    return inverse_displacement(_robot(), PAPER_POSE, PAPER_FEET)
+
+
 def _drop(sensed, key):
     return {k: v for k, v in sensed.items() if k != key}
 
@@ -111,4 +117,23 @@ CASES = [
     Case("strider.finalize.candidates-shape", lambda: __import__("stridyn.strider", fromlist=["x"]).finalize(
         _robot(), __import__("stridyn.strider", fromlist=["x"]).classify(_sensed()),
         __import__("stridyn.strider", fromlist=["x"]).PAPER_FEET, np.zeros((2, 4))), InputError, "candidate_angles"),
+    # issue 16: sensing maps from short angle arrays, poses from Pinocchio types, robots and geometries
+    Case("strider.sensed_from_angles.two-legs", lambda: __import__("stridyn.strider", fromlist=["x"]).sensed_from_angles(
+        _angles()[:2], unsensed=[(1, 2)]), InputError, "(2, 3)"),
+    Case("strider.sensed_from_angles.pair-not-iterable", lambda: __import__(
+        "stridyn.strider", fromlist=["x"]).sensed_from_angles(_angles(), unsensed=[5]), SensingError, "5"),
+    Case("strider.sensed_from_angles.twice", lambda: __import__("stridyn.strider", fromlist=["x"]).sensed_from_angles(
+        _angles(), unsensed=[(1, 2), (1, 2)]), SensingError, "twice"),
+    Case("strider.pose.se3-and-translation", lambda: _pose(__import__("pinocchio").SE3.Identity(), [0, 0, 1])(),
+         InputError, "pin.SE3"),
+    Case("strider.pose.homogeneous-last-row", lambda: _pose(np.ones((4, 4)), None)(), InputError, "[1.0, 1.0, 1.0, 1.0]"),
+    Case("strider.pose.as_pose-type", lambda: __import__("stridyn.strider.pose", fromlist=["x"]).as_pose(3.0),
+         InputError, "float"),
+    Case("strider.robot.q_from-pose-type", lambda: _robot().q_from("pose", np.zeros((3, 3))), InputError, "str"),
+    Case("strider.tripod.robot-type", lambda: __import__("stridyn.strider", fromlist=["x"]).Tripod(
+        None, np.eye(3)), ParameterError, "NoneType"),
+    Case("strider.feet_in_body.geom-type", lambda: __import__("stridyn.strider", fromlist=["x"]).feet_in_body(
+        "geom", np.zeros((3, 3))), ParameterError, "'geom'"),
+    Case("strider.pose_from_feet.batches", lambda: __import__("stridyn.strider.pose", fromlist=["x"]).rigid_fit(
+        np.zeros((2, 3, 3)) + np.eye(3), np.zeros((3, 3, 3)) + np.eye(3)), InputError, "(2,)"),
 ]

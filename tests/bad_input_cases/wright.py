@@ -47,4 +47,5 @@ CASES = [
     Case("wright.model.params-type", lambda: wright_model("example"), ParameterError, "example"),
     Case("wright.errata.unknown-entry", lambda: errata(n_samples=1, published={"H[5,1]": "0"}), InputError,
          "H[5,1]"),
+    Case("wright.errata.params-type", lambda: errata(n_samples=1, params="example"), ParameterError, "example"),
 ]

@@ -41,4 +41,6 @@ CASES = [
          "(2,)"),
     Case("wright.simulate.tolerance", lambda: simulate(P, Q, Q, (0.0, 0.1), atol=0.0), InputError, "atol"),
     Case("wright.energy.qd-shape", lambda: total_energy(P, Q, np.zeros((2, 4))), InputError, "(2, 4)"),
+    Case("wright.ik.strict-type", lambda: __import__("stridyn.wright", fromlist=["x"]).inverse_kinematics(
+        P, [0.2, 0.1, 0.7], 0.0, strict="no"), InputError, "'no'"),
 ]

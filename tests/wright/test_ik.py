@@ -267,3 +267,31 @@ def test_planted_typo_in_an_ok_line_is_flagged(monkeypatch):
     assert recs["ik:rho1"].status == "wrong" and recs["ik:rho1"].max_abs_error > 1e-2
     assert recs["ik:round-trip"].evidence["corrected_max_abs_error"] > 1e-3
     assert recs["ik:cos(q3)"].status == "ok"  # evaluated on true rho, unaffected
+
+
+def test_per_target_results_keep_the_reachable_targets_of_a_batch():
+    """strict=False: one unreachable target no longer costs the batch; the reached ones equal the
+    strict call on them and land on their targets in Pinocchio's forward kinematics."""
+    from stridyn.wright import IKResult, inverse_kinematics
+    from stridyn.wright.ik_errata import pinocchio_foot
+
+    p = LegParameters.example()
+    rng = np.random.default_rng(21)
+    q_true = rng.uniform(-1.0, 1.0, (12, 4))
+    X, phi = kin.foot_position(p, q_true), kin.foot_angle(p, q_true)
+    far = np.array([2, 7, 11])
+    X[far] *= 3 * p.L.sum() / np.linalg.norm(X[far], axis=1, keepdims=True)  # 3 leg lengths away
+    with pytest.raises(UnreachableError, match=r"target \(2,\)"):
+        inverse_kinematics(p, X, phi)
+    res = inverse_kinematics(p, X, phi, strict=False)
+    assert isinstance(res, IKResult)
+    expected = np.ones(12, dtype=bool)
+    expected[far] = False
+    np.testing.assert_array_equal(res.reached, expected)
+    assert np.all(np.isnan(res.q[far])) and np.all(res.branch[far] == -1)
+    np.testing.assert_allclose(res.gap[far], np.linalg.norm(X[far] - [0, 0, p.L[0]], axis=1) - p.L[1:].sum(),
+                               rtol=0.1)  # beyond reach by about the distance minus the leg
+    assert np.all(res.gap[expected] == 0)
+    np.testing.assert_array_equal(res.q[expected], inverse_kinematics(p, X[expected], phi[expected]))
+    X_pin, _ = pinocchio_foot(p, res.q[expected])
+    np.testing.assert_allclose(X_pin, X[expected], atol=1e-9)

@@ -87,7 +87,12 @@ class DHRow:
 
 
 def dh_published(geom: StriderGeometry = StriderGeometry()) -> tuple[DHRow, ...]:
-    """Table 2 exactly as printed (link 2 alpha = 0)."""
+    """Table 2 exactly as printed (link 2 alpha = 0).
+
+    Raises:
+        ParameterError: ``geom`` is not a :class:`StriderGeometry`.
+    """
+    geom = _check_geom(geom)
     # Table 2: link | a | alpha | d | theta
     return (DHRow("Θ1", geom.L1, math.radians(90.0), 0.0, math.radians(90.0)),
             DHRow("Θ2", 0.0, 0.0, geom.L2, math.radians(-90.0)),
@@ -101,6 +106,12 @@ def dh_corrected(geom: StriderGeometry = StriderGeometry()) -> tuple[DHRow, ...]
     perpendicular to the parallel flexure J3 and knee J4 axes, and Table 5 is reproduced."""
     pub = dh_published(geom)
     return (pub[0], DHRow("Θ2", 0.0, math.radians(90.0), geom.L2, math.radians(-90.0)), pub[2], pub[3])
+
+
+def _check_geom(geom) -> StriderGeometry:
+    if not isinstance(geom, StriderGeometry):
+        raise ParameterError(f"geom must be a StriderGeometry, got {type(geom).__name__}: {geom!r}", geom)
+    return geom
 
 
 def _check_leg(leg) -> int:
@@ -170,7 +181,7 @@ def leg_frames(geom: StriderGeometry, leg: int, angles, dh: tuple[DHRow, ...] | 
     Raises:
         InputError: bad ``leg`` or ``angles``.
     """
-    dh = dh or dh_corrected(geom)
+    dh = dh or dh_corrected(_check_geom(geom))
     angles = as_float_array(angles, "angles", (3,), batch=True)
     return _chain(rotator_frame(geom, leg, dh), angles, dh)
 
@@ -218,7 +229,13 @@ def all_leg_frames(geom: StriderGeometry, angles: np.ndarray, dh: tuple[DHRow, .
 
 
 def feet_in_body(geom: StriderGeometry, angles, dh: tuple[DHRow, ...] | None = None) -> np.ndarray:
-    """All three feet in the body frame: ``angles`` (..., 3, 3) rows legs 1-3 -> (..., 3, 3) [m]."""
+    """All three feet in the body frame: ``angles`` (..., 3, 3) rows legs 1-3 -> (..., 3, 3) [m].
+
+    Raises:
+        ParameterError: ``geom`` is not a :class:`StriderGeometry`.
+        InputError: ``angles`` of the wrong shape or not finite.
+    """
+    geom = _check_geom(geom)
     angles = as_float_array(angles, "angles", (3, 3), batch=True)
     return all_leg_frames(geom, angles, dh)[..., 3, :3, 3]
 

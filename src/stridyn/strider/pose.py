@@ -267,9 +267,15 @@ def rigid_fit(body_feet, ground_feet, *, ground_frames: np.ndarray | None = None
 
     Raises:
         DegenerateGeometryError: coincident or collinear feet in either triangle.
+        InputError: bad shapes, non-finite values, or batch shapes of the two that do not broadcast.
     """
     B = as_float_array(body_feet, "body_feet", (3, 3), batch=True)
     G = as_float_array(ground_feet, "ground_feet", (3, 3), batch=True)
+    try:
+        np.broadcast_shapes(B.shape[:-2], G.shape[:-2])
+    except ValueError:
+        raise InputError(f"body_feet (batch {B.shape[:-2]}) and ground_feet (batch {G.shape[:-2]}) have batch "
+                         "shapes that do not match", (B.shape, G.shape)) from None
     Fb = triangle_frame(B)
     Fg = triangle_frame(G) if ground_frames is None else ground_frames
     R = Fg[..., :3, :3] @ np.swapaxes(Fb[..., :3, :3], -1, -2)

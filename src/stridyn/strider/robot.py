@@ -128,3 +128,15 @@ class Strider:
 
     def __repr__(self):
         return f"Strider({', '.join(f'{k}={v!r}' for k, v in self.overrides.items())})"
+
+
+def as_strider(robot, name: str = "robot") -> Strider:
+    """``robot`` itself if it is a :class:`Strider` (what every function taking the robot checks first).
+
+    Raises:
+        ParameterError: anything else (the message names its type).
+    """
+    if not isinstance(robot, Strider):
+        raise ParameterError(f"{name} must be a stridyn.strider.Strider, got {type(robot).__name__}: {robot!r}",
+                             robot)
+    return robot

@@ -10,7 +10,7 @@ unsensed ones, and their axes decide the locus of its foot: Θ2 & Θ3 unsensed i
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 
 from stridyn.errors import SensingError
@@ -122,11 +122,29 @@ def sensed_from_angles(angles, unsensed) -> dict:
     """Build a sensing map from a full (3, 3) angle array [rad] by leaving out ``unsensed``.
 
     Args:
-        angles: (3, 3) rows legs 1-3, columns Θ2, Θ3, Θ4 [rad].
-        unsensed: iterable of ``(leg, joint)`` pairs to leave out.
+        angles: (3, 3) rows legs 1-3, columns Θ2, Θ3, Θ4 [rad], finite.
+        unsensed: iterable of ``(leg, joint)`` pairs to leave out (leg 1-3, joint 2-4).
 
     Returns:
         ``{(leg, joint): angle}`` of the remaining joints.
+
+    Raises:
+        InputError: ``angles`` is not a finite (3, 3) array (a batch: build the map per stance or
+            pass (N,) arrays to :func:`stridyn.strider.forward_displacement_batch`).
+        SensingError: ``unsensed`` is not an iterable of (leg, joint) pairs, or names a joint twice
+            or one outside legs 1-3 / joints 2-4.
     """
-    drop = {_check_key(tuple(k)) for k in unsensed}
-    return {(leg, j): float(angles[leg - 1][j - 2]) for leg in LEGS for j in JOINTS if (leg, j) not in drop}
+    from stridyn._validation import as_float_array
+
+    angles = as_float_array(angles, "angles", (3, 3))
+    if isinstance(unsensed, (str, bytes, Mapping)) or not isinstance(unsensed, Iterable):
+        raise SensingError(f"unsensed must be an iterable of (leg, joint) pairs, got {unsensed!r}", unsensed)
+    drop = set()
+    for item in unsensed:
+        if isinstance(item, (str, bytes)) or not isinstance(item, Iterable):
+            raise SensingError(f"unsensed must hold (leg, joint) pairs, got {item!r} in {unsensed!r}", item)
+        key = _check_key(tuple(item))
+        if key in drop:
+            raise SensingError(f"unsensed joint {key} given twice in {unsensed!r}", key)
+        drop.add(key)
+    return {(leg, j): float(angles[leg - 1, j - 2]) for leg in LEGS for j in JOINTS if (leg, j) not in drop}

@@ -14,6 +14,7 @@ import pinocchio as pin
 
 from stridyn._validation import as_float_array
 from stridyn.strider.pose import triangle_frame
+from stridyn.strider.robot import as_strider
 
 
 class Tripod:
@@ -26,10 +27,11 @@ class Tripod:
     Raises:
         DegenerateGeometryError: coincident or collinear footholds.
         InputError: bad shape or non-finite footholds.
+        ParameterError: ``robot`` is not a :class:`~stridyn.strider.robot.Strider`.
     """
 
     def __init__(self, robot, feet):
-        self.robot = robot
+        self.robot = robot = as_strider(robot)
         self.model: pin.Model = robot.model
         self.data: pin.Data = self.model.createData()
         self.feet = as_float_array(feet, "feet", (3, 3)).copy()

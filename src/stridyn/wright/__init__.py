@@ -5,12 +5,12 @@ from stridyn.wright.params import BaseMotion, LegParameters
 from stridyn.wright.equations import LegEquations, eom
 from stridyn.wright.reference import reference_eom
 from stridyn.wright.model import wright_model
-from stridyn.wright.kinematics import (IKSolutions, SingularityWarning, foot_angle, foot_jacobian, foot_orientation,
+from stridyn.wright.kinematics import (IKResult, IKSolutions, SingularityWarning, foot_angle, foot_jacobian, foot_orientation,
                                        foot_position, inverse_kinematics, inverse_kinematics_all)
 from stridyn.wright.ik_errata import ik_errata_records
 from stridyn.wright.simulation import SimulationResult, simulate, total_energy
 
 __all__ = ["BaseMotion", "LegParameters", "LegEquations", "eom", "reference_eom", "wright_model",
-           "IKSolutions", "SingularityWarning", "foot_angle", "foot_jacobian", "foot_orientation", "foot_position",
+           "IKResult", "IKSolutions", "SingularityWarning", "foot_angle", "foot_jacobian", "foot_orientation", "foot_position",
            "inverse_kinematics", "inverse_kinematics_all", "ik_errata_records", "SimulationResult", "simulate",
            "total_energy"]

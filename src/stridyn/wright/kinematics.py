@@ -249,6 +249,27 @@ class IKSolutions:
     form: str
 
 
+@dataclass(frozen=True)
+class IKResult:
+    """Per-target result of :func:`inverse_kinematics` with ``strict=False``: one solution per target
+    and which targets it reaches, instead of an exception for the whole batch.
+
+    Attributes:
+        q: joint angles [rad], shape (..., 4), each in (-pi, pi]; NaN where ``reached`` is False.
+        reached: (...,) bool: the chosen branch reaches the target (see :class:`IKSolutions`).
+        gap: (...,) distance [m] by which the target lies outside the workspace (of the chosen
+            branch if one was asked for); 0 where reached. A published-form miss inside the
+            workspace has ``reached`` False and gap 0.
+        branch: (...,) int index of the branch used (:data:`BRANCHES` / :data:`PUBLISHED_BRANCHES`);
+            -1 where not reached.
+    """
+
+    q: np.ndarray
+    reached: np.ndarray
+    gap: np.ndarray
+    branch: np.ndarray
+
+
 def _target(foot_position, foot_angle):
     X = as_float_array(foot_position, "foot_position", (3,), batch=True)
     phi = as_float_array(foot_angle, "foot_angle", None)
@@ -392,6 +413,22 @@ def inverse_kinematics_all(params: LegParameters, foot_position, foot_angle, *,
     return _all(p, X, phi, form)
 
 
+def _per_target(p: LegParameters, X, phi, sol: IKSolutions, ok, pick, branch, form: str) -> IKResult:
+    """The :class:`IKResult` of a non-strict :func:`inverse_kinematics` call."""
+    n_br = len(sol.branches)
+    rows = np.arange(ok.shape[0])
+    q = sol.q.reshape(-1, n_br, 4)[rows, pick]
+    q = np.where(ok[:, None], q, np.nan)
+    # the workspace is that of the corrected form (the published one can miss reachable targets)
+    reach = sol if form == "corrected" else _all(p, X, phi, "corrected")
+    gaps = reach.gap.reshape(-1, len(BRANCHES))
+    gap = gaps.min(axis=1) if (branch is None or form == "published") else gaps[:, branch]
+    gap = np.where(ok, 0.0, np.maximum(gap, 0.0))
+    shape = sol.q.shape[:-2]
+    return IKResult(q=q.reshape(shape + (4,)), reached=ok.reshape(shape), gap=gap.reshape(shape),
+                    branch=np.where(ok, pick, -1).reshape(shape))
+
+
 def _all(p: LegParameters, X: np.ndarray, phi: np.ndarray, form: str) -> IKSolutions:
     q, gap, singular = (_solve_corrected if form == "corrected" else _solve_published)(p, X, phi)
     q = _wrap(q)
@@ -406,7 +443,7 @@ def _all(p: LegParameters, X: np.ndarray, phi: np.ndarray, form: str) -> IKSolut
 
 
 def inverse_kinematics(params: LegParameters, foot_position, foot_angle, *, branch: int | None = None,
-                       form: str = "corrected", q_ref=None) -> np.ndarray:
+                       form: str = "corrected", q_ref=None, strict: bool = True) -> np.ndarray | IKResult:
     """Joint angles that place the foot at ``foot_position`` with foot angle ``foot_angle`` (eq 43).
 
     Args:
@@ -422,17 +459,22 @@ def inverse_kinematics(params: LegParameters, foot_position, foot_angle, *, bran
             ``branch=None``, each target gets the reaching branch closest to it (largest wrapped joint
             difference smallest; ties by branch order): the choice that keeps a trajectory on one
             branch. Ignored with an explicit ``branch``.
+        strict: ``True`` (default): every target must be reached, else the call raises (see Raises).
+            ``False``: per-target results, for sweeps: an :class:`IKResult` with NaN angles, a
+            ``reached`` mask and the ``gap`` of the targets out of reach; the others are solved as
+            in the strict call.
 
     Returns:
-        q = (q1, q2, q3, q4) [rad], each in (-pi, pi], shape (4,) or (..., 4).
+        q = (q1, q2, q3, q4) [rad], each in (-pi, pi], shape (4,) or (..., 4); with ``strict=False``
+        an :class:`IKResult` of the same batch shape.
 
     Raises:
         InputError: wrong shapes or non-finite targets.
         UnknownOptionError: unknown ``form`` or ``branch``.
         UnreachableError: the target is outside the workspace (of the chosen branch); the message
             gives the gap [m] and ``.value`` holds the gaps. In a batch, one such target raises for
-            the whole call (the message names its index); :func:`inverse_kinematics_all` gives
-            per-target masks instead.
+            the whole call (the message names its index); ``strict=False`` gives per-target results
+            instead (:func:`inverse_kinematics_all`: every branch).
         SolverError: ``form="published"``, the target is reachable but the printed eq 43 misses it
             on every candidate (or on the requested one); the message gives the miss [m]. Use
             :func:`inverse_kinematics_all` to inspect the published candidates anyway.
@@ -449,6 +491,8 @@ def inverse_kinematics(params: LegParameters, foot_position, foot_angle, *, bran
                                or not 0 <= branch < n_br):
         raise UnknownOptionError(f"branch must be None or an integer 0..{n_br - 1} (form={form!r}); got {branch!r}",
                                  branch)
+    if not isinstance(strict, (bool, np.bool_)):
+        raise InputError(f"strict must be True or False, got {strict!r}", strict)
     X, phi = _target(foot_position, foot_angle)
     sol = _all(p, X, phi, form)
     flat = sol.reached.reshape(-1, n_br)
@@ -468,6 +512,8 @@ def inverse_kinematics(params: LegParameters, foot_position, foot_angle, *, bran
     else:
         ok = flat[:, branch]
         pick = np.full(flat.shape[0], int(branch))
+    if not strict:
+        return _per_target(p, X, phi, sol, ok, pick, branch, form)
     if not ok.all():
         i = int(np.flatnonzero(~ok)[0])
         Xi, phi_i = X.reshape(-1, 3)[i], phi.reshape(-1)[i]

@@ -1,0 +1,214 @@
+"""Nothing but a StridynError leaves the public API of ``stridyn.wright`` and ``stridyn.strider`` on
+bad input: every public function is called with one argument of a good call replaced by what a
+generator makes of it (wrong lengths, wrong batch shapes, mismatched batch sizes between arguments,
+non-finite values, wrong types).
+
+A call may still succeed where the mutation is legal (a batch axis on a batched function); it must
+then return finite numbers. NaN / inf inputs must raise. The bad-input table
+(``tests/bad_input_cases``) holds the hand-written rows with their messages; this is the sweep that
+keeps new functions and new shapes honest.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+import warnings
+from collections.abc import Callable, Mapping
+
+import numpy as np
+import pytest
+
+from stridyn import strider, wright
+from stridyn.errors import StridynError
+
+# --- good calls ----------------------------------------------------------------------------------
+
+
+@functools.lru_cache(maxsize=1)
+def _strider():
+    return strider.Strider()
+
+
+@functools.lru_cache(maxsize=1)
+def _angles():
+    return strider.inverse_displacement(_strider(), strider.PAPER_POSE, strider.PAPER_FEET)
+
+
+def _sensed():
+    return strider.sensed_from_angles(_angles(), [(1, 2), (2, 3), (3, 4)])
+
+
+def _batch_sensed():
+    return {k: np.array([v, v]) for k, v in _sensed().items()}
+
+
+P = wright.LegParameters.example()
+Q = np.array([0.1, 0.4, -0.8, 0.3])
+QD = np.array([0.5, -0.2, 0.3, 0.1])
+FOOT = wright.foot_position(P, Q)
+PHI = float(wright.foot_angle(P, Q))
+GEOM = strider.StriderGeometry()
+
+#: public name -> () -> (callable, args, kwargs) of a call that succeeds.
+GOOD: dict[str, Callable[[], tuple]] = {
+    "wright.LegParameters": lambda: (wright.LegParameters, (P.L, P.xc, P.m, P.inertia), {"k": 40.0, "X0": P.X0}),
+    "wright.BaseMotion": lambda: (wright.BaseMotion, (np.zeros(3), np.ones(3), np.ones(3), np.ones(3)), {}),
+    "wright.eom": lambda: (wright.eom, (P, Q, QD), {}),
+    "wright.eom.published": lambda: (wright.eom, (P, Q, QD), {"form": "published"}),
+    "wright.reference_eom": lambda: (wright.reference_eom, (P, Q, QD), {}),
+    "wright.total_energy": lambda: (wright.total_energy, (P, Q, QD), {}),
+    "wright.foot_position": lambda: (wright.foot_position, (P, Q), {}),
+    "wright.foot_orientation": lambda: (wright.foot_orientation, (P, Q), {}),
+    "wright.foot_jacobian": lambda: (wright.foot_jacobian, (P, Q), {}),
+    "wright.foot_angle": lambda: (wright.foot_angle, (P, Q), {}),
+    "wright.inverse_kinematics": lambda: (wright.inverse_kinematics, (P, FOOT, PHI), {"q_ref": Q}),
+    "wright.inverse_kinematics.per_item": lambda: (wright.inverse_kinematics, (P, FOOT, PHI), {"strict": False}),
+    "wright.inverse_kinematics_all": lambda: (wright.inverse_kinematics_all, (P, FOOT, PHI), {}),
+    "wright.simulate": lambda: (wright.simulate, (P, Q, QD, (0.0, 0.01)), {}),
+    "wright.wright_model": lambda: (wright.wright_model, (P,), {}),
+    "strider.BodyPose": lambda: (strider.BodyPose, (np.eye(3), np.array([0.0, 0.0, 1.6])), {}),
+    "strider.BodyPose.homogeneous": lambda: (strider.BodyPose, (np.eye(4),), {}),
+    "strider.StriderGeometry": lambda: (strider.StriderGeometry, (), {"L3": 0.5, "L4": 1.3}),
+    "strider.classify": lambda: (strider.classify, (_sensed(),), {}),
+    "strider.sensed_from_angles": lambda: (strider.sensed_from_angles, (_angles(), [(1, 2), (2, 3), (3, 4)]), {}),
+    "strider.feet_in_body": lambda: (strider.feet_in_body, (GEOM, _angles()), {}),
+    "strider.foot_in_body": lambda: (strider.foot_in_body, (GEOM, 1, _angles()[0]), {}),
+    "strider.joint_axes_in_body": lambda: (strider.joint_axes_in_body, (GEOM, 1, _angles()[0]), {}),
+    "strider.pose_from_feet": lambda: (strider.pose_from_feet, (strider.feet_in_body(GEOM, _angles()),
+                                                                 np.asarray(strider.PAPER_FEET)), {}),
+    "strider.inverse_displacement": lambda: (strider.inverse_displacement,
+                                             (_strider(), strider.PAPER_POSE, np.asarray(strider.PAPER_FEET)), {}),
+    "strider.forward_displacement": lambda: (strider.forward_displacement,
+                                             (_strider(), _sensed(), np.asarray(strider.PAPER_FEET)), {}),
+    "strider.forward_displacement_batch": lambda: (strider.forward_displacement_batch,
+                                                   (_strider(), _batch_sensed(),
+                                                    np.stack([strider.PAPER_FEET] * 2)), {}),
+    "strider.Strider.q_from": lambda: (_strider().q_from, (strider.PAPER_POSE, _angles()), {}),
+    "strider.Strider.pose_from": lambda: (_strider().pose_from, (_strider().q_from(strider.PAPER_POSE, _angles()),),
+                                          {}),
+    "strider.Strider.feet_world": lambda: (_strider().feet_world,
+                                           (_strider().q_from(strider.PAPER_POSE, _angles()),), {}),
+    "strider.Tripod": lambda: (strider.Tripod, (_strider(), np.asarray(strider.PAPER_FEET)), {}),
+}
+
+# Every public callable of both packages has a good call above (or is a result type, built by the API).
+RESULT_TYPES = {"LegEquations", "IKSolutions", "IKResult", "SingularityWarning", "SimulationResult", "ik_errata_records",
+                "ForwardResult", "SensingPattern", "Solution", "StabilityReport", "Table6Result", "LegChains",
+                "Strider", "dh_corrected", "dh_published", "finalize", "finalize_batch", "format_table6",
+                "reproduce_table6"}
+
+
+def test_every_public_function_is_swept():
+    names = {f"{mod.__name__.rsplit('.', 1)[1]}.{n}" for mod in (wright, strider) for n in mod.__all__
+             if callable(getattr(mod, n)) and n not in RESULT_TYPES}
+    covered = {k.split(".")[0] + "." + k.split(".")[1] for k in GOOD}
+    assert names <= covered, f"public functions without a good call in GOOD: {sorted(names - covered)}"
+
+
+# --- the generators --------------------------------------------------------------------------------
+
+def _arrays_of(value):
+    """``value`` as an ndarray if it is array-like numbers, else None."""
+    if isinstance(value, (bool, str, Mapping)) or value is None:
+        return None
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        return None
+    return arr
+
+
+def mutations(value) -> list[tuple[str, object, bool]]:
+    """(name, bad value, must_raise) for one argument."""
+    out: list[tuple[str, object, bool]] = [("None", None, False), ("a string", "x", True)]
+    if isinstance(value, Mapping):
+        items = list(value.items())
+        out += [("mapping minus one key", dict(items[1:]), False), ("empty mapping", {}, True),
+                ("mapping with a bad key", {**value, (7, 7): 0.1}, True),
+                ("mapping with a nan value", {**value, items[0][0]: math.nan}, True),
+                ("mapping of 2-vectors", {k: np.array([v, v]) if np.ndim(v) == 0 else np.stack([v, v])
+                                          for k, v in items}, False),
+                ("mapping with ragged batches", {k: (np.zeros(2) if i else np.zeros(3)) for i, k in
+                                                 enumerate(value)}, True)]
+        return out
+    arr = _arrays_of(value)
+    if arr is None:
+        return out + [("a number", 1.5, False)]
+    out += [("nan", np.full(arr.shape, np.nan) if arr.ndim else math.nan, True),
+            ("inf", np.full(arr.shape, np.inf) if arr.ndim else math.inf, True),
+            ("nested ragged list", [[1.0, 2.0], [3.0]], True)]
+    if arr.ndim == 0:
+        return out + [("a vector", np.array([arr, arr, arr]), False)]
+    n = arr.shape[-1]
+    out += [("last axis one shorter", arr[..., :-1], False), ("last axis one longer",
+                                                                np.concatenate([arr, arr[..., :1]], axis=-1), False),
+            ("a leading batch axis of 2", np.stack([arr, arr]), False), ("a leading batch of 0", arr[None][:0], False),
+            ("scalar", float(arr.ravel()[0]), False), ("transposed", np.swapaxes(arr, -1, -2) if arr.ndim > 1
+                                                       else arr[:, None], False)]
+    if n > 1:
+        out.append(("flattened", arr.ravel(), False))
+    return out
+
+
+#: Escapes found by the sweep in modules another issue is rewriting (strider/analytic/ belongs to issue
+#: 12): strict, so that the merge that fixes them must remove the entry.
+KNOWN_ESCAPES = {
+    ("strider.forward_displacement_batch", 0): "analytic/batch.py uses robot.geometry unchecked (issue 12)",
+    ("strider.forward_displacement_batch", 2, "a leading batch axis of 2"):
+        "analytic/cases.py broadcasts (2, 2, 3, 3) feet into a numpy error (issue 12)",
+}
+
+
+def _known(name, slot, what):
+    reason = KNOWN_ESCAPES.get((name, slot, what)) or KNOWN_ESCAPES.get((name, slot))
+    if reason is None or what in ("nan", "inf", "nested ragged list", "empty mapping"):
+        return ()
+    return (pytest.mark.xfail(reason=reason, strict=True),)
+
+
+def _calls():
+    for name, make in GOOD.items():
+        fn, args, kwargs = make()
+        slots = [(i, a) for i, a in enumerate(args)] + list(kwargs.items())
+        for slot, value in slots:
+            for what, bad, must_raise in mutations(value):
+                yield pytest.param(name, slot, what, bad, must_raise, id=f"{name}[{slot}]:{what}",
+                                   marks=_known(name, slot, what))
+        arrays = [(slot, _arrays_of(v)) for slot, v in slots if _arrays_of(v) is not None and _arrays_of(v).ndim]
+        if len(arrays) >= 2:  # mismatched batch sizes: first array in a batch of 2, second of 3
+            (s1, a1), (s2, a2) = arrays[:2]
+            yield pytest.param(name, (s1, s2), "batches of 2 and 3", (np.stack([a1] * 2), np.stack([a2] * 3)), True,
+                               id=f"{name}[{s1},{s2}]:batches of 2 and 3")
+
+
+def _finite(result) -> bool:
+    if isinstance(result, np.ndarray) and result.dtype.kind in "fc":
+        return bool(np.all(np.isfinite(result)))
+    if isinstance(result, (list, tuple)):
+        return all(_finite(r) for r in result)
+    if hasattr(result, "__dataclass_fields__"):
+        return all(_finite(getattr(result, f)) for f in result.__dataclass_fields__
+                   if f not in ("gap", "position_error", "angle_error", "q"))  # IKSolutions: NaN marks unreached
+    return True
+
+
+@pytest.mark.parametrize("name, slot, what, bad, must_raise", list(_calls()))
+def test_bad_shapes_raise_only_stridyn_errors(name, slot, what, bad, must_raise):
+    fn, args, kwargs = GOOD[name]()
+    args = list(args)
+    for s, b in ((slot, bad),) if not isinstance(slot, tuple) else zip(slot, bad):
+        if isinstance(s, int):
+            args[s] = b
+        else:
+            kwargs = {**kwargs, s: b}
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        try:
+            result = fn(*args, **kwargs)
+        except StridynError:
+            return
+        except Exception as exc:  # noqa: BLE001 - the point of the test
+            pytest.fail(f"{name} with {what} for argument {slot!r} raised {type(exc).__name__}: {exc}")
+    assert not must_raise, f"{name} accepted {what} for argument {slot!r} (returned {type(result).__name__})"
+    assert _finite(result), f"{name} with {what} for argument {slot!r} returned non-finite numbers silently"
