@@ -93,8 +93,10 @@ class _ReaderMayClose:
         except BrokenPipeError:
             if not self.closed_by_reader:
                 self._reader_closed()
-            else:
-                self._stream.flush()  # to the null device now
+            try:
+                self._stream.flush()  # what was buffered drains to the null device now
+            except (BrokenPipeError, OSError, ValueError):
+                pass
 
     def __getattr__(self, name):
         return getattr(self._stream, name)
