@@ -23,11 +23,12 @@ from stridyn.viz.scenes import wright_description
 @pytest.fixture(scope="module")
 def run(tmp_path_factory):
     tmp = tmp_path_factory.mktemp("reproduce")
+    # --json -: the report on stdout, the text on stderr (as a pipeline into jq would use it)
     proc = subprocess.run([sys.executable, "-m", "stridyn", "reproduce", "--quick", "--out", str(tmp / "out"),
-                           "--figures", str(tmp / "fig"), "--json", str(tmp / "report.json")],
+                           "--figures", str(tmp / "fig"), "--json", "-"],
                           capture_output=True, text=True, timeout=300)
     assert proc.returncode == 0, proc.stderr
-    return json.loads((tmp / "report.json").read_text()), proc.stdout, tmp
+    return json.loads(proc.stdout), proc.stderr, tmp
 
 
 @pytest.fixture(scope="module")
