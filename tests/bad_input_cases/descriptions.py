@@ -44,6 +44,7 @@ CLI_CASES = [
     CliCase("cli.urdf.negative-mass", ("urdf", "wright", "--set", "m2=-1"), "m2=-1.0"),
     CliCase("cli.errata.unknown-paper", ("errata", "nosuchpaper"), "nosuchpaper"),
     CliCase("cli.errata.zero-samples", ("errata", "wright", "--samples", "0"), "0"),
+    CliCase("cli.errata.negative-seed", ("errata", "wright", "--samples", "1", "--seed", "-1"), "-1"),
     CliCase("cli.urdf.under-a-file", ("urdf", "wright", "-o", f"{UNDER_A_FILE}/x.urdf"), f"{UNDER_A_FILE}/x.urdf"),
     CliCase("cli.errata.out-under-a-file", ("errata", "wright", "--samples", "1", "--out", f"{UNDER_A_FILE}/e"),
             "is a file, not a folder"),

@@ -48,4 +48,6 @@ CASES = [
     Case("wright.errata.unknown-entry", lambda: errata(n_samples=1, published={"H[5,1]": "0"}), InputError,
          "H[5,1]"),
     Case("wright.errata.params-type", lambda: errata(n_samples=1, params="example"), ParameterError, "example"),
+    Case("wright.errata.negative-seed", lambda: errata(n_samples=1, seed=-3), InputError, "-3"),
+    Case("wright.errata.zero-samples", lambda: errata(n_samples=0), InputError, "n_samples"),
 ]

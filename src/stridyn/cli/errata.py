@@ -25,7 +25,7 @@ def register(sub) -> None:
     p.add_argument("--samples", type=int, default=DEFAULT_SAMPLES, metavar="N",
                    help="random samples (parameter sets / configurations) per entry (default: %(default)s)")
     p.add_argument("--seed", type=int, default=DEFAULT_SEED, metavar="S",
-                   help="seed of the random samples; the same seed gives the same report (default: %(default)s)")
+                   help="seed (>= 0) of the random samples; the same seed gives the same report (default: %(default)s)")
     p.set_defaults(func=run, keeps_working=lambda args: True)
 
 
@@ -35,6 +35,8 @@ def run(args) -> int:
 
     if args.samples < 1:
         raise InputError(f"--samples must be >= 1, got {args.samples}", args.samples)
+    if args.seed < 0:
+        raise InputError(f"--seed must be >= 0, got {args.seed}", args.seed)
     out = output_dir(args.out, "--out")
     mod = importlib.import_module(PAPERS[args.paper])
     records = mod.errata(n_samples=args.samples, seed=args.seed)

@@ -302,9 +302,14 @@ def errata(n_samples: int = 200, seed: int = 0) -> list[ErrataRecord]:
     Returns:
         list of :class:`~stridyn.errata.ErrataRecord`; an entry of this module whose name already
         appears in the checks' records is left out (one record per entry).
+
+    Raises:
+        InputError: ``n_samples`` < 1 or ``seed`` < 0 (or not integers).
     """
+    from stridyn.errata import check_sampling
     from stridyn.strider import checks
 
+    n_samples, seed = check_sampling(n_samples, seed)
     first = list(checks.records(n_samples, seed))
     seen = {r.entry for r in first}
     return first + [r for r in own_records(n_samples, seed) if r.entry not in seen]

@@ -15,7 +15,7 @@ from collections.abc import Mapping
 import numpy as np
 import pinocchio as pin
 
-from stridyn.errata import ErrataRecord
+from stridyn.errata import ErrataRecord, check_sampling
 from stridyn.wright import equations as eqs
 from stridyn.wright.model import base_state, wright_model
 from stridyn.wright.params import BaseMotion, LegParameters
@@ -87,9 +87,10 @@ def errata(n_samples: int = 200, seed: int = 0, *, published: Mapping[str, str |
         list of :class:`~stridyn.errata.ErrataRecord`.
 
     Raises:
-        InputError: an unknown entry in ``published``.
+        InputError: an unknown entry in ``published``; ``n_samples`` < 1 or ``seed`` < 0.
         ParameterError: ``params`` is not a :class:`LegParameters`.
     """
+    n_samples, seed = check_sampling(n_samples, seed)
     if params is not None and not isinstance(params, LegParameters):
         from stridyn.errors import ParameterError
 

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from stridyn.errata import ErrataRecord, reported_number
+from stridyn.errata import ErrataRecord, check_sampling, reported_number
 from stridyn.wright import kinematics as kin
 from stridyn.wright.params import LegParameters
 
@@ -126,14 +126,10 @@ def ik_errata_records(n_samples: int = 200, seed: int = 0, *,
         ``ik:rho2``, ``ik:cos(q3)``, ``ik:tan(q2)``, ``ik:round-trip``.
 
     Raises:
-        InputError: ``n_samples`` < 1.
+        InputError: ``n_samples`` < 1 or ``seed`` < 0 (or not integers).
         ParameterError: ``params`` is not a :class:`LegParameters`.
     """
-    n_samples = int(n_samples)
-    if n_samples < 1:
-        from stridyn.errors import InputError
-
-        raise InputError(f"n_samples must be >= 1, got {n_samples!r}", n_samples)
+    n_samples, seed = check_sampling(n_samples, seed)
     errs: dict[str, list[np.ndarray]] = {k: [] for k in PUBLISHED}
     fixed: dict[str, list[np.ndarray]] = {k: [] for k in PUBLISHED}
     recovered, corrected_miss = [], []
