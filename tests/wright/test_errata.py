@@ -76,7 +76,8 @@ def test_committed_report_is_what_the_code_generates():
     for r in committed:
         assert r["status"] == records[r["entry"]].status, r["entry"]
         assert r["published"] == records[r["entry"]].published and r["corrected"] == records[r["entry"]].corrected
-        assert r["max_abs_error"] == pytest.approx(records[r["entry"]].max_abs_error, rel=1e-6, abs=1e-12)
+        # the report gives the numbers as ErrataRecord.reported() rounds them (byte-reproducible)
+        assert r["max_abs_error"] == records[r["entry"]].reported().max_abs_error, r["entry"]
     s = doc["summary"]
     assert s["entries"] == len(doc["records"]) and s["wrong"] == sum(r["status"] == "wrong" for r in doc["records"])
     md = (DOCS / "wright.md").read_text()
