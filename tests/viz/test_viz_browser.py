@@ -200,3 +200,51 @@ def test_cli_view_solutions_in_the_browser(meshcat_page, tmp_path):
             proc.kill()
             proc.wait()
     assert not meshcat_page.errors, meshcat_page.errors
+
+
+def _hide(meshcat_page, path: list[str]) -> None:
+    meshcat_page.page.evaluate("(p) => viewer.set_property(p, 'visible', false)", path)
+
+
+def test_any_robot_fills_the_page(meshcat_page, tmp_path):
+    """solo12 (a 0.45 m quadruped) with the camera fitted covers a good part of the 800x600 page, and
+    the page carries its title (it used to be a speck at the origin)."""
+    import stridyn
+
+    scene = Scene()
+    scenes.show_robot(scene, stridyn.load("solo12"))
+    scene.set_title("solo12", "neutral configuration")
+    html = scene.save_html(tmp_path / "solo12.html")
+    meshcat_page.open(html.as_uri(), min_objects=17)
+    with_robot = meshcat_page.screenshot(tmp_path / "solo12.png")
+    _hide(meshcat_page, ["meshcat", "robot"])
+    without = meshcat_page.screenshot(tmp_path / "solo12_hidden.png")
+    mask = meshcat_page.changed(with_robot, without)
+    rows, cols = np.flatnonzero(mask.any(axis=1)), np.flatnonzero(mask.any(axis=0))
+    height, width = (rows[-1] - rows[0]) / mask.shape[0], (cols[-1] - cols[0]) / mask.shape[1]
+    assert height > 0.5 and width > 0.35, f"the robot spans only {width:.0%} x {height:.0%} of the page"
+    centre = np.array([(rows[0] + rows[-1]) / 2 / mask.shape[0], (cols[0] + cols[-1]) / 2 / mask.shape[1]])
+    assert np.all(np.abs(centre - 0.5) < 0.2), f"the robot is off-centre at {centre}"
+    assert meshcat_page.page.inner_text("#stridyn-title").startswith("solo12")
+    assert not meshcat_page.errors, meshcat_page.errors
+
+
+def test_a_solution_below_the_ground_shows_through_it(meshcat_page, tmp_path, strider, table6_solutions):
+    """Table 6 solutions with the body below the ground are seen through the see-through tiles:
+    hiding such a robot changes the pixels (an opaque tile would hide it, and nothing would change)."""
+    from stridyn.strider.table6 import paper_order
+
+    solutions, rows = paper_order(table6_solutions, strider)
+    scene = Scene()
+    paths = scenes.show_solutions(scene, strider, solutions)
+    below = [p for p, s in zip(paths, solutions) if s.pose.translation[2] < 0]
+    assert below  # rows 3 and 6 of the paper: the body under the footholds
+    html = scene.save_html(tmp_path / "below.html")
+    n_geoms = len(strider.description.visual_model.geometryObjects)
+    meshcat_page.open(html.as_uri(), min_objects=len(paths) * (n_geoms + 6))
+    shot = meshcat_page.screenshot(tmp_path / "below.png")
+    for path in below:
+        _hide(meshcat_page, ["meshcat", *path.split("/"), "robot"])
+    hidden = meshcat_page.screenshot(tmp_path / "below_hidden.png")
+    assert meshcat_page.changed(shot, hidden).sum() > 200
+    assert not meshcat_page.errors, meshcat_page.errors
