@@ -219,7 +219,8 @@ def show_strider(scene: Scene, robot=None, pose=None, angles=None, feet=None, *,
     Args:
         scene: the scene.
         robot: a :class:`stridyn.strider.Strider` (default ``Strider()``).
-        pose: :class:`stridyn.strider.BodyPose` (default the paper's Table 3 pose).
+        pose: :class:`stridyn.strider.BodyPose`, ``pin.SE3`` or (4, 4) homogeneous matrix (default the
+            paper's Table 3 pose).
         angles: (3, 3) leg angles [rad] (default: the inverse displacement at ``pose``, elbow down).
         feet: (3, 3) footholds in the ground frame [m] (default Table 4).
         name: scene path; the markers go under ``name/...``.
@@ -240,8 +241,10 @@ def show_strider(scene: Scene, robot=None, pose=None, angles=None, feet=None, *,
     from stridyn.strider import BodyPose
     from stridyn.strider.paper import PAPER_FEET, PAPER_POSE
 
+    from stridyn.strider.pose import as_pose
+
     robot = _strider_robot(robot)
-    pose = PAPER_POSE if pose is None else pose
+    pose = PAPER_POSE if pose is None else as_pose(pose)
     feet = np.array(PAPER_FEET if feet is None else as_float_array(feet, "feet", (3, 3)))
     if angles is None:
         from stridyn.strider import inverse_displacement
@@ -283,7 +286,7 @@ def strider_sway_path(robot=None, n: int = 60, *, radius: float = 0.15, tilt: fl
         n: samples over one circle.
         radius: circle radius [m].
         tilt: body tilt [rad].
-        pose: centre pose (default the paper's Table 3).
+        pose: centre pose, a BodyPose, ``pin.SE3`` or (4, 4) matrix (default the paper's Table 3).
         feet: (3, 3) footholds [m] (default Table 4).
 
     Returns:
@@ -296,8 +299,10 @@ def strider_sway_path(robot=None, n: int = 60, *, radius: float = 0.15, tilt: fl
     from stridyn.strider import BodyPose, inverse_displacement
     from stridyn.strider.paper import PAPER_FEET, PAPER_POSE
 
+    from stridyn.strider.pose import as_pose
+
     robot = _strider_robot(robot)
-    pose = PAPER_POSE if pose is None else pose
+    pose = PAPER_POSE if pose is None else as_pose(pose)
     feet = PAPER_FEET if feet is None else as_float_array(feet, "feet", (3, 3))
     n = int(n)
     if n < 2:
