@@ -139,13 +139,15 @@ def test_near_double_root_pair_is_resolved(robot):
 
 @pytest.mark.parametrize("name", ["3-3-3", "3-3-2", "3-2-2", "3-3-1 torus"])
 def test_noisy_redundant_sensing_gives_least_squares_pose(robot, name):
-    """Redundant sensing with 1e-4 rad sensor noise has no exact solution: with a residual tolerance
-    the numeric method returns the least-squares pose, near the true one; with the default none."""
+    """Redundant sensing with 1e-4 rad sensor noise has no exact solution: without the least-squares
+    refinement (``least_squares=False``) and with a residual tolerance the numeric method returns the
+    foot-metric least-squares pose, near the true one; at the strict tolerance none, with the reason."""
     rng = np.random.default_rng(40)
     pose, feet, angles = random_stance(robot, rng)
     sensed = sensed_from_angles(angles + rng.normal(0, 1e-4, (3, 3)), PATTERNS[name])
-    assert forward_displacement(robot, sensed, feet, method="numeric").solutions == []
-    res = forward_displacement(robot, sensed, feet, method="numeric", residual_tol=2e-3)
+    strict = forward_displacement(robot, sensed, feet, method="numeric", least_squares=False)
+    assert strict.solutions == [] and strict.reason.startswith("the sensed angles are inconsistent by")
+    res = forward_displacement(robot, sensed, feet, method="numeric", residual_tol=2e-3, least_squares=False)
     assert 1 <= len(res.solutions) <= BOUNDS[name]
     assert min(s.pose.distance(pose) for s in res.solutions) < 2e-3
     assert all(1e-7 < s.residual <= 2e-3 for s in res.solutions)
@@ -206,16 +208,18 @@ def test_finalize_batch_equals_finalize_per_stance(robot):
 @pytest.mark.parametrize("name", ["3-3-2", "3-2-2", "3-3-1 torus"])
 def test_noisy_redundant_sensing_analytic_agrees_with_numeric(robot, name):
     """``residual_tol`` reaches the analytic solver too: with 1e-4 rad sensor noise on redundant
-    sensing, neither method finds an exact pose at the strict default (1e-10 m); at 1e-3 m both return
+    sensing and the least-squares refinement off, neither method finds an exact pose at the strict default (1e-10 m); at 1e-3 m both return
     the same least-squares poses (same count, same angles, within 1e-9), each within 1e-3 m of the
     Pinocchio footholds, one within the noise of the true pose."""
     rng = np.random.default_rng(41)
     for _ in range(3):
         pose, feet, angles = random_stance(robot, rng)
         sensed = sensed_from_angles(angles + rng.normal(0, 1e-4, (3, 3)), PATTERNS[name])
-        assert forward_displacement(robot, sensed, feet, method="analytic").solutions == []
-        ana = forward_displacement(robot, sensed, feet, method="analytic", residual_tol=1e-3).solutions
-        num = forward_displacement(robot, sensed, feet, method="numeric", residual_tol=1e-3).solutions
+        assert forward_displacement(robot, sensed, feet, method="analytic", least_squares=False).solutions == []
+        ana = forward_displacement(robot, sensed, feet, method="analytic", residual_tol=1e-3,
+                                   least_squares=False).solutions
+        num = forward_displacement(robot, sensed, feet, method="numeric", residual_tol=1e-3,
+                                   least_squares=False).solutions
         assert 1 <= len(ana) == len(num) <= BOUNDS[name]
         for a, n in zip(ana, num):
             assert a.pose.distance(n.pose) < 1e-9

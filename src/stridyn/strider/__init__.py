@@ -6,7 +6,7 @@ Start with :class:`Strider` (the Xacro model in Pinocchio), :data:`PAPER_POSE` /
 """
 
 from stridyn.strider.chains import LegChains
-from stridyn.strider.forward import ForwardResult, Solution, finalize, finalize_batch, forward_displacement
+from stridyn.strider.forward import forward_displacement
 from stridyn.strider.inverse import inverse_displacement
 from stridyn.strider.kinematics import StriderGeometry, dh_corrected, dh_published, feet_in_body, foot_in_body, \
     joint_axes_in_body
@@ -14,8 +14,10 @@ from stridyn.strider.paper import PAPER_FEET, PAPER_POSE
 from stridyn.strider.pose import BodyPose, pose_from_feet
 from stridyn.strider.robot import Strider
 from stridyn.strider.sensing import SensingPattern, classify, sensed_from_angles
+from stridyn.strider.solution import ForwardResult, Solution
 from stridyn.strider.stability import StabilityReport
 from stridyn.strider.tripod import Tripod
+from stridyn.strider.verify import finalize, finalize_batch
 
 __all__ = [
     "BodyPose", "ForwardResult", "LegChains", "PAPER_FEET", "PAPER_POSE", "SensingPattern", "Solution",
@@ -30,3 +32,8 @@ from stridyn.strider.analytic import forward_displacement_batch  # noqa: E402
 from stridyn.strider.table6 import Table6Result, format_table6, reproduce_table6  # noqa: E402
 
 __all__ += ["Table6Result", "format_table6", "forward_displacement_batch", "reproduce_table6"]
+
+# noise-aware forward displacement and tracking across control cycles (issue 12)
+from stridyn.strider.tracker import PoseTracker  # noqa: E402
+
+__all__ += ["PoseTracker"]

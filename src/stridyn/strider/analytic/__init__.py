@@ -2,7 +2,7 @@
 
 The unsensed joint angles are found in closed or polynomial form (circle-circle, circle-sphere /
 torus / annulus, the degree-16 polynomial of 2-2-2), for any choice of unsensed joints over the legs;
-:func:`stridyn.strider.forward.finalize` then recovers and verifies the body poses.
+:func:`stridyn.strider.verify.finalize` then recovers and verifies the body poses.
 ``forward_displacement(..., method="analytic")`` calls :func:`solve`; :func:`forward_displacement_batch`
 solves many poses of one sensing pattern at once (a state estimator's per-cycle call).
 """

@@ -3,8 +3,8 @@
 The expensive case, 2-2-2, runs fully vectorised: the loop coefficients, the degree-16 polynomials
 (one FFT per pose), all companion eigenproblems in one stacked call, back-substitution and Newton
 polish over every root at once. The other cases are closed form and run per pose. Verification is
-either Pinocchio's (:func:`stridyn.strider.forward.finalize_batch`, the per-pose pipeline batched over
-all candidates) or ``"kinematic"``: poses from eqs 9-10 for all candidates in one call, the foot
+either Pinocchio's (:func:`stridyn.strider.verify.finalize_batch`, the pipeline of
+``forward_displacement``, which is this function with N = 1) or ``"kinematic"``: poses from eqs 9-10 for all candidates in one call, the foot
 residual from the forward kinematics, and the constraint Jacobian's smallest singular value from the
 joint axes, all batched; both keep the per-pose path's solutions, order and joint-space twins.
 """
@@ -19,11 +19,14 @@ import pinocchio as pin
 from stridyn._validation import as_float_array, as_positive, check_option
 from stridyn.errors import InputError, SensingError
 from stridyn.strider import kinematics as kin
-from stridyn.strider import numeric
 from stridyn.strider.analytic.cases import base_angles, solve, two_two_two, wrap
-from stridyn.strider.forward import RESIDUAL_TOL
 from stridyn.strider.pose import BodyPose, check_rotation, rigid_fit
-from stridyn.strider.sensing import classify
+from stridyn.strider.sensing import SensingPattern, classify
+from stridyn.strider.solution import DUPLICATE_TOL, RESIDUAL_TOL, ForwardResult, Solution, representatives
+from stridyn.strider.stability import reports
+from stridyn.strider.twins import find_twins
+from stridyn.strider.verify import (LS_CANDIDATE_TOL, NOISE_TOL, Rejected, empty_reason, is_redundant,
+                                    out_of_reach, verify_batch)
 
 VERIFY = ("pinocchio", "kinematic")
 
@@ -69,7 +72,7 @@ def foot_jacobian_singular_value(geom, angles: np.ndarray, unsensed: list) -> np
 
     The body twist is (linear, angular) in the body frame, as Pinocchio's free-flyer velocity; the feet
     are written in the body frame (a common rotation of all rows does not change singular values), so
-    this equals the tripod constraint Jacobian's value used by :func:`~stridyn.strider.forward.finalize`.
+    this equals the tripod constraint Jacobian's value used by :func:`~stridyn.strider.verify.finalize`.
     """
     M = angles.shape[0]
     J = np.zeros((M, 9, 6 + len(unsensed)))
@@ -88,8 +91,30 @@ def foot_jacobian_singular_value(geom, angles: np.ndarray, unsensed: list) -> np
     return np.linalg.svd(J, compute_uv=False)[:, -1]
 
 
+def explain(robot, pattern: SensingPattern, feet: np.ndarray, rejected: Rejected | None, n_total: int | None, *,
+            least_squares: bool, residual_tol: float, noise_tol: float) -> str:
+    """:attr:`ForwardResult.reason` of an empty result: out-of-reach footholds, inconsistent readings, or
+    the best rejected candidate. When the solver kept no candidate at all, the analytic solve is rerun
+    with no tolerance (only for this empty result) to find the best real candidate's residual."""
+    if rejected is None and out_of_reach(robot, feet) is None:
+        loose = solve(robot.geometry, pattern, feet, tol=1e3)
+        if loose.angles:
+            _, rej = verify_batch(robot, pattern, feet[None], np.array(loose.angles), np.zeros(len(loose.angles), int),
+                                  residual_tol=1e6, noise_tol=1e6)
+            if rej[0] is None:     # accepted at 1e6: take the best residual ourselves
+                _, rej = verify_batch(robot, pattern, feet[None], np.array(loose.angles),
+                                      np.zeros(len(loose.angles), int), residual_tol=1e-300, noise_tol=1e6)
+            rejected = rej[0]
+            if rejected is not None and least_squares:
+                rejected = Rejected(rejected.residual, rejected.residual, rejected.correction)
+        n_total = loose.n_total if n_total is None else n_total
+    return empty_reason(robot, pattern, feet, rejected, least_squares=least_squares, residual_tol=residual_tol,
+                        noise_tol=noise_tol, n_total=n_total)
+
+
 def forward_displacement_batch(robot, sensed, feet, *, verify: str = "kinematic", residual_tol: float = RESIDUAL_TOL,
-                               tol: float | None = None) -> list:
+                               tol: float | None = None, least_squares: bool | None = None,
+                               noise_tol: float = NOISE_TOL, pattern: SensingPattern | None = None) -> list:
     """Analytic forward displacement for N poses with the same sensing pattern.
 
     Args:
@@ -106,7 +131,14 @@ def forward_displacement_batch(robot, sensed, feet, *, verify: str = "kinematic"
             per-pose path does.
         residual_tol: largest accepted foot error [m] (default 1e-10 m, as ``forward_displacement``).
         tol: foot-distance mismatch [m] above which a root is not a candidate (default ``residual_tol``,
-            as ``forward_displacement`` passes it to :func:`~stridyn.strider.analytic.solve`).
+            as ``forward_displacement`` passes it to :func:`~stridyn.strider.analytic.solve`; in
+            least-squares mode :data:`~stridyn.strider.verify.LS_CANDIDATE_TOL`).
+        least_squares: redundant noisy sensing: the pose nearest to the readings, as
+            ``forward_displacement`` (Pinocchio verification only). Default ``None``: on for redundant
+            sensing with ``verify="pinocchio"``, off otherwise.
+        noise_tol: largest sensed-angle correction [rad] of a least-squares pose.
+        pattern: the :class:`SensingPattern` of the first pose if the caller has it (skips one
+            ``classify``).
 
     Returns:
         list of N :class:`~stridyn.strider.forward.ForwardResult` (method ``"analytic"``), in input order;
@@ -115,17 +147,19 @@ def forward_displacement_batch(robot, sensed, feet, *, verify: str = "kinematic"
 
     Raises:
         SensingError: invalid pattern or mapping. InputError: bad shapes or non-finite angles / feet.
-        UnknownOptionError: bad ``verify``.
+        UnknownOptionError: bad ``verify``. InputError: ``least_squares=True`` with kinematic verification.
     """
-    from stridyn.strider.forward import (DUPLICATE_TOL, ForwardResult, Solution, finalize_batch,
-                                         representatives)
-    from stridyn.strider.stability import reports
-
     check_option(verify, "verify", VERIFY)
     residual_tol = as_positive(residual_tol, "residual_tol")
-    tol = residual_tol if tol is None else as_positive(tol, "tol")
+    noise_tol = as_positive(noise_tol, "noise_tol")
     arrays, n = _sensed_arrays(sensed)
-    pattern = classify({k: float(v[0]) if n else 0.0 for k, v in arrays.items()})
+    if pattern is None or n != 1:
+        pattern = classify({k: float(v[0]) if n else 0.0 for k, v in arrays.items()})
+    if least_squares and verify != "pinocchio":
+        raise InputError("least_squares needs verify='pinocchio' (the refinement runs on the Pinocchio tripod)",
+                         least_squares)
+    ls = (is_redundant(pattern) and verify == "pinocchio") if least_squares is None else bool(least_squares)
+    tol = (max(residual_tol, LS_CANDIDATE_TOL) if ls else residual_tol) if tol is None else as_positive(tol, "tol")
     feet = as_float_array(feet, "feet", (3, 3), batch=True)
     if feet.ndim == 2:
         feet = np.broadcast_to(feet, (n, 3, 3))
@@ -160,15 +194,19 @@ def forward_displacement_batch(robot, sensed, feet, *, verify: str = "kinematic"
     counts = [len(c) for c in cands]
     flat = np.array([a for c in cands for a in c]).reshape(-1, 3, 3)
     owner = np.repeat(np.arange(n), counts)
+    settings = dict(least_squares=ls, residual_tol=residual_tol, noise_tol=noise_tol)
     if verify == "pinocchio":
         # the per-pose pipeline itself, its numpy work batched over every candidate of every pose
-        sols = finalize_batch(robot, pattern, feet, flat, owner, residual_tol=residual_tol)
-        return [ForwardResult(pattern.case, pattern.subcase, sols[i], n_total[i], "analytic", patterns[i])
+        sols, rejected = verify_batch(robot, pattern, feet, flat, owner, residual_tol=residual_tol,
+                                      least_squares=ls, noise_tol=noise_tol)
+        return [ForwardResult(pattern.case, pattern.subcase, sols[i], n_total[i], "analytic", patterns[i],
+                              None if sols[i] else explain(robot, patterns[i], np.asarray(feet[i]), rejected[i],
+                                                           n_total[i], **settings))
                 for i in range(n)]
 
     if flat.size and any(len(pattern.unsensed[leg]) == 2 for leg in (1, 2, 3)):
         # the joint-space twins, as finalize finds them (a leg with two unsensed joints)
-        extra, src = numeric.twins(robot, pattern, flat)
+        extra, src = find_twins(robot, pattern, flat)
         if len(extra):
             flat = np.concatenate([flat, wrap(extra)])
             owner = np.concatenate([owner, owner[src]])
@@ -181,7 +219,8 @@ def forward_displacement_batch(robot, sensed, feet, *, verify: str = "kinematic"
     results = []
     data = robot.model.createData()
     for i in range(n):
-        ordered = representatives(flat, R, p, np.flatnonzero((owner == i) & (res <= residual_tol)), dup_tol)
+        mine = np.flatnonzero(owner == i)
+        ordered = representatives(flat, R, p, mine[res[mine] <= residual_tol], dup_tol)
         keep = [k for k, _ in ordered]
         sols = []
         if keep:
@@ -196,5 +235,11 @@ def forward_displacement_batch(robot, sensed, feet, *, verify: str = "kinematic"
                                      list(rep.reasons), qk,
                                      {"body_height": rep.body_height, "body_margin": rep.body_margin,
                                       "com_margin": rep.com_margin}, twins))
-        results.append(ForwardResult(pattern.case, pattern.subcase, sols, n_total[i], "analytic", patterns[i]))
+        reason = None
+        if not sols:
+            best = float(res[mine].min()) if mine.size else None
+            reason = explain(robot, patterns[i], np.asarray(feet[i]),
+                             None if best is None else Rejected(best, best, 0.0), n_total[i], **settings)
+        results.append(ForwardResult(pattern.case, pattern.subcase, sols, n_total[i], "analytic", patterns[i],
+                                     reason))
     return results

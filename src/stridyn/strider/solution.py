@@ -1,0 +1,183 @@
+"""Forward displacement results: one :class:`Solution` per body pose, all of them in a :class:`ForwardResult`.
+
+Every solver (closed form, analytic, numeric, the tracker) returns these types, and every entry point
+picks and orders its solutions with :func:`representatives`, so that the per-pose, batch and tracked
+paths give the same solutions in the same order. A solution carries the Pinocchio constraint Jacobian
+at its configuration, from which :meth:`Solution.covariance` gives the first-order pose covariance for
+a given encoder noise.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from stridyn.strider.pose import BodyPose, rotation_angle
+from stridyn.strider.sensing import SensingPattern
+from stridyn.strider.sensitivity import pose_covariance
+
+#: A polished candidate is a solution when every foot is within this of its foothold [m] (the spec's
+#: 1e-10 m; Pinocchio's Gauss-Newton brings exact solutions to ~1e-15 m).
+RESIDUAL_TOL = 1e-10
+#: A solution whose min_singular_value is below this is flagged ``near_singular`` (Jacobian units,
+#: [m] and [m/rad]; generic stances have 0.05-0.5).
+SINGULAR_TOL = 1e-3
+#: Two solutions are the same pose when :meth:`BodyPose.distance` is below this ([m] + [rad]).
+DUPLICATE_TOL = 1e-7
+
+
+
+@dataclass(frozen=True, eq=False)
+class Solution:
+    """One forward displacement solution.
+
+    Attributes:
+        angles: (3, 3) all joint angles [rad] in (-pi, pi], rows legs 1-3, columns Θ2, Θ3, Θ4.
+        pose: body frame in the ground frame.
+        residual: largest foot-to-foothold distance from the Pinocchio tripod constraints [m].
+        min_singular_value: smallest singular value of the constraint Jacobian restricted to the
+            unknowns (free flyer + unsensed joints); near 0 = near a singular configuration.
+        stable: all stability criteria hold (:mod:`stridyn.strider.stability`).
+        reasons: the failed stability criteria, one sentence each.
+        q: the Pinocchio configuration (nq,).
+        margins: stability margins [m]: ``body_height``, ``body_margin``, ``com_margin``.
+        twins: other (3, 3) joint-angle sets [rad] that give the same pose (e.g. elbow up and down of a
+            leg whose parallel J3, J4 are both unsensed); ``angles`` is the least folded of them
+            (smallest sum of |angle|).
+        jacobian: (9, 15) Pinocchio tripod constraint Jacobian at ``q``, rows feet x/y/z of legs 1-3
+            (ground frame), columns the body twist (linear [m], angular [rad], body frame, Pinocchio's
+            free-flyer velocity) then Θ2..Θ4 of legs 1-3 [rad]; ``None`` if not computed.
+        sensed_mask: (3, 3) bool, the sensed joints (rows legs, columns Θ2, Θ3, Θ4).
+        misfit: with redundant sensing, the largest foot-to-foothold distance [m] when the sensed angles
+            are imposed as measured on this pose (how inconsistent the readings are; 0 for exact data
+            and for non-redundant sensing, whose readings are always consistent).
+        correction: (3, 3) ``angles`` minus the measured angles [rad] (0 where unsensed; non-zero
+            only for a least-squares pose of noisy redundant sensing), or ``None``.
+    """
+
+    angles: np.ndarray
+    pose: BodyPose
+    residual: float
+    min_singular_value: float
+    stable: bool
+    reasons: list[str]
+    q: np.ndarray
+    margins: dict = field(default_factory=dict)
+    twins: list = field(default_factory=list)
+    jacobian: np.ndarray | None = None
+    sensed_mask: np.ndarray | None = None
+    misfit: float = 0.0
+    correction: np.ndarray | None = None
+
+    @property
+    def near_singular(self) -> bool:
+        """True when ``min_singular_value < SINGULAR_TOL``: the sensed joints barely determine this pose
+        (a nearby solution may merge with it; sensor noise moves it a lot)."""
+        return self.min_singular_value < SINGULAR_TOL
+
+    def covariance(self, sigma: float) -> np.ndarray:
+        """First-order covariance (6, 6) of the body pose for independent encoder noise of standard
+        deviation ``sigma`` [rad] on every sensed joint.
+
+        Rows and columns are the body twist (linear [m], angular [rad], in the body frame: the
+        Pinocchio free-flyer tangent, so ``pin.difference(model, q_true, q)[:6]`` is the error it
+        describes); units [m^2], [m rad], [rad^2]. Infinite when the sensed joints do not determine
+        the pose locally. See :func:`stridyn.strider.sensitivity.pose_covariance`.
+
+        Raises:
+            InputError: ``sigma`` not >= 0, or the solution has no Jacobian.
+        """
+        if self.jacobian is None or self.sensed_mask is None:
+            from stridyn.errors import InputError
+            raise InputError("this solution carries no constraint Jacobian (built without one)", None)
+        return pose_covariance(self.jacobian, self.sensed_mask, sigma)
+
+
+@dataclass(frozen=True)
+class ForwardResult:
+    """All forward displacement solutions of one sensing pattern.
+
+    Attributes:
+        case: the pattern's case, e.g. ``"2-2-2"``.
+        subcase: ``"sphere"``, ``"torus"``, ``"plane"`` for 3-3-1 / 3-2-1, else ``None``.
+        solutions: the verified real solutions, deterministically ordered.
+        n_total: number of complex solutions (real included) where the method counts them, else ``None``.
+        method: the method that produced them.
+        pattern: the :class:`SensingPattern`.
+        reason: why there are no solutions (``None`` when there are): footholds out of reach, the
+            sensed angles inconsistent by some metres, or the residual of the best rejected candidate.
+    """
+
+    case: str
+    subcase: str | None
+    solutions: list[Solution]
+    n_total: int | None
+    method: str
+    pattern: SensingPattern
+    reason: str | None = None
+
+
+def representatives(angles: np.ndarray, R: np.ndarray, p: np.ndarray, idx: np.ndarray,
+                    tol: float = DUPLICATE_TOL) -> list[tuple[int, list[np.ndarray]]]:
+    """One verified solution per distinct pose among the candidates ``idx``, in the order of
+    :func:`finalize`; shared by every entry point so that they return the same solutions.
+
+    Joint-space twins (one pose, several unsensed-angle sets) are grouped (poses closer than ``tol``,
+    :meth:`BodyPose.distance`); the representative is the least folded set (smallest sum of |angles|,
+    then the angles: independent of how the legs are numbered), the others are its twins. The
+    representatives are ordered by angles, then position (rounded to 1e-9).
+
+    Args:
+        angles: (m, 3, 3) joint angles [rad] of all candidates.
+        R, p: (m, 3, 3) rotations and (m, 3) positions [m] of their body poses in the ground frame.
+        idx: indices of the candidates to consider (e.g. the verified ones of one stance).
+        tol: pose distance [m] + [rad] under which two candidates are one pose.
+
+    Returns:
+        ``[(index of the representative, [twin angles (3, 3) [rad], ...]), ...]`` in solution order.
+    """
+    idx = np.asarray(idx, dtype=int)
+    if idx.size == 0:
+        return []
+    groups = [idx[g] for g in pose_groups(R[idx], p[idx], tol)]
+    fold = np.abs(angles).sum(axis=(1, 2))
+    rep_of = []
+    for g in groups:
+        if len(g) == 1:
+            rep_of.append(int(g[0]))
+            continue
+        ang = np.round(angles[g].reshape(len(g), 9), 9)
+        order = np.lexsort(np.vstack([ang.T[::-1], np.round(fold[g], 9)]))   # fold first, then angles
+        rep_of.append(int(g[order[0]]))
+    twins = {r: _distinct_angles(angles[r], [angles[k] for k in g if k != r]) if len(g) > 1 else []
+             for r, g in zip(rep_of, groups)}
+    reps = np.array(rep_of, dtype=int)
+    keys = np.round(np.concatenate([angles[reps].reshape(-1, 9), p[reps]], axis=1), 9)
+    return [(int(k), twins[int(k)]) for k in reps[np.lexsort(keys.T[::-1])]]
+
+
+def _distinct_angles(first: np.ndarray, others: list[np.ndarray], tol: float = 1e-6) -> list[np.ndarray]:
+    """``others`` without the angle sets (3, 3) [rad] that repeat ``first`` or an earlier one (mod 2 pi)."""
+    kept: list[np.ndarray] = []
+    for a in others:
+        if all(np.abs(np.mod(a - b + np.pi, 2 * np.pi) - np.pi).max() > tol for b in [first, *kept]):
+            kept.append(a.copy())
+    return kept
+
+
+def pose_groups(R: np.ndarray, p: np.ndarray, tol: float = DUPLICATE_TOL) -> list[list[int]]:
+    """Group poses (R (n, 3, 3), p (n, 3)) closer than ``tol`` (:meth:`BodyPose.distance`) to a group's
+    first member; groups in order of their first member."""
+    if len(R) < 2:
+        return [[i] for i in range(len(R))]
+    dist = np.linalg.norm(p[:, None] - p[None], axis=-1) + rotation_angle(R[:, None], R[None])
+    groups: list[list[int]] = []
+    for i in range(len(R)):
+        for g in groups:
+            if dist[i, g[0]] < tol:
+                g.append(i)
+                break
+        else:
+            groups.append([i])
+    return groups

@@ -1,0 +1,384 @@
+"""The verification pipeline every forward-displacement method shares: candidate angles -> Pinocchio-checked solutions.
+
+A solver only proposes joint-angle sets. :func:`finalize_batch` re-imposes the sensed angles, polishes
+the unsensed ones on the loop-closure equations, recovers each pose from the body-frame feet (eqs 9-10),
+and then checks it on the Pinocchio tripod constraints (Gauss-Newton on them, sensed joints locked,
+where needed); the constraint residual decides. With redundant sensing and noisy readings no pose fits
+every reading, and ``least_squares=True`` moves to the pose that changes the sensed angles least
+(a Gauss-Newton step in the null space of the constraint Jacobian). Joint-space twins, stability,
+de-duplication and a deterministic order complete each :class:`~stridyn.strider.solution.Solution`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+from stridyn._validation import as_float_array, as_positive
+from stridyn.errors import InputError
+from stridyn.strider import kinematics as kin
+from stridyn.strider import numeric
+from stridyn.strider.chains import leg_chains
+from stridyn.strider.inverse import wrap_angle
+from stridyn.strider.pose import BodyPose, rigid_fit, triangle_frame
+from stridyn.strider.sensing import SensingPattern
+from stridyn.strider.solution import DUPLICATE_TOL, RESIDUAL_TOL, Solution, representatives
+from stridyn.strider.stability import reports as stability_reports
+from stridyn.strider.tripod import Tripod
+from stridyn.strider.twins import find_twins
+
+#: Largest sensed-angle correction [rad] (1°) a least-squares pose may need: readings further from any
+#: pose are reported as inconsistent instead (encoder noise is far below; a wrong reading is not).
+NOISE_TOL = math.radians(1.0)
+#: Foot-distance mismatch [m] up to which a solver's root is a least-squares candidate (the
+#: correction test above then decides).
+LS_CANDIDATE_TOL = 0.05
+#: Gauss-Newton iterations of the least-squares refinement at most.
+LS_ITER = 8
+
+
+@dataclass(frozen=True)
+class Rejected:
+    """The best candidate of a stance that failed verification (for :attr:`ForwardResult.reason`).
+
+    Attributes:
+        residual: its foot-to-foothold distance on the Pinocchio constraints [m].
+        misfit: with the sensed angles as measured [m] (least-squares mode), else ``residual``.
+        correction: largest sensed-angle correction it needs [rad] (0 outside least-squares mode).
+    """
+
+    residual: float
+    misfit: float
+    correction: float
+
+
+def unknown_v(robot, pattern: SensingPattern) -> np.ndarray:
+    """Velocity columns that move while polishing: the free flyer and the unsensed joints."""
+    return np.array(list(range(6)) + [int(robot.idx_v[leg - 1, j - 2]) for leg, j in numeric.unknowns(pattern)],
+                    dtype=int)
+
+
+def jacobian_columns(robot) -> np.ndarray:
+    """The 15 velocity columns in the order of :attr:`Solution.jacobian`: free flyer, then Θ2..Θ4 of
+    legs 1-3."""
+    return np.concatenate([np.arange(6), np.asarray(robot.idx_v).reshape(-1)]).astype(int)
+
+
+def sensed_mask(pattern: SensingPattern) -> np.ndarray:
+    """(3, 3) bool, True for the sensed joints (rows legs, columns Θ2, Θ3, Θ4)."""
+    mask = np.zeros((3, 3), dtype=bool)
+    for leg, j in pattern.sensed:
+        mask[leg - 1, j - 2] = True
+    return mask
+
+
+def is_redundant(pattern: SensingPattern) -> bool:
+    """More than six sensed joints: more readings than the pose has degrees of freedom."""
+    return len(pattern.sensed) > 6
+
+
+def tripod_for(robot, feet: np.ndarray) -> Tripod:
+    """The robot's cached :class:`Tripod`, its anchors moved to ``feet`` (checked for degeneracy)."""
+    tr = getattr(robot, "_stridyn_tripod", None)
+    if tr is None or tr.model is not robot.model:
+        tr = Tripod(robot, feet)
+        robot._stridyn_tripod = tr
+    else:
+        tr.set_feet(feet)
+    return tr
+
+
+def least_squares_step(robot, tr: Tripod, q: np.ndarray, measured: np.ndarray, mask: np.ndarray, cols: np.ndarray,
+                       *, max_iter: int = LS_ITER, tol: float = 1e-13) -> np.ndarray:
+    """The configuration on the tripod constraints nearest to the readings, from ``q`` (nq,).
+
+    Gauss-Newton on ``min |θ_sensed - measured|²`` subject to the nine constraints: each step closes
+    the linearised constraints with the least change (``-J⁺ e``) and then moves in their null space
+    to fit the readings. Sensed and unsensed joints and the free flyer all move.
+
+    Args:
+        robot: the robot. tr: its tripod on the stance's footholds.
+        q: start (nq,). measured: (3, 3) readings [rad] (unsensed entries ignored).
+        mask: (3, 3) sensed joints. cols: :func:`jacobian_columns`.
+        max_iter: iterations at most. tol: stop when the step is below this ([m] + [rad]).
+
+    Returns:
+        the refined configuration (nq,).
+    """
+    sel = mask.reshape(-1)
+    meas = measured.reshape(-1)[sel]
+    dv = np.zeros(robot.model.nv)
+    for _ in range(max_iter):
+        e, J = tr.errors_and_jacobian(q)
+        Jf = J[:, cols]
+        U, s, Vt = np.linalg.svd(Jf)
+        rank = int(np.sum(s > 1e-10 * s[0]))
+        dq0 = -Vt[:rank].T @ ((U[:, :rank].T @ e) / s[:rank])            # least change closing c(q) = 0
+        N = Vt[rank:].T
+        r = wrap_angle(q[robot.idx_q].reshape(-1)[sel] - meas) + dq0[6:][sel]
+        y = np.linalg.lstsq(N[6:][sel], -r, rcond=None)[0]
+        step = dq0 + N @ y
+        dv[cols] = step
+        q = pin.integrate(robot.model, q, dv)
+        if np.abs(step).max() <= tol:
+            break
+    return q
+
+
+def finalize(robot, pattern: SensingPattern, feet, candidate_angles, *, tripod: Tripod | None = None,
+             residual_tol: float = RESIDUAL_TOL, polish_iter: int = 4, least_squares: bool = False,
+             noise_tol: float = NOISE_TOL) -> list[Solution]:
+    """Verified, polished, de-duplicated solutions from candidate joint angles.
+
+    Pipeline: the sensed angles are re-imposed, the unsensed ones polished by a few Gauss-Newton steps
+    on the loop-closure (side-length) equations (:func:`stridyn.strider.numeric.newton`), the pose is
+    recovered from the body-frame feet (eqs 9-10, :func:`~stridyn.strider.pose.rigid_fit`), and every
+    candidate is then evaluated on the Pinocchio tripod constraints; one whose Pinocchio residual is
+    still above 1e-12 m gets Gauss-Newton steps on those constraints (sensed joints locked) before the
+    residual test. :func:`finalize_batch` does the same for many stances at once.
+
+    Args:
+        robot: the :class:`~stridyn.strider.robot.Strider`.
+        pattern: the sensing pattern (its sensed joints stay locked while polishing).
+        feet: (3, 3) footholds in the ground frame [m].
+        candidate_angles: (n, 3, 3) or list of (3, 3) joint angles [rad] (sensed and solved).
+        tripod: a :class:`Tripod` to reuse (its anchors are moved to ``feet``; built if omitted).
+        residual_tol: largest accepted foot error after polishing [m]; raise it for noisy redundant
+            sensing, where the feet cannot all be matched exactly (or use ``least_squares``).
+        polish_iter: Gauss-Newton iterations at most per candidate (each stage).
+        least_squares: noisy redundant sensing: refine each candidate to the pose nearest to the
+            readings (:func:`least_squares_step`); the solution's ``angles`` then close the tripod to
+            ``residual_tol`` and differ from the readings by ``correction``, at most ``noise_tol``.
+        noise_tol: largest accepted sensed-angle correction [rad] in least-squares mode.
+
+    Returns:
+        Solutions with ``residual <= residual_tol``, no two the same pose, sorted by angles then position.
+        Joint-space twins (one pose reached by two sets of unsensed angles, e.g. (Θ2, Θ3) and
+        (Θ2 + pi, ...) when the unsensed pair intersects) count once: the first in the sort order is kept.
+
+    Raises:
+        DegenerateGeometryError: collinear or coincident footholds (or candidate feet).
+        InputError: bad shapes.
+    """
+    if isinstance(candidate_angles, (list, tuple)) and len(candidate_angles) == 0:
+        cands = np.zeros((0, 3, 3))
+    else:
+        cands = as_float_array(candidate_angles, "candidate_angles", (3, 3), batch=True).reshape(-1, 3, 3)
+    feet = as_float_array(feet, "feet", (3, 3))
+    return finalize_batch(robot, pattern, feet[None], cands, np.zeros(len(cands), dtype=int), tripod=tripod,
+                          residual_tol=residual_tol, polish_iter=polish_iter, least_squares=least_squares,
+                          noise_tol=noise_tol)[0]
+
+
+def finalize_batch(robot, pattern: SensingPattern, feet, candidate_angles, owner, *, tripod: Tripod | None = None,
+                   residual_tol: float = RESIDUAL_TOL, polish_iter: int = 4, least_squares: bool = False,
+                   noise_tol: float = NOISE_TOL) -> list[list[Solution]]:
+    """:func:`finalize` for many stances of one sensing pattern, numpy work batched over all candidates.
+
+    Args:
+        robot: the robot.
+        pattern: the sensing pattern. It says which joints are sensed (locked); with one stance its
+            sensed values are re-imposed on the candidates, with several each candidate's own sensed
+            entries are used (the stances differ in their sensed values).
+        feet: (N, 3, 3) footholds per stance, ground frame [m].
+        candidate_angles: (M, 3, 3) candidates of all stances [rad].
+        owner: (M,) stance index of each candidate.
+        tripod, residual_tol, polish_iter, least_squares, noise_tol: as :func:`finalize`.
+
+    Returns:
+        N lists of solutions, one per stance.
+    """
+    return verify_batch(robot, pattern, feet, candidate_angles, owner, tripod=tripod, residual_tol=residual_tol,
+                        polish_iter=polish_iter, least_squares=least_squares, noise_tol=noise_tol)[0]
+
+
+def verify_batch(robot, pattern: SensingPattern, feet, candidate_angles, owner, *, tripod: Tripod | None = None,
+                 residual_tol: float = RESIDUAL_TOL, polish_iter: int = 4, least_squares: bool = False,
+                 noise_tol: float = NOISE_TOL) -> tuple[list[list[Solution]], list[Rejected | None]]:
+    """:func:`finalize_batch`, and per stance the best rejected candidate (``None`` if there was none or
+    some candidate was accepted), from which the entry points say why a result is empty."""
+    feet = as_float_array(feet, "feet", (3, 3), batch=True).reshape(-1, 3, 3)
+    residual_tol = as_positive(residual_tol, "residual_tol")
+    noise_tol = as_positive(noise_tol, "noise_tol")
+    n_st = len(feet)
+    cands = np.asarray(candidate_angles, dtype=float)
+    if cands.size == 0:
+        triangle_frame(feet)
+        return [[] for _ in range(n_st)], [None] * n_st
+    cands = as_float_array(cands.reshape(-1, 3, 3), "candidate_angles", (3, 3), batch=True).copy()
+    owner = np.asarray(owner, dtype=int).reshape(-1)
+    if owner.shape != (len(cands),) or owner.min() < 0 or owner.max() >= n_st:
+        raise InputError(f"owner must give a stance index in [0, {n_st}) for each of the {len(cands)} candidates, "
+                         f"got {owner!r}", owner)
+    ground_frames = triangle_frame(feet)                                   # rejects degenerate footholds
+    if n_st == 1:
+        for (leg, j), val in pattern.sensed.items():
+            cands[:, leg - 1, j - 2] = val                                 # sensed joints are locked
+    model = robot.model
+    tr = tripod if tripod is not None else tripod_for(robot, feet[0])
+    unknown = numeric.unknowns(pattern)
+    unk_v = unknown_v(robot, pattern)
+    cols = jacobian_columns(robot)
+    mask = sensed_mask(pattern)
+    chains = leg_chains(robot)                                            # Pinocchio model's leg chains
+    cands = wrap_angle(cands)
+    body = chains.feet(cands)
+    if unknown:
+        # loop-closure polish of the candidates whose foot triangle misses the foothold sides by more
+        # than numeric.ROOT_TOL (Gauss-Newton would leave the others unchanged: it stops there)
+        sides = numeric.side_lengths(feet)[owner]
+        todo = np.flatnonzero(np.abs(numeric.side_lengths(body) - sides).max(axis=1) >= numeric.ROOT_TOL)
+        if todo.size:
+            ucols = [(leg - 1, j - 2) for leg, j in unknown]
+            u = np.stack([cands[todo, i, j] for i, j in ucols], axis=1)
+            u, _ = numeric.newton(robot, pattern, sides[todo], u, max_iter=polish_iter, stall=False,
+                                  sensed=cands[todo])
+            for k, (i, j) in enumerate(ucols):
+                cands[todo, i, j] = u[:, k]
+            cands[todo] = wrap_angle(cands[todo])
+            body[todo] = chains.feet(cands[todo])
+        # the joint-space twins of legs with two unsensed joints: same pose, other angles
+        extra, src = find_twins(robot, pattern, cands)
+        if len(extra):
+            extra = wrap_angle(extra)
+            cands = np.concatenate([cands, extra])
+            owner = np.concatenate([owner, owner[src]])
+            body = np.concatenate([body, chains.feet(extra)])
+    measured = cands.copy()                                               # the readings, per candidate
+    R, p = rigid_fit(body, feet[owner], ground_frames=ground_frames[owner])  # eqs 9-10, batched
+    m = len(cands)
+    q = np.zeros((m, model.nq))
+    q[:, :3] = p
+    q[:, robot.idx_q] = cands
+    errs = np.empty((m, 9))
+    jacs = np.empty((m, 9, 15))
+    coms = np.empty((m, 3))
+    misfit = np.zeros(m)
+    data = tr.data
+    current = -1
+    for k in np.argsort(owner, kind="stable"):
+        if owner[k] != current:
+            current = int(owner[k])
+            if not np.array_equal(tr.feet, feet[current]):
+                tr.set_feet(feet[current], check=False)
+        q[k, 3:7] = pin.Quaternion(R[k]).coeffs()
+        e, J = tr.errors_and_jacobian(q[k])
+        if np.abs(e).max() > 1e-12:
+            q[k], _, _ = tr.solve(q[k], unk_v, max_iter=polish_iter)
+            if least_squares:
+                misfit[k] = tr.residual(q[k])                             # readings as measured
+                q[k] = least_squares_step(robot, tr, q[k], measured[k], mask, cols)
+            q[k, robot.idx_q] = wrap_angle(q[k, robot.idx_q])
+            e, J = tr.errors_and_jacobian(q[k])
+            quat = q[k, 3:7] / np.linalg.norm(q[k, 3:7])
+            R[k] = pin.Quaternion(quat[3], *quat[:3]).toRotationMatrix()
+            p[k] = q[k, :3]
+        errs[k], jacs[k] = e, J[:, cols]
+        coms[k] = pin.centerOfMass(model, data, pin.KinematicLevel.POSITION, False)
+    residual = np.linalg.norm(errs.reshape(m, 3, 3), axis=2).max(axis=1)
+    angles = q[:, robot.idx_q]
+    correction = np.where(mask, wrap_angle(angles - measured), 0.0)
+    corr_max = np.abs(correction).reshape(m, 9).max(axis=1)
+    ok = (residual <= residual_tol) & (corr_max <= noise_tol)
+    smin = np.full(m, np.nan)
+    if ok.any():
+        uc = np.concatenate([np.arange(6), 6 + np.flatnonzero(~mask.reshape(-1))])
+        smin[ok] = np.linalg.svd(jacs[ok][:, :, uc], compute_uv=False).min(axis=1)
+    dup_tol = max(DUPLICATE_TOL, 10 * residual_tol)
+    out: list[list[Solution]] = [[] for _ in range(n_st)]
+    rejected: list[Rejected | None] = [None] * n_st
+    for st in range(n_st):
+        mine = owner == st
+        idx = np.flatnonzero(ok & mine)
+        if least_squares:
+            # readings that some candidate fits exactly: the exact solutions only (the least-squares
+            # refinement is for inconsistent readings; it must not add near-misses to exact data)
+            exact = idx[misfit[idx] <= residual_tol]
+            idx = exact if exact.size else idx
+        if idx.size == 0:
+            bad = np.flatnonzero(mine)
+            if bad.size:
+                key = corr_max[bad] if least_squares else residual[bad]
+                b = int(bad[np.argmin(key)])
+                rejected[st] = Rejected(float(residual[b]), float(misfit[b] if least_squares else residual[b]),
+                                        float(corr_max[b]))
+            continue
+        ordered = representatives(angles, R, p, idx, dup_tol)
+        reps_idx = np.array([k for k, _ in ordered], dtype=int)
+        twins = dict(ordered)
+        reports = stability_reports(p[reps_idx], coms[reps_idx], feet[st])
+        out[st] = [Solution(q[k, robot.idx_q].copy(), BodyPose._trusted(R[k], p[k]), float(residual[k]),
+                            float(smin[k]), rep.stable, list(rep.reasons), q[k].copy(),
+                            {"body_height": rep.body_height, "body_margin": rep.body_margin,
+                             "com_margin": rep.com_margin}, twins[int(k)], jacs[k].copy(), mask,
+                            float(misfit[k]), correction[k].copy())
+                   for rep, k in zip(reports, reps_idx)]
+    return out, rejected
+
+
+def reach_limits(robot) -> np.ndarray:
+    """(3, 3) largest distance [m] the feet of legs i and j can ever be apart, whatever the angles.
+
+    Each foot stays within ρ_i = |O_2 - O_1| + |O_3 - O_2| + |P - O_3| of its hip point O_1 (on the J2
+    axis, fixed in the body; each term is invariant under the joint rotations), so
+    ``|P_i - P_j| <= |O_1i - O_1j| + ρ_i + ρ_j``.
+    """
+    geom = robot.geometry
+    zero = np.zeros(3)
+    hips, rho = [], []
+    for leg in (1, 2, 3):
+        pts, _ = kin.joint_axes_in_body(geom, leg, zero)
+        foot = kin.foot_in_body(geom, leg, zero)
+        hips.append(pts[0])
+        rho.append(np.linalg.norm(pts[1] - pts[0]) + np.linalg.norm(pts[2] - pts[1]) + np.linalg.norm(foot - pts[2]))
+    hips, rho = np.array(hips), np.array(rho)
+    return np.linalg.norm(hips[:, None] - hips[None], axis=-1) + rho[:, None] + rho[None, :]
+
+
+def out_of_reach(robot, feet: np.ndarray) -> str | None:
+    """The sentence "footholds out of reach: ..." when two footholds are further apart than the two
+    legs can ever place their feet (:func:`reach_limits`), else ``None``."""
+    limit = reach_limits(robot)
+    d = np.linalg.norm(feet[:, None] - feet[None], axis=-1)
+    over = d - limit
+    i, j = np.unravel_index(np.argmax(over), over.shape)
+    if over[i, j] <= 0:
+        return None
+    return (f"footholds out of reach: footholds {i + 1} and {j + 1} are {d[i, j]:.4g} m apart, legs {i + 1} and "
+            f"{j + 1} can place their feet at most {limit[i, j]:.4g} m apart")
+
+
+def empty_reason(robot, pattern: SensingPattern, feet: np.ndarray, rejected: Rejected | None, *,
+                 least_squares: bool, residual_tol: float, noise_tol: float, n_total: int | None) -> str:
+    """Why a stance has no solution, in one sentence (for :attr:`ForwardResult.reason`).
+
+    Args:
+        robot, pattern: the robot and sensing pattern. feet: (3, 3) footholds [m].
+        rejected: the best rejected candidate (from :func:`verify_batch`) or ``None`` (no real candidate).
+        least_squares, residual_tol, noise_tol: the settings it was judged with.
+        n_total: the number of complex solutions, if known.
+    """
+    reach = out_of_reach(robot, feet)
+    if reach is not None:
+        return reach
+    if rejected is None:
+        total = f" of the {n_total} complex solutions" if n_total else ""
+        return (f"no real solution: none{total} is real, so no pose puts the feet on these footholds with "
+                f"these sensed angles")
+    if is_redundant(pattern):
+        if least_squares:
+            return (f"the sensed angles are inconsistent by {rejected.misfit:.3g} m: the nearest pose needs "
+                    f"sensed-angle corrections up to {math.degrees(rejected.correction):.3g} deg, more than "
+                    f"noise_tol = {math.degrees(noise_tol):.3g} deg")
+        return (f"the sensed angles are inconsistent by {rejected.misfit:.3g} m (best candidate's foot residual, "
+                f"residual_tol = {residual_tol:.3g} m; least_squares=True returns the least-squares pose)")
+    return (f"no solution within residual_tol = {residual_tol:.3g} m: the best rejected candidate misses the "
+            f"footholds by {rejected.residual:.3g} m")
+
+
+__all__ = ["finalize", "finalize_batch", "verify_batch", "least_squares_step", "tripod_for", "unknown_v",
+           "jacobian_columns", "sensed_mask", "is_redundant", "reach_limits", "out_of_reach", "empty_reason",
+           "Rejected", "NOISE_TOL", "LS_CANDIDATE_TOL"]
