@@ -23,11 +23,12 @@ from stridyn.strider.pose import BodyPose
 from stridyn.strider.sensing import classify
 from stridyn.strider.solution import RESIDUAL_TOL, Solution
 from stridyn.strider.tripod import Tripod
-from stridyn.strider.verify import NOISE_TOL, is_redundant, unknown_v, verify_batch
+from stridyn.strider.verify import (NOISE_TOL, is_redundant, jacobian_columns, least_squares_step, sensed_mask,
+                                    unknown_v, verified_solution)
 
 #: Below this smallest singular value of the constraint Jacobian (over the unknowns) the tracker
-#: double-checks its Newton step against the full solution set ([m], [m/rad]; generic 0.05-0.5).
-TRACK_SINGULAR_TOL = 2e-2
+#: double-checks its Newton step against the full solution set ([m], [m/rad]; 5 x SINGULAR_TOL).
+TRACK_SINGULAR_TOL = 5e-3
 #: Newton iterations per update at most.
 TRACK_ITER = 8
 #: Largest Newton step [m] + [rad]: keeps a warm start from jumping to another branch.
@@ -135,22 +136,25 @@ class PoseTracker:
             how = "nearest to the initial pose" if near is not None else "the first (pass initial= to choose)"
             self.status = f"{note}started on {how} of {len(alls)} solutions"
             return self._accept(sol, reset=True)
-        pattern = classify(sensed)
+        pattern = self.pattern if not note else classify(sensed)
         pred = self._prediction()
-        for (leg, j), val in pattern.sensed.items():
-            pred[self.robot.idx_q[leg - 1, j - 2]] = val
-        q, res, _ = self.tripod.solve(pred, unknown_v(self.robot, pattern), max_iter=TRACK_ITER,
-                                      step_limit=STEP_LIMIT)
-        redundant = is_redundant(pattern)
-        converged = res <= self.residual_tol or (redundant and res <= 1e-2)
-        sol = None
-        if converged:
-            q[self.robot.idx_q] = wrap_angle(q[self.robot.idx_q])
-            sols, _ = verify_batch(self.robot, pattern, self.feet[None], q[self.robot.idx_q][None], [0],
-                                   tripod=self.tripod, residual_tol=self.residual_tol, least_squares=redundant,
-                                   noise_tol=self.noise_tol)
-            if sols[0]:
-                sol = min(sols[0], key=lambda s: _distance(self.robot, s.q, q))
+        idx_q = self.robot.idx_q
+        for (leg, j), val in sensed.items():
+            pred[idx_q[leg - 1, j - 2]] = val
+        if not np.all(np.isfinite(pred)):
+            classify(sensed)                                   # raises with the offending reading
+        measured = pred[idx_q].copy()
+        q, e, J, res = self._newton(pred, unknown_v(self.robot, pattern))
+        misfit = 0.0
+        evaluated = (e, J)
+        if is_redundant(pattern) and res > self.residual_tol:
+            misfit = res                                       # noisy redundant readings: least squares
+            q = least_squares_step(self.robot, self.tripod, q, measured, sensed_mask(pattern),
+                                   jacobian_columns(self.robot))
+            evaluated = None
+        q[idx_q] = wrap_angle(q[idx_q])
+        sol = verified_solution(self.robot, self.tripod, q, pattern, measured, residual_tol=self.residual_tol,
+                                noise_tol=self.noise_tol, misfit=misfit, evaluated=evaluated)
         if sol is not None and sol.min_singular_value >= TRACK_SINGULAR_TOL:
             self.status = f"{note}tracked"
             return self._accept(sol)
@@ -174,6 +178,29 @@ class PoseTracker:
         self.status = (f"{note}tracked near a singularity (sigma_min {best.min_singular_value:.2g})"
                        + ("; Newton had jumped to another branch, kept the continuation" if jumped else ""))
         return self._accept(best)
+
+    def _newton(self, q: np.ndarray, cols: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
+        """Gauss-Newton on the Pinocchio tripod constraints over the columns ``cols`` (sensed joints
+        locked), steps limited to :data:`STEP_LIMIT`; returns ``(q, e, J, residual [m])`` with the
+        errors and Jacobian at the returned ``q``."""
+        dv = np.zeros(self.robot.model.nv)
+        square = len(cols) == 9
+        for it in range(TRACK_ITER + 1):
+            e, J = self.tripod.errors_and_jacobian(q)
+            res = float(np.sqrt((e.reshape(3, 3) ** 2).sum(axis=1).max()))
+            if res <= 1e-13 or it == TRACK_ITER:
+                break
+            Ju = J[:, cols]
+            try:
+                step = np.linalg.solve(Ju, -e) if square else np.linalg.lstsq(Ju, -e, rcond=None)[0]
+            except np.linalg.LinAlgError:
+                step = np.linalg.lstsq(Ju, -e, rcond=None)[0]
+            n = float(np.sqrt(step @ step))
+            if n > STEP_LIMIT:
+                step *= STEP_LIMIT / n
+            dv[cols] = step
+            q = pin.integrate(self.robot.model, q, dv)
+        return q, e, J, res
 
     def _accept(self, sol: Solution, reset: bool = False) -> Solution:
         self._q = ([] if reset else self._q[-1:]) + [sol.q.copy()]

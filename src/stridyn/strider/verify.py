@@ -319,6 +319,46 @@ def verify_batch(robot, pattern: SensingPattern, feet, candidate_angles, owner, 
     return out, rejected
 
 
+def verified_solution(robot, tr: Tripod, q: np.ndarray, pattern: SensingPattern, measured: np.ndarray, *,
+                      residual_tol: float = RESIDUAL_TOL, noise_tol: float = NOISE_TOL,
+                      misfit: float = 0.0, evaluated: tuple[np.ndarray, np.ndarray] | None = None) -> Solution | None:
+    """One configuration already on the tripod (a tracker's Newton result) checked on Pinocchio and
+    turned into a :class:`Solution`, without the candidate stages of :func:`verify_batch`.
+
+    Args:
+        robot, tr: the robot and its tripod on the footholds. q: (nq,) configuration.
+        pattern: the sensing pattern. measured: (3, 3) readings [rad] (unsensed entries ignored).
+        residual_tol, noise_tol: acceptance, as :func:`finalize`. misfit: the readings' foot misfit [m].
+        evaluated: ``tr.errors_and_jacobian(q)`` if the caller has just computed it at this ``q`` (its
+            Pinocchio data still hold this configuration).
+
+    Returns:
+        the solution, or ``None`` when the Pinocchio residual or the sensed-angle correction is too large.
+    """
+    e, J = tr.errors_and_jacobian(q) if evaluated is None else evaluated
+    residual = float(np.sqrt((e.reshape(3, 3) ** 2).sum(axis=1).max()))
+    mask = sensed_mask(pattern)
+    angles = q[robot.idx_q]
+    correction = np.where(mask, wrap_angle(angles - measured), 0.0)
+    if residual > residual_tol or np.abs(correction).max() > noise_tol:
+        return None
+    Jf = J[:, jacobian_columns(robot)]
+    uc = np.concatenate([np.arange(6), 6 + np.flatnonzero(~mask.reshape(-1))])
+    smin = float(np.linalg.svd(Jf[:, uc], compute_uv=False).min())
+    com = pin.centerOfMass(robot.model, tr.data, pin.KinematicLevel.POSITION, False)
+    quat = q[3:7] / np.linalg.norm(q[3:7])
+    R = pin.Quaternion(quat[3], *quat[:3]).toRotationMatrix()
+    twins: list = []
+    if any(len(pattern.unsensed[leg]) == 2 for leg in (1, 2, 3)):
+        extra, _ = find_twins(robot, pattern, angles[None])
+        twins = [wrap_angle(t) for t in extra]
+    rep = stability_reports(q[None, :3], com[None], tr.feet)[0]
+    return Solution(angles.copy(), BodyPose._trusted(R, q[:3].copy()), residual, smin, rep.stable,
+                    list(rep.reasons), q.copy(), {"body_height": rep.body_height, "body_margin": rep.body_margin,
+                                                  "com_margin": rep.com_margin}, twins, Jf.copy(), mask,
+                    float(misfit), correction)
+
+
 def reach_limits(robot) -> np.ndarray:
     """(3, 3) largest distance [m] the feet of legs i and j can ever be apart, whatever the angles.
 
@@ -379,6 +419,6 @@ def empty_reason(robot, pattern: SensingPattern, feet: np.ndarray, rejected: Rej
             f"footholds by {rejected.residual:.3g} m")
 
 
-__all__ = ["finalize", "finalize_batch", "verify_batch", "least_squares_step", "tripod_for", "unknown_v",
+__all__ = ["finalize", "finalize_batch", "verify_batch", "verified_solution", "least_squares_step", "tripod_for", "unknown_v",
            "jacobian_columns", "sensed_mask", "is_redundant", "reach_limits", "out_of_reach", "empty_reason",
            "Rejected", "NOISE_TOL", "LS_CANDIDATE_TOL"]
