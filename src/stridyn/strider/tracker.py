@@ -2,7 +2,7 @@
 
 A state estimator sees the sensed angles change a little each cycle. Instead of solving the whole
 polynomial system every time and guessing which of up to 16 poses is the robot, :class:`PoseTracker`
-continues the previous estimate: a linear prediction from the last two poses, Gauss-Newton on the
+continues the previous estimate: a warm start from the last pose, Gauss-Newton on the
 Pinocchio tripod constraints with the new readings locked, and the shared verification pipeline
 (:func:`stridyn.strider.verify.verify_batch`). Near a singularity (two branches about to merge) or
 when the Newton iteration fails (the branch has vanished) it solves in full and takes the solution
@@ -81,7 +81,7 @@ class PoseTracker:
         self.status = "not started"
         self.branch_lost = False
         self.full_solves = 0
-        self._q: list[np.ndarray] = []            # the last two configurations, newest last
+        self._q: list[np.ndarray] = []            # the last configurations, newest last
 
     def _set_pattern(self, sensed: Mapping) -> str:
         if set(sensed) == set(self.pattern.sensed):
@@ -91,11 +91,9 @@ class PoseTracker:
         return f"sensing changed from {old} to {self.pattern.case}; "
 
     def _prediction(self) -> np.ndarray:
-        """Linear extrapolation of the last two configurations (constant velocity on the manifold)."""
-        if len(self._q) < 2:
-            return self._q[-1].copy()
-        model = self.robot.model
-        return pin.integrate(model, self._q[-1], pin.difference(model, self._q[-2], self._q[-1]))
+        """The warm start: the previous estimate (a constant-velocity extrapolation would amplify the
+        readings' noise, most where the pose is least observed, near a singularity)."""
+        return self._q[-1].copy()
 
     def _full(self, sensed: Mapping, near: np.ndarray | None) -> tuple[Solution, list[Solution]]:
         from stridyn.strider.forward import forward_displacement

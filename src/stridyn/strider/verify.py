@@ -47,7 +47,8 @@ class Rejected:
     Attributes:
         residual: its foot-to-foothold distance on the Pinocchio constraints [m].
         misfit: with the sensed angles as measured [m] (least-squares mode), else ``residual``.
-        correction: largest sensed-angle correction it needs [rad] (0 outside least-squares mode).
+        correction: largest sensed-angle correction it needs [rad] (0 outside least-squares mode, NaN
+            when the candidate was not refined).
     """
 
     residual: float
@@ -409,6 +410,9 @@ def empty_reason(robot, pattern: SensingPattern, feet: np.ndarray, rejected: Rej
         return (f"no real solution: none{total} is real, so no pose puts the feet on these footholds with "
                 f"these sensed angles")
     if is_redundant(pattern):
+        if math.isnan(rejected.correction):
+            return (f"the sensed angles are inconsistent by {rejected.misfit:.3g} m: the best candidate pose "
+                    f"misses the footholds by that much")
         if least_squares:
             return (f"the sensed angles are inconsistent by {rejected.misfit:.3g} m: the nearest pose needs "
                     f"sensed-angle corrections up to {math.degrees(rejected.correction):.3g} deg, more than "

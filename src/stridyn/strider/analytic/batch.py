@@ -105,8 +105,8 @@ def explain(robot, pattern: SensingPattern, feet: np.ndarray, rejected: Rejected
                 _, rej = verify_batch(robot, pattern, feet[None], np.array(loose.angles),
                                       np.zeros(len(loose.angles), int), residual_tol=1e-300, noise_tol=1e6)
             rejected = rej[0]
-            if rejected is not None and least_squares:
-                rejected = Rejected(rejected.residual, rejected.residual, rejected.correction)
+            if rejected is not None:       # not refined: no correction to report
+                rejected = Rejected(rejected.residual, rejected.residual, float("nan"))
         n_total = loose.n_total if n_total is None else n_total
     return empty_reason(robot, pattern, feet, rejected, least_squares=least_squares, residual_tol=residual_tol,
                         noise_tol=noise_tol, n_total=n_total)
