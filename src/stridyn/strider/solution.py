@@ -49,9 +49,10 @@ class Solution:
             (ground frame), columns the body twist (linear [m], angular [rad], body frame, Pinocchio's
             free-flyer velocity) then Θ2..Θ4 of legs 1-3 [rad]; ``None`` if not computed.
         sensed_mask: (3, 3) bool, the sensed joints (rows legs, columns Θ2, Θ3, Θ4).
-        misfit: with redundant sensing, the largest foot-to-foothold distance [m] when the sensed angles
-            are imposed as measured on this pose (how inconsistent the readings are; 0 for exact data
-            and for non-redundant sensing, whose readings are always consistent).
+        misfit: least-squares mode (redundant sensing): how inconsistent the readings are, the largest
+            foot-to-foothold distance [m] left by the best fit of the pose and the unsensed angles with
+            the sensed angles locked as measured (Gauss-Newton on the Pinocchio tripod from this
+            candidate); 0 for exact data and outside least-squares mode.
         correction: (3, 3) ``angles`` minus the measured angles [rad] (0 where unsensed; non-zero
             only for a least-squares pose of noisy redundant sensing), or ``None``.
     """
