@@ -62,8 +62,9 @@ def forward_displacement(robot, sensed, feet, *, method: str = "auto", residual_
         least_squares: with redundant sensing (more than six sensed joints, noisy readings have no
             exact pose) return the pose nearest to the readings: the configuration on the tripod
             constraints that changes the sensed angles least (``Solution.correction`` [rad]; the
-            readings' foot misfit is ``Solution.misfit`` [m]). Default ``None``: on for redundant
-            sensing, off otherwise (where it changes nothing).
+            readings' foot misfit is ``Solution.misfit`` [m]). Default ``None``: for redundant sensing,
+            the readings are first solved as exact (to ``residual_tol``) and the least-squares pass runs
+            only if no candidate fits them; off otherwise (where it changes nothing).
         noise_tol: least-squares mode: largest sensed-angle correction [rad] a pose may need (default
             :data:`~stridyn.strider.verify.NOISE_TOL`, 1°); readings further from every pose give no
             solution, and ``reason`` says by how much they are inconsistent.
@@ -94,7 +95,7 @@ def forward_displacement(robot, sensed, feet, *, method: str = "auto", residual_
     if method in ("3-3-3", "analytic"):
         # the batch pipeline with N = 1: one implementation for one pose and for many
         res = forward_displacement_batch(robot, {k: np.array([v]) for k, v in pattern.sensed.items()}, feet,
-                                         verify="pinocchio", residual_tol=residual_tol, least_squares=ls,
+                                         verify="pinocchio", residual_tol=residual_tol, least_squares=least_squares,
                                          noise_tol=noise_tol, pattern=pattern)[0]
         return dataclasses.replace(res, method=method)
     accept = max(residual_tol, LS_CANDIDATE_TOL) if ls else residual_tol

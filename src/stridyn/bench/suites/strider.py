@@ -236,12 +236,59 @@ def fd_batch_case(n: int, *, name: str | None = None) -> Case:
                 collect=_fd_batch_collect)
 
 
+# --- tracked 2-2-2 (issue 12) ------------------------------------------------------------------------
+
+#: Cycles of the tracked trajectory (nearby poses, 1 mm and 0.05 deg apart).
+TRACK_CYCLES = 400
+TRACK_TARGET_MS = 0.3
+#: Issue 12's per-pose targets [ms]: every case, and 2-2-2; batched 2-2-2 at N = 1000 per pose.
+CASE_TARGET_MS, TARGET_222_MS, BATCH_TARGET_MS = 1.0, 0.5, 0.1
+
+
+def _track_setup():
+    (PoseTracker,) = api("PoseTracker")
+    from stridyn.strider.inverse import inverse_displacement
+    from stridyn.strider.pose import BodyPose
+    from stridyn.strider.sensing import sensed_from_angles
+
+    robot, feet, poses, _ = _poses(1)
+    p0 = poses[0]
+    track = [BodyPose(p0.rotation, p0.translation + 1e-3 * k * np.array([0.6, -0.3, -0.7]))
+             for k in range(TRACK_CYCLES)]
+    sensed = [sensed_from_angles(inverse_displacement(robot, p, feet), PATTERNS["2-2-2"]) for p in track]
+    tracker = PoseTracker(robot, feet, PATTERNS["2-2-2"], initial=track[0])
+    tracker.update(sensed[0])                                   # the start (a full solve), untimed
+    return {"tracker": tracker, "sensed": sensed, "truth": track, "i": 1, "err": 0.0}
+
+
+def _track_run(state):
+    i = state["i"]
+    sol = state["tracker"].update(state["sensed"][i])
+    state["err"] = max(state["err"], float(sol.pose.distance(state["truth"][i])))
+    # back to the start, on the same branch, once the trajectory is used up
+    state["i"] = i + 1 if i + 1 < TRACK_CYCLES else 1
+    if state["i"] == 1:
+        state["tracker"].update(state["sensed"][0])
+
+
+def _track_collect(state) -> dict:
+    return {"max_error": state["err"], "full_solves": state["tracker"].full_solves}
+
+
+def track_case() -> Case:
+    """PoseTracker.update on a 2-2-2 trajectory of nearby poses (Pinocchio-verified), one update per call."""
+    return Case("strider.tracker.2-2-2.update", "PoseTracker.update, 2-2-2, nearby poses (warm start)", _track_setup,
+                _track_run, units=1, unit="update", params={"case": "2-2-2", "tracked": True},
+                collect=_track_collect, quick=True)
+
+
 def cases() -> list[Case]:
-    """Inverse displacement (per pose, N=100, N=10^4), forward per case and method, batched 2-2-2."""
+    """Inverse displacement (per pose, N=100, N=10^4), forward per case and method, batched 2-2-2
+    (N = 100, 1000), the tracker's update."""
     out = [inverse_case(None), inverse_case(100), inverse_case(10_000)]
     for pattern in PATTERNS:
         out += [fd_case(pattern, "analytic"), fd_case(pattern, "numeric")]
-    out += [fd_batch_case(100)]
+    out += [fd_batch_case(100), fd_batch_case(1000), track_case()]
     return out
 
 
@@ -276,7 +323,40 @@ def targets() -> list[Target]:
     return [Target("strider.fd.2-2-2", f"analytic 2-2-2 (per pose, Pinocchio-verified) {goal}",
                    ("strider.fd.2-2-2.analytic", "strider.fd.2-2-2.numeric"), _judge_222("strider.fd.2-2-2.analytic")),
             Target("strider.fd.2-2-2.batch", f"batched analytic 2-2-2 (N=100, kinematic verification) {goal}",
-                   ("strider.fd.2-2-2.batch.n100", "strider.fd.2-2-2.numeric"), _judge_222("strider.fd.2-2-2.batch.n100"))]
+                   ("strider.fd.2-2-2.batch.n100", "strider.fd.2-2-2.numeric"), _judge_222("strider.fd.2-2-2.batch.n100"))
+            ] + issue12_targets()
+
+
+def _judge_ms(case: str, limit_ms: float, *, numeric: str | None = None):
+    def judge(results) -> Verdict:
+        a = results[case]
+        ms = a.per_unit.median * 1e3
+        ok = ms <= limit_ms
+        extra = ""
+        if numeric is not None and results.get(numeric) and results[numeric].ok and "_found" in a.extra:
+            rc = recall(a.extra["_found"], results[numeric].extra["_found"])
+            ok &= rc["recall_analytic"] >= rc["recall_numeric"]
+            extra = f", recall analytic {rc['recall_analytic']:.3f} vs numeric {rc['recall_numeric']:.3f}"
+        if "max_error" in a.extra:
+            extra += f", largest error vs the true pose {a.extra['max_error']:.2g}, {a.extra['full_solves']} full solves"
+        return Verdict("met" if ok else "not met", f"{ms:.3g} ms (need <= {limit_ms:g}){extra}")
+    return judge
+
+
+def issue12_targets() -> list[Target]:
+    """Issue 12: every case <= 1 ms per pose (Pinocchio-verified), 2-2-2 <= 0.5 ms, batched 2-2-2 <= 0.1 ms
+    per pose at N = 1000, the tracker's update <= 0.3 ms."""
+    out = []
+    for p in PATTERNS:
+        limit = TARGET_222_MS if p == "2-2-2" else CASE_TARGET_MS
+        out.append(Target(f"strider.fd12.{p}", f"analytic {p} per pose, Pinocchio-verified, <= {limit:g} ms median",
+                          (f"strider.fd.{p}.analytic", f"strider.fd.{p}.numeric"),
+                          _judge_ms(f"strider.fd.{p}.analytic", limit, numeric=f"strider.fd.{p}.numeric")))
+    out.append(Target("strider.fd12.batch", f"batched 2-2-2 at N=1000 <= {BATCH_TARGET_MS:g} ms per pose",
+                      ("strider.fd.2-2-2.batch.n1000",), _judge_ms("strider.fd.2-2-2.batch.n1000", BATCH_TARGET_MS)))
+    out.append(Target("strider.tracker", f"PoseTracker.update 2-2-2, nearby poses, <= {TRACK_TARGET_MS:g} ms median",
+                      ("strider.tracker.2-2-2.update",), _judge_ms("strider.tracker.2-2-2.update", TRACK_TARGET_MS)))
+    return out
 
 
 def _table_row(label: str, a, n) -> tuple:

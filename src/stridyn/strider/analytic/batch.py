@@ -150,6 +150,33 @@ def forward_displacement_batch(robot, sensed, feet, *, verify: str = "kinematic"
         UnknownOptionError: bad ``verify``. InputError: ``least_squares=True`` with kinematic verification.
     """
     check_option(verify, "verify", VERIFY)
+    if least_squares is None and tol is None and verify == "pinocchio":
+        # exact readings first (and unchanged); the least-squares pass only for the poses none fits
+        arrays, n = _sensed_arrays(sensed)
+        if pattern is None or n != 1:
+            pattern = classify({k: float(v[0]) if n else 0.0 for k, v in arrays.items()})
+        if is_redundant(pattern):
+            first = _solve_batch(robot, arrays, feet, verify=verify, residual_tol=residual_tol, tol=None,
+                                 least_squares=False, noise_tol=noise_tol, pattern=pattern, explain_empty=False)
+            redo = [i for i, r in enumerate(first) if not r.solutions]
+            if redo:
+                feet_arr = np.asarray(feet, dtype=float)
+                sub_feet = feet_arr if feet_arr.ndim == 2 else feet_arr[redo]
+                again = _solve_batch(robot, {k: v[redo] for k, v in arrays.items()}, sub_feet, verify=verify,
+                                     residual_tol=residual_tol, tol=None, least_squares=True, noise_tol=noise_tol,
+                                     pattern=pattern if n == 1 else None)
+                for i, r in zip(redo, again):
+                    first[i] = r
+            return first
+    return _solve_batch(robot, sensed, feet, verify=verify, residual_tol=residual_tol, tol=tol,
+                        least_squares=least_squares, noise_tol=noise_tol, pattern=pattern)
+
+
+def _solve_batch(robot, sensed, feet, *, verify: str, residual_tol: float, tol: float | None,
+                 least_squares: bool | None, noise_tol: float, pattern: SensingPattern | None,
+                 explain_empty: bool = True) -> list:
+    """The work of :func:`forward_displacement_batch` for one setting of ``least_squares``."""
+    check_option(verify, "verify", VERIFY)
     residual_tol = as_positive(residual_tol, "residual_tol")
     noise_tol = as_positive(noise_tol, "noise_tol")
     arrays, n = _sensed_arrays(sensed)
@@ -200,7 +227,7 @@ def forward_displacement_batch(robot, sensed, feet, *, verify: str = "kinematic"
         sols, rejected = verify_batch(robot, pattern, feet, flat, owner, residual_tol=residual_tol,
                                       least_squares=ls, noise_tol=noise_tol)
         return [ForwardResult(pattern.case, pattern.subcase, sols[i], n_total[i], "analytic", patterns[i],
-                              None if sols[i] else explain(robot, patterns[i], np.asarray(feet[i]), rejected[i],
+                              None if sols[i] or not explain_empty else explain(robot, patterns[i], np.asarray(feet[i]), rejected[i],
                                                            n_total[i], **settings))
                 for i in range(n)]
 
@@ -236,7 +263,7 @@ def forward_displacement_batch(robot, sensed, feet, *, verify: str = "kinematic"
                                      {"body_height": rep.body_height, "body_margin": rep.body_margin,
                                       "com_margin": rep.com_margin}, twins))
         reason = None
-        if not sols:
+        if not sols and explain_empty:
             best = float(res[mine].min()) if mine.size else None
             reason = explain(robot, patterns[i], np.asarray(feet[i]),
                              None if best is None else Rejected(best, best, 0.0), n_total[i], **settings)
