@@ -21,7 +21,7 @@ from stridyn.errors import SensingError, SingularityError
 from stridyn.strider import kinematics as kin
 from stridyn.strider.inverse import wrap_angle as wrap
 from stridyn.strider.sensing import SensingPattern
-from stridyn.strider.analytic import degree16, loci, loops
+from stridyn.strider.analytic import degree16, degree16_jit, loci, loops
 from stridyn.strider.analytic.trig import (
     bilinear_eval, solve_bilinear_pair, stationary_angles, univariate_real_roots)
 
@@ -141,8 +141,11 @@ def loop_matrices(geom, A: np.ndarray, joints: tuple[int, int, int], feet: np.nd
     return circles, (G[..., 0, :, :], G[..., 1, :, :], G[..., 2, :, :])
 
 
-def two_two_two(geom, A: np.ndarray, joints, feet: np.ndarray, tol: float = ROOT_TOL) -> dict:
+def two_two_two(geom, A: np.ndarray, joints, feet: np.ndarray, tol: float = ROOT_TOL, *, compiled: bool = True) -> dict:
     """The 2-2-2 solve, batched over the leading axes of ``A`` (..., 3, 3) and ``feet`` (..., 3, 3).
+
+    ``compiled`` runs the degree-16 stage in the numba kernels of :mod:`.degree16_jit` (the same
+    algorithm); ``False`` runs the readable numpy reference :func:`.degree16.solve_loops`.
 
     Returns:
         the dict of :func:`degree16.solve_loops` plus ``accept`` (..., 64) (real and loops closed to
@@ -154,8 +157,12 @@ def two_two_two(geom, A: np.ndarray, joints, feet: np.ndarray, tol: float = ROOT
         r = np.sqrt(0.5 * (np.sum(U * U, -1) + np.sum(V * V, -1)))
         if np.any(r <= 1e-9 * scale):
             _check_circle(U.reshape(-1, 3)[np.argmin(r)], V.reshape(-1, 3)[np.argmin(r)], leg, joints[leg - 1], scale)
-    out = degree16.solve_loops(G12, G23, G31)
-    miss = np.abs(degree16.loop_residuals(G12, G23, G31, out["real_theta"])).max(-1)
+    if compiled:
+        out = degree16_jit.solve_loops(G12, G23, G31)
+        miss = out.pop("miss")
+    else:
+        out = degree16.solve_loops(G12, G23, G31)
+        miss = np.abs(degree16.loop_residuals(G12, G23, G31, out["real_theta"])).max(-1)
     out["accept"] = out["real"] & (miss <= tol)
     out["circles"] = circles
     out["G"] = (G12, G23, G31)

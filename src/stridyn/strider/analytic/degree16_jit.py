@@ -1,0 +1,345 @@
+"""The 2-2-2 solve of :mod:`.degree16`, compiled: one pose's degree-16 polynomial, roots and polish in
+a numba kernel instead of ~100 numpy calls on arrays of 16-64 elements.
+
+Same algorithm, step for step: exponential coefficients, the resultant in z3, the 6×6 Sylvester
+determinant at the 32 points of the unit circle and its DFT, the companion eigenvalues, four
+back-substitution starts per root, complex Newton on the plausible starts, real Newton (moves limited
+to ten times the distance from the real axis) and de-duplication at 1e-6 rad. :mod:`.degree16` stays
+the readable reference; ``tests/strider/test_analytic_jit.py`` compares the two. The kernels are cached
+on disk (``cache=True``); the first call in a fresh environment compiles them (a few seconds, reported
+by ``stridyn bench``), later processes load them.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from stridyn.strider.analytic.trig import T_EXP
+
+N_EVAL = 32
+_W = np.exp(2j * np.pi * np.arange(N_EVAL) / N_EVAL)
+_DFT = np.exp(-2j * np.pi * np.outer(np.arange(N_EVAL), np.arange(N_EVAL)) / N_EVAL) / N_EVAL
+_T = np.ascontiguousarray(T_EXP.astype(np.complex128))
+_JIT = dict(cache=True, nogil=True, error_model="numpy")
+
+
+@njit(**_JIT)
+def _to_exp(G, T):
+    out = np.zeros((3, 3), np.complex128)
+    for m in range(3):
+        for n in range(3):
+            acc = 0j
+            for p in range(3):
+                for q in range(3):
+                    acc += T[p, m] * G[p, q] * T[q, n]
+            out[m, n] = acc
+    return out
+
+
+@njit(**_JIT)
+def _normalised(A):
+    return A / np.abs(A).max()
+
+
+@njit(**_JIT)
+def _pmul2(a, b):
+    m1, n1 = a.shape
+    m2, n2 = b.shape
+    out = np.zeros((m1 + m2 - 1, n1 + n2 - 1), np.complex128)
+    for i in range(m1):
+        for j in range(n1):
+            for k in range(m2):
+                for l in range(n2):
+                    out[i + k, j + l] += a[i, j] * b[k, l]
+    return out
+
+
+@njit(**_JIT)
+def _resultant_z3(B, C):
+    # p_n(z2) = B[:, n], q_m(z1) = C[m, :]; pq(a, b) = outer(q_b, p_a) indexed [z1, z2]
+    u = np.zeros((3, 3), np.complex128)
+    v = np.zeros((3, 3), np.complex128)
+    w = np.zeros((3, 3), np.complex128)
+    for i in range(3):
+        for j in range(3):
+            u[i, j] = C[0, i] * B[j, 2] - C[2, i] * B[j, 0]
+            v[i, j] = C[1, i] * B[j, 2] - C[2, i] * B[j, 1]
+            w[i, j] = C[0, i] * B[j, 1] - C[1, i] * B[j, 0]
+    return _pmul2(u, u) - _pmul2(v, w)
+
+
+@njit(**_JIT)
+def _univariate(G12, G23, G31, T, W, DFT):
+    A = _normalised(_to_exp(G12, T))
+    R = _resultant_z3(_normalised(_to_exp(G23, T)), _normalised(_to_exp(G31, T)))
+    R = _normalised(R)
+    det = np.zeros(W.size, np.complex128)
+    S = np.zeros((6, 6), np.complex128)
+    for k in range(W.size):
+        z = W[k]
+        e = np.zeros(3, np.complex128)
+        r = np.zeros(5, np.complex128)
+        zp = 1.0 + 0j
+        for m in range(5):
+            if m < 3:
+                for n in range(3):
+                    e[n] += A[m, n] * zp
+            for n in range(5):
+                r[n] += R[m, n] * zp
+            zp *= z
+        S[:, :] = 0
+        for i in range(4):
+            S[i, i:i + 3] = e
+        for i in range(2):
+            S[4 + i, i:i + 5] = r
+        det[k] = np.linalg.det(S)
+    coeffs = DFT @ det
+    scale = np.abs(coeffs[:17]).max()
+    if scale <= 0:
+        scale = 1.0
+    alias = np.abs(coeffs[17:]).max() / scale
+    return coeffs[:17] / scale, alias
+
+
+@njit(**_JIT)
+def _quadratic_roots(c0, c1, c2):
+    disc = np.sqrt(c1 * c1 - 4 * c2 * c0)
+    sgn = 1.0 if (np.conj(c1) * disc).real >= 0 else -1.0
+    qq = -0.5 * (c1 + sgn * disc)
+    x1 = qq / c2 if abs(c2) > 1e-300 else 1e300 + 0j
+    x2 = c0 / qq if abs(qq) > 1e-300 else 0j
+    return x1, x2
+
+
+@njit(**_JIT)
+def _rel_residual(G, th):
+    """relative_loop_residuals of one start th (3,) against G (3 loops, 3, 3)."""
+    out = 0.0
+    for e in range(3):
+        c, s = np.cos(th[e]), np.sin(th[e])
+        cn, sn = np.cos(th[(e + 1) % 3]), np.sin(th[(e + 1) % 3])
+        g = G[e]
+        gb0 = g[0, 0] + g[0, 1] * cn + g[0, 2] * sn
+        gb1 = g[1, 0] + g[1, 1] * cn + g[1, 2] * sn
+        gb2 = g[2, 0] + g[2, 1] * cn + g[2, 2] * sn
+        num = abs(gb0 + c * gb1 + s * gb2)
+        acn, asn = abs(cn), abs(sn)
+        a0 = abs(g[0, 0]) + abs(g[0, 1]) * acn + abs(g[0, 2]) * asn
+        a1 = abs(g[1, 0]) + abs(g[1, 1]) * acn + abs(g[1, 2]) * asn
+        a2 = abs(g[2, 0]) + abs(g[2, 1]) * acn + abs(g[2, 2]) * asn
+        den = a0 + abs(c) * a1 + abs(s) * a2
+        r = num / (den if den > 0 else 1.0)
+        if r > out or r != r:
+            out = r
+    return out
+
+
+@njit(**_JIT)
+def _newton(G, th0, iterations, max_move, tol):
+    """degree16.newton for one start th0 (3,) (real or complex); returns the best iterate."""
+    th = th0.copy()
+    best = th0.copy()
+    best_res = np.inf
+    F = np.zeros(3, th0.dtype)
+    da = np.zeros(3, th0.dtype)
+    dn = np.zeros(3, th0.dtype)
+    for it in range(iterations + 1):
+        res = 0.0
+        for e in range(3):
+            c, s = np.cos(th[e]), np.sin(th[e])
+            cn, sn = np.cos(th[(e + 1) % 3]), np.sin(th[(e + 1) % 3])
+            g = G[e]
+            gb0 = g[0, 0] + g[0, 1] * cn + g[0, 2] * sn
+            gb1 = g[1, 0] + g[1, 1] * cn + g[1, 2] * sn
+            gb2 = g[2, 0] + g[2, 1] * cn + g[2, 2] * sn
+            F[e] = gb0 + c * gb1 + s * gb2
+            da[e] = c * gb2 - s * gb1
+            gd0 = g[0, 2] * cn - g[0, 1] * sn
+            gd1 = g[1, 2] * cn - g[1, 1] * sn
+            gd2 = g[2, 2] * cn - g[2, 1] * sn
+            dn[e] = gd0 + c * gd1 + s * gd2
+            a = abs(F[e])
+            if a > res or a != a:
+                res = a
+        if not np.isfinite(res):
+            res = np.inf
+        if it == 0 or res < best_res:
+            best[:] = th
+            best_res = res
+        if it == iterations or (tol > 0 and best_res <= tol):
+            break
+        det = da[0] * da[1] * da[2] + dn[0] * dn[1] * dn[2]
+        sane = True
+        new = th.copy()
+        for e in range(3):
+            e1, e2 = (e + 1) % 3, (e + 2) % 3
+            x = (F[e] * da[e1] * da[e2] - dn[e] * (F[e1] * da[e2] - dn[e1] * F[e2])) / det
+            new[e] = th[e] - x
+        for e in range(3):
+            d = abs(new[e] - th0[e])
+            im = abs(new[e].imag)
+            if not (d <= max_move) or not (im < 40):
+                sane = False
+        if sane:
+            th[:] = new
+    return best
+
+
+@njit(**_JIT)
+def solve_loops_one(G, T, W, DFT, real_tol):
+    """degree16.solve_loops for one pose: G (3 loops, 3, 3) -> (theta (64, 3) complex, real (64,),
+    real_theta (64, 3), coeffs (17,), n_roots, alias, ok) with ok False when the polynomial's
+    leading coefficient vanishes (the caller then uses the reference path)."""
+    coeffs, alias = _univariate(G[0], G[1], G[2], T, W, DFT)
+    theta = np.zeros((64, 3), np.complex128)
+    real = np.zeros(64, np.bool_)
+    real_theta = np.zeros((64, 3))
+    if abs(coeffs[16]) <= 1e-12:
+        return theta, real, real_theta, coeffs, 0, alias, False
+    M = np.zeros((16, 16), np.complex128)
+    for i in range(15):
+        M[i + 1, i] = 1.0
+    for i in range(16):
+        M[i, 15] = -coeffs[i] / coeffs[16]
+    z1 = np.linalg.eigvals(M)
+    A = _to_exp(G[0], T)
+    C = _to_exp(G[2], T)
+    ok = np.zeros(64, np.bool_)
+    for i in range(16):
+        z = z1[i]
+        e = np.zeros(3, np.complex128)                       # E_12 in z2
+        f = np.zeros(3, np.complex128)                       # E_31 in z3
+        zp = 1.0 + 0j
+        for m in range(3):
+            for n in range(3):
+                e[n] += A[m, n] * zp
+                f[n] += C[n, m] * zp
+            zp *= z
+        a0, a1 = _quadratic_roots(e[0], e[1], e[2])
+        b0, b1 = _quadratic_roots(f[0], f[1], f[2])
+        zs = ((a0, b0), (a0, b1), (a1, b0), (a1, b1))
+        for k in range(4):
+            row = 4 * i + k
+            t1 = -1j * np.log(z)
+            t2 = -1j * np.log(zs[k][0])
+            t3 = -1j * np.log(zs[k][1])
+            if np.isfinite(t1) and np.isfinite(t2) and np.isfinite(t3):
+                theta[row, 0], theta[row, 1], theta[row, 2] = t1, t2, t3
+                ok[row] = True
+    rel0 = np.full(64, np.inf)
+    for r in range(64):
+        if ok[r]:
+            rel0[r] = _rel_residual(G, theta[r])
+    for i in range(16):
+        lo = rel0[4 * i:4 * i + 4].min()
+        for k in range(4):
+            r = 4 * i + k
+            active = ok[r] and (rel0[r] == lo or rel0[r] <= 1e-3)
+            if not active:
+                rel0[r] = -1.0                               # marks inactive below
+                continue
+            if np.abs(theta[r].imag).max() < 0.5:
+                theta[r] = _newton(G, theta[r], 3, np.inf, 0.0)
+    scale = np.abs(G).max()
+    rel = np.full(64, np.inf)
+    cand = np.zeros(64, np.bool_)
+    for r in range(64):
+        if rel0[r] == -1.0:
+            continue
+        if np.abs(theta[r].imag).max() < 30:
+            rel[r] = _rel_residual(G, theta[r])
+        cand[r] = rel[r] <= 1e-4 and np.abs(theta[r].imag).max() <= real_tol
+    res_real = np.zeros(64)
+    for r in range(64):
+        if cand[r]:
+            move = 10 * max(np.abs(theta[r].imag).max(), np.sqrt(min(rel[r], 1.0))) + 1e-7
+            # real start as complex with zero imaginary part: the arithmetic is then exactly real
+            real_theta[r] = _newton(G, theta[r].real + 0j, 10, move, 1e-15 * scale).real
+        res_real[r] = _rel_residual(G, real_theta[r])
+    # de-duplication: a candidate within 1e-6 rad of a better one (lower residual, then earlier) goes
+    for i in range(64):
+        if not cand[i]:
+            continue
+        keep = True
+        for j in range(64):
+            if j == i or not cand[j]:
+                continue
+            close = True
+            for e in range(3):
+                d = real_theta[i, e] - real_theta[j, e]
+                if abs((d + np.pi) % (2 * np.pi) - np.pi) > 1e-6:
+                    close = False
+            if close and (res_real[j] < res_real[i] or (res_real[j] == res_real[i] and j < i)):
+                keep = False
+                break
+        real[i] = keep
+    return theta, real, real_theta, coeffs, 16, alias, True
+
+
+@njit(**_JIT)
+def loop_miss(G, real_theta):
+    """degree16.loop_residuals' largest |loop equation| per start: (64, 3) real angles -> (64,) [m]."""
+    out = np.zeros(real_theta.shape[0])
+    for r in range(real_theta.shape[0]):
+        th = real_theta[r]
+        for e in range(3):
+            c, s = np.cos(th[e]), np.sin(th[e])
+            cn, sn = np.cos(th[(e + 1) % 3]), np.sin(th[(e + 1) % 3])
+            g = G[e]
+            v = (g[0, 0] + g[0, 1] * cn + g[0, 2] * sn) + c * (g[1, 0] + g[1, 1] * cn + g[1, 2] * sn) \
+                + s * (g[2, 0] + g[2, 1] * cn + g[2, 2] * sn)
+            out[r] = max(out[r], abs(v))
+    return out
+
+
+@njit(**_JIT)
+def solve_loops_many(G, T, W, DFT, real_tol):
+    """:func:`solve_loops_one` over poses G (N, 3, 3, 3), in one compiled loop."""
+    n = G.shape[0]
+    theta = np.zeros((n, 64, 3), np.complex128)
+    real = np.zeros((n, 64), np.bool_)
+    real_theta = np.zeros((n, 64, 3))
+    coeffs = np.zeros((n, 17), np.complex128)
+    n_roots = np.zeros(n, np.int64)
+    alias = np.zeros(n)
+    ok = np.zeros(n, np.bool_)
+    miss = np.zeros((n, 64))
+    for i in range(n):
+        t, r, rt, c, nr, al, good = solve_loops_one(G[i], T, W, DFT, real_tol)
+        theta[i], real[i], real_theta[i], coeffs[i], n_roots[i], alias[i], ok[i] = t, r, rt, c, nr, al, good
+        miss[i] = loop_miss(G[i], rt)
+    return theta, real, real_theta, coeffs, n_roots, alias, ok, miss
+
+
+def solve_loops(G12: np.ndarray, G23: np.ndarray, G31: np.ndarray, *, real_tol: float = 1e-3) -> dict:
+    """:func:`.degree16.solve_loops` (without ``polish_complex``), compiled, batched over leading axes.
+
+    Args:
+        G12, G23, G31: (..., 3, 3) loop coefficients (eq 15, corrected).
+        real_tol: as the reference.
+
+    Returns:
+        the reference's dict (``theta``, ``real``, ``real_theta``, ``coeffs``, ``n_roots``, ``alias``;
+        ``finite`` marks the starts of finite roots) plus ``miss`` (..., 64): the largest |loop
+        equation| [m] of each real start. Poses whose polynomial's leading coefficient vanishes (a root
+        at z = ∞) are solved by the reference, which trims it.
+    """
+    lead = np.broadcast_shapes(G12.shape[:-2], G23.shape[:-2], G31.shape[:-2])
+    G = np.stack([np.broadcast_to(g, lead + (3, 3)) for g in (G12, G23, G31)], axis=-3)
+    flat = np.ascontiguousarray(G.reshape(-1, 3, 3, 3), dtype=np.float64)
+    theta, real, real_theta, coeffs, n_roots, alias, ok, miss = solve_loops_many(flat, _T, _W, _DFT, float(real_tol))
+    finite = np.repeat(ok, 64).reshape(-1, 64)
+    for i in np.flatnonzero(~ok):
+        from stridyn.strider.analytic import degree16
+
+        ref = degree16.solve_loops(flat[i, 0], flat[i, 1], flat[i, 2], real_tol=real_tol)
+        theta[i], real[i], real_theta[i], coeffs[i] = ref["theta"], ref["real"], ref["real_theta"], ref["coeffs"]
+        n_roots[i], alias[i], finite[i] = ref["n_roots"], ref["alias"], ref["finite"]
+        miss[i] = np.abs(degree16.loop_residuals(flat[i, 0], flat[i, 1], flat[i, 2], ref["real_theta"])).max(-1)
+    out = {"theta": theta, "finite": finite, "real": real, "real_theta": real_theta, "coeffs": coeffs,
+           "n_roots": n_roots, "alias": alias, "miss": miss}
+    return {k: v.reshape(lead + v.shape[1:]) for k, v in out.items()}
+
+
+__all__ = ["solve_loops", "solve_loops_one", "solve_loops_many", "loop_miss"]
