@@ -87,7 +87,7 @@ def tripod_for(robot, feet: np.ndarray) -> Tripod:
     if tr is None or tr.model is not robot.model:
         tr = Tripod(robot, feet)
         robot._stridyn_tripod = tr
-    else:
+    elif not np.array_equal(tr.feet, feet):      # the same footholds were checked when they were set
         tr.set_feet(feet)
     return tr
 

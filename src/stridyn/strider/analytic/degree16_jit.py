@@ -116,9 +116,15 @@ def _quadratic_roots(c0, c1, c2):
 def _rel_residual(G, th):
     """relative_loop_residuals of one start th (3,) against G (3 loops, 3, 3)."""
     out = 0.0
+    c0, c1, c2 = np.cos(th[0]), np.cos(th[1]), np.cos(th[2])
+    s0, s1, s2 = np.sin(th[0]), np.sin(th[1]), np.sin(th[2])
     for e in range(3):
-        c, s = np.cos(th[e]), np.sin(th[e])
-        cn, sn = np.cos(th[(e + 1) % 3]), np.sin(th[(e + 1) % 3])
+        if e == 0:
+            c, s, cn, sn = c0, s0, c1, s1
+        elif e == 1:
+            c, s, cn, sn = c1, s1, c2, s2
+        else:
+            c, s, cn, sn = c2, s2, c0, s0
         g = G[e]
         gb0 = g[0, 0] + g[0, 1] * cn + g[0, 2] * sn
         gb1 = g[1, 0] + g[1, 1] * cn + g[1, 2] * sn
@@ -137,28 +143,34 @@ def _rel_residual(G, th):
 
 @njit(**_JIT)
 def _newton(G, th0, iterations, max_move, tol):
-    """degree16.newton for one start th0 (3,) (real or complex); returns the best iterate."""
+    """degree16.newton for one start th0 (3,) (real or complex, the same code compiled for each);
+    returns the best iterate."""
     th = th0.copy()
     best = th0.copy()
     best_res = np.inf
     F = np.zeros(3, th0.dtype)
     da = np.zeros(3, th0.dtype)
     dn = np.zeros(3, th0.dtype)
+    c = np.zeros(3, th0.dtype)
+    s = np.zeros(3, th0.dtype)
+    new = th0.copy()
     for it in range(iterations + 1):
+        for e in range(3):
+            c[e], s[e] = np.cos(th[e]), np.sin(th[e])
         res = 0.0
         for e in range(3):
-            c, s = np.cos(th[e]), np.sin(th[e])
-            cn, sn = np.cos(th[(e + 1) % 3]), np.sin(th[(e + 1) % 3])
+            e1 = (e + 1) % 3
+            cn, sn = c[e1], s[e1]
             g = G[e]
             gb0 = g[0, 0] + g[0, 1] * cn + g[0, 2] * sn
             gb1 = g[1, 0] + g[1, 1] * cn + g[1, 2] * sn
             gb2 = g[2, 0] + g[2, 1] * cn + g[2, 2] * sn
-            F[e] = gb0 + c * gb1 + s * gb2
-            da[e] = c * gb2 - s * gb1
+            F[e] = gb0 + c[e] * gb1 + s[e] * gb2
+            da[e] = c[e] * gb2 - s[e] * gb1
             gd0 = g[0, 2] * cn - g[0, 1] * sn
             gd1 = g[1, 2] * cn - g[1, 1] * sn
             gd2 = g[2, 2] * cn - g[2, 1] * sn
-            dn[e] = gd0 + c * gd1 + s * gd2
+            dn[e] = gd0 + c[e] * gd1 + s[e] * gd2
             a = abs(F[e])
             if a > res or a != a:
                 res = a
@@ -171,19 +183,20 @@ def _newton(G, th0, iterations, max_move, tol):
             break
         det = da[0] * da[1] * da[2] + dn[0] * dn[1] * dn[2]
         sane = True
-        new = th.copy()
         for e in range(3):
             e1, e2 = (e + 1) % 3, (e + 2) % 3
             x = (F[e] * da[e1] * da[e2] - dn[e] * (F[e1] * da[e2] - dn[e1] * F[e2])) / det
             new[e] = th[e] - x
-        for e in range(3):
-            d = abs(new[e] - th0[e])
-            im = abs(new[e].imag)
-            if not (d <= max_move) or not (im < 40):
+            if not (abs(new[e] - th0[e]) <= max_move) or not (abs(_imag(new[e])) < 40):
                 sane = False
         if sane:
             th[:] = new
     return best
+
+
+@njit(**_JIT)
+def _imag(x):
+    return x.imag
 
 
 @njit(**_JIT)
@@ -254,9 +267,8 @@ def solve_loops_one(G, T, W, DFT, real_tol):
     for r in range(64):
         if cand[r]:
             move = 10 * max(np.abs(theta[r].imag).max(), np.sqrt(min(rel[r], 1.0))) + 1e-7
-            # real start as complex with zero imaginary part: the arithmetic is then exactly real
-            real_theta[r] = _newton(G, theta[r].real + 0j, 10, move, 1e-15 * scale).real
-        res_real[r] = _rel_residual(G, real_theta[r])
+            real_theta[r] = _newton(G, theta[r].real.copy(), 10, move, 1e-15 * scale)
+            res_real[r] = _rel_residual(G, real_theta[r])
     # de-duplication: a candidate within 1e-6 rad of a better one (lower residual, then earlier) goes
     for i in range(64):
         if not cand[i]:
