@@ -98,10 +98,16 @@ def forward_displacement(robot, sensed, feet, *, method: str = "auto", residual_
                                          verify="pinocchio", residual_tol=residual_tol, least_squares=least_squares,
                                          noise_tol=noise_tol, pattern=pattern)[0]
         return dataclasses.replace(res, method=method)
-    accept = max(residual_tol, LS_CANDIDATE_TOL) if ls else residual_tol
-    cands = numeric.find_roots(robot, pattern, feet, grid=grid, accept=accept)
-    sols, rejected = verify_batch(robot, pattern, feet[None], cands, np.zeros(len(cands), dtype=int), tripod=tripod,
-                                  residual_tol=residual_tol, least_squares=ls, noise_tol=noise_tol)
+    # as the analytic path: exact readings first; with least squares only when none fits them
+    passes = [False, True] if ls and least_squares is None else [ls]
+    for refine in passes:
+        accept = max(residual_tol, LS_CANDIDATE_TOL) if refine else residual_tol
+        cands = numeric.find_roots(robot, pattern, feet, grid=grid, accept=accept)
+        sols, rejected = verify_batch(robot, pattern, feet[None], cands, np.zeros(len(cands), dtype=int),
+                                      tripod=tripod, residual_tol=residual_tol, least_squares=refine,
+                                      noise_tol=noise_tol)
+        if sols[0]:
+            break
     reason = None if sols[0] else explain(robot, pattern, feet, rejected[0], None, least_squares=ls,
                                           residual_tol=residual_tol, noise_tol=noise_tol)
     return ForwardResult(pattern.case, pattern.subcase, sols[0], None, method, pattern, reason)
