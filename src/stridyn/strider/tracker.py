@@ -72,7 +72,8 @@ class PoseTracker:
         try:
             unsensed = tuple((int(leg), int(j)) for leg, j in unsensed)
         except (TypeError, ValueError) as exc:
-            raise SensingError(f"unsensed must be a sequence of (leg, joint) pairs, got {unsensed!r}", unsensed) from exc
+            raise SensingError(f"unsensed must be a sequence of (leg, joint) pairs, got {unsensed!r}",
+                               unsensed) from exc
         self.pattern = classify({(leg, j): 0.0 for leg in (1, 2, 3) for j in (2, 3, 4) if (leg, j) not in unsensed})
         if initial is not None and not isinstance(initial, BodyPose):
             raise InputError(f"initial must be a BodyPose, got {type(initial).__name__}", initial)

@@ -382,7 +382,9 @@ def reach_limits(robot) -> np.ndarray:
 def out_of_reach(robot, feet: np.ndarray) -> str | None:
     """The sentence "footholds out of reach: ..." when two footholds are further apart than the two
     legs can ever place their feet (:func:`reach_limits`), else ``None``."""
-    limit = reach_limits(robot)
+    limit = getattr(robot, "_stridyn_reach", None)
+    if limit is None:
+        limit = robot._stridyn_reach = reach_limits(robot)
     d = np.linalg.norm(feet[:, None] - feet[None], axis=-1)
     over = d - limit
     i, j = np.unravel_index(np.argmax(over), over.shape)
@@ -423,6 +425,7 @@ def empty_reason(robot, pattern: SensingPattern, feet: np.ndarray, rejected: Rej
             f"footholds by {rejected.residual:.3g} m")
 
 
-__all__ = ["finalize", "finalize_batch", "verify_batch", "verified_solution", "least_squares_step", "tripod_for", "unknown_v",
+__all__ = ["finalize", "finalize_batch", "verify_batch", "verified_solution", "least_squares_step", "tripod_for",
+           "unknown_v",
            "jacobian_columns", "sensed_mask", "is_redundant", "reach_limits", "out_of_reach", "empty_reason",
            "Rejected", "NOISE_TOL", "LS_CANDIDATE_TOL"]

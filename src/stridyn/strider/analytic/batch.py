@@ -1,12 +1,13 @@
 """Batched analytic forward displacement: many poses, one sensing pattern (a state estimator's cycle).
 
-The expensive case, 2-2-2, runs fully vectorised: the loop coefficients, the degree-16 polynomials
-(one FFT per pose), all companion eigenproblems in one stacked call, back-substitution and Newton
-polish over every root at once. The other cases are closed form and run per pose. Verification is
-either Pinocchio's (:func:`stridyn.strider.verify.finalize_batch`, the pipeline of
-``forward_displacement``, which is this function with N = 1) or ``"kinematic"``: poses from eqs 9-10 for all candidates in one call, the foot
-residual from the forward kinematics, and the constraint Jacobian's smallest singular value from the
-joint axes, all batched; both keep the per-pose path's solutions, order and joint-space twins.
+The expensive case, 2-2-2, runs its loop coefficients vectorised and its degree-16 stage in one
+compiled loop over the poses (:mod:`.degree16_jit`: polynomial, companion eigenvalues,
+back-substitution and Newton polish per pose). The other cases are closed form and run per pose.
+Verification is either Pinocchio's (:func:`stridyn.strider.verify.finalize_batch`, the pipeline of
+``forward_displacement``, which is this function with N = 1) or ``"kinematic"``: poses from eqs 9-10
+for all candidates in one call, the foot residual from the forward kinematics, and the constraint
+Jacobian's smallest singular value from the joint axes, all batched; both keep the per-pose path's
+solutions, order and joint-space twins. Empty results say why (:attr:`ForwardResult.reason`).
 """
 
 from __future__ import annotations
@@ -92,11 +93,12 @@ def foot_jacobian_singular_value(geom, angles: np.ndarray, unsensed: list) -> np
 
 
 def explain(robot, pattern: SensingPattern, feet: np.ndarray, rejected: Rejected | None, n_total: int | None, *,
-            least_squares: bool, residual_tol: float, noise_tol: float) -> str:
+            least_squares: bool, residual_tol: float, noise_tol: float, thorough: bool = True) -> str:
     """:attr:`ForwardResult.reason` of an empty result: out-of-reach footholds, inconsistent readings, or
-    the best rejected candidate. When the solver kept no candidate at all, the analytic solve is rerun
-    with no tolerance (only for this empty result) to find the best real candidate's residual."""
-    if rejected is None and out_of_reach(robot, feet) is None:
+    the best rejected candidate. When the solver kept no candidate at all and ``thorough`` (one pose),
+    the analytic solve is rerun with no tolerance (only for this empty result) to find the best real
+    candidate's residual; a batch (workspace maps: many empty poses) says only that none is real."""
+    if thorough and rejected is None and out_of_reach(robot, feet) is None:
         loose = solve(robot.geometry, pattern, feet, tol=1e3)
         if loose.angles:
             _, rej = verify_batch(robot, pattern, feet[None], np.array(loose.angles), np.zeros(len(loose.angles), int),
@@ -227,8 +229,9 @@ def _solve_batch(robot, sensed, feet, *, verify: str, residual_tol: float, tol: 
         sols, rejected = verify_batch(robot, pattern, feet, flat, owner, residual_tol=residual_tol,
                                       least_squares=ls, noise_tol=noise_tol)
         return [ForwardResult(pattern.case, pattern.subcase, sols[i], n_total[i], "analytic", patterns[i],
-                              None if sols[i] or not explain_empty else explain(robot, patterns[i], np.asarray(feet[i]), rejected[i],
-                                                           n_total[i], **settings))
+                              None if sols[i] or not explain_empty else
+                              explain(robot, patterns[i], np.asarray(feet[i]), rejected[i], n_total[i],
+                                      thorough=n == 1, **settings))
                 for i in range(n)]
 
     if flat.size and any(len(pattern.unsensed[leg]) == 2 for leg in (1, 2, 3)):
@@ -266,7 +269,8 @@ def _solve_batch(robot, sensed, feet, *, verify: str, residual_tol: float, tol: 
         if not sols and explain_empty:
             best = float(res[mine].min()) if mine.size else None
             reason = explain(robot, patterns[i], np.asarray(feet[i]),
-                             None if best is None else Rejected(best, best, 0.0), n_total[i], **settings)
+                             None if best is None else Rejected(best, best, float("nan")), n_total[i],
+                             thorough=n == 1, **settings)
         results.append(ForwardResult(pattern.case, pattern.subcase, sols, n_total[i], "analytic", patterns[i],
                                      reason))
     return results
