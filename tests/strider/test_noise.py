@@ -147,3 +147,22 @@ def test_empty_results_say_why_and_distinguish_reach_from_inconsistency(robot):
         assert res.reason.startswith(("no real solution", "no solution within"))
     else:
         assert res.reason is None
+
+
+def test_kinematic_batch_covariance_equals_the_pinocchio_one(robot):
+    """The batch's kinematic verification carries the foot Jacobian in body-frame rows: the same null
+    space, hence the same covariance as the Pinocchio tripod Jacobian of the per-pose path."""
+    from stridyn.strider import forward_displacement_batch
+
+    rng = np.random.default_rng(1205)
+    uns = ((1, 2), (2, 3), (3, 4))
+    stances = [random_stance(robot, rng) for _ in range(3)]
+    keep = [k for k in JOINTS if k not in uns]
+    sensed = {k: np.array([th[k[0] - 1, k[1] - 2] for _, _, th in stances]) for k in keep}
+    feet = np.array([f for _, f, _ in stances])
+    for res, (_, f, th) in zip(forward_displacement_batch(robot, sensed, feet), stances):
+        ref = forward_displacement(robot, sensed_from_angles(th, uns), f).solutions
+        assert len(ref) == len(res.solutions)
+        for a, b in zip(res.solutions, ref):
+            C, D = a.covariance(1e-3), b.covariance(1e-3)
+            np.testing.assert_allclose(C, D, atol=1e-9 * np.abs(D).max())

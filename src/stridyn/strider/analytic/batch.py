@@ -27,7 +27,7 @@ from stridyn.strider.solution import DUPLICATE_TOL, RESIDUAL_TOL, ForwardResult,
 from stridyn.strider.stability import reports
 from stridyn.strider.twins import find_twins
 from stridyn.strider.verify import (LS_CANDIDATE_TOL, NOISE_TOL, Rejected, empty_reason, is_redundant,
-                                    out_of_reach, verify_batch)
+                                    out_of_reach, sensed_mask, verify_batch)
 
 VERIFY = ("pinocchio", "kinematic")
 
@@ -68,15 +68,16 @@ def _poses(R: np.ndarray, p: np.ndarray) -> list:
     return out
 
 
-def foot_jacobian_singular_value(geom, angles: np.ndarray, unsensed: list) -> np.ndarray:
-    """Smallest singular value of d(feet)/d(body twist, unsensed angles), batched over (M, 3, 3) angles.
+def foot_jacobian(geom, angles: np.ndarray) -> np.ndarray:
+    """d(feet)/d(body twist, all nine joint angles), batched over (M, 3, 3) angles -> (M, 9, 15).
 
-    The body twist is (linear, angular) in the body frame, as Pinocchio's free-flyer velocity; the feet
-    are written in the body frame (a common rotation of all rows does not change singular values), so
-    this equals the tripod constraint Jacobian's value used by :func:`~stridyn.strider.verify.finalize`.
+    Columns as :attr:`~stridyn.strider.solution.Solution.jacobian` (body twist: linear, angular in the
+    body frame, as Pinocchio's free-flyer velocity; then Θ2..Θ4 of legs 1-3); rows the feet written in
+    the body frame. It is the tripod constraint Jacobian with its rows rotated into the body frame,
+    which changes neither its singular values nor its null space (so neither σ_min nor the covariance).
     """
     M = angles.shape[0]
-    J = np.zeros((M, 9, 6 + len(unsensed)))
+    J = np.zeros((M, 9, 15))
     feet = kin.feet_in_body(geom, angles)
     for leg in (1, 2, 3):
         rows = slice(3 * (leg - 1), 3 * leg)
@@ -86,10 +87,24 @@ def foot_jacobian_singular_value(geom, angles: np.ndarray, unsensed: list) -> np
         skew[:, 0, 1], skew[:, 0, 2], skew[:, 1, 2] = -f[:, 2], f[:, 1], -f[:, 0]
         skew[:, 1, 0], skew[:, 2, 0], skew[:, 2, 1] = f[:, 2], -f[:, 1], f[:, 0]
         J[:, rows, 3:6] = -skew
-    for c, (leg, joint) in enumerate(unsensed):
         pts, dirs = kin.joint_axes_in_body(geom, leg, angles[:, leg - 1])
-        J[:, 3 * (leg - 1):3 * leg, 6 + c] = np.cross(dirs[:, joint - 2], feet[:, leg - 1] - pts[:, joint - 2])
-    return np.linalg.svd(J, compute_uv=False)[:, -1]
+        for joint in (2, 3, 4):
+            J[:, rows, 6 + 3 * (leg - 1) + joint - 2] = np.cross(dirs[:, joint - 2], f - pts[:, joint - 2])
+    return J
+
+
+def _unknown_columns(unsensed: list) -> np.ndarray:
+    return np.array(list(range(6)) + [6 + 3 * (leg - 1) + joint - 2 for leg, joint in unsensed], dtype=int)
+
+
+def foot_jacobian_singular_value(geom, angles: np.ndarray, unsensed: list) -> np.ndarray:
+    """Smallest singular value of d(feet)/d(body twist, unsensed angles), batched over (M, 3, 3) angles.
+
+    The body twist is (linear, angular) in the body frame, as Pinocchio's free-flyer velocity; the feet
+    are written in the body frame (a common rotation of all rows does not change singular values), so
+    this equals the tripod constraint Jacobian's value used by :func:`~stridyn.strider.verify.finalize`.
+    """
+    return np.linalg.svd(foot_jacobian(geom, angles)[:, :, _unknown_columns(unsensed)], compute_uv=False)[:, -1]
 
 
 def explain(robot, pattern: SensingPattern, feet: np.ndarray, rejected: Rejected | None, n_total: int | None, *,
@@ -244,7 +259,9 @@ def _solve_batch(robot, sensed, feet, *, verify: str, residual_tol: float, tol: 
     R, p = rigid_fit(body, feet[owner]) if flat.size else (np.zeros((0, 3, 3)), np.zeros((0, 3)))
     res = np.linalg.norm(body @ np.swapaxes(R, -1, -2) + p[:, None, :] - feet[owner], axis=-1).max(axis=-1) \
         if flat.size else np.zeros(0)
-    smin = foot_jacobian_singular_value(geom, flat, unsensed) if flat.size else np.zeros(0)
+    jac = foot_jacobian(geom, flat) if flat.size else np.zeros((0, 9, 15))
+    smin = np.linalg.svd(jac[:, :, _unknown_columns(unsensed)], compute_uv=False)[:, -1] if flat.size else np.zeros(0)
+    mask = sensed_mask(pattern)
     dup_tol = max(DUPLICATE_TOL, 10 * residual_tol)
     results = []
     data = robot.model.createData()
@@ -264,7 +281,7 @@ def _solve_batch(robot, sensed, feet, *, verify: str, residual_tol: float, tol: 
                 sols.append(Solution(flat[k].copy(), pose, float(res[k]), float(smin[k]), rep.stable,
                                      list(rep.reasons), qk,
                                      {"body_height": rep.body_height, "body_margin": rep.body_margin,
-                                      "com_margin": rep.com_margin}, twins))
+                                      "com_margin": rep.com_margin}, twins, jac[k].copy(), mask))
         reason = None
         if not sols and explain_empty:
             best = float(res[mine].min()) if mine.size else None
