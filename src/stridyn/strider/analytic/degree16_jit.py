@@ -70,6 +70,32 @@ def _resultant_z3(B, C):
 
 
 @njit(**_JIT)
+def _det(S):
+    """Determinant of a small complex matrix by LU with partial pivoting (in place on a copy)."""
+    a = S.copy()
+    n = a.shape[0]
+    det = 1.0 + 0j
+    for k in range(n):
+        p = k
+        big = abs(a[k, k])
+        for i in range(k + 1, n):
+            if abs(a[i, k]) > big:
+                p, big = i, abs(a[i, k])
+        if big == 0.0:
+            return 0j
+        if p != k:
+            for j in range(n):
+                a[k, j], a[p, j] = a[p, j], a[k, j]
+            det = -det
+        det *= a[k, k]
+        for i in range(k + 1, n):
+            f = a[i, k] / a[k, k]
+            for j in range(k + 1, n):
+                a[i, j] -= f * a[k, j]
+    return det
+
+
+@njit(**_JIT)
 def _univariate(G12, G23, G31, T, W, DFT):
     A = _normalised(_to_exp(G12, T))
     R = _resultant_z3(_normalised(_to_exp(G23, T)), _normalised(_to_exp(G31, T)))
@@ -93,7 +119,7 @@ def _univariate(G12, G23, G31, T, W, DFT):
             S[i, i:i + 3] = e
         for i in range(2):
             S[4 + i, i:i + 5] = r
-        det[k] = np.linalg.det(S)
+        det[k] = _det(S)
     coeffs = DFT @ det
     scale = np.abs(coeffs[:17]).max()
     if scale <= 0:
@@ -143,8 +169,7 @@ def _rel_residual(G, th):
 
 @njit(**_JIT)
 def _newton(G, th0, iterations, max_move, tol):
-    """degree16.newton for one start th0 (3,) (real or complex, the same code compiled for each);
-    returns the best iterate."""
+    """degree16.newton for one start th0 (3,) complex; returns the best iterate."""
     th = th0.copy()
     best = th0.copy()
     best_res = np.inf
@@ -187,16 +212,11 @@ def _newton(G, th0, iterations, max_move, tol):
             e1, e2 = (e + 1) % 3, (e + 2) % 3
             x = (F[e] * da[e1] * da[e2] - dn[e] * (F[e1] * da[e2] - dn[e1] * F[e2])) / det
             new[e] = th[e] - x
-            if not (abs(new[e] - th0[e]) <= max_move) or not (abs(_imag(new[e])) < 40):
+            if not (abs(new[e] - th0[e]) <= max_move) or not (abs(new[e].imag) < 40):
                 sane = False
         if sane:
             th[:] = new
     return best
-
-
-@njit(**_JIT)
-def _imag(x):
-    return x.imag
 
 
 @njit(**_JIT)
@@ -267,7 +287,9 @@ def solve_loops_one(G, T, W, DFT, real_tol):
     for r in range(64):
         if cand[r]:
             move = 10 * max(np.abs(theta[r].imag).max(), np.sqrt(min(rel[r], 1.0))) + 1e-7
-            real_theta[r] = _newton(G, theta[r].real.copy(), 10, move, 1e-15 * scale)
+            # the real start as complex with zero imaginary part: one compiled Newton for both (the
+            # arithmetic stays exactly real: cos(x + 0j) = cos x, products and quotients keep Im = 0)
+            real_theta[r] = _newton(G, theta[r].real + 0j, 10, move, 1e-15 * scale).real
             res_real[r] = _rel_residual(G, real_theta[r])
     # de-duplication: a candidate within 1e-6 rad of a better one (lower residual, then earlier) goes
     for i in range(64):
