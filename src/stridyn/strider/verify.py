@@ -198,9 +198,14 @@ def finalize_batch(robot, pattern: SensingPattern, feet, candidate_angles, owner
 
 def verify_batch(robot, pattern: SensingPattern, feet, candidate_angles, owner, *, tripod: Tripod | None = None,
                  residual_tol: float = RESIDUAL_TOL, polish_iter: int = 4, least_squares: bool = False,
-                 noise_tol: float = NOISE_TOL) -> tuple[list[list[Solution]], list[Rejected | None]]:
+                 noise_tol: float = NOISE_TOL,
+                 search_twins: bool = True) -> tuple[list[list[Solution]], list[Rejected | None]]:
     """:func:`finalize_batch`, and per stance the best rejected candidate (``None`` if there was none or
-    some candidate was accepted), from which the entry points say why a result is empty."""
+    some candidate was accepted), from which the entry points say why a result is empty.
+
+    ``search_twins=False`` skips the numerical twin search (:func:`~stridyn.strider.twins.find_twins`):
+    for candidates that already contain every angle set solving the distance equations (the analytic
+    solvers'), whose twins are then grouped from the candidates themselves."""
     feet = as_float_array(feet, "feet", (3, 3), batch=True).reshape(-1, 3, 3)
     residual_tol = as_positive(residual_tol, "residual_tol")
     noise_tol = as_positive(noise_tol, "noise_tol")
@@ -242,7 +247,7 @@ def verify_batch(robot, pattern: SensingPattern, feet, candidate_angles, owner, 
             cands[todo] = wrap_angle(cands[todo])
             body[todo] = chains.feet(cands[todo])
         # the joint-space twins of legs with two unsensed joints: same pose, other angles
-        extra, src = find_twins(robot, pattern, cands)
+        extra, src = find_twins(robot, pattern, cands) if search_twins else ((), None)
         if len(extra):
             extra = wrap_angle(extra)
             cands = np.concatenate([cands, extra])

@@ -25,7 +25,6 @@ from stridyn.strider.pose import BodyPose, check_rotation, rigid_fit
 from stridyn.strider.sensing import SensingPattern, classify
 from stridyn.strider.solution import DUPLICATE_TOL, RESIDUAL_TOL, ForwardResult, Solution, representatives
 from stridyn.strider.stability import reports
-from stridyn.strider.twins import find_twins
 from stridyn.strider.verify import (LS_CANDIDATE_TOL, NOISE_TOL, Rejected, empty_reason, is_redundant,
                                     out_of_reach, sensed_mask, verify_batch)
 
@@ -241,20 +240,16 @@ def _solve_batch(robot, sensed, feet, *, verify: str, residual_tol: float, tol: 
     settings = dict(least_squares=ls, residual_tol=residual_tol, noise_tol=noise_tol)
     if verify == "pinocchio":
         # the per-pose pipeline itself, its numpy work batched over every candidate of every pose
+        # the analytic candidates are every angle set solving the distance equations, twins included
+        # (tests/strider/test_twins.py): no numerical twin search
         sols, rejected = verify_batch(robot, pattern, feet, flat, owner, residual_tol=residual_tol,
-                                      least_squares=ls, noise_tol=noise_tol)
+                                      least_squares=ls, noise_tol=noise_tol, search_twins=False)
         return [ForwardResult(pattern.case, pattern.subcase, sols[i], n_total[i], "analytic", patterns[i],
                               None if sols[i] or not explain_empty else
                               explain(robot, patterns[i], np.asarray(feet[i]), rejected[i], n_total[i],
                                       thorough=n == 1, **settings))
                 for i in range(n)]
 
-    if flat.size and any(len(pattern.unsensed[leg]) == 2 for leg in (1, 2, 3)):
-        # the joint-space twins, as finalize finds them (a leg with two unsensed joints)
-        extra, src = find_twins(robot, pattern, flat)
-        if len(extra):
-            flat = np.concatenate([flat, wrap(extra)])
-            owner = np.concatenate([owner, owner[src]])
     body = kin.feet_in_body(geom, flat) if flat.size else np.zeros((0, 3, 3))
     R, p = rigid_fit(body, feet[owner]) if flat.size else (np.zeros((0, 3, 3)), np.zeros((0, 3)))
     res = np.linalg.norm(body @ np.swapaxes(R, -1, -2) + p[:, None, :] - feet[owner], axis=-1).max(axis=-1) \
