@@ -78,3 +78,19 @@ def test_forward_2_2_2_compiled_and_reference_give_the_same_solutions(robot):
         y = np.sort(b["real_theta"][b["accept"]], axis=0)
         assert x.shape == y.shape and x.shape[0] >= 1
         np.testing.assert_allclose(x, y, atol=1e-9)
+
+
+def test_compiled_pair_newton_equals_the_reference():
+    """trig_jit.newton_pair against trig._newton_pair (numpy): complex and real starts, with and
+    without a move limit, on random bilinear pairs."""
+    from stridyn.strider.analytic import trig
+
+    rng = np.random.default_rng(1303)
+    for _ in range(20):
+        G1, G2 = rng.normal(size=(3, 3)), rng.normal(size=(3, 3))
+        th = rng.uniform(-np.pi, np.pi, (16, 2)) + 1j * rng.normal(0, 0.2, (16, 2))
+        for start, move in ((th, np.inf), (th.real, 0.3), (th.real, rng.uniform(0, 1, 16))):
+            a = trig._newton_pair(G1, G2, start, 7, max_move=move, compiled=True)
+            b = trig._newton_pair(G1, G2, start, 7, max_move=move, compiled=False)
+            assert np.iscomplexobj(a) == np.iscomplexobj(b)
+            np.testing.assert_allclose(a, b, atol=1e-9)

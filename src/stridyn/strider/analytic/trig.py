@@ -156,9 +156,20 @@ def keep_best(theta: np.ndarray, F: np.ndarray, best: np.ndarray, best_res):
 
 
 def _newton_pair(G1: np.ndarray, G2: np.ndarray, th: np.ndarray, iterations: int,
-                 max_move=np.inf) -> np.ndarray:
+                 max_move=np.inf, *, compiled: bool = True) -> np.ndarray:
     """Newton steps on ``b(θa)ᵀ G_k b(θb) = 0``, k = 1, 2, for θ (k, 2) (real or complex); keeps the
-    iterate of smallest residual, never one farther than ``max_move`` [rad] from the start."""
+    iterate of smallest residual, never one farther than ``max_move`` [rad] from the start.
+    ``compiled`` runs the same iteration in :func:`.trig_jit.newton_pair`; this numpy code is the
+    reference."""
+    if compiled:
+        from stridyn.strider.analytic.trig_jit import newton_pair
+
+        th = np.asarray(th)
+        z = np.ascontiguousarray(th, dtype=complex).reshape(-1, 2)
+        mv = np.broadcast_to(np.asarray(max_move, dtype=float), (z.shape[0],)).copy()
+        out = newton_pair(np.ascontiguousarray(G1, dtype=complex), np.ascontiguousarray(G2, dtype=complex),
+                          z, int(iterations), mv)
+        return out if np.iscomplexobj(th) else out.real
     th = np.array(th)
     start = th
     best, best_res = th, None
