@@ -207,6 +207,8 @@ def _newton(G, th0, iterations, max_move, tol):
         if it == iterations or (tol > 0 and best_res <= tol):
             break
         det = da[0] * da[1] * da[2] + dn[0] * dn[1] * dn[2]
+        if det == 0:                # a singular Jacobian: no step (numba raises on complex x / 0)
+            continue
         sane = True
         for e in range(3):
             e1, e2 = (e + 1) % 3, (e + 2) % 3

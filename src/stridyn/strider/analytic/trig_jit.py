@@ -45,6 +45,8 @@ def newton_pair(G1, G2, th0, iterations, max_move):
             if it == iterations:
                 break
             det = f1a * f2b - f1b * f2a
+            if det == 0:            # a singular Jacobian: no step (numba raises on complex x / 0)
+                continue
             na = a - (f2b * f1 - f1b * f2) / det
             nb = b - (f1a * f2 - f2a * f1) / det
             sane = (np.isfinite(na.real) and np.isfinite(na.imag) and np.isfinite(nb.real)
