@@ -38,6 +38,8 @@ NOISE_TOL = math.radians(1.0)
 LS_CANDIDATE_TOL = 0.05
 #: Gauss-Newton iterations of the least-squares refinement at most.
 LS_ITER = 8
+_ZERO33 = np.zeros((3, 3))
+_ZERO33.flags.writeable = False
 
 
 @dataclass(frozen=True)
@@ -79,6 +81,19 @@ def sensed_mask(pattern: SensingPattern) -> np.ndarray:
 def is_redundant(pattern: SensingPattern) -> bool:
     """More than six sensed joints: more readings than the pose has degrees of freedom."""
     return len(pattern.sensed) > 6
+
+
+def _pattern_constants(robot, pattern: SensingPattern) -> tuple:
+    """Per robot and set of sensed joints (kept on the robot): the unknowns, their velocity columns,
+    :func:`jacobian_columns`, :func:`sensed_mask` and the unknowns' columns of :attr:`Solution.jacobian`."""
+    cache = robot.__dict__.setdefault("_stridyn_pattern_constants", {})
+    key = frozenset(pattern.sensed)
+    if key not in cache:
+        mask = sensed_mask(pattern)
+        mask.flags.writeable = False
+        cache[key] = (numeric.unknowns(pattern), unknown_v(robot, pattern), jacobian_columns(robot), mask,
+                      np.concatenate([np.arange(6), 6 + np.flatnonzero(~mask.reshape(-1))]))
+    return cache[key]
 
 
 def tripod_for(robot, feet: np.ndarray) -> Tripod:
@@ -225,10 +240,7 @@ def verify_batch(robot, pattern: SensingPattern, feet, candidate_angles, owner, 
             cands[:, leg - 1, j - 2] = val                                 # sensed joints are locked
     model = robot.model
     tr = tripod if tripod is not None else tripod_for(robot, feet[0])
-    unknown = numeric.unknowns(pattern)
-    unk_v = unknown_v(robot, pattern)
-    cols = jacobian_columns(robot)
-    mask = sensed_mask(pattern)
+    unknown, unk_v, cols, mask, uc = _pattern_constants(robot, pattern)
     chains = leg_chains(robot)                                            # Pinocchio model's leg chains
     cands = wrap_angle(cands)
     body = chains.feet(cands)
@@ -286,12 +298,16 @@ def verify_batch(robot, pattern: SensingPattern, feet, candidate_angles, owner, 
         coms[k] = pin.centerOfMass(model, data, pin.KinematicLevel.POSITION, False)
     residual = np.linalg.norm(errs.reshape(m, 3, 3), axis=2).max(axis=1)
     angles = q[:, robot.idx_q]
-    correction = np.where(mask, wrap_angle(angles - measured), 0.0)
-    corr_max = np.abs(correction).reshape(m, 9).max(axis=1)
-    ok = (residual <= residual_tol) & (corr_max <= noise_tol)
+    if least_squares:
+        correction = np.where(mask, wrap_angle(angles - measured), 0.0)
+        corr_max = np.abs(correction).reshape(m, 9).max(axis=1)
+        ok = (residual <= residual_tol) & (corr_max <= noise_tol)
+    else:                               # the sensed joints stayed locked: no correction
+        correction = np.broadcast_to(_ZERO33, (m, 3, 3))
+        corr_max = np.zeros(m)
+        ok = residual <= residual_tol
     smin = np.full(m, np.nan)
     if ok.any():
-        uc = np.concatenate([np.arange(6), 6 + np.flatnonzero(~mask.reshape(-1))])
         smin[ok] = np.linalg.svd(jacs[ok][:, :, uc], compute_uv=False).min(axis=1)
     dup_tol = max(DUPLICATE_TOL, 10 * residual_tol)
     out: list[list[Solution]] = [[] for _ in range(n_st)]
@@ -319,8 +335,8 @@ def verify_batch(robot, pattern: SensingPattern, feet, candidate_angles, owner, 
         out[st] = [Solution(q[k, robot.idx_q].copy(), BodyPose._trusted(R[k], p[k]), float(residual[k]),
                             float(smin[k]), rep.stable, list(rep.reasons), q[k].copy(),
                             {"body_height": rep.body_height, "body_margin": rep.body_margin,
-                             "com_margin": rep.com_margin}, twins[int(k)], jacs[k].copy(), mask,
-                            float(misfit[k]), correction[k].copy())
+                             "com_margin": rep.com_margin}, twins[int(k)], jacs[k], mask,
+                            float(misfit[k]), correction[k] if least_squares else _ZERO33)
                    for rep, k in zip(reports, reps_idx)]
     return out, rejected
 

@@ -39,6 +39,10 @@ def _sensed_arrays(sensed) -> tuple[dict, int]:
         sensed = {j: angles[:, c] for c, j in enumerate(joints)}
     if not isinstance(sensed, Mapping) or not sensed:
         raise SensingError(f"sensed must be a non-empty mapping {{(leg, joint): angles (N,)}}, got {sensed!r}", sensed)
+    values = list(sensed.values())
+    if all(type(v) is np.ndarray and v.dtype == np.float64 and v.ndim == 1 and v.shape == values[0].shape
+           for v in values) and np.isfinite(values).all():
+        return dict(sensed), int(values[0].shape[0])       # already float (N,) arrays, finite: as is
     arrays = {}
     n = first = None
     for key, value in sensed.items():
@@ -228,7 +232,7 @@ def _solve_batch(robot, sensed, feet, *, verify: str, residual_tol: float, tol: 
         n_total = [int(x) for x in out["n_roots"]]
     else:
         for i in range(n):
-            pat_i = classify({k: float(v[i]) for k, v in arrays.items()})
+            pat_i = pattern if n == 1 else classify({k: float(v[i]) for k, v in arrays.items()})
             c = solve(geom, pat_i, feet[i], tol=tol)
             cands.append(c.angles)
             n_total.append(c.n_total)
