@@ -120,7 +120,12 @@ def _univariate(G12, G23, G31, T, W, DFT):
         for i in range(2):
             S[4 + i, i:i + 5] = r
         det[k] = _det(S)
-    coeffs = DFT @ det
+    coeffs = np.zeros(W.size, np.complex128)            # the DFT as a plain loop (no BLAS to compile)
+    for j in range(W.size):
+        acc = 0j
+        for k in range(W.size):
+            acc += DFT[j, k] * det[k]
+        coeffs[j] = acc
     scale = np.abs(coeffs[:17]).max()
     if scale <= 0:
         scale = 1.0
@@ -222,16 +227,32 @@ def _newton(G, th0, iterations, max_move, tol):
 
 
 @njit(**_JIT)
+def loop_miss(G, real_theta):
+    """degree16.loop_residuals' largest |loop equation| per start: (64, 3) real angles -> (64,) [m]."""
+    out = np.zeros(real_theta.shape[0])
+    for r in range(real_theta.shape[0]):
+        th = real_theta[r]
+        for e in range(3):
+            c, s = np.cos(th[e]), np.sin(th[e])
+            cn, sn = np.cos(th[(e + 1) % 3]), np.sin(th[(e + 1) % 3])
+            g = G[e]
+            v = (g[0, 0] + g[0, 1] * cn + g[0, 2] * sn) + c * (g[1, 0] + g[1, 1] * cn + g[1, 2] * sn) \
+                + s * (g[2, 0] + g[2, 1] * cn + g[2, 2] * sn)
+            out[r] = max(out[r], abs(v))
+    return out
+
+
+@njit(**_JIT)
 def solve_loops_one(G, T, W, DFT, real_tol):
     """degree16.solve_loops for one pose: G (3 loops, 3, 3) -> (theta (64, 3) complex, real (64,),
-    real_theta (64, 3), coeffs (17,), n_roots, alias, ok) with ok False when the polynomial's
-    leading coefficient vanishes (the caller then uses the reference path)."""
+    real_theta (64, 3), coeffs (17,), n_roots, alias, ok, miss (64,) [m]) with ok False when the
+    polynomial's leading coefficient vanishes (the caller then uses the reference path)."""
     coeffs, alias = _univariate(G[0], G[1], G[2], T, W, DFT)
     theta = np.zeros((64, 3), np.complex128)
     real = np.zeros(64, np.bool_)
     real_theta = np.zeros((64, 3))
     if abs(coeffs[16]) <= 1e-12:
-        return theta, real, real_theta, coeffs, 0, alias, False
+        return theta, real, real_theta, coeffs, 0, alias, False, np.zeros(64)
     M = np.zeros((16, 16), np.complex128)
     for i in range(15):
         M[i + 1, i] = 1.0
@@ -310,42 +331,7 @@ def solve_loops_one(G, T, W, DFT, real_tol):
                 keep = False
                 break
         real[i] = keep
-    return theta, real, real_theta, coeffs, 16, alias, True
-
-
-@njit(**_JIT)
-def loop_miss(G, real_theta):
-    """degree16.loop_residuals' largest |loop equation| per start: (64, 3) real angles -> (64,) [m]."""
-    out = np.zeros(real_theta.shape[0])
-    for r in range(real_theta.shape[0]):
-        th = real_theta[r]
-        for e in range(3):
-            c, s = np.cos(th[e]), np.sin(th[e])
-            cn, sn = np.cos(th[(e + 1) % 3]), np.sin(th[(e + 1) % 3])
-            g = G[e]
-            v = (g[0, 0] + g[0, 1] * cn + g[0, 2] * sn) + c * (g[1, 0] + g[1, 1] * cn + g[1, 2] * sn) \
-                + s * (g[2, 0] + g[2, 1] * cn + g[2, 2] * sn)
-            out[r] = max(out[r], abs(v))
-    return out
-
-
-@njit(**_JIT)
-def solve_loops_many(G, T, W, DFT, real_tol):
-    """:func:`solve_loops_one` over poses G (N, 3, 3, 3), in one compiled loop."""
-    n = G.shape[0]
-    theta = np.zeros((n, 64, 3), np.complex128)
-    real = np.zeros((n, 64), np.bool_)
-    real_theta = np.zeros((n, 64, 3))
-    coeffs = np.zeros((n, 17), np.complex128)
-    n_roots = np.zeros(n, np.int64)
-    alias = np.zeros(n)
-    ok = np.zeros(n, np.bool_)
-    miss = np.zeros((n, 64))
-    for i in range(n):
-        t, r, rt, c, nr, al, good = solve_loops_one(G[i], T, W, DFT, real_tol)
-        theta[i], real[i], real_theta[i], coeffs[i], n_roots[i], alias[i], ok[i] = t, r, rt, c, nr, al, good
-        miss[i] = loop_miss(G[i], rt)
-    return theta, real, real_theta, coeffs, n_roots, alias, ok, miss
+    return theta, real, real_theta, coeffs, 16, alias, True, loop_miss(G, real_theta)
 
 
 def solve_loops(G12: np.ndarray, G23: np.ndarray, G31: np.ndarray, *, real_tol: float = 1e-3) -> dict:
@@ -364,7 +350,20 @@ def solve_loops(G12: np.ndarray, G23: np.ndarray, G31: np.ndarray, *, real_tol: 
     lead = np.broadcast_shapes(G12.shape[:-2], G23.shape[:-2], G31.shape[:-2])
     G = np.stack([np.broadcast_to(g, lead + (3, 3)) for g in (G12, G23, G31)], axis=-3)
     flat = np.ascontiguousarray(G.reshape(-1, 3, 3, 3), dtype=np.float64)
-    theta, real, real_theta, coeffs, n_roots, alias, ok, miss = solve_loops_many(flat, _T, _W, _DFT, float(real_tol))
+    n = flat.shape[0]
+    theta = np.zeros((n, 64, 3), complex)
+    real = np.zeros((n, 64), bool)
+    real_theta = np.zeros((n, 64, 3))
+    coeffs = np.zeros((n, 17), complex)
+    n_roots = np.zeros(n, np.int64)
+    alias = np.zeros(n)
+    ok = np.zeros(n, bool)
+    miss = np.zeros((n, 64))
+    # one compiled kernel per pose, looped here: a second compiled entry point for the loop would
+    # cost as much compilation again (numba links and optimises every callee into each entry point)
+    for i in range(n):
+        (theta[i], real[i], real_theta[i], coeffs[i], n_roots[i], alias[i], ok[i],
+         miss[i]) = solve_loops_one(flat[i], _T, _W, _DFT, float(real_tol))
     finite = np.repeat(ok, 64).reshape(-1, 64)
     for i in np.flatnonzero(~ok):
         from stridyn.strider.analytic import degree16
@@ -378,4 +377,4 @@ def solve_loops(G12: np.ndarray, G23: np.ndarray, G31: np.ndarray, *, real_tol: 
     return {k: v.reshape(lead + v.shape[1:]) for k, v in out.items()}
 
 
-__all__ = ["solve_loops", "solve_loops_one", "solve_loops_many", "loop_miss"]
+__all__ = ["solve_loops", "solve_loops_one", "loop_miss"]
