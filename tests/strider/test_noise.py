@@ -11,6 +11,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
+from stridyn.errors import InputError
 from stridyn.strider import Strider, forward_displacement
 from stridyn.strider.sensing import sensed_from_angles
 from stridyn.strider.tripod import Tripod
@@ -150,8 +151,9 @@ def test_empty_results_say_why_and_distinguish_reach_from_inconsistency(robot):
 
 
 def test_kinematic_batch_covariance_equals_the_pinocchio_one(robot):
-    """The batch's kinematic verification carries the foot Jacobian in body-frame rows: the same null
-    space, hence the same covariance as the Pinocchio tripod Jacobian of the per-pose path."""
+    """The batch's kinematic verification (``jacobians=True``) carries the foot Jacobian in body-frame
+    rows: the same null space, hence the same covariance as the Pinocchio tripod Jacobian of the
+    per-pose path; without it the covariance says it has no Jacobian."""
     from stridyn.strider import forward_displacement_batch
 
     rng = np.random.default_rng(1205)
@@ -160,9 +162,12 @@ def test_kinematic_batch_covariance_equals_the_pinocchio_one(robot):
     keep = [k for k in JOINTS if k not in uns]
     sensed = {k: np.array([th[k[0] - 1, k[1] - 2] for _, _, th in stances]) for k in keep}
     feet = np.array([f for _, f, _ in stances])
-    for res, (_, f, th) in zip(forward_displacement_batch(robot, sensed, feet), stances):
+    for res, (_, f, th) in zip(forward_displacement_batch(robot, sensed, feet, jacobians=True), stances):
         ref = forward_displacement(robot, sensed_from_angles(th, uns), f).solutions
         assert len(ref) == len(res.solutions)
         for a, b in zip(res.solutions, ref):
             C, D = a.covariance(1e-3), b.covariance(1e-3)
             np.testing.assert_allclose(C, D, atol=1e-9 * np.abs(D).max())
+    plain = forward_displacement_batch(robot, sensed, feet)[0].solutions[0]
+    with pytest.raises(InputError, match="no constraint Jacobian"):
+        plain.covariance(1e-3)

@@ -134,7 +134,8 @@ def explain(robot, pattern: SensingPattern, feet: np.ndarray, rejected: Rejected
 
 def forward_displacement_batch(robot, sensed, feet, *, verify: str = "kinematic", residual_tol: float = RESIDUAL_TOL,
                                tol: float | None = None, least_squares: bool | None = None,
-                               noise_tol: float = NOISE_TOL, pattern: SensingPattern | None = None) -> list:
+                               noise_tol: float = NOISE_TOL, pattern: SensingPattern | None = None,
+                               jacobians: bool = False) -> list:
     """Analytic forward displacement for N poses with the same sensing pattern.
 
     Args:
@@ -159,6 +160,9 @@ def forward_displacement_batch(robot, sensed, feet, *, verify: str = "kinematic"
         noise_tol: largest sensed-angle correction [rad] of a least-squares pose.
         pattern: the :class:`SensingPattern` of the first pose if the caller has it (skips one
             ``classify``).
+        jacobians: kinematic verification: also keep each solution's (9, 15) foot Jacobian, so that
+            ``Solution.covariance`` works (1 kB per solution; off by default for maps of many poses).
+            Pinocchio verification always keeps it.
 
     Returns:
         list of N :class:`~stridyn.strider.forward.ForwardResult` (method ``"analytic"``), in input order;
@@ -177,24 +181,25 @@ def forward_displacement_batch(robot, sensed, feet, *, verify: str = "kinematic"
             pattern = classify({k: float(v[0]) if n else 0.0 for k, v in arrays.items()})
         if is_redundant(pattern):
             first = _solve_batch(robot, arrays, feet, verify=verify, residual_tol=residual_tol, tol=None,
-                                 least_squares=False, noise_tol=noise_tol, pattern=pattern, explain_empty=False)
+                                 least_squares=False, noise_tol=noise_tol, pattern=pattern, explain_empty=False,
+                                 jacobians=jacobians)
             redo = [i for i, r in enumerate(first) if not r.solutions]
             if redo:
                 feet_arr = np.asarray(feet, dtype=float)
                 sub_feet = feet_arr if feet_arr.ndim == 2 else feet_arr[redo]
                 again = _solve_batch(robot, {k: v[redo] for k, v in arrays.items()}, sub_feet, verify=verify,
                                      residual_tol=residual_tol, tol=None, least_squares=True, noise_tol=noise_tol,
-                                     pattern=pattern if n == 1 else None)
+                                     pattern=pattern if n == 1 else None, jacobians=jacobians)
                 for i, r in zip(redo, again):
                     first[i] = r
             return first
     return _solve_batch(robot, sensed, feet, verify=verify, residual_tol=residual_tol, tol=tol,
-                        least_squares=least_squares, noise_tol=noise_tol, pattern=pattern)
+                        least_squares=least_squares, noise_tol=noise_tol, pattern=pattern, jacobians=jacobians)
 
 
 def _solve_batch(robot, sensed, feet, *, verify: str, residual_tol: float, tol: float | None,
                  least_squares: bool | None, noise_tol: float, pattern: SensingPattern | None,
-                 explain_empty: bool = True) -> list:
+                 explain_empty: bool = True, jacobians: bool = False) -> list:
     """The work of :func:`forward_displacement_batch` for one setting of ``least_squares``."""
     check_option(verify, "verify", VERIFY)
     residual_tol = as_positive(residual_tol, "residual_tol")
@@ -280,7 +285,8 @@ def _solve_batch(robot, sensed, feet, *, verify: str, residual_tol: float, tol: 
                 sols.append(Solution(flat[k].copy(), pose, float(res[k]), float(smin[k]), rep.stable,
                                      list(rep.reasons), qk,
                                      {"body_height": rep.body_height, "body_margin": rep.body_margin,
-                                      "com_margin": rep.com_margin}, twins, jac[k].copy(), mask))
+                                      "com_margin": rep.com_margin}, twins,
+                                     jac[k].copy() if jacobians else None, mask))
         reason = None
         if not sols and explain_empty:
             best = float(res[mine].min()) if mine.size else None
