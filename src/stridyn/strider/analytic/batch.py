@@ -1,12 +1,13 @@
 """Batched analytic forward displacement: many poses, one sensing pattern (a state estimator's cycle).
 
-The expensive case, 2-2-2, runs fully vectorised: the loop coefficients, the degree-16 polynomials
-(one FFT per pose), all companion eigenproblems in one stacked call, back-substitution and Newton
-polish over every root at once. The other cases are closed form and run per pose. Verification is
-either Pinocchio's (:func:`stridyn.strider.forward.finalize_batch`, the per-pose pipeline batched over
-all candidates) or ``"kinematic"``: poses from eqs 9-10 for all candidates in one call, the foot
-residual from the forward kinematics, and the constraint Jacobian's smallest singular value from the
-joint axes, all batched; both keep the per-pose path's solutions, order and joint-space twins.
+The expensive case, 2-2-2, runs its loop coefficients vectorised and its degree-16 stage in one
+compiled loop over the poses (:mod:`.degree16_jit`: polynomial, companion eigenvalues,
+back-substitution and Newton polish per pose). The other cases are closed form and run per pose.
+Verification is either Pinocchio's (:func:`stridyn.strider.verify.finalize_batch`, the pipeline of
+``forward_displacement``, which is this function with N = 1) or ``"kinematic"``: poses from eqs 9-10
+for all candidates in one call, the foot residual from the forward kinematics, and the constraint
+Jacobian's smallest singular value from the joint axes, all batched; both keep the per-pose path's
+solutions, order and joint-space twins. Empty results say why (:attr:`ForwardResult.reason`).
 """
 
 from __future__ import annotations
@@ -19,11 +20,13 @@ import pinocchio as pin
 from stridyn._validation import as_float_array, as_positive, check_option
 from stridyn.errors import InputError, SensingError
 from stridyn.strider import kinematics as kin
-from stridyn.strider import numeric
 from stridyn.strider.analytic.cases import base_angles, solve, two_two_two, wrap
-from stridyn.strider.forward import RESIDUAL_TOL
 from stridyn.strider.pose import BodyPose, check_rotation, rigid_fit
-from stridyn.strider.sensing import classify
+from stridyn.strider.sensing import SensingPattern, classify
+from stridyn.strider.solution import DUPLICATE_TOL, RESIDUAL_TOL, ForwardResult, Solution, representatives
+from stridyn.strider.stability import reports
+from stridyn.strider.verify import (LS_CANDIDATE_TOL, NOISE_TOL, Rejected, empty_reason, is_redundant,
+                                    out_of_reach, sensed_mask, verify_batch)
 
 VERIFY = ("pinocchio", "kinematic")
 
@@ -36,6 +39,10 @@ def _sensed_arrays(sensed) -> tuple[dict, int]:
         sensed = {j: angles[:, c] for c, j in enumerate(joints)}
     if not isinstance(sensed, Mapping) or not sensed:
         raise SensingError(f"sensed must be a non-empty mapping {{(leg, joint): angles (N,)}}, got {sensed!r}", sensed)
+    values = list(sensed.values())
+    if all(type(v) is np.ndarray and v.dtype == np.float64 and v.ndim == 1 and v.shape == values[0].shape
+           for v in values) and np.isfinite(values).all():
+        return dict(sensed), int(values[0].shape[0])       # already float (N,) arrays, finite: as is
     arrays = {}
     n = first = None
     for key, value in sensed.items():
@@ -64,15 +71,16 @@ def _poses(R: np.ndarray, p: np.ndarray) -> list:
     return out
 
 
-def foot_jacobian_singular_value(geom, angles: np.ndarray, unsensed: list) -> np.ndarray:
-    """Smallest singular value of d(feet)/d(body twist, unsensed angles), batched over (M, 3, 3) angles.
+def foot_jacobian(geom, angles: np.ndarray) -> np.ndarray:
+    """d(feet)/d(body twist, all nine joint angles), batched over (M, 3, 3) angles -> (M, 9, 15).
 
-    The body twist is (linear, angular) in the body frame, as Pinocchio's free-flyer velocity; the feet
-    are written in the body frame (a common rotation of all rows does not change singular values), so
-    this equals the tripod constraint Jacobian's value used by :func:`~stridyn.strider.forward.finalize`.
+    Columns as :attr:`~stridyn.strider.solution.Solution.jacobian` (body twist: linear, angular in the
+    body frame, as Pinocchio's free-flyer velocity; then Θ2..Θ4 of legs 1-3); rows the feet written in
+    the body frame. It is the tripod constraint Jacobian with its rows rotated into the body frame,
+    which changes neither its singular values nor its null space (so neither σ_min nor the covariance).
     """
     M = angles.shape[0]
-    J = np.zeros((M, 9, 6 + len(unsensed)))
+    J = np.zeros((M, 9, 15))
     feet = kin.feet_in_body(geom, angles)
     for leg in (1, 2, 3):
         rows = slice(3 * (leg - 1), 3 * leg)
@@ -82,14 +90,52 @@ def foot_jacobian_singular_value(geom, angles: np.ndarray, unsensed: list) -> np
         skew[:, 0, 1], skew[:, 0, 2], skew[:, 1, 2] = -f[:, 2], f[:, 1], -f[:, 0]
         skew[:, 1, 0], skew[:, 2, 0], skew[:, 2, 1] = f[:, 2], -f[:, 1], f[:, 0]
         J[:, rows, 3:6] = -skew
-    for c, (leg, joint) in enumerate(unsensed):
         pts, dirs = kin.joint_axes_in_body(geom, leg, angles[:, leg - 1])
-        J[:, 3 * (leg - 1):3 * leg, 6 + c] = np.cross(dirs[:, joint - 2], feet[:, leg - 1] - pts[:, joint - 2])
-    return np.linalg.svd(J, compute_uv=False)[:, -1]
+        for joint in (2, 3, 4):
+            J[:, rows, 6 + 3 * (leg - 1) + joint - 2] = np.cross(dirs[:, joint - 2], f - pts[:, joint - 2])
+    return J
+
+
+def _unknown_columns(unsensed: list) -> np.ndarray:
+    return np.array(list(range(6)) + [6 + 3 * (leg - 1) + joint - 2 for leg, joint in unsensed], dtype=int)
+
+
+def foot_jacobian_singular_value(geom, angles: np.ndarray, unsensed: list) -> np.ndarray:
+    """Smallest singular value of d(feet)/d(body twist, unsensed angles), batched over (M, 3, 3) angles.
+
+    The body twist is (linear, angular) in the body frame, as Pinocchio's free-flyer velocity; the feet
+    are written in the body frame (a common rotation of all rows does not change singular values), so
+    this equals the tripod constraint Jacobian's value used by :func:`~stridyn.strider.verify.finalize`.
+    """
+    return np.linalg.svd(foot_jacobian(geom, angles)[:, :, _unknown_columns(unsensed)], compute_uv=False)[:, -1]
+
+
+def explain(robot, pattern: SensingPattern, feet: np.ndarray, rejected: Rejected | None, n_total: int | None, *,
+            least_squares: bool, residual_tol: float, noise_tol: float, thorough: bool = True) -> str:
+    """:attr:`ForwardResult.reason` of an empty result: out-of-reach footholds, inconsistent readings, or
+    the best rejected candidate. When the solver kept no candidate at all and ``thorough`` (one pose),
+    the analytic solve is rerun with no tolerance (only for this empty result) to find the best real
+    candidate's residual; a batch (workspace maps: many empty poses) says only that none is real."""
+    if thorough and rejected is None and out_of_reach(robot, feet) is None:
+        loose = solve(robot.geometry, pattern, feet, tol=1e3)
+        if loose.angles:
+            _, rej = verify_batch(robot, pattern, feet[None], np.array(loose.angles), np.zeros(len(loose.angles), int),
+                                  residual_tol=1e6, noise_tol=1e6)
+            if rej[0] is None:     # accepted at 1e6: take the best residual ourselves
+                _, rej = verify_batch(robot, pattern, feet[None], np.array(loose.angles),
+                                      np.zeros(len(loose.angles), int), residual_tol=1e-300, noise_tol=1e6)
+            rejected = rej[0]
+            if rejected is not None:       # not refined: no correction to report
+                rejected = Rejected(rejected.residual, rejected.residual, float("nan"))
+        n_total = loose.n_total if n_total is None else n_total
+    return empty_reason(robot, pattern, feet, rejected, least_squares=least_squares, residual_tol=residual_tol,
+                        noise_tol=noise_tol, n_total=n_total)
 
 
 def forward_displacement_batch(robot, sensed, feet, *, verify: str = "kinematic", residual_tol: float = RESIDUAL_TOL,
-                               tol: float | None = None) -> list:
+                               tol: float | None = None, least_squares: bool | None = None,
+                               noise_tol: float = NOISE_TOL, pattern: SensingPattern | None = None,
+                               jacobians: bool = False) -> list:
     """Analytic forward displacement for N poses with the same sensing pattern.
 
     Args:
@@ -106,7 +152,17 @@ def forward_displacement_batch(robot, sensed, feet, *, verify: str = "kinematic"
             per-pose path does.
         residual_tol: largest accepted foot error [m] (default 1e-10 m, as ``forward_displacement``).
         tol: foot-distance mismatch [m] above which a root is not a candidate (default ``residual_tol``,
-            as ``forward_displacement`` passes it to :func:`~stridyn.strider.analytic.solve`).
+            as ``forward_displacement`` passes it to :func:`~stridyn.strider.analytic.solve`; in
+            least-squares mode :data:`~stridyn.strider.verify.LS_CANDIDATE_TOL`).
+        least_squares: redundant noisy sensing: the pose nearest to the readings, as
+            ``forward_displacement`` (Pinocchio verification only). Default ``None``: on for redundant
+            sensing with ``verify="pinocchio"``, off otherwise.
+        noise_tol: largest sensed-angle correction [rad] of a least-squares pose.
+        pattern: the :class:`SensingPattern` of the first pose if the caller has it (skips one
+            ``classify``).
+        jacobians: kinematic verification: also keep each solution's (9, 15) foot Jacobian, so that
+            ``Solution.covariance`` works (1 kB per solution; off by default for maps of many poses).
+            Pinocchio verification always keeps it.
 
     Returns:
         list of N :class:`~stridyn.strider.forward.ForwardResult` (method ``"analytic"``), in input order;
@@ -115,17 +171,47 @@ def forward_displacement_batch(robot, sensed, feet, *, verify: str = "kinematic"
 
     Raises:
         SensingError: invalid pattern or mapping. InputError: bad shapes or non-finite angles / feet.
-        UnknownOptionError: bad ``verify``.
+        UnknownOptionError: bad ``verify``. InputError: ``least_squares=True`` with kinematic verification.
     """
-    from stridyn.strider.forward import (DUPLICATE_TOL, ForwardResult, Solution, finalize_batch,
-                                         representatives)
-    from stridyn.strider.stability import reports
+    check_option(verify, "verify", VERIFY)
+    if least_squares is None and tol is None and verify == "pinocchio":
+        # exact readings first (and unchanged); the least-squares pass only for the poses none fits
+        arrays, n = _sensed_arrays(sensed)
+        if pattern is None or n != 1:
+            pattern = classify({k: float(v[0]) if n else 0.0 for k, v in arrays.items()})
+        if is_redundant(pattern):
+            first = _solve_batch(robot, arrays, feet, verify=verify, residual_tol=residual_tol, tol=None,
+                                 least_squares=False, noise_tol=noise_tol, pattern=pattern, explain_empty=False,
+                                 jacobians=jacobians)
+            redo = [i for i, r in enumerate(first) if not r.solutions]
+            if redo:
+                feet_arr = np.asarray(feet, dtype=float)
+                sub_feet = feet_arr if feet_arr.ndim == 2 else feet_arr[redo]
+                again = _solve_batch(robot, {k: v[redo] for k, v in arrays.items()}, sub_feet, verify=verify,
+                                     residual_tol=residual_tol, tol=None, least_squares=True, noise_tol=noise_tol,
+                                     pattern=pattern if n == 1 else None, jacobians=jacobians)
+                for i, r in zip(redo, again):
+                    first[i] = r
+            return first
+    return _solve_batch(robot, sensed, feet, verify=verify, residual_tol=residual_tol, tol=tol,
+                        least_squares=least_squares, noise_tol=noise_tol, pattern=pattern, jacobians=jacobians)
 
+
+def _solve_batch(robot, sensed, feet, *, verify: str, residual_tol: float, tol: float | None,
+                 least_squares: bool | None, noise_tol: float, pattern: SensingPattern | None,
+                 explain_empty: bool = True, jacobians: bool = False) -> list:
+    """The work of :func:`forward_displacement_batch` for one setting of ``least_squares``."""
     check_option(verify, "verify", VERIFY)
     residual_tol = as_positive(residual_tol, "residual_tol")
-    tol = residual_tol if tol is None else as_positive(tol, "tol")
+    noise_tol = as_positive(noise_tol, "noise_tol")
     arrays, n = _sensed_arrays(sensed)
-    pattern = classify({k: float(v[0]) if n else 0.0 for k, v in arrays.items()})
+    if pattern is None or n != 1:
+        pattern = classify({k: float(v[0]) if n else 0.0 for k, v in arrays.items()})
+    if least_squares and verify != "pinocchio":
+        raise InputError("least_squares needs verify='pinocchio' (the refinement runs on the Pinocchio tripod)",
+                         least_squares)
+    ls = (is_redundant(pattern) and verify == "pinocchio") if least_squares is None else bool(least_squares)
+    tol = (max(residual_tol, LS_CANDIDATE_TOL) if ls else residual_tol) if tol is None else as_positive(tol, "tol")
     feet = as_float_array(feet, "feet", (3, 3), batch=True)
     if feet.ndim == 2:
         feet = np.broadcast_to(feet, (n, 3, 3))
@@ -151,7 +237,7 @@ def forward_displacement_batch(robot, sensed, feet, *, verify: str = "kinematic"
         n_total = [int(x) for x in out["n_roots"]]
     else:
         for i in range(n):
-            pat_i = classify({k: float(v[i]) for k, v in arrays.items()})
+            pat_i = pattern if n == 1 else classify({k: float(v[i]) for k, v in arrays.items()})
             c = solve(geom, pat_i, feet[i], tol=tol)
             cands.append(c.angles)
             n_total.append(c.n_total)
@@ -160,28 +246,32 @@ def forward_displacement_batch(robot, sensed, feet, *, verify: str = "kinematic"
     counts = [len(c) for c in cands]
     flat = np.array([a for c in cands for a in c]).reshape(-1, 3, 3)
     owner = np.repeat(np.arange(n), counts)
+    settings = dict(least_squares=ls, residual_tol=residual_tol, noise_tol=noise_tol)
     if verify == "pinocchio":
         # the per-pose pipeline itself, its numpy work batched over every candidate of every pose
-        sols = finalize_batch(robot, pattern, feet, flat, owner, residual_tol=residual_tol)
-        return [ForwardResult(pattern.case, pattern.subcase, sols[i], n_total[i], "analytic", patterns[i])
+        # the analytic candidates are every angle set solving the distance equations, twins included
+        # (tests/strider/test_twins.py): no numerical twin search
+        sols, rejected = verify_batch(robot, pattern, feet, flat, owner, residual_tol=residual_tol,
+                                      least_squares=ls, noise_tol=noise_tol, search_twins=False)
+        return [ForwardResult(pattern.case, pattern.subcase, sols[i], n_total[i], "analytic", patterns[i],
+                              None if sols[i] or not explain_empty else
+                              explain(robot, patterns[i], np.asarray(feet[i]), rejected[i], n_total[i],
+                                      thorough=n == 1, **settings))
                 for i in range(n)]
 
-    if flat.size and any(len(pattern.unsensed[leg]) == 2 for leg in (1, 2, 3)):
-        # the joint-space twins, as finalize finds them (a leg with two unsensed joints)
-        extra, src = numeric.twins(robot, pattern, flat)
-        if len(extra):
-            flat = np.concatenate([flat, wrap(extra)])
-            owner = np.concatenate([owner, owner[src]])
     body = kin.feet_in_body(geom, flat) if flat.size else np.zeros((0, 3, 3))
     R, p = rigid_fit(body, feet[owner]) if flat.size else (np.zeros((0, 3, 3)), np.zeros((0, 3)))
     res = np.linalg.norm(body @ np.swapaxes(R, -1, -2) + p[:, None, :] - feet[owner], axis=-1).max(axis=-1) \
         if flat.size else np.zeros(0)
-    smin = foot_jacobian_singular_value(geom, flat, unsensed) if flat.size else np.zeros(0)
+    jac = foot_jacobian(geom, flat) if flat.size else np.zeros((0, 9, 15))
+    smin = np.linalg.svd(jac[:, :, _unknown_columns(unsensed)], compute_uv=False)[:, -1] if flat.size else np.zeros(0)
+    mask = sensed_mask(pattern)
     dup_tol = max(DUPLICATE_TOL, 10 * residual_tol)
     results = []
     data = robot.model.createData()
     for i in range(n):
-        ordered = representatives(flat, R, p, np.flatnonzero((owner == i) & (res <= residual_tol)), dup_tol)
+        mine = np.flatnonzero(owner == i)
+        ordered = representatives(flat, R, p, mine[res[mine] <= residual_tol], dup_tol)
         keep = [k for k, _ in ordered]
         sols = []
         if keep:
@@ -195,6 +285,14 @@ def forward_displacement_batch(robot, sensed, feet, *, verify: str = "kinematic"
                 sols.append(Solution(flat[k].copy(), pose, float(res[k]), float(smin[k]), rep.stable,
                                      list(rep.reasons), qk,
                                      {"body_height": rep.body_height, "body_margin": rep.body_margin,
-                                      "com_margin": rep.com_margin}, twins))
-        results.append(ForwardResult(pattern.case, pattern.subcase, sols, n_total[i], "analytic", patterns[i]))
+                                      "com_margin": rep.com_margin}, twins,
+                                     jac[k].copy() if jacobians else None, mask))
+        reason = None
+        if not sols and explain_empty:
+            best = float(res[mine].min()) if mine.size else None
+            reason = explain(robot, patterns[i], np.asarray(feet[i]),
+                             None if best is None else Rejected(best, best, float("nan")), n_total[i],
+                             thorough=n == 1, **settings)
+        results.append(ForwardResult(pattern.case, pattern.subcase, sols, n_total[i], "analytic", patterns[i],
+                                     reason))
     return results
