@@ -69,3 +69,7 @@ class UnknownOptionError(InputError):
 
 class ServerError(StridynError):
     """The meshcat server could not start (address not available, port in use) or died."""
+
+
+class SchedulerError(StridynError):
+    """A Dask scheduler cannot be reached, has no workers, or the cluster failed (not the swept function)."""
