@@ -9,8 +9,12 @@ from stridyn.wright.kinematics import (IKSolutions, SingularityWarning, foot_ang
                                        foot_position, inverse_kinematics, inverse_kinematics_all)
 from stridyn.wright.ik_errata import ik_errata_records
 from stridyn.wright.simulation import SimulationResult, simulate, total_energy
+from stridyn.wright.trajectory import BodyTrajectory, Harmonic, Sampled, Stride, joint_motion
+from stridyn.wright.control import TrackingResult, track
+from stridyn.wright.design import optimise, required_torques, torque_envelope
 
 __all__ = ["BaseMotion", "LegParameters", "LegEquations", "eom", "reference_eom", "wright_model",
            "IKSolutions", "SingularityWarning", "foot_angle", "foot_jacobian", "foot_orientation", "foot_position",
            "inverse_kinematics", "inverse_kinematics_all", "ik_errata_records", "SimulationResult", "simulate",
-           "total_energy"]
+           "total_energy", "BodyTrajectory", "Harmonic", "Sampled", "Stride", "joint_motion", "TrackingResult", "track",
+           "optimise", "required_torques", "torque_envelope"]
