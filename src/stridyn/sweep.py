@@ -242,6 +242,7 @@ class _ChunkOut:
     values: dict[str, np.ndarray] | None  # None when every point of the chunk failed
     failed: dict[int, str]                # local index -> error text
     contract: tuple[int, str] | None = None
+    valueless: frozenset = frozenset()    # failed points without values (fn raised): NaN rows
 
 
 def _describe(exc: BaseException) -> str:
@@ -358,10 +359,11 @@ def _run_chunk(fn: Callable, points: Points, batch: bool, start: int) -> _ChunkO
             values = _stack(rows, start)
     except _ContractError as exc:
         return _ChunkOut(start, n, None, {}, contract=(start, str(exc)))
+    valueless = frozenset(failed) if values is not None else frozenset(range(n))
     if values is not None:
         for i, keys in _nan_rows(values, n).items():
             failed.setdefault(i, f"fn returned NaN in {', '.join(map(repr, keys))}")
-    return _ChunkOut(start, n, values, failed)
+    return _ChunkOut(start, n, values, failed, valueless=valueless)
 
 
 # --------------------------------------------------------------------------------------------- result
@@ -385,8 +387,9 @@ class SweepResult:
     """The outcome of :func:`run`.
 
     Attributes:
-        values: ``key -> array`` in input order, leading axis N (one row per point). Rows of failed
-            points are NaN (integer or boolean results are promoted to float64 when a point failed).
+        values: ``key -> array`` in input order, leading axis N (one row per point). A point whose
+            ``fn`` raised has NaN rows (integer or boolean results are then promoted to float64); a
+            point that returned NaN keeps what it returned.
         points: the swept points (:class:`Points`/:class:`Grid`; ``.columns()`` gives arrays).
         failures: one :class:`Failure` per failed point, by increasing index.
         elapsed: wall time of the sweep [s], including starting an embedded cluster.
@@ -641,7 +644,8 @@ def _run_distributed(client, fn, pts: Points, batch: bool, size: int, progress: 
                 chunk = pts[start:start + size]
                 out = _ChunkOut(start, len(chunk), None,
                                 {i: f"KilledWorker: the workers running this point's chunk died "
-                                    f"{tries[start] + 1} times ({exc})" for i in range(len(chunk))})
+                                    f"{tries[start] + 1} times ({exc})" for i in range(len(chunk))},
+                                valueless=frozenset(range(len(chunk))))
             else:
                 for other in list(queue.futures):
                     other.cancel()
@@ -662,8 +666,10 @@ def _assemble(outs: list[_ChunkOut], pts: Points, elapsed: float, workers: int, 
     ref = next((o for o in outs if o.values is not None), None)
     values: dict[str, np.ndarray] = {}
     failures: list[Failure] = []
+    valueless: list[int] = []
     for o in outs:
         failures += [Failure(o.start + i, pts[o.start + i], err) for i, err in sorted(o.failed.items())]
+        valueless += [o.start + i for i in sorted(o.valueless)]
     if ref is not None:
         for o in outs:
             if o.values is None:
@@ -677,12 +683,12 @@ def _assemble(outs: list[_ChunkOut], pts: Points, elapsed: float, workers: int, 
                                      f"{ref.values[k].shape[1:]} at point {ref.start}", o.start)
         for k, rv in ref.values.items():
             dtype = np.result_type(*(o.values[k] for o in outs if o.values is not None))
-            if failures and dtype.kind not in "fc":
+            if valueless and dtype.kind not in "fc":
                 dtype = np.dtype(np.float64)
             parts = [o.values[k].astype(dtype, copy=False) if o.values is not None
                      else np.full((o.n,) + rv.shape[1:], np.nan, dtype=dtype) for o in outs]
             arr = np.concatenate(parts, axis=0)
-            if failures:
-                arr[[f.index for f in failures]] = np.nan
+            if valueless:
+                arr[valueless] = np.nan
             values[k] = arr
     return SweepResult(values, pts, failures, elapsed, workers, scheduler, size)

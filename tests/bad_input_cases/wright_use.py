@@ -2,7 +2,7 @@
 
 import numpy as np
 
-from bad_input_cases import Case
+from bad_input_cases import Case, CliCase
 from stridyn.errors import InputError, UnknownOptionError, UnreachableError
 from stridyn.wright import BaseMotion, LegParameters
 from stridyn.wright.control import track
@@ -35,3 +35,15 @@ CASES = [
     Case("wright.design.objective", lambda: optimise(P, Stride.nominal(P), objective="mass"), UnknownOptionError,
          "'mass'"),
 ]
+
+CLI_CASES = [
+    CliCase("cli.study.design-grid", ("study", "wright-design", "--grid", "L9=0:1:3", "--scheduler", "serial"),
+            "'L9=0:1:3'"),
+    CliCase("cli.study.design-scheduler", ("study", "wright-design", "--grid", "L2=0.4", "--scheduler", "nowhere"),
+            "'nowhere'"),
+    CliCase("cli.study.control-unreachable-scheduler",
+            ("study", "wright-control", "--scheduler", "tcp://127.0.0.1:9", "--connect-timeout", "1", "--models",
+             "corrected"),
+            "tcp://127.0.0.1:9"),
+]
+CASES = CASES + CLI_CASES

@@ -211,7 +211,7 @@ class TorqueEnvelope:
         peak: max |tau| per joint [N m], (4,).
         rms: root mean square of tau per joint [N m], (4,).
         energy: positive mechanical work of the motors (joints 1-3) over the period,
-            ``∫ sum_i max(tau_i q̇_i, 0) dt`` [J].
+            ``∫ sum_i max(tau_i q̇_i, 0) dt`` [J] (an array for a batch of strides).
     """
 
     t: np.ndarray
@@ -227,12 +227,15 @@ class TorqueEnvelope:
 
 
 def envelope_of(t: np.ndarray, tau: np.ndarray, qd: np.ndarray) -> TorqueEnvelope:
-    """Reduce sampled torques (T, 4) [N m] and rates (T, 4) [rad/s] at uniform times t (T,) [s] over one
-    period to a :class:`TorqueEnvelope` (periodic rectangle rule for the energy)."""
-    dt = float(t[1] - t[0]) if len(t) > 1 else 0.0
+    """Reduce sampled torques (..., T, 4) [N m] and rates (..., T, 4) [rad/s] at uniform times t (..., T)
+    [s] over one period to a :class:`TorqueEnvelope` (periodic rectangle rule for the energy); leading
+    axes are a batch of strides (then peak, rms are (..., 4) and energy (...,))."""
+    t = np.asarray(t, dtype=float)
+    dt = t[..., 1] - t[..., 0] if t.shape[-1] > 1 else np.zeros(t.shape[:-1])
     power = np.maximum(tau[..., :3] * qd[..., :3], 0.0).sum(-1)
+    energy = power.sum(-1) * dt
     return TorqueEnvelope(t, tau, np.abs(tau).max(axis=-2), np.sqrt(np.mean(tau**2, axis=-2)),
-                          float(power.sum(-1) * dt))
+                          float(energy) if np.ndim(energy) == 0 else energy)
 
 
 def torque_envelope(params: LegParameters, stride: Stride | JointMotion, body=None, *, samples: int = 64,

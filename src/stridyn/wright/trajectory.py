@@ -287,7 +287,7 @@ class BodyTrajectory:
         self.channels = {name: _as_channel(v, name) for name, v in given.items()}
 
     @classmethod
-    def gait(cls, scale: float = 1.0, frequency: float = 1.0) -> BodyTrajectory:
+    def gait(cls, scale: float = 1.0, frequency: float = 1.0, *, sagittal: bool = False) -> BodyTrajectory:
         """A walking vehicle's body motion at stride frequency ``frequency`` [Hz], scaled by ``scale``.
 
         At ``scale=1``: heave 20 mm and surge 10 mm at twice the stride frequency (one bob per step of
@@ -297,12 +297,14 @@ class BodyTrajectory:
         Args:
             scale: amplitude factor (>= 0).
             frequency: stride frequency [Hz] (>= 0).
+            sagittal: only heave, surge and pitch (straight walking: no roll, no yaw).
         """
         s = as_positive(scale, "scale", allow_zero=True)
         f = as_positive(frequency, "frequency", allow_zero=True)
+        lateral = 0.0 if sagittal else s
         return cls(heave=Harmonic(0.020 * s, 2 * f), surge=Harmonic(0.010 * s, 2 * f, np.pi / 2),
-                   pitch=Harmonic(0.05 * s, f, np.pi / 3), roll=Harmonic(0.04 * s, f, np.pi / 2),
-                   yaw=Harmonic(0.02 * s, f))
+                   pitch=Harmonic(0.05 * s, f, np.pi / 3), roll=Harmonic(0.04 * lateral, f, np.pi / 2),
+                   yaw=Harmonic(0.02 * lateral, f))
 
     def sample(self, t) -> BodySamples:
         """The trajectory at the times ``t`` [s] (shape (T,) or scalar), vectorised.

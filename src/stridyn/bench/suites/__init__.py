@@ -3,7 +3,8 @@
 ``wright``: Wright leg equations of motion and inverse kinematics against Pinocchio. ``strider``:
 STriDER inverse and forward displacement, analytic against numeric. ``engine``: Pinocchio's own
 CRBA / RNEA / ABA per call, for context. ``scaling``: time against batch size for every batched path.
+``sweep``: a Wright design sweep through ``stridyn.sweep``, 1 vs 2 Dask workers.
 """
 
 #: Suite modules in run order.
-NAMES = ("engine", "wright", "strider", "scaling")
+NAMES = ("engine", "wright", "strider", "scaling", "sweep")
