@@ -271,28 +271,20 @@ def _nan_rows(values: Mapping[str, np.ndarray], n: int) -> dict[int, list[str]]:
     return rows
 
 
-def _point_result(fn: Callable, point: dict, where: Callable[[], str]) -> dict[str, np.ndarray]:
-    out = fn(point)
+def _result(fn: Callable, arg: dict, n: int | None, where: Callable[[], str]) -> dict[str, np.ndarray]:
+    """``fn(arg)`` checked: a non-empty dict of arrays; with ``n`` (batch=True) each of leading axis n."""
+    out = fn(arg)
+    what = "fn" if n is None else "fn (batch=True)"
     if not isinstance(out, Mapping):
-        raise _ContractError(f"fn must return a dict name -> scalar | array, got {type(out).__name__} "
-                             f"{out!r:.80} {where()}")
+        raise _ContractError(f"{what} must return a dict name -> {'scalar | array' if n is None else 'array'}, got "
+                             f"{type(out).__name__} {out!r:.80} {where()}")
     if not out:
-        raise _ContractError(f"fn returned an empty dict {where()}")
-    return {k: _as_value(v, k, where) for k, v in out.items()}
-
-
-def _batch_result(fn: Callable, cols: dict[str, np.ndarray], n: int, where: Callable[[], str]) -> dict[str, np.ndarray]:
-    out = fn(cols)
-    if not isinstance(out, Mapping):
-        raise _ContractError(f"fn (batch=True) must return a dict name -> array, got {type(out).__name__} "
-                             f"{out!r:.80} {where()}")
-    if not out:
-        raise _ContractError(f"fn (batch=True) returned an empty dict {where()}")
+        raise _ContractError(f"{what} returned an empty dict {where()}")
     res = {k: _as_value(v, k, where) for k, v in out.items()}
     for k, v in res.items():
-        if v.ndim == 0 or v.shape[0] != n:
-            raise _ContractError(f"fn (batch=True) result {k!r} must have leading axis {n} (the chunk's number "
-                                 f"of points), got shape {v.shape} {where()}")
+        if n is not None and (v.ndim == 0 or v.shape[0] != n):
+            raise _ContractError(f"{what} result {k!r} must have leading axis {n} (the chunk's number of points), "
+                                 f"got shape {v.shape} {where()}")
     return res
 
 
@@ -327,7 +319,7 @@ def _run_chunk(fn: Callable, points: Points, batch: bool, start: int) -> _ChunkO
         if batch:
             cols = points.columns()
             try:
-                values = _batch_result(fn, cols, n, lambda: f"(chunk of points {start}..{start + n - 1})")
+                values = _result(fn, cols, n, lambda: f"(chunk of points {start}..{start + n - 1})")
                 rows = None
             except _ContractError:
                 raise
@@ -337,7 +329,7 @@ def _run_chunk(fn: Callable, points: Points, batch: bool, start: int) -> _ChunkO
                     one = {k: v[i:i + 1] for k, v in cols.items()}
                     try:
                         where = lambda i=i: f"(point {start + i}: {points[i]})"  # noqa: E731
-                        rows.append({k: v[0] for k, v in _batch_result(fn, one, 1, where).items()})
+                        rows.append({k: v[0] for k, v in _result(fn, one, 1, where).items()})
                     except _ContractError:
                         raise
                     except Exception as exc:  # noqa: BLE001
@@ -350,7 +342,7 @@ def _run_chunk(fn: Callable, points: Points, batch: bool, start: int) -> _ChunkO
             for i in range(n):
                 point = {k: v[i] for k, v in lists.items()}
                 try:
-                    rows.append(_point_result(fn, point, lambda i=i, p=point: f"(point {start + i}: {p})"))
+                    rows.append(_result(fn, point, None, lambda i=i, p=point: f"(point {start + i}: {p})"))
                 except _ContractError:
                     raise
                 except Exception as exc:  # noqa: BLE001 - a failing point is reported, not fatal

@@ -285,14 +285,14 @@ def design_figure(res: sweep.SweepResult, path: str | Path) -> Path:
 def demo(out_dir: Path, figures_dir: Path, *, quick: bool) -> tuple[dict, str]:
     """``stridyn reproduce``'s step: a small control table and one design optimisation (in process).
 
-    The control table runs the three controller models on a walking body at two amplitudes for
-    0.25 s (0.4 s unless ``quick``); the optimisation shortens/moves links 2-3 of the example leg to lower
+    The control table runs the three controller models on a walking body (gait scale 1 for 0.2 s if
+    ``quick``, scales 0.5, 1, 2 for 0.4 s otherwise); the optimisation shortens/moves links 2-3 of the example leg to lower
     the stride's peak torque and re-checks it with Pinocchio. Figures go to ``figures_dir``.
     """
     t0 = time.perf_counter()
     params = LegParameters.example()
-    res = control_study(params, scales=(0.5, 1.0), frequencies=(1.25,), t_final=0.25 if quick else 0.4,
-                        scheduler="serial", progress=False)
+    res = control_study(params, scales=(1.0,) if quick else (0.5, 1.0, 2.0), frequencies=(1.25,),
+                        t_final=0.2 if quick else 0.4, scheduler="serial", progress=False)
     fig = control_figure(res, Path(figures_dir) / "wright_control.png")
     stride = Stride.nominal(params)
     opt = optimise(params, stride, BodyTrajectory.gait(1.0, 1.0), variables=("L2", "L3", "xc2", "xc3"),

@@ -20,6 +20,7 @@ import numpy as np
 
 from stridyn._validation import as_float_array, as_positive
 from stridyn.errors import InputError, ParameterError, SingularityError, UnreachableError
+from stridyn.wright.equations import check_state
 from stridyn.wright.kinematics import (BRANCHES, cos_q3_line, foot_angle, foot_jacobian, foot_position,
                                        inverse_kinematics_all, q1_corrected, rho1_line, rho2_corrected, tan_q2_terms)
 from stridyn.wright.params import BaseMotion, LegParameters
@@ -499,12 +500,7 @@ def foot_bias_acceleration(params: LegParameters, q, qd) -> np.ndarray:
     Raises:
         InputError: bad shapes or non-finite values.
     """
-    if not isinstance(params, LegParameters):
-        raise ParameterError(f"params must be a LegParameters, got {type(params).__name__}: {params!r}", params)
-    q = as_float_array(q, "q", (4,), batch=True)
-    qd = as_float_array(qd, "qd", (4,), batch=True)
-    if q.shape != qd.shape:
-        raise InputError(f"qd must have the shape of q {q.shape}, got {qd.shape}", qd)
+    params, q, qd, batch = check_state(params, q, qd)
     L1, L2, L3, L4 = params.L
     th = np.cumsum(q[..., 1:], axis=-1)  # q2, q2+q3, q2+q3+q4
     w = np.cumsum(qd[..., 1:], axis=-1)
@@ -519,7 +515,7 @@ def foot_bias_acceleration(params: LegParameters, q, qd) -> np.ndarray:
     out[..., 0] = -bdd0 * s1 - 2 * bd * c1 * w1 + b * s1 * w1**2
     out[..., 1] = bdd0 * c1 - 2 * bd * s1 * w1 - b * c1 * w1**2
     out[..., 2] = add0
-    return out
+    return out.reshape(batch + (4,))
 
 
 class JointMotion:
