@@ -220,6 +220,8 @@ def test_two_worker_cluster_equals_serial_bit_for_bit(client, cluster):
         by_address = sweep.run(_batch_fn, GRID, scheduler=cluster.scheduler_address, batch=True, chunk_size=chunk,
                                progress=False)
         assert _equal(by_address.values, serial_b.values) and by_address.scheduler == cluster.scheduler_address
+    by_cluster = sweep.run(_batch_fn, GRID, scheduler=cluster, batch=True, progress=False)
+    assert _equal(by_cluster.values, serial_b.values) and by_cluster.workers == 2
 
 
 def test_sweep_survives_a_worker_killed_mid_sweep(client, tmp_path):

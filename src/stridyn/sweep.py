@@ -492,7 +492,8 @@ def run(fn: Callable, points: Any, *, scheduler: Any = None, batch: bool = False
         scheduler: ``None``: an embedded :class:`distributed.LocalCluster` on 127.0.0.1 (one worker
             process per core — or ``n_workers`` — one thread each, no dashboard), closed afterwards;
             ``"serial"``: in this process; ``"tcp://host:port"`` (any Dask address): an existing
-            scheduler; or a :class:`distributed.Client`.
+            scheduler; a :class:`distributed.Client` (left open); or a Dask cluster object
+            (``LocalCluster``, dask-jobqueue's ``SLURMCluster``, ...; a client is opened and closed on it).
         batch: how ``fn`` is called (see above).
         chunk_size: points per task; default :func:`default_chunk_size`.
         progress: show a tqdm progress bar (on stderr).
@@ -510,7 +511,7 @@ def run(fn: Callable, points: Any, *, scheduler: Any = None, batch: bool = False
     Raises:
         InputError: bad points, ``fn`` not callable, bad ``chunk_size``, or ``fn`` breaking its contract
             (not returning a dict, results of inconsistent keys or shapes, wrong leading axis).
-        UnknownOptionError: ``scheduler`` is neither None, ``"serial"``, an address nor a Client.
+        UnknownOptionError: ``scheduler`` is neither None, ``"serial"``, an address, a Client nor a cluster.
         SchedulerError: the scheduler cannot be reached within ``connect_timeout`` or has no workers,
             or the cluster failed in a way that is not a point's fault.
     """
@@ -572,6 +573,13 @@ class _client:
             self.client = sched
             return sched
         self.owned = True
+        if hasattr(sched, "scheduler_address") and not isinstance(sched, str):  # a Cluster (LocalCluster, SLURM...)
+            try:
+                self.client = distributed.Client(sched, timeout=self.timeout, set_as_default=False)
+            except (OSError, TimeoutError) as exc:
+                raise SchedulerError(f"cannot connect to the cluster {sched!r} within {self.timeout:g} s "
+                                     f"({_describe(exc)})", sched) from None
+            return self.client
         if sched is None:
             n = self.n_workers or os.cpu_count() or 1
             with dask.config.set({"distributed.scheduler.allowed-failures": 3}):

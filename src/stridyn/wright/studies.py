@@ -121,13 +121,14 @@ def control_figure(res: sweep.SweepResult, path: str | Path) -> Path:
             order = np.argsort(cols["scale"][sel])
             ax.plot(cols["scale"][sel][order], np.maximum(err[sel][order], 1e-16), "o-", label=m)
         ax.set_yscale("log")
-        ax.set_xlabel("body-motion scale (1 = 20 mm heave, 0.05 rad pitch)")
+        ax.set_xlabel("gait scale")
         ax.set_title(f"stride and body at {f:g} Hz", fontsize=9)
         ax.grid(True, which="both", alpha=0.3)
     axes[0, 0].set_ylabel("max |error| of q1-q3 [rad]")
     axes[0, -1].legend(fontsize=8)
-    fig.suptitle("Computed-torque tracking on Pinocchio's ABA plant: controller model vs body motion", fontsize=10)
-    return _save(plt, fig, path, dpi=110, rect=(0, 0, 1, 0.94))
+    fig.suptitle("Computed-torque tracking on Pinocchio's ABA plant: controller model vs body motion\n"
+                 "(gait scale 1 = 20 mm heave, 0.05 rad pitch, 0.04 rad roll)", fontsize=9)
+    return _save(plt, fig, path, dpi=110, rect=(0, 0, 1, 0.9))
 
 
 # --------------------------------------------------------------------------------------------- design
