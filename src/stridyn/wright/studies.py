@@ -25,7 +25,7 @@ from stridyn.errors import InputError, UnreachableError
 from stridyn.wright.control import MODELS, track
 from stridyn.wright.design import (DESIGN_VARIABLES, envelope_of, optimise, required_torques, with_design)
 from stridyn.wright.params import LegParameters
-from stridyn.wright.trajectory import BodySamples, BodyTrajectory, Stride, joint_motion
+from stridyn.wright.trajectory import BodyTrajectory, Stride, joint_motion
 
 #: Default folder of the studies' outputs (tables as .npz, figures as .png).
 DEFAULT_OUT = Path("out") / "studies"
@@ -138,8 +138,9 @@ def design_batch(columns: Mapping[str, np.ndarray], *, params: LegParameters, st
 
     Columns: any of :data:`DESIGN_VARIABLES` ([m] or [kg]; others keep ``params``' values), ``scale``
     (gait amplitude factor, default 1) and ``frequency`` (stride and body frequency [Hz], default the
-    stride's). Rows sharing a leg are evaluated together: one inverse kinematics per (leg, frequency)
-    and one :func:`~stridyn.wright.design.required_torques` call for all their samples.
+    stride's). Rows sharing a leg are evaluated together: one inverse kinematics per leg (the period-1
+    stride, time-scaled per row) and one :func:`~stridyn.wright.design.required_torques` call for all
+    their samples.
 
     Returns:
         ``peak`` (N, 4) and ``rms`` (N, 4) [N m], ``energy`` (N,) [J], ``gap`` (N,) [m]: 0 for a leg that
@@ -159,28 +160,21 @@ def design_batch(columns: Mapping[str, np.ndarray], *, params: LegParameters, st
     keys, group = np.unique(design, axis=0, return_inverse=True)
     group = group.ravel()
     phase = np.arange(samples) / samples
-    bodies: dict[tuple[float, float], BodySamples] = {}
+    # A stride of period 1/f is the period-1 stride at f times the pace: q(t) = q1(f t), so
+    # q̇ = f q1', q̈ = f^2 q1'' (exactly: the foot path and the IK scale so); likewise the gait.
+    unit = dataclasses.replace(stride, period=1.0)
+    gait = BodyTrajectory.gait(1.0, 1.0, sagittal=sagittal)
     for g, key in enumerate(keys):
         rows = np.flatnonzero(group == g)
         p = with_design(params, **dict(zip(legs, key.tolist())))
-        motions = {}
-        for f in np.unique(freq[rows]):
-            try:
-                motions[f] = joint_motion(p, dataclasses.replace(stride, period=1.0 / f)).sample(phase / f)
-            except UnreachableError as exc:
-                motions[f] = exc.value["gap"] if isinstance(exc.value, dict) else np.inf
-        ok = np.array([not np.isscalar(motions[f]) for f in freq[rows]])
-        gap[rows[~ok]] = [motions[f] for f in freq[rows[~ok]]]
-        rows = rows[ok]
-        if not rows.size:
+        try:
+            q1, qd1, qdd1 = joint_motion(p, unit).sample(phase)
+        except UnreachableError as exc:
+            gap[rows] = exc.value["gap"] if isinstance(exc.value, dict) else np.inf
             continue
-        q, qd, qdd = (np.stack([motions[f][k] for f in freq[rows]]) for k in range(3))
-        for s, f in set(zip(scale[rows].tolist(), freq[rows].tolist())):
-            if (s, f) not in bodies:
-                bodies[(s, f)] = BodyTrajectory.gait(s, f, sagittal=sagittal).sample(phase / f)
-        b = [bodies[(s, f)] for s, f in zip(scale[rows].tolist(), freq[rows].tolist())]
-        base = BodySamples(*(np.stack([getattr(x, name) for x in b]) for name in
-                             ("t", "position", "euler", "omega", "alpha", "accel")))
+        f = freq[rows, None, None]
+        q, qd, qdd = np.broadcast_to(q1, (rows.size,) + q1.shape), qd1 * f, qdd1 * f**2
+        base = gait.sample(phase / f[..., 0], scale=scale[rows, None], time_scale=f[..., 0])
         tau = required_torques(p, q, qd, qdd, base=base)
         env = envelope_of(base.t, tau, qd)
         peak[rows], rms[rows], energy[rows] = env.peak, env.rms, env.energy

@@ -244,8 +244,8 @@ class BodySamples:
     """A body trajectory evaluated at times ``t`` (leading axis T).
 
     Attributes:
-        t: times [s], (T,).
-        position: body CM R_0 in inertial components (E1, E2, E3; E3 points down) [m], (T, 3).
+        t: times [s], (T,) (or any batch shape B).
+        position: body CM R_0 in inertial components (E1, E2, E3; E3 points down) [m], (T, 3) (B + (3,)).
         euler: (psi, theta, phi) of eq 11 [rad], (T, 3).
         omega, alpha: omega_0 [rad/s] and alpha_0 [rad/s^2], body components e0, (T, 3).
         accel: d^2 R_0/dt^2 in body components e0 [m/s^2], (T, 3).
@@ -307,22 +307,43 @@ class BodyTrajectory:
                    pitch=Harmonic(0.05 * s, f, np.pi / 3), roll=Harmonic(0.04 * lateral, f, np.pi / 2),
                    yaw=Harmonic(0.02 * lateral, f))
 
-    def sample(self, t) -> BodySamples:
-        """The trajectory at the times ``t`` [s] (shape (T,) or scalar), vectorised.
+    def sample(self, t, *, scale=1.0, time_scale=1.0) -> BodySamples:
+        """The trajectory at the times ``t`` [s], vectorised.
+
+        With ``scale`` and ``time_scale`` it samples the scaled and sped-up trajectory
+        ``scale * c(time_scale * t)`` of every channel c (rates times ``scale * time_scale``,
+        accelerations times ``scale * time_scale^2``): the same gait at another amplitude and pace
+        without building a new trajectory. They broadcast against ``t`` (e.g. (R, 1) against (T,)
+        for R variants at once).
+
+        Args:
+            t: times [s], scalar, (T,) or any shape.
+            scale: amplitude factor(s) of every channel (positions and angles).
+            time_scale: pace factor(s) (2 = twice as fast).
+
+        Returns:
+            :class:`BodySamples` whose fields have the broadcast shape of t, scale and time_scale
+            (1-D for a scalar t) plus (3,).
 
         Raises:
-            InputError: non-finite times, or a channel that cannot be evaluated there.
+            InputError: non-finite times or factors, or a channel that cannot be evaluated there.
         """
-        t = np.atleast_1d(as_float_array(t, "t", None)).ravel()
-        val = {k: ch(t) for k, ch in self.channels.items()}
-        pos = np.stack([val[k][0] for k in ("surge", "sway", "heave")], -1)
-        acc_E = np.stack([val[k][2] for k in ("surge", "sway", "heave")], -1)
-        euler = np.stack([val[k][0] for k in ("yaw", "pitch", "roll")], -1)
-        rate = np.stack([val[k][1] for k in ("yaw", "pitch", "roll")], -1)
-        eacc = np.stack([val[k][2] for k in ("yaw", "pitch", "roll")], -1)
-        A0I = body_rotation(euler)
-        accel = np.einsum("tij,tj->ti", A0I, acc_E)
-        return BodySamples(t, pos, euler, euler_rates_to_omega(euler, rate), _alpha(euler, rate, eacc), accel)
+        t = as_float_array(t, "t", None)
+        k = as_float_array(scale, "scale", None)
+        w = as_float_array(time_scale, "time_scale", None)
+        t, k, w = np.broadcast_arrays(np.atleast_1d(t), k, w)
+        val = {}
+        for name, ch in self.channels.items():
+            v, r, a = ch(w * t)
+            val[name] = (k * v, k * w * r, k * w * w * a)
+        pos = np.stack([val[c][0] for c in ("surge", "sway", "heave")], -1)
+        acc_E = np.stack([val[c][2] for c in ("surge", "sway", "heave")], -1)
+        euler = np.stack([val[c][0] for c in ("yaw", "pitch", "roll")], -1)
+        rate = np.stack([val[c][1] for c in ("yaw", "pitch", "roll")], -1)
+        eacc = np.stack([val[c][2] for c in ("yaw", "pitch", "roll")], -1)
+        accel = np.einsum("...ij,...j->...i", body_rotation(euler), acc_E)
+        return BodySamples(np.array(t), pos, euler, euler_rates_to_omega(euler, rate), _alpha(euler, rate, eacc),
+                           accel)
 
     def __call__(self, t: float) -> BaseMotion:
         s = self.sample(float(as_float_array(t, "t", ())))
