@@ -197,9 +197,7 @@ def test_unreachable_scheduler_address_fails_quickly_with_a_stridyn_error():
 # ------------------------------------------------------------------------------------------------ Dask
 @pytest.fixture(scope="module")
 def cluster():
-    distributed = pytest.importorskip("distributed")
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
-                                  dashboard_address="127.0.0.1:0", silence_logs=40) as cl:
+    with sweep.local_cluster(2) as cl:  # loopback, random ports
         yield cl
 
 

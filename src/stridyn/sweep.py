@@ -33,7 +33,7 @@ import numpy as np
 
 from stridyn.errors import InputError, SchedulerError, UnknownOptionError
 
-__all__ = ["Points", "Grid", "grid", "Failure", "SweepResult", "run", "default_chunk_size"]
+__all__ = ["Points", "Grid", "grid", "Failure", "SweepResult", "run", "default_chunk_size", "local_cluster"]
 
 _MAX_CHUNK = {False: 5000, True: 50000}
 _CHUNKS_PER_WORKER = 16
@@ -549,6 +549,40 @@ def run(fn: Callable, points: Any, *, scheduler: Any = None, batch: bool = False
     return _assemble(outs, pts, time.perf_counter() - t0, workers, address, size)
 
 
+#: Dask settings of :func:`local_cluster`. Dask's default MALLOC_TRIM_THRESHOLD_ for worker processes turns
+#: off glibc's adaptive mmap threshold, so every large numpy temporary is mmap'ed and unmapped again:
+#: +45 % CPU per point measured on the Wright design sweep; the statistical profiler samples every
+#: worker thread every 10 ms. Both off, a 1-worker sweep costs ~5 % more CPU than the plain loop.
+LOCAL_CLUSTER_CONFIG = {"distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None,
+                        "distributed.worker.profile.enabled": False,
+                        "distributed.scheduler.allowed-failures": 3}
+
+
+def local_cluster(n_workers: int | None = None):
+    """The embedded cluster of ``run(scheduler=None)``: a :class:`distributed.LocalCluster` on 127.0.0.1.
+
+    One worker process per core (or ``n_workers``), one thread each, the dashboard on a random
+    loopback port, Dask's logs at ERROR, :data:`LOCAL_CLUSTER_CONFIG` applied. Close it (or use it
+    as a context manager) when done.
+
+    Args:
+        n_workers: worker processes (default: ``os.cpu_count()``).
+
+    Raises:
+        InputError: ``n_workers`` is not a positive integer.
+    """
+    import dask
+    import distributed
+
+    if n_workers is not None and (isinstance(n_workers, bool) or not isinstance(n_workers, (int, np.integer))
+                                  or n_workers < 1):
+        raise InputError(f"n_workers must be a positive integer, got {n_workers!r}", n_workers)
+    with dask.config.set(LOCAL_CLUSTER_CONFIG):
+        return distributed.LocalCluster(n_workers=int(n_workers or os.cpu_count() or 1), threads_per_worker=1,
+                                        processes=True, host="127.0.0.1", dashboard_address="127.0.0.1:0",
+                                        silence_logs=logging.ERROR)
+
+
 def _bar(total: int, progress: bool, desc: str | None):
     from tqdm.auto import tqdm
     return tqdm(total=total, unit="pt", desc=desc or "sweep", disable=not progress, leave=False, smoothing=0.1)
@@ -581,12 +615,8 @@ class _client:
                                      f"({_describe(exc)})", sched) from None
             return self.client
         if sched is None:
-            n = self.n_workers or os.cpu_count() or 1
-            with dask.config.set({"distributed.scheduler.allowed-failures": 3}):
-                self.cluster = distributed.LocalCluster(
-                    n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1", dashboard_address="127.0.0.1:0",
-                    silence_logs=logging.ERROR)
-                self.client = distributed.Client(self.cluster, set_as_default=False)
+            self.cluster = local_cluster(self.n_workers)
+            self.client = distributed.Client(self.cluster, set_as_default=False)
             return self.client
         if not isinstance(sched, str) or not sched or sched.strip() != sched or ("://" not in sched and ":" not in sched):
             raise UnknownOptionError(

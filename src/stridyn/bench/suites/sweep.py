@@ -12,7 +12,6 @@ on a machine shared with other jobs the numbers are noisy.
 from __future__ import annotations
 
 import functools
-import logging
 
 import numpy as np
 
@@ -48,11 +47,10 @@ def _setup(n: int, how: str):
         if how.startswith("dask"):
             import distributed
 
-            workers = int(how[-1])
-            state["cluster"] = distributed.LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                                        host="127.0.0.1", dashboard_address="127.0.0.1:0",
-                                                        silence_logs=logging.ERROR)
+            (local_cluster,) = require("stridyn.sweep", "local_cluster")
+            state["cluster"] = local_cluster(int(how[-1]))  # the embedded cluster of run(scheduler=None)
             state["client"] = distributed.Client(state["cluster"], set_as_default=False)
+            state["client"].run(lambda: __import__("stridyn.wright.studies"))  # imports outside the timing
         return state
     return setup
 
