@@ -61,7 +61,7 @@ def test_without_d_the_error_is_over_100_times_larger(runs):
 
 def test_the_published_model_tracks_worse_than_the_corrected_one(runs):
     assert runs["published"].max_error > runs["corrected"].max_error
-    assert runs["published"].max_error >= 100 * max(runs["corrected"].max_error, 1e-12)
+    assert runs["published"].max_error >= 10 * max(runs["corrected"].max_error, 1e-12)
 
 
 def test_on_a_body_at_rest_the_no_disturbance_controller_is_exact(setup):

@@ -33,8 +33,13 @@ def test_design_batch_equals_the_envelope_of_each_stride():
 
 
 def test_unreachable_designs_are_failures_with_their_gap():
-    res = design_study({"L2": [0.1, 0.4], "L3": [0.1, 0.4]}, PARAMS, samples=12, scheduler="serial", progress=False)
-    short = (res.points.columns()["L2"] + res.points.columns()["L3"]) < 0.6  # cannot reach the nominal stance
+    L2, L3 = PARAMS.L[1], PARAMS.L[2]
+    res = design_study({"L2": [0.2 * L2, L2], "L3": [0.2 * L3, L3]}, PARAMS, samples=12, scheduler="serial",
+                       progress=False)
+    cols = res.points.columns()
+    # the stance is centred where the full leg stands with its knee bent 1.5 rad: a link cut to a fifth
+    # leaves links 2-3 too short to span joint 2 to the wrist there
+    short = (cols["L2"] < L2) | (cols["L3"] < L3)
     assert np.array_equal(res.values["gap"] > 0, short)
     assert [f.index for f in res.failures] == np.flatnonzero(short).tolist()
     assert np.isfinite(res.values["peak"][~short]).all()

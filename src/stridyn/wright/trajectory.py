@@ -471,9 +471,12 @@ class Stride:
     @classmethod
     def nominal(cls, params: LegParameters, **kwargs) -> Stride:
         """A stride centred where the leg stands at the nominal pose q = (0, 1.2, -1.5, 0) rad (foot spring
-        at rest, foot angle -0.3 rad), other arguments as :class:`Stride`'s."""
+        at rest, foot angle -0.3 rad), sized to the leg: ``length`` 0.1875 (L2 + L3) and ``lift`` 0.05 (L2 + L3)
+        unless given (0.15 m and 0.04 m for 0.4 m links); other arguments as :class:`Stride`'s."""
         q = np.array([0.0, 1.2, -1.5, 0.0])
         kwargs.setdefault("foot_angle", float(foot_angle(params, q)))
+        kwargs.setdefault("length", 0.1875 * float(params.L[1] + params.L[2]))
+        kwargs.setdefault("lift", 0.05 * float(params.L[1] + params.L[2]))
         return cls(center=foot_position(params, q), **kwargs)
 
     def foot(self, t) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
