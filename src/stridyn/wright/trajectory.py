@@ -25,8 +25,6 @@ from stridyn.wright.kinematics import (BRANCHES, cos_q3_line, foot_angle, foot_j
                                        inverse_kinematics_all, q1_corrected, rho1_line, rho2_corrected, tan_q2_terms)
 from stridyn.wright.params import BaseMotion, LegParameters
 
-CHANNELS = ("surge", "sway", "heave", "yaw", "pitch", "roll")
-
 #: Relative tolerance of the consistency checks (derivatives against central finite differences).
 CONSISTENCY_RTOL = 1e-6
 
