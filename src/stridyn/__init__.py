@@ -12,3 +12,4 @@ from stridyn.errors import StridynError
 __version__ = "0.1.0"
 
 __all__ = ["StridynError", "__version__", "load", "load_example_robot"]
+from stridyn.stance import Stance  # noqa: E402  (issue 15: any robot, k feet down)

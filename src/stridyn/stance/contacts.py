@@ -1,0 +1,105 @@
+"""Feet held on their footholds: one Pinocchio 3-D point-anchor constraint per stance foot.
+
+Each contact is a Pinocchio 4 ``PointAnchorConstraintModel`` between the world (anchor at the
+foothold) and the foot frame, so its position error is ``foot - foothold`` in the ground frame [m] and
+``getConstraintsJacobian`` gives d(error)/dv (v: Pinocchio velocity, free flyer in the base frame).
+This is the generalisation of STriDER's tripod to any number of feet and any robot; every solution of
+:class:`~stridyn.stance.Stance` is polished and verified on it.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+
+
+class Contacts:
+    """Point contacts of the feet ``frame_ids`` on ``footholds``.
+
+    Args:
+        model: free-flyer Pinocchio model (a private ``data`` is created).
+        frame_ids: foot frame ids.
+        footholds: (k, 3) footholds in the ground frame [m], one per foot.
+    """
+
+    def __init__(self, model: pin.Model, frame_ids, footholds: np.ndarray):
+        self.model = model
+        self.data = model.createData()
+        self.footholds = np.array(footholds, dtype=float).reshape(-1, 3)
+        self.k = len(self.footholds)
+        self.constraint_models = pin.StdVec_ConstraintModel()
+        self.constraint_datas = pin.StdVec_ConstraintData()
+        for fid, point in zip(frame_ids, self.footholds):
+            frame = model.frames[fid]
+            anchor = pin.PointAnchorConstraintModel(model, 0, pin.SE3(np.eye(3), point), frame.parentJoint,
+                                                    frame.placement)
+            self.constraint_models.append(pin.ConstraintModel(anchor))
+        for cm in self.constraint_models:
+            self.constraint_datas.append(cm.createData())
+        # references into the std::vector elements: taken once the vectors stop growing
+        self._anchors = [cd.extract() for cd in self.constraint_datas]
+
+    def _calc(self, q: np.ndarray, jacobians: bool) -> None:
+        if jacobians:
+            pin.computeJointJacobians(self.model, self.data, q)  # also the forward kinematics
+        else:
+            pin.forwardKinematics(self.model, self.data, q)
+        for cm, cd in zip(self.constraint_models, self.constraint_datas):
+            cm.calc(self.model, self.data, cd)
+
+    def errors(self, q) -> np.ndarray:
+        """(k, 3) constraint errors, row i = foot i - foothold i in the ground frame [m]."""
+        self._calc(np.asarray(q, dtype=float), False)
+        return np.array([a.constraint_position_error for a in self._anchors])
+
+    def residual(self, q) -> float:
+        """Largest distance [m] of a foot from its foothold at configuration ``q``."""
+        return float(np.linalg.norm(self.errors(q), axis=1).max())
+
+    def errors_and_jacobian(self, q) -> tuple[np.ndarray, np.ndarray]:
+        """Stacked errors (3k,) [m] and the constraint Jacobian (3k, nv) (d error / dv) at ``q``."""
+        self._calc(np.asarray(q, dtype=float), True)
+        e = np.concatenate([a.constraint_position_error for a in self._anchors])
+        J = pin.getConstraintsJacobian(self.model, self.data, self.constraint_models, self.constraint_datas)
+        return e, J
+
+    def center_of_mass(self, q) -> np.ndarray:
+        """(3,) whole-robot centre of mass in the ground frame [m] at ``q``."""
+        return pin.centerOfMass(self.model, self.data, np.asarray(q, dtype=float)).copy()
+
+    def solve(self, q0, unknown_v, *, tol: float = 1e-14, max_iter: int = 12,
+              step_limit: float = 0.5) -> tuple[np.ndarray, float]:
+        """Gauss-Newton on the contact constraints, moving only the velocity columns ``unknown_v``.
+
+        The least-squares step (``lstsq``) makes this the Gauss-Newton iteration of the sum of squared
+        foot errors: with redundant, noisy sensing it converges to the least-squares configuration.
+
+        Args:
+            q0: start configuration (nq,).
+            unknown_v: v indices that may move (free flyer 0..5, unsensed joints); the others stay locked.
+            tol: stop when the largest foot error is below this [m].
+            max_iter: iteration limit.
+            step_limit: largest step norm per iteration (keeps far starts on their branch).
+
+        Returns:
+            ``(q, residual [m])``.
+        """
+        q = np.array(q0, dtype=float)
+        cols = np.asarray(unknown_v, dtype=int)
+        dv = np.zeros(self.model.nv)
+        prev = np.inf
+        for it in range(max_iter + 1):
+            e, J = self.errors_and_jacobian(q)
+            res = float(np.sqrt((e.reshape(-1, 3) ** 2).sum(axis=1).max()))
+            # exact solutions stop at tol; least-squares ones once the error stops shrinking
+            if res <= tol or it == max_iter or res > prev * (1 - 1e-9) and res > 1e-9:
+                return q, res
+            prev = res
+            step = np.linalg.lstsq(J[:, cols], -e, rcond=None)[0]
+            n = np.linalg.norm(step)
+            if n > step_limit:
+                step *= step_limit / n
+            dv[:] = 0.0
+            dv[cols] = step
+            q = pin.integrate(self.model, q, dv)
+        return q, res

@@ -1,0 +1,573 @@
+"""A legged robot standing on k point feet: inverse and forward displacement on its closed chains.
+
+With k feet planted, the robot is a parallel mechanism: the ground, the body and k legs. The
+inverse displacement gives each leg's joints from a body pose (every branch of every leg); the
+forward displacement gives every body pose (and the unsensed joints) from whichever joint encoders
+still work, as long as the sensed joints determine it (checked first, :mod:`~stridyn.stance.mobility`).
+
+Forward displacement recall strategy: the unknowns are the body pose and the unsensed joints. Starts
+are a scrambled Sobol sequence (fixed seed, so deterministic) over the unsensed joints' ranges (the
+URDF limits where they are narrower than a turn, else (-pi, pi]), :data:`STARTS` of them by the number
+of unsensed joints, plus the reference posture; each start's pose is the least-squares fit of its
+body-frame feet onto the footholds. Levenberg-Marquardt moves all starts at once
+(:mod:`~stridyn.stance.newton`, numpy kinematics of the model's own chains); converged ends within
+1e-6 (pose [m] + [rad], wrapped angles) are one candidate. Each candidate is polished and verified by
+Gauss-Newton on the Pinocchio point contacts (residual <= 1e-10 m). Joint-space twins (one pose,
+several unsensed sets, e.g. a leg with two broken joints reaching its foot two ways) are searched
+explicitly per leg and merged: a solution is a distinct pose; its ``angles`` are the set closest to the
+reference posture, the others its ``twins``.
+"""
+
+from __future__ import annotations
+
+import itertools
+from collections.abc import Mapping
+
+import numpy as np
+import pinocchio as pin
+import scipy.stats.qmc
+
+from stridyn._validation import as_float_array, as_positive, check_option
+from stridyn.descriptions import load
+from stridyn.errors import InputError, SensingError, SolverError, UnreachableError
+from stridyn.stance import newton
+from stridyn.stance.chains import Chain, rigid_fit, rotation_exp
+from stridyn.stance.contacts import Contacts
+from stridyn.stance.legs import get_joints, legs_of, set_joints, within_limits, wrap
+from stridyn.stance.mobility import Mobility, analyse
+from stridyn.stance.reference import reference_posture
+from stridyn.stance.results import ForwardResult, InverseResult, LegBranches, Solution
+from stridyn.stance.support import SupportReport, report
+
+CONTACTS = ("point",)
+#: A solution is accepted when every foot is within this of its foothold on the Pinocchio contacts [m].
+RESIDUAL_TOL = 1e-10
+#: Forward multi-start points by number of unsensed joints (more: :data:`MAX_STARTS`).
+STARTS = {0: 1, 1: 24, 2: 96, 3: 384, 4: 768}
+MAX_STARTS = 1536
+#: Inverse displacement / twin search starts per leg, by the number of joints solved for.
+LEG_STARTS = {1: 8, 2: 32, 3: 64}
+#: Two candidates are one when pose ([m] + [rad]) and wrapped joints differ by less than this.
+CLUSTER_TOL = 1e-6
+#: Two solutions are one pose when position [m] + rotation angle [rad] differ by less than this.
+DUPLICATE_TOL = 1e-7
+#: Leg joint-set agreement [rad] under which two branches are one.
+BRANCH_TOL = 1e-6
+
+
+def as_pose(pose) -> tuple[np.ndarray, np.ndarray]:
+    """``(R (3, 3), p (3,) [m])`` of a body pose given as ``pin.SE3``, a 4x4 homogeneous matrix or a
+    ``(rotation, translation)`` pair (anything with ``rotation`` / ``translation`` attributes too).
+
+    Raises:
+        InputError: bad shapes, non-finite values, or a rotation that is not orthonormal with det +1.
+    """
+    if isinstance(pose, pin.SE3) or (hasattr(pose, "rotation") and hasattr(pose, "translation")):
+        R, p = np.asarray(pose.rotation, dtype=float), np.asarray(pose.translation, dtype=float)
+    elif isinstance(pose, (tuple, list)) and len(pose) == 2:
+        R, p = pose
+    else:
+        H = as_float_array(pose, "pose", (4, 4))
+        if not np.allclose(H[3], [0, 0, 0, 1]):
+            raise InputError(f"pose: last row of a homogeneous matrix must be [0, 0, 0, 1], got {H[3].tolist()}", pose)
+        R, p = H[:3, :3], H[:3, 3]
+    R = as_float_array(R, "pose rotation", (3, 3))
+    p = as_float_array(p, "pose translation", (3,))
+    if np.abs(R @ R.T - np.eye(3)).max() > 1e-9 or np.linalg.det(R) < 0:
+        raise InputError(f"pose rotation must be orthonormal with det +1, got {R.tolist()}", R)
+    return R, p
+
+
+def _sobol(n: int, lower: np.ndarray, upper: np.ndarray, seed: int = 0) -> np.ndarray:
+    """``n`` scrambled Sobol points (n, d) in the box [lower, upper] (deterministic for a seed)."""
+    d = len(lower)
+    if d == 0:
+        return np.zeros((n, 0))
+    m = int(np.ceil(np.log2(max(n, 2))))
+    pts = scipy.stats.qmc.Sobol(d, scramble=True, seed=seed).random_base2(m)[:n]
+    return lower + pts * (upper - lower)
+
+
+def _angle_distance(a: np.ndarray, b: np.ndarray, periodic: np.ndarray) -> np.ndarray:
+    """Largest per-joint difference (..., ) of joint sets (..., n), periodic ones modulo 2 pi."""
+    d = np.asarray(a, dtype=float) - np.asarray(b, dtype=float)
+    d = np.where(periodic, np.abs(np.mod(d + np.pi, 2 * np.pi) - np.pi), np.abs(d))
+    return d.max(axis=-1, initial=0.0)
+
+
+def _cluster(keys: np.ndarray, periodic: np.ndarray, tol: float) -> list[int]:
+    """Greedy clustering: indices of one representative per group of rows of ``keys`` (n, m) closer
+    than ``tol`` (max norm, periodic columns modulo 2 pi), in row order."""
+    left = np.ones(len(keys), dtype=bool)
+    reps = []
+    while left.any():
+        i = int(np.argmax(left))
+        reps.append(i)
+        left &= _angle_distance(keys, keys[i], periodic) >= tol
+    return reps
+
+
+def _rotation_angle(Ra: np.ndarray, Rb: np.ndarray) -> np.ndarray:
+    c = (np.einsum("...ij,...ij->...", Ra, Rb) - 1.0) / 2.0
+    return np.arccos(np.clip(c, -1.0, 1.0))
+
+
+class Stance:
+    """A robot with its feet on the ground: point contacts of named foot frames on footholds.
+
+    Args:
+        source: a bundled robot name, an example-robot-data name (``"solo12"``, ``"anymal"``), a
+            :class:`~stridyn.descriptions.RobotDescription`, or a URDF/Xacro path (via :func:`stridyn.load`).
+        feet: ``{foot frame name: foothold (3,) in the ground frame [m]}``; each frame must end its own
+            leg chain (the joints between the free-flyer base and it).
+        contact: contact model; ``"point"`` (a 3-D point contact per foot, Pinocchio
+            ``PointAnchorConstraintModel``) is the only one.
+        reference: the reference posture, where the default branches are chosen and the joints off the
+            stance legs sit: ``{joint name: value}`` over the reference, or a configuration (nq,);
+            default :func:`~stridyn.stance.reference.reference_posture` (the SRDF ``standing`` state of
+            example-robot-data robots, else Pinocchio's neutral configuration).
+
+    Attributes:
+        description, model: the robot and its Pinocchio model (free-flyer root).
+        legs: the :class:`~stridyn.stance.legs.Leg` of each foot, in the order of ``feet``.
+        footholds: (k, 3) footholds in the ground frame [m].
+        contacts: the Pinocchio :class:`~stridyn.stance.contacts.Contacts`.
+        joints: every stance-leg joint name, leg by leg, base to foot.
+        reference: the reference configuration (nq,).
+
+    Raises:
+        InputError: ``feet`` empty or malformed, an unknown frame, a frame not on a leg chain (named).
+        UnreachableError: two footholds farther apart than their legs can span (both named).
+        UnknownOptionError: ``contact`` not ``"point"``.
+        DescriptionError, UnknownRobotError: as :func:`stridyn.load`, or a leg joint that is not 1-DoF.
+    """
+
+    def __init__(self, source, feet: Mapping, *, contact: str = "point", reference=None):
+        check_option(contact, "contact", CONTACTS)
+        self.contact = contact
+        if not isinstance(feet, Mapping) or not feet:
+            raise InputError(f"feet must be a non-empty mapping {{foot frame: foothold (3,) [m]}}, got {feet!r}", feet)
+        self.description = load(source)
+        self.model: pin.Model = self.description.model
+        names = list(feet)
+        self.footholds = np.array([as_float_array(feet[n], f"foothold of {n!r}", (3,)) for n in names])
+        self.legs = legs_of(self.model, names)
+        self.chains = [Chain(self.model, leg) for leg in self.legs]
+        self.contacts = Contacts(self.model, [leg.frame_id for leg in self.legs], self.footholds)
+        self.joints = tuple(n for leg in self.legs for n in leg.joints)
+        self._slices = []
+        start = 0
+        for leg in self.legs:
+            self._slices.append(slice(start, start + leg.dof))
+            start += leg.dof
+        self._periodic = np.concatenate([leg.periodic for leg in self.legs])
+        self.reference = self._reference(reference)
+        self._check_spans()
+
+    # -- set-up ----------------------------------------------------------------------------------
+    @property
+    def feet(self) -> dict:
+        """``{foot frame: foothold (3,) [m]}`` in the ground frame."""
+        return {leg.foot: self.footholds[i].copy() for i, leg in enumerate(self.legs)}
+
+    def _reference(self, reference) -> np.ndarray:
+        model = self.model
+        if reference is None:
+            return reference_posture(model)
+        if isinstance(reference, Mapping):
+            q = reference_posture(model)
+            for name, value in reference.items():
+                jid = self._joint_id(name, "reference")
+                q[model.joints[jid].idx_q] = float(as_float_array(value, f"reference value of {name!r}", ()))
+            return q
+        q = as_float_array(reference, "reference", (model.nq,)).copy()
+        q[3:7] /= np.linalg.norm(q[3:7])
+        return q
+
+    def _joint_id(self, name, what: str) -> int:
+        model = self.model
+        ok = isinstance(name, str) and model.existJointName(name) and model.getJointId(name) > 1
+        if not ok or model.joints[model.getJointId(name)].nv != 1:
+            known = [model.names[j] for j in range(2, model.njoints) if model.joints[j].nv == 1]
+            raise InputError(f"unknown joint {name!r} in {what}; 1-DoF joints of {model.name!r}: "
+                             f"{', '.join(known)}", name)
+        return model.getJointId(name)
+
+    def _check_spans(self) -> None:
+        """Two footholds farther apart than hip distance + both legs' reach cannot both be stood on."""
+        reach = [c.reach() for c in self.chains]
+        hips = [c.hip() for c in self.chains]
+        for i, j in itertools.combinations(range(len(self.legs)), 2):
+            gap = float(np.linalg.norm(self.footholds[i] - self.footholds[j]))
+            span = float(np.linalg.norm(hips[i] - hips[j])) + reach[i] + reach[j]
+            if gap > span:
+                a, b = self.legs[i].foot, self.legs[j].foot
+                raise UnreachableError(f"footholds of {a!r} and {b!r} are {gap:.4g} m apart; no pose lets both "
+                                       f"legs reach them (at most {span:.4g} m, short by {gap - span:.4g} m)",
+                                       (a, b))
+
+    def _values(self, q: np.ndarray) -> np.ndarray:
+        """Stance-leg joint values (..., n) of configurations (..., nq), in :attr:`joints` order."""
+        return np.concatenate([get_joints(q, leg) for leg in self.legs], axis=-1)
+
+    def _q(self, R: np.ndarray, p: np.ndarray, values: np.ndarray, base: np.ndarray | None = None) -> np.ndarray:
+        q = np.array(self.reference if base is None else base, dtype=float)
+        q[:3] = p
+        q[3:7] = pin.Quaternion(R).coeffs()
+        set_joints(q, [(leg, values[sl]) for leg, sl in zip(self.legs, self._slices)])
+        return q
+
+    # -- one leg ---------------------------------------------------------------------------------
+    def _leg_solve(self, l: int, values: np.ndarray, cols: list[int], targets: np.ndarray):
+        """Levenberg-Marquardt on one leg: joints ``cols`` of (m, dof) ``values`` move until the foot is on
+        the body-frame ``targets`` (m, 3) [m]. Returns ``(values, error (m,) [m])``."""
+        chain = self.chains[l]
+        cols = list(cols)
+
+        def fun(state):
+            v, t = state
+            foot, dfoot = chain.kinematics(v)
+            return (foot - t)[:, None], np.swapaxes(dfoot[:, cols], 1, 2)
+
+        def retract(state, dx):
+            v, t = state
+            v = v.copy()
+            v[:, cols] += dx
+            return v, t
+
+        (v, _), err = newton.solve(fun, retract, (values, targets), tol=1e-13, max_iter=60)
+        return v, err
+
+    def _leg_branches(self, l: int, target: np.ndarray, fixed: np.ndarray, cols: list[int]) -> np.ndarray:
+        """Every distinct joint set (m, dof) of leg ``l`` with joints ``cols`` free (others as in
+        ``fixed``) putting its foot on the body-frame ``target``: multi-start, merged, within limits."""
+        leg = self.legs[l]
+        n = LEG_STARTS.get(len(cols), 128)
+        starts = np.tile(fixed, (n + 1, 1))
+        starts[1:, cols] = _sobol(n, leg.lower[cols], leg.upper[cols], seed=l + 1)
+        v, err = self._leg_solve(l, starts, cols, np.tile(target, (n + 1, 1)))
+        ok = err < 1e-10
+        if not ok.any():
+            return np.zeros((0, leg.dof))
+        v = wrap(v[ok], leg.periodic)
+        v = v[within_limits(v, leg)]
+        if len(v) == 0:
+            return v.reshape(0, leg.dof)
+        return v[_cluster(v, leg.periodic, BRANCH_TOL)]
+
+    # -- inverse displacement ------------------------------------------------------------------------
+    def inverse_displacement(self, pose) -> InverseResult:
+        """Joint values of every stance leg that put its foot on its foothold, for a body pose.
+
+        Each leg is solved on its own (numeric, multi-start over its joint ranges, distinct solutions
+        merged). The default branch of a leg is the one closest (largest wrapped joint difference) to the
+        reference posture; a redundant leg (more joints than its contact's 3 constraints) gives only
+        the solution reached from the reference posture.
+
+        Args:
+            pose: the body frame in the ground frame: ``pin.SE3``, a 4x4 homogeneous matrix, or
+                ``(rotation (3, 3), translation (3,) [m])``.
+
+        Returns:
+            The :class:`~stridyn.stance.results.InverseResult` (every branch of every leg, the default
+            joint set, its configuration ``q`` verified on the Pinocchio contacts).
+
+        Raises:
+            InputError: a malformed pose.
+            UnreachableError: a foothold that its leg cannot reach from this pose (named, with the miss [m]).
+        """
+        R, p = as_pose(pose)
+        ref = self._values(self.reference)
+        legs, default = {}, np.empty(len(self.joints))
+        for l, leg in enumerate(self.legs):
+            target = R.T @ (self.footholds[l] - p)
+            fixed = ref[self._slices[l]]
+            redundant = leg.dof > 3
+            if redundant:
+                v, err = self._leg_solve(l, fixed[None].copy(), list(range(leg.dof)), target[None])
+                branches = wrap(v, leg.periodic)[err < 1e-10]
+            else:
+                branches = self._leg_branches(l, target, fixed, list(range(leg.dof)))
+            if len(branches) == 0:
+                miss = float(np.linalg.norm(target - self.chains[l].hip())) - self.chains[l].reach()
+                raise UnreachableError(f"leg of {leg.foot!r} cannot reach its foothold {self.footholds[l].tolist()} "
+                                       f"from this pose" + (f" (beyond its reach by {miss:.4g} m)" if miss > 0 else
+                                                            " within its joint limits"), leg.foot)
+            order = np.lexsort((np.round(branches, 9).T[::-1].tolist()
+                                + [np.round(_angle_distance(branches, fixed, leg.periodic), 9)]))
+            branches = branches[order]
+            legs[leg.foot] = LegBranches(leg.foot, leg.joints, branches, redundant)
+            default[self._slices[l]] = branches[0]
+        q = self._q(R, p, default)
+        residual = self.contacts.residual(q)
+        if residual > RESIDUAL_TOL:
+            raise SolverError(f"inverse displacement: Pinocchio contact residual {residual:.3g} m > {RESIDUAL_TOL} m",
+                              residual)
+        return InverseResult(pin.SE3(R, p), legs, dict(zip(self.joints, default.tolist())), q, residual)
+
+    # -- forward displacement ------------------------------------------------------------------------
+    def _sensing(self, sensed) -> tuple[dict, list[int]]:
+        """Validated sensed values and the indices (into :attr:`joints`) of the unsensed stance joints."""
+        if not isinstance(sensed, Mapping):
+            raise SensingError(f"sensed must be a mapping {{joint name: angle [rad]}}, got "
+                               f"{type(sensed).__name__}: {sensed!r}", sensed)
+        out = {}
+        for name, value in sensed.items():
+            self._joint_id(name, "sensed")
+            if isinstance(value, bool):
+                raise SensingError(f"sensed value of {name!r} must be a finite number [rad], got {value!r}", value)
+            try:
+                x = float(value)
+            except (TypeError, ValueError):
+                raise SensingError(f"sensed value of {name!r} must be a finite number [rad], got {value!r}",
+                                   value) from None
+            if not np.isfinite(x):
+                raise SensingError(f"sensed value of {name!r} must be a finite number [rad], got {value!r}", value)
+            out[name] = x
+        unknown = [i for i, n in enumerate(self.joints) if n not in out]
+        return out, unknown
+
+    def _unknown_v(self, unknown: list[int]) -> np.ndarray:
+        idx_v = np.concatenate([leg.idx_v for leg in self.legs])
+        return np.concatenate([np.arange(6), idx_v[unknown]]).astype(int)
+
+    def mobility(self, sensed) -> Mobility:
+        """Rank analysis of a sensing: can the sensed joints determine the pose?
+
+        Args:
+            sensed: ``{joint name: value}`` (only the names matter) or an iterable of names.
+
+        Returns:
+            The :class:`~stridyn.stance.mobility.Mobility` at three generic configurations near the
+            reference posture (deterministic).
+
+        Raises:
+            InputError: an unknown joint name.
+        """
+        names = sensed if isinstance(sensed, Mapping) else {n: 0.0 for n in sensed}
+        _, unknown = self._sensing(names)
+        unknown_v = self._unknown_v(unknown)
+        rng = np.random.default_rng(12345)
+        jacs = []
+        for _ in range(3):  # the Jacobian does not depend on the anchors: any configuration is closed
+            q = self.reference.copy()
+            values = self._values(q) + rng.uniform(-0.3, 0.3, len(self.joints))
+            set_joints(q, [(leg, values[sl]) for leg, sl in zip(self.legs, self._slices)])
+            q[3:7] = pin.Quaternion(rotation_exp(rng.uniform(-0.2, 0.2, 3))).coeffs()
+            jacs.append(self.contacts.errors_and_jacobian(q)[1])
+        return analyse(jacs, unknown_v, {self.joints[i]: int(unknown_v[6 + k]) for k, i in enumerate(unknown)})
+
+    def forward_displacement(self, sensed: Mapping, *, residual_tol: float = RESIDUAL_TOL,
+                             starts: int | None = None) -> ForwardResult:
+        """Every body pose and unsensed joint set that closes all contacts, from the sensed joints.
+
+        Args:
+            sensed: ``{joint name: value}`` ([rad]; [m] for prismatic joints). Stance-leg joints left out
+                are solved for; a sensed joint off the stance legs only sets the configuration (centre of
+                mass).
+            residual_tol: largest accepted foot-to-foothold distance [m] (default 1e-10 m). Raise it (e.g.
+                1e-3 m) for noisy redundant sensing: no pose then fits every reading exactly and the
+                least-squares poses (sum of squared foot errors, Gauss-Newton) within it are returned.
+            starts: multi-start points (default :data:`STARTS` by the number of unsensed joints).
+
+        Returns:
+            The :class:`~stridyn.stance.results.ForwardResult` (solutions ordered by position, then angles).
+
+        Raises:
+            SensingError: an under-determined sensing (the message says how many more joints to sense
+                and which would do), malformed values.
+            InputError: an unknown joint name, ``residual_tol`` not > 0, ``starts`` not an integer >= 1.
+        """
+        residual_tol = as_positive(residual_tol, "residual_tol")
+        if starts is not None and (isinstance(starts, bool) or not isinstance(starts, (int, np.integer)) or starts < 1):
+            raise InputError(f"starts must be an integer >= 1, got {starts!r}", starts)
+        sensed, unknown = self._sensing(sensed)
+        mob = self.mobility(sensed)
+        if not mob.determined:
+            raise SensingError(self._underdetermined(mob, unknown), tuple(self.joints[i] for i in unknown))
+        base = self.reference.copy()
+        for name, x in sensed.items():
+            jid = self.model.getJointId(name)
+            if self.model.joints[jid].nq == 1:
+                base[self.model.joints[jid].idx_q] = x
+            else:
+                base[self.model.joints[jid].idx_q: self.model.joints[jid].idx_q + 2] = np.cos(x), np.sin(x)
+        values0 = self._values(base)
+        lower = np.concatenate([leg.lower for leg in self.legs])[unknown]
+        upper = np.concatenate([leg.upper for leg in self.legs])[unknown]
+        n_start = starts or STARTS.get(len(unknown), MAX_STARTS)
+        U = np.vstack([values0[unknown][None], _sobol(n_start, lower, upper)]) if unknown else values0[None, []]
+        exact = residual_tol <= 1e-9
+        cands = self._multistart(values0, unknown, U, exact, residual_tol)
+        sols = self._verify(cands, base, unknown, residual_tol)
+        return ForwardResult(sols, sensed, tuple(self.joints[i] for i in unknown), len(U), mob)
+
+    def _underdetermined(self, mob: Mobility, unknown: list[int]) -> str:
+        head = (f"under-determined sensing: {mob.n_unknowns} unknowns (6 body + {len(unknown)} unsensed joints: "
+                f"{', '.join(self.joints[i] for i in unknown) or 'none'}) but the {3 * len(self.legs)} contact "
+                f"constraints fix only {mob.rank}")
+        if not mob.suggestion:
+            return (head + f"; no choice of sensed joints determines the pose with {len(self.legs)} point "
+                    "contact(s) (the body can move with every joint locked)")
+        return (head + f"; sense {mob.missing} more joint{'s' if mob.missing > 1 else ''}, e.g. "
+                f"{', '.join(mob.suggestion)} (joints that help: {', '.join(mob.helpful)})")
+
+    def _feet_body(self, values: np.ndarray) -> tuple[np.ndarray, list]:
+        """Body-frame feet (S, k, 3) [m] and per-leg derivatives for joint values (S, n)."""
+        feet, derivs = [], []
+        for chain, sl in zip(self.chains, self._slices):
+            f, d = chain.kinematics(values[:, sl])
+            feet.append(f)
+            derivs.append(d)
+        return np.stack(feet, axis=1), derivs
+
+    def _multistart(self, values0: np.ndarray, unknown: list[int], U: np.ndarray, exact: bool,
+                    residual_tol: float) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
+        """Levenberg-Marquardt from every start; the distinct converged ``(R, p, values)``."""
+        k = len(self.legs)
+        nu = len(unknown)
+        where = []   # per unknown: (leg index, column inside the leg)
+        for i in unknown:
+            l = next(l for l, sl in enumerate(self._slices) if sl.start <= i < sl.stop)
+            where.append((l, i - self._slices[l].start))
+        values = np.tile(values0, (len(U), 1))
+        values[:, unknown] = U
+        body, _ = self._feet_body(values)
+        R, p = rigid_fit(body, np.broadcast_to(self.footholds, body.shape))
+        F = self.footholds
+
+        def fun(state):
+            u, R, p = state
+            v = np.tile(values0, (len(u), 1))
+            v[:, unknown] = u
+            body, derivs = self._feet_body(v)
+            w = np.einsum("sij,skj->ski", R, body)                          # R b_k (S, k, 3)
+            e = w + p[:, None] - F
+            J = np.zeros((len(u), k, 3, 6 + nu))
+            J[:, :, :, :3] = np.eye(3)
+            J[:, :, 0, 4], J[:, :, 0, 5] = w[..., 2], -w[..., 1]            # -[w]x: d(w)/d(omega)
+            J[:, :, 1, 3], J[:, :, 1, 5] = -w[..., 2], w[..., 0]
+            J[:, :, 2, 3], J[:, :, 2, 4] = w[..., 1], -w[..., 0]
+            for c, (l, j) in enumerate(where):
+                J[:, l, :, 6 + c] = np.einsum("sij,sj->si", R, derivs[l][:, j])
+            return e, J.reshape(len(u), 3 * k, 6 + nu)
+
+        def retract(state, dx):
+            u, R, p = state
+            return u + dx[:, 6:], rotation_exp(dx[:, 3:6]) @ R, p + dx[:, :3]
+
+        (u, R, p), err = newton.solve(fun, retract, (U, R, p), tol=1e-13 if exact else 0.0, max_iter=80, stall=exact)
+        ok = err <= (1e-9 if exact else residual_tol)
+        if not ok.any():
+            return []
+        u, R, p = u[ok], R[ok], p[ok]
+        periodic = self._periodic[unknown]
+        u = wrap(u, periodic)
+        keys = np.concatenate([p, R.reshape(-1, 9), u], axis=1)
+        reps = _cluster(keys, np.concatenate([np.zeros(12, dtype=bool), periodic]),
+                        CLUSTER_TOL if exact else 1e-4)
+        out = []
+        for r in reps:
+            v = values0.copy()
+            v[unknown] = u[r]
+            out.append((R[r], p[r], v))
+        return out
+
+    def _verify(self, cands, base: np.ndarray, unknown: list[int], residual_tol: float) -> list[Solution]:
+        """Polish on the Pinocchio contacts, add joint-space twins, merge by pose, evaluate each pose."""
+        unknown_v = self._unknown_v(unknown)
+        found = []   # (R, p, values, residual)
+        for R, p, v in cands:
+            q, res = self.contacts.solve(self._q(R, p, v, base), unknown_v)
+            if res > residual_tol:
+                continue
+            quat = q[3:7] / np.linalg.norm(q[3:7])
+            q[3:7] = quat
+            vals = self._values(q)
+            vals[unknown] = wrap(vals[unknown], self._periodic[unknown])
+            if not all(within_limits(vals[sl], leg) for leg, sl in zip(self.legs, self._slices)):
+                continue
+            found.append((pin.Quaternion(quat[3], *quat[:3]).toRotationMatrix(), q[:3].copy(), vals, res))
+        groups: list[list] = []
+        for f in found:
+            for g in groups:
+                d = np.linalg.norm(f[1] - g[0][1]) + _rotation_angle(f[0], g[0][0])
+                if d < max(DUPLICATE_TOL, 10 * residual_tol):
+                    g.append(f)
+                    break
+            else:
+                groups.append([f])
+        ref = self._values(self.reference)
+        sols = []
+        for g in groups:
+            R, p, _, res = g[0]
+            sets = [f[2] for f in g] + self._twins(R, p, g[0][2], unknown)
+            distinct = [sets[i] for i in _cluster(np.array(sets), self._periodic, BRANCH_TOL)]
+            dist = [float(_angle_distance(s, ref, self._periodic)) for s in distinct]
+            order = sorted(range(len(distinct)), key=lambda i: (round(dist[i], 9), tuple(np.round(distinct[i], 9))))
+            best = distinct[order[0]]
+            q = self._q(R, p, best, base)
+            e, J = self.contacts.errors_and_jacobian(q)
+            residual = float(np.linalg.norm(e.reshape(-1, 3), axis=1).max())
+            smin = float(np.linalg.svd(J[:, unknown_v], compute_uv=False).min())
+            support = self.support(q)
+            twins = tuple({self.joints[i]: float(distinct[j][i]) for i in unknown} for j in order[1:])
+            sols.append(Solution(pin.SE3(R, p), dict(zip(self.joints, best.tolist())), q, residual, smin, support,
+                                 twins))
+        sols.sort(key=lambda s: tuple(np.round(s.pose.translation, 9)) + tuple(np.round(s.q[7:], 9)))
+        return sols
+
+    def _twins(self, R: np.ndarray, p: np.ndarray, values: np.ndarray, unknown: list[int]) -> list[np.ndarray]:
+        """Other joint sets with the same pose: legs with two or more unsensed joints re-solved from a
+        grid of starts; the combinations over those legs."""
+        per_leg = []
+        for l, sl in enumerate(self._slices):
+            cols = [i - sl.start for i in unknown if sl.start <= i < sl.stop]
+            if len(cols) < 2:
+                continue
+            target = R.T @ (self.footholds[l] - p)
+            alts = self._leg_branches(l, target, values[sl], cols)
+            if len(alts) > 1:
+                per_leg.append((sl, alts))
+        if not per_leg:
+            return []
+        out = []
+        for combo in itertools.product(*[alts for _, alts in per_leg]):
+            v = values.copy()
+            for (sl, _), a in zip(per_leg, combo):
+                v[sl] = a
+            out.append(v)
+        return out
+
+    # -- evaluation --------------------------------------------------------------------------------------
+    def support(self, q) -> SupportReport:
+        """Static stability of configuration ``q`` (nq,) on the footholds: centre of mass (Pinocchio
+        ``centerOfMass``) projected along gravity (-Z) on the support polygon, with its margin [m]."""
+        q = as_float_array(q, "q", (self.model.nq,))
+        return report(self.contacts.center_of_mass(q), self.footholds)
+
+    def residual(self, q) -> float:
+        """Largest foot-to-foothold distance [m] at configuration ``q`` (Pinocchio contacts)."""
+        return self.contacts.residual(as_float_array(q, "q", (self.model.nq,)))
+
+    def configuration(self, pose, angles: Mapping) -> np.ndarray:
+        """Configuration (nq,) from a body pose and ``{joint: value}`` (others from the reference posture).
+
+        Raises:
+            InputError: malformed pose, unknown joint.
+        """
+        R, p = as_pose(pose)
+        q = self._q(R, p, self._values(self.reference))
+        for name, value in angles.items():
+            jid = self._joint_id(name, "angles")
+            j = self.model.joints[jid]
+            x = float(as_float_array(value, f"angle of {name!r}", ()))
+            if j.nq == 2:
+                q[j.idx_q], q[j.idx_q + 1] = np.cos(x), np.sin(x)
+            else:
+                q[j.idx_q] = x
+        return q
+
+    def __repr__(self) -> str:
+        return (f"Stance({self.description.name!r}, feet={ {k: v.tolist() for k, v in self.feet.items()} }, "
+                f"contact={self.contact!r})")
