@@ -6,4 +6,4 @@ CRBA / RNEA / ABA per call, for context. ``scaling``: time against batch size fo
 """
 
 #: Suite modules in run order.
-NAMES = ("engine", "wright", "strider", "scaling")
+NAMES = ("engine", "wright", "strider", "scaling", "stance")

@@ -1,0 +1,229 @@
+"""Stance: forward displacement of any legged robot, timed against STriDER's numeric method, with recall.
+
+solo12 with its four feet down and two random broken encoders per stance (random configuration near
+the SRDF standing posture, random body pose, footholds where it puts the feet, so the true pose is
+known). The default multi-start is timed; the same stances are solved again with a 10x denser
+multi-start, and recall is the share of the dense run's distinct poses the default run also found.
+For scale, STriDER's 2-2-2 is solved on the same STriDER stances by the general solver (through the
+URDF) and by ``stridyn.strider.forward_displacement(method="numeric")``.
+"""
+
+from __future__ import annotations
+
+import functools
+
+import numpy as np
+
+from stridyn.bench.harness import Case, Ratio, Target, Unavailable, Verdict, require_api
+from stridyn.bench.suite import Suite, Table
+
+SOLO_FEET = ("FL_FOOT", "FR_FOOT", "HL_FOOT", "HR_FOOT")
+#: Stances (full run, quick run).
+STANCES = (200, 12)
+STRIDER_STANCES = (60, 5)
+DENSE = 10          # the recall reference: DENSE x the default number of starts
+RECALL_TARGET = 0.99
+SAME_POSE_TOL = 1e-6  # [m] + [rad]
+
+
+def _stance_api():
+    return require_api("stridyn", "Stance")[0]
+
+
+@functools.lru_cache(maxsize=1)
+def _solo_stances(n: int, seed: int = 15):
+    """``n`` solo12 stances: (Stance, true q, sensed readings, broken joints)."""
+    Stance = _stance_api()
+    from stridyn import load
+    from stridyn.stance.sampling import random_stance
+
+    robot = load("solo12")
+    rng = np.random.default_rng(seed)
+    out = []
+    for _ in range(n):
+        q, feet = random_stance(robot, SOLO_FEET, rng)
+        stance = Stance(robot, feet)
+        broken = tuple(rng.choice(stance.joints, 2, replace=False))
+        sensed = {j: float(q[robot.model.joints[robot.model.getJointId(j)].idx_q]) for j in stance.joints
+                  if j not in broken}
+        out.append((stance, q, sensed, broken))
+    return out
+
+
+def _pose_vec(sol) -> np.ndarray:
+    return np.concatenate([np.asarray(sol.pose.translation), np.asarray(sol.pose.rotation).ravel()])
+
+
+def _true_vec(q) -> np.ndarray:
+    import pinocchio as pin
+
+    return np.concatenate([q[:3], pin.Quaternion(q[3:7]).toRotationMatrix().ravel()])
+
+
+def _close(a, b) -> bool:
+    return float(np.abs(a - b).max()) < SAME_POSE_TOL
+
+
+def _solo_setup(dense: bool):
+    def setup():
+        from stridyn.stance.stance import MAX_STARTS, STARTS
+
+        stances = _solo_stances(max(STANCES))
+        starts = DENSE * STARTS.get(2, MAX_STARTS) if dense else None
+        stance, _, sensed, _ = stances[-1]
+        stance.forward_displacement(sensed, starts=starts)   # untimed warm-up
+        return {"i": 0, "n": max(STANCES), "stances": stances, "found": {},
+                "f": lambda s, sensed: s.forward_displacement(sensed, starts=starts)}
+    return setup
+
+
+def _run(state):
+    i = state["i"]
+    state["i"] = (i + 1) % state["n"]
+    stance, _, sensed, _ = state["stances"][i]
+    state["found"][i] = state["f"](stance, sensed)
+
+
+def _collect(state) -> dict:
+    found = {i: [_pose_vec(s) for s in r.solutions] for i, r in state["found"].items()}
+    truth = sum(any(_close(v, _true_vec(state["stances"][i][1])) for v in found[i]) for i in found)
+    closed = all(s.residual <= 1e-10 for r in state["found"].values() for s in r.solutions)
+    return {"stances": len(found), "true_pose_found": int(truth), "all_closed": bool(closed),
+            "solutions": [len(found[i]) for i in sorted(found)], "_found": found}
+
+
+def recall(default: dict, dense: dict) -> dict:
+    """Share of the dense run's distinct poses that the default run found, over the stances both solved.
+
+    Args:
+        default, dense: ``_found`` maps (stance index -> solution pose vectors).
+
+    Returns:
+        ``{"stances", "dense", "found", "recall"}``.
+    """
+    common = sorted(set(default) & set(dense))
+    total = hits = 0
+    for i in common:
+        total += len(dense[i])
+        hits += sum(any(_close(w, v) for v in default[i]) for w in dense[i])
+    return {"stances": len(common), "dense": total, "found": hits, "recall": hits / total if total else float("nan")}
+
+
+# --- STriDER 2-2-2: the general solver against STriDER's own numeric method ----------------------
+
+UNSENSED_222 = ((1, 2), (2, 3), (3, 4))
+
+
+@functools.lru_cache(maxsize=1)
+def _strider_stances(n: int, seed: int = 16):
+    Stance = _stance_api()
+    Strider, sensed_from_angles = require_api("stridyn.strider", "Strider", "sensed_from_angles")
+    from stridyn.strider.sampling import random_stance
+
+    robot = Strider()
+    rng = np.random.default_rng(seed)
+    out = []
+    for _ in range(n):
+        pose, feet, angles = random_stance(robot, rng)
+        sensed = sensed_from_angles(angles, UNSENSED_222)
+        stance = Stance(robot.description, {f"leg{i}_foot": feet[i - 1] for i in (1, 2, 3)})
+        out.append((robot, stance, feet, sensed, {f"leg{l}_J{j}": v for (l, j), v in sensed.items()}))
+    return out
+
+
+def _strider_setup(general: bool):
+    def setup():
+        (forward_displacement,) = require_api("stridyn.strider", "forward_displacement")
+        stances = _strider_stances(max(STRIDER_STANCES))
+        if general:
+            f = lambda st: st[1].forward_displacement(st[4])                         # noqa: E731
+        else:
+            f = lambda st: forward_displacement(st[0], st[3], st[2], method="numeric")  # noqa: E731
+        f(stances[-1])
+        return {"i": 0, "n": max(STRIDER_STANCES), "stances": stances, "f": f, "count": {}}
+    return setup
+
+
+def _strider_run(state):
+    i = state["i"]
+    state["i"] = (i + 1) % state["n"]
+    state["count"][i] = len(state["f"](state["stances"][i]).solutions)
+
+
+def _strider_collect(state) -> dict:
+    return {"stances": len(state["count"]), "solutions": [state["count"][i] for i in sorted(state["count"])]}
+
+
+def cases() -> list[Case]:
+    """solo12 2 broken (default and dense multi-start); STriDER 2-2-2 general vs STriDER numeric."""
+    full, quick = STANCES
+    sfull, squick = STRIDER_STANCES
+    return [
+        Case("stance.solo12.broken2", "Stance.forward_displacement, solo12 4 feet, 2 random broken encoders, one stance",
+             _solo_setup(False), _run, unit="stance", params={"robot": "solo12", "broken": 2},
+             calls_per_sample=1, repeats=full, repeats_quick=quick, collect=_collect),
+        Case("stance.solo12.broken2.dense", f"the same with {DENSE}x the starts (recall reference)",
+             _solo_setup(True), _run, unit="stance", params={"robot": "solo12", "broken": 2, "dense": DENSE},
+             calls_per_sample=1, repeats=full, repeats_quick=quick, collect=_collect),
+        Case("stance.strider.2-2-2.general", "Stance.forward_displacement on STriDER's URDF, 2-2-2, one stance",
+             _strider_setup(True), _strider_run, unit="stance", params={"robot": "strider", "case": "2-2-2"},
+             calls_per_sample=1, repeats=sfull, repeats_quick=squick, collect=_strider_collect),
+        Case("stance.strider.2-2-2.strider_numeric", "strider.forward_displacement(method='numeric'), 2-2-2, one stance",
+             _strider_setup(False), _strider_run, unit="stance", params={"robot": "strider", "case": "2-2-2"},
+             calls_per_sample=1, repeats=sfull, repeats_quick=squick, collect=_strider_collect),
+    ]
+
+
+def ratios() -> list[Ratio]:
+    """The general solver against STriDER's numeric method, on STriDER and on solo12."""
+    base = "stance.strider.2-2-2.strider_numeric"
+    return [Ratio("stance.strider.general_vs_strider_numeric", "stance.strider.2-2-2.general", base,
+                  "STriDER 2-2-2: general stance solver vs STriDER's numeric method, per stance"),
+            Ratio("stance.solo12_vs_strider_numeric", "stance.solo12.broken2", base,
+                  "solo12 2 broken (general solver) vs STriDER 2-2-2 numeric, per stance"),
+            Ratio("stance.solo12.default_vs_dense", "stance.solo12.broken2", "stance.solo12.broken2.dense",
+                  "solo12 2 broken: default vs 10x denser multi-start, per stance")]
+
+
+def _judge(results) -> Verdict:
+    a, d = results["stance.solo12.broken2"], results["stance.solo12.broken2.dense"]
+    rc = recall(a.extra["_found"], d.extra["_found"])
+    truth = a.extra["true_pose_found"] == a.extra["stances"]
+    ok = truth and a.extra["all_closed"] and rc["recall"] >= RECALL_TARGET and rc["stances"] >= 200
+    return Verdict("met" if ok else "not met",
+                   f"true pose found in {a.extra['true_pose_found']}/{a.extra['stances']} stances, recall "
+                   f"{rc['recall']:.4f} vs {DENSE}x denser starts over {rc['stances']} stances "
+                   f"({rc['dense']} distinct poses; need >= {RECALL_TARGET} over >= 200), "
+                   f"{a.per_unit.median * 1e3:.3g} ms median per stance")
+
+
+def targets() -> list[Target]:
+    """Issue 15: solo12, 4 feet, 2 broken: the true pose found, recall >= 0.99 over >= 200 stances."""
+    return [Target("stance.solo12.broken2", "solo12 4 feet 2 broken: true pose always found, recall >= 0.99 vs a "
+                   f"{DENSE}x denser multistart over >= 200 stances",
+                   ("stance.solo12.broken2", "stance.solo12.broken2.dense"), _judge)]
+
+
+def tables(results) -> list[Table]:
+    """Time per stance [ms], solutions, truth found, recall."""
+    rows = []
+    for name in ("stance.solo12.broken2", "stance.solo12.broken2.dense", "stance.strider.2-2-2.general",
+                 "stance.strider.2-2-2.strider_numeric"):
+        r = results.get(name)
+        if r is None or not r.ok:
+            continue
+        truth = (f"{r.extra['true_pose_found']}/{r.extra['stances']}" if "true_pose_found" in r.extra else "n/a")
+        rows.append((name, r.extra["stances"], r.per_unit.median * 1e3, float(np.mean(r.extra["solutions"])), truth))
+    a, d = results.get("stance.solo12.broken2"), results.get("stance.solo12.broken2.dense")
+    note = ""
+    if a and d and a.ok and d.ok:
+        rc = recall(a.extra["_found"], d.extra["_found"])
+        note = f"solo12 recall vs {DENSE}x denser multistart: {rc['recall']:.4f} over {rc['stances']} stances"
+    if not rows:
+        return []
+    return [Table("Stance forward displacement: time per stance [ms] and solutions",
+                  ("case", "stances", "ms", "sols/stance", "truth found"), tuple(rows), note)]
+
+
+SUITE = Suite("stance", "any legged robot on point feet: forward displacement vs STriDER numeric, recall", cases,
+              ratios, targets, tables)

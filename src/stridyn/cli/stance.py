@@ -1,0 +1,169 @@
+"""``stridyn stance SOURCE --foot FRAME=X,Y,Z ... (--sensed JOINT=RAD ... | --pose x,y,z,roll,pitch,yaw
+[--broken JOINT ...])``.
+
+Prints every body pose (and unsensed joint set) of a robot standing on point feet, from the joints
+whose encoders work. With ``--sensed`` the readings are given; with ``--pose`` they are made up: the
+inverse displacement at that pose gives every stance joint (default branch) and the ``--broken``
+joints are dropped, so the printed solutions must contain the given pose. ``--html`` writes a meshcat
+page with every solution side by side.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from stridyn.errors import InputError
+
+
+def register(sub) -> None:
+    p = sub.add_parser("stance", help="body pose of a legged robot from the joint encoders that work",
+                       description="Forward displacement of any legged robot with point feet on the ground: every "
+                                   "body pose and unsensed joint set closing all contacts, with singularity and "
+                                   "static stability (centre of mass over the support polygon).")
+    p.add_argument("source", metavar="SOURCE",
+                   help="robot: bundled name (strider), example-robot-data name (solo12, anymal, ...) or a "
+                        "URDF/Xacro path")
+    p.add_argument("--foot", action="append", required=True, metavar="FRAME[=X,Y,Z]",
+                   help="a stance foot frame and its foothold in the ground frame [m]; repeat per foot. With "
+                        "--pose the coordinates may be left out: the foot is then put where the reference "
+                        "posture at that pose places it (no default: at least one --foot is required)")
+    p.add_argument("--sensed", action="append", default=[], metavar="JOINT=RAD",
+                   help="a working encoder's reading [rad]; repeat per joint (default: none)")
+    p.add_argument("--pose", metavar="x,y,z,roll,pitch,yaw",
+                   help="make the readings up from this body pose ([m], [rad], roll-pitch-yaw about fixed "
+                        "x, y, z) by inverse displacement (default: not used, give --sensed)")
+    p.add_argument("--broken", action="append", default=[], metavar="JOINT",
+                   help="with --pose: a joint whose encoder is broken (dropped from the readings); repeat "
+                        "(default: none)")
+    p.add_argument("--residual-tol", type=float, default=1e-10, metavar="M",
+                   help="largest accepted foot-to-foothold distance [m] (default 1e-10; raise it, e.g. 1e-3, "
+                        "for noisy redundant readings to get the least-squares pose)")
+    p.add_argument("--starts", type=int, default=None, metavar="N",
+                   help="multi-start points (default: by the number of unsensed joints, 24 for one, 96 for "
+                        "two, 384 for three, 768 for four, 1536 beyond)")
+    p.add_argument("--html", metavar="FILE", help="also write a meshcat page of every solution side by side "
+                                                  "(default: none)")
+    p.set_defaults(func=run)
+
+
+def _floats(text: str, n: int, what: str) -> np.ndarray:
+    try:
+        vals = [float(x) for x in text.split(",")]
+    except ValueError:
+        vals = []
+    if len(vals) != n or not np.all(np.isfinite(vals)):
+        raise InputError(f"{what} must be {n} comma-separated finite numbers, got {text!r}", text)
+    return np.array(vals)
+
+
+def parse_feet(items: list[str], need_coordinates: bool) -> dict:
+    """``["FL_FOOT=0.2,0.1,0", "FR_FOOT"]`` -> ``{frame: foothold (3,) or None}``.
+
+    Raises:
+        InputError: malformed coordinates, a repeated frame, or a bare frame without ``--pose``.
+    """
+    out: dict = {}
+    for item in items:
+        name, sep, coords = item.partition("=")
+        if not name:
+            raise InputError(f"--foot expects FRAME=X,Y,Z, got {item!r}", item)
+        if name in out:
+            raise InputError(f"--foot {name!r} given twice", name)
+        if not sep and need_coordinates:
+            raise InputError(f"--foot {item!r} has no foothold: give FRAME=X,Y,Z (bare frames only with --pose)", item)
+        out[name] = _floats(coords, 3, f"--foot {name} foothold") if sep else None
+    return out
+
+
+def parse_sensed(items: list[str]) -> dict:
+    """``["FL_KFE=-1.6", ...]`` -> ``{joint: angle [rad]}``.
+
+    Raises:
+        InputError: an item not of the form JOINT=RAD or a repeated joint.
+    """
+    out = {}
+    for item in items:
+        name, sep, value = item.partition("=")
+        if not sep or not name:
+            raise InputError(f"--sensed expects JOINT=RAD, got {item!r}", item)
+        if name in out:
+            raise InputError(f"--sensed {name!r} given twice", name)
+        out[name] = float(_floats(value, 1, f"--sensed {name}")[0])
+    return out
+
+
+def _rpy_pose(text: str):
+    import pinocchio as pin
+
+    v = _floats(text, 6, "--pose")
+    return pin.SE3(pin.rpy.rpyToMatrix(*v[3:]), v[:3])
+
+
+def _readings(args):
+    """The stance, the readings and (with --pose) the true pose."""
+    import pinocchio as pin
+
+    from stridyn import Stance, load
+
+    if args.pose is None and args.broken:
+        raise InputError(f"--broken {args.broken[0]!r} needs --pose (with --sensed, leave the joint out)", args.broken)
+    if args.pose is not None and args.sensed:
+        raise InputError(f"give --sensed or --pose, not both (got --sensed {args.sensed[0]!r})", args.sensed)
+    feet = parse_feet(args.foot, args.pose is None)
+    if args.pose is None:
+        stance = Stance(args.source, feet)
+        return stance, parse_sensed(args.sensed), None
+    pose = _rpy_pose(args.pose)
+    robot = load(args.source)
+    if any(v is None for v in feet.values()):
+        probe = Stance(robot, {f: np.zeros(3) if v is None else v for f, v in feet.items()})
+        model, data = probe.model, probe.model.createData()
+        q = probe.configuration(pose, {})
+        pin.framesForwardKinematics(model, data, q)
+        feet = {f: data.oMf[model.getFrameId(f)].translation.copy() if v is None else v for f, v in feet.items()}
+    stance = Stance(robot, feet)
+    inv = stance.inverse_displacement(pose)
+    for name in args.broken:
+        if name not in inv.angles:
+            raise InputError(f"--broken {name!r} is not a joint of the stance legs; they are: "
+                             f"{', '.join(stance.joints)}", name)
+    return stance, {n: v for n, v in inv.angles.items() if n not in args.broken}, pose
+
+
+def format_solution(k: int, stance, sol, unsensed) -> str:
+    """One solution as text: position [m], roll-pitch-yaw [rad], the solved joints, checks."""
+    import pinocchio as pin
+
+    rpy = pin.rpy.matrixToRpy(sol.pose.rotation)
+    joints = ", ".join(f"{n}={sol.angles[n]:+.6f}" for n in unsensed) or "none"
+    lines = [f"  {k}. position [m] {np.array2string(sol.pose.translation, precision=6, sign='+')}"
+             f"  rpy [rad] {np.array2string(rpy, precision=6, sign='+')}",
+             f"     unsensed [rad]: {joints}",
+             f"     residual {sol.residual:.2g} m, min singular value {sol.min_singular_value:.4g}"
+             f"{' (near singular)' if sol.near_singular else ''}, "
+             f"{'stable' if sol.stable else 'unstable'} (CoM margin {sol.margin:+.4g} m)"]
+    for tw in sol.twins:
+        lines.append("     twin (same pose): " + ", ".join(f"{n}={v:+.6f}" for n, v in tw.items()))
+    return "\n".join(lines)
+
+
+def run(args) -> int:
+    stance, sensed, pose = _readings(args)
+    res = stance.forward_displacement(sensed, residual_tol=args.residual_tol, starts=args.starts)
+    print(f"{stance.description.name}: {len(stance.legs)} feet down ({', '.join(l.foot for l in stance.legs)}), "
+          f"{len(res.sensed)} joints sensed, unsensed: {', '.join(res.unsensed) or 'none'}")
+    print(f"{len(res.solutions)} solution{'s' if len(res.solutions) != 1 else ''} ({res.starts} starts):")
+    for k, sol in enumerate(res.solutions, start=1):
+        mark = ""
+        if pose is not None and np.linalg.norm(sol.pose.translation - pose.translation) < 1e-8 \
+                and np.abs(sol.pose.rotation - pose.rotation).max() < 1e-8:
+            mark = "  <- the given pose"
+        print(format_solution(k, stance, sol, res.unsensed) + mark)
+    if args.html and res.solutions:
+        from stridyn.viz.meshcat_viewer import Scene
+        from stridyn.viz.stance_view import show_stance_solutions
+
+        scene = Scene()
+        show_stance_solutions(scene, stance, res)
+        print(f"wrote {scene.save_html(args.html)}")
+    return 0
