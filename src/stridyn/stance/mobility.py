@@ -14,7 +14,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.linalg
 
 #: Relative singular-value threshold of the rank decision.
 RANK_TOL = 1e-8
@@ -57,6 +56,8 @@ def analyse(jacobians: list[np.ndarray], unknown_v: np.ndarray, joint_cols: dict
     Returns:
         The :class:`Mobility`.
     """
+    import scipy.linalg
+
     unknown_v = np.asarray(unknown_v, dtype=int)
     n = len(unknown_v)
     best = None

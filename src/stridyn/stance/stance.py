@@ -25,7 +25,6 @@ from collections.abc import Mapping
 
 import numpy as np
 import pinocchio as pin
-import scipy.stats.qmc
 
 from stridyn._validation import as_float_array, as_positive, check_option
 from stridyn.descriptions import load
@@ -80,6 +79,8 @@ def as_pose(pose) -> tuple[np.ndarray, np.ndarray]:
 
 def _sobol(n: int, lower: np.ndarray, upper: np.ndarray, seed: int = 0) -> np.ndarray:
     """``n`` scrambled Sobol points (n, d) in the box [lower, upper] (deterministic for a seed)."""
+    import scipy.stats.qmc  # a heavy import: only when a solver runs
+
     d = len(lower)
     if d == 0:
         return np.zeros((n, 0))
