@@ -13,7 +13,7 @@ from stridyn.stance.legs import leg_of
 from stridyn.stance.reference import reference_posture
 from stridyn.stance.sampling import random_stance
 from stridyn.stance.support import convex_hull, margin, report
-from conftest import FEET, description
+from stance_robots import FEET, description
 
 
 @pytest.fixture(scope="module")

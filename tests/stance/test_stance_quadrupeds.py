@@ -8,7 +8,7 @@ import pytest
 
 import stridyn
 from stridyn.stance.sampling import random_stance
-from conftest import FEET, description
+from stance_robots import FEET, description
 
 STANCES = 2   # per robot and broken count in CI; the bench runs hundreds
 

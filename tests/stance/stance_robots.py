@@ -1,8 +1,6 @@
-"""Shared fixtures of the stance tests: the robots (loaded once per session) and their foot frames."""
+"""Shared helpers of the stance tests: the robots (loaded once per session) and their foot frames."""
 
 import functools
-
-import pytest
 
 import stridyn
 
@@ -13,9 +11,5 @@ FEET = {"solo12": ("FL_FOOT", "FR_FOOT", "HL_FOOT", "HR_FOOT"),
 
 @functools.lru_cache(maxsize=None)
 def description(name: str):
+    """The loaded robot ``name`` (one load per test session)."""
     return stridyn.load(name)
-
-
-@pytest.fixture(scope="session")
-def robots():
-    return description
