@@ -80,5 +80,5 @@ def show_stance_solutions(scene: Scene, stance, result, *, spacing: float | None
         paths.append(path)
     span = float(np.ptp(offsets[:, 0])) + spacing
     look = np.array([0.0, 0.0, ground + 0.5 * height])
-    scene.set_camera(look + [0.35 * span, -0.9 * span, 0.6 * span], target=look)
+    scene.set_camera(look + [0.25 * span, -0.65 * span, 0.45 * span], target=look)
     return paths
