@@ -12,7 +12,7 @@ import pinocchio as pin
 
 from stridyn.descriptions import load
 from stridyn.stance.chains import rotation_exp
-from stridyn.stance.legs import legs_of
+from stridyn.stance.legs import get_joints, legs_of, set_joints
 from stridyn.stance.reference import reference_posture
 
 
@@ -35,8 +35,8 @@ def random_stance(source, feet, rng: np.random.Generator, *, joint_spread: float
     model = load(source).model
     legs = legs_of(model, list(feet))
     q = np.array(reference_posture(model) if reference is None else reference, dtype=float)
-    for leg in legs:
-        q[leg.idx_q] += rng.uniform(-joint_spread, joint_spread, leg.dof)
+    for leg in legs:   # (a continuous joint's q is (cos, sin): go through the joint values)
+        set_joints(q, [(leg, get_joints(q, leg) + rng.uniform(-joint_spread, joint_spread, leg.dof))])
     w = rng.uniform(-tilt, tilt, 3)
     R = rotation_exp(np.array([0.0, 0.0, rng.uniform(-np.pi, np.pi)])) @ rotation_exp(w)
     q[:3] += rng.uniform(-shift, shift, 3)

@@ -179,7 +179,7 @@ class Stance:
             q = reference_posture(model)
             for name, value in reference.items():
                 jid = self._joint_id(name, "reference")
-                q[model.joints[jid].idx_q] = float(as_float_array(value, f"reference value of {name!r}", ()))
+                self._set_joint(q, jid, float(as_float_array(value, f"reference value of {name!r}", ())))
             return q
         q = as_float_array(reference, "reference", (model.nq,)).copy()
         q[3:7] /= np.linalg.norm(q[3:7])
@@ -193,6 +193,14 @@ class Stance:
             raise InputError(f"unknown joint {name!r} in {what}; 1-DoF joints of {model.name!r}: "
                              f"{', '.join(known)}", name)
         return model.getJointId(name)
+
+    def _set_joint(self, q: np.ndarray, jid: int, value: float) -> None:
+        """Write 1-DoF joint ``jid``'s value ([rad] or [m]) into ``q``; a continuous joint gets (cos, sin)."""
+        j = self.model.joints[jid]
+        if j.nq == 2:
+            q[j.idx_q], q[j.idx_q + 1] = np.cos(value), np.sin(value)
+        else:
+            q[j.idx_q] = value
 
     def _check_spans(self) -> None:
         """Two footholds farther apart than hip distance + both legs' reach cannot both be stood on."""
@@ -389,10 +397,7 @@ class Stance:
         base = self.reference.copy()
         for name, x in sensed.items():
             jid = self.model.getJointId(name)
-            if self.model.joints[jid].nq == 1:
-                base[self.model.joints[jid].idx_q] = x
-            else:
-                base[self.model.joints[jid].idx_q: self.model.joints[jid].idx_q + 2] = np.cos(x), np.sin(x)
+            self._set_joint(base, jid, x)
         values0 = self._values(base)
         lower = np.concatenate([leg.lower for leg in self.legs])[unknown]
         upper = np.concatenate([leg.upper for leg in self.legs])[unknown]
@@ -561,12 +566,7 @@ class Stance:
         q = self._q(R, p, self._values(self.reference))
         for name, value in angles.items():
             jid = self._joint_id(name, "angles")
-            j = self.model.joints[jid]
-            x = float(as_float_array(value, f"angle of {name!r}", ()))
-            if j.nq == 2:
-                q[j.idx_q], q[j.idx_q + 1] = np.cos(x), np.sin(x)
-            else:
-                q[j.idx_q] = x
+            self._set_joint(q, jid, float(as_float_array(value, f"angle of {name!r}", ())))
         return q
 
     def __repr__(self) -> str:

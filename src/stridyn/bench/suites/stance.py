@@ -14,7 +14,7 @@ import functools
 
 import numpy as np
 
-from stridyn.bench.harness import Case, Ratio, Target, Unavailable, Verdict, require_api
+from stridyn.bench.harness import Case, Ratio, Target, Verdict, require_api
 from stridyn.bench.suite import Suite, Table
 
 SOLO_FEET = ("FL_FOOT", "FR_FOOT", "HL_FOOT", "HR_FOOT")
