@@ -130,7 +130,7 @@ def _readings(args):
     return stance, {n: v for n, v in inv.angles.items() if n not in args.broken}, pose
 
 
-def format_solution(k: int, stance, sol, unsensed) -> str:
+def format_solution(k: int, stance, sol, unsensed, mark: str = "") -> str:
     """One solution as text: position [m], roll-pitch-yaw [rad], the solved joints, checks."""
     import pinocchio as pin
 
@@ -142,6 +142,7 @@ def format_solution(k: int, stance, sol, unsensed) -> str:
              f"     residual {sol.residual:.2g} m, min singular value {sol.min_singular_value:.4g}"
              f"{' (near singular)' if sol.near_singular else ''}, "
              f"{'stable' if sol.stable else 'unstable'} (CoM margin {sol.margin:+.4g} m)"]
+    lines[0] += mark
     for tw in sol.twins:
         lines.append("     twin (same pose): " + ", ".join(f"{n}={v:+.6f}" for n, v in tw.items()))
     return "\n".join(lines)
@@ -158,7 +159,7 @@ def run(args) -> int:
         if pose is not None and np.linalg.norm(sol.pose.translation - pose.translation) < 1e-8 \
                 and np.abs(sol.pose.rotation - pose.rotation).max() < 1e-8:
             mark = "  <- the given pose"
-        print(format_solution(k, stance, sol, res.unsensed) + mark)
+        print(format_solution(k, stance, sol, res.unsensed, mark))
     if args.html and res.solutions:
         from stridyn.viz.meshcat_viewer import Scene
         from stridyn.viz.stance_view import show_stance_solutions

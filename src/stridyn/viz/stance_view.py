@@ -1,7 +1,7 @@
 """Every forward displacement solution of a stance side by side in one meshcat scene, for any robot.
 
 Solution k is drawn under ``stance/k``: the robot at its configuration (green when statically stable,
-red when not), its footholds and support polygon, and a label. The solutions sit on a grid whose
+red when not), its footholds and support polygon, a see-through ground and a label. The solutions sit on a grid whose
 spacing comes from the robot's own extent (joint origins and footholds of every solution), so a 0.3 m
 solo12 and a 2 m STriDER are both framed; the camera looks at the grid from a distance sized from it.
 """
@@ -75,9 +75,13 @@ def show_stance_solutions(scene: Scene, stance, result, *, spacing: float | None
             poly = np.column_stack([sol.support.support, np.full(len(sol.support.support), ground)])
             scene.add_polygon(f"{path}/support", poly + off, color="triangle")
         text = labels[k - 1] if labels else f"{k}: {'stable' if sol.stable else 'unstable'}, margin {sol.margin:.3g} m"
-        scene.add_label(f"{path}/label", text, off + centre + [0.0, -0.45 * width, height + 0.25 * width],
-                        height=0.12 * width, color=color)
+        scene.add_label(f"{path}/label", text, off + centre + [0.0, -0.3 * width, height + 0.15 * width],
+                        height=0.05 * width, color=color)
+        # a see-through ground per solution (meshcat's own grid stays at z = 0 when the camera target moves)
+        scene.add_ground(0.9 * spacing, z=ground - 0.002, center=(off + centre)[:2], name=f"{path}/ground",
+                         color="ground_see_through")
         paths.append(path)
+    scene.hide_grid()
     span = float(np.ptp(offsets[:, 0])) + spacing
     look = np.array([0.0, 0.0, ground + 0.5 * height])
     scene.set_camera(look + [0.25 * span, -0.65 * span, 0.45 * span], target=look)
