@@ -30,20 +30,29 @@ def _stance_api():
     return require_api("stridyn", "Stance")[0]
 
 
-@functools.lru_cache(maxsize=1)
-def _solo_stances(n: int, seed: int = 15):
-    """``n`` solo12 stances: (Stance, true q, sensed readings, broken joints)."""
+FEET = {"solo12": SOLO_FEET, "anymal": ("LF_FOOT", "LH_FOOT", "RF_FOOT", "RH_FOOT")}
+#: Context cases (default multi-start only): (robot, broken encoders) -> stances (full, quick).
+CONTEXT = {("solo12", 4): (50, 4), ("anymal", 2): (50, 4)}
+
+
+@functools.lru_cache(maxsize=4)
+def _solo_stances(n: int, seed: int = 15, robot_name: str = "solo12", n_broken: int = 2):
+    """``n`` stances of ``robot_name`` with ``n_broken`` random broken encoders (redrawn while they leave
+    the pose under-determined): (Stance, true q, sensed readings, broken joints)."""
     Stance = _stance_api()
     from stridyn import load
     from stridyn.stance.sampling import random_stance
 
-    robot = load("solo12")
+    robot = load(robot_name)
     rng = np.random.default_rng(seed)
     out = []
     for _ in range(n):
-        q, feet = random_stance(robot, SOLO_FEET, rng)
+        q, feet = random_stance(robot, FEET[robot_name], rng)
         stance = Stance(robot, feet)
-        broken = tuple(rng.choice(stance.joints, 2, replace=False))
+        while True:
+            broken = tuple(rng.choice(stance.joints, n_broken, replace=False))
+            if stance.mobility([j for j in stance.joints if j not in broken]).determined:
+                break
         sensed = {j: float(q[robot.model.joints[robot.model.getJointId(j)].idx_q]) for j in stance.joints
                   if j not in broken}
         out.append((stance, q, sensed, broken))
@@ -64,15 +73,15 @@ def _close(a, b) -> bool:
     return float(np.abs(a - b).max()) < SAME_POSE_TOL
 
 
-def _solo_setup(dense: bool):
+def _solo_setup(dense: bool, robot: str = "solo12", n_broken: int = 2, n: int = max(STANCES)):
     def setup():
         from stridyn.stance.stance import MAX_STARTS, STARTS
 
-        stances = _solo_stances(max(STANCES))
-        starts = DENSE * STARTS.get(2, MAX_STARTS) if dense else None
+        stances = _solo_stances(n, 15, robot, n_broken)
+        starts = DENSE * STARTS.get(n_broken, MAX_STARTS) if dense else None
         stance, _, sensed, _ = stances[-1]
         stance.forward_displacement(sensed, starts=starts)   # untimed warm-up
-        return {"i": 0, "n": max(STANCES), "stances": stances, "found": {},
+        return {"i": 0, "n": n, "stances": stances, "found": {},
                 "f": lambda s, sensed: s.forward_displacement(sensed, starts=starts)}
     return setup
 
@@ -147,18 +156,40 @@ def _strider_setup(general: bool):
 def _strider_run(state):
     i = state["i"]
     state["i"] = (i + 1) % state["n"]
-    state["count"][i] = len(state["f"](state["stances"][i]).solutions)
+    state["count"][i] = [_pose_vec(sol) for sol in state["f"](state["stances"][i]).solutions]
 
 
 def _strider_collect(state) -> dict:
-    return {"stances": len(state["count"]), "solutions": [state["count"][i] for i in sorted(state["count"])]}
+    found = state["count"]
+    return {"stances": len(found), "solutions": [len(found[i]) for i in sorted(found)], "_found": found}
+
+
+def union_recall(a: dict, b: dict) -> tuple[float, float, int]:
+    """Each side's share of the union of distinct poses both found, over the stances both solved
+    (``_found`` maps); and the union's size."""
+    union = hits_a = hits_b = 0
+    for i in sorted(set(a) & set(b)):
+        u: list[np.ndarray] = []
+        for v in [*a[i], *b[i]]:
+            if not any(_close(v, w) for w in u):
+                u.append(v)
+        union += len(u)
+        hits_a += sum(any(_close(w, v) for v in a[i]) for w in u)
+        hits_b += sum(any(_close(w, v) for v in b[i]) for w in u)
+    return (hits_a / union if union else float("nan"), hits_b / union if union else float("nan"), union)
 
 
 def cases() -> list[Case]:
-    """solo12 2 broken (default and dense multi-start); STriDER 2-2-2 general vs STriDER numeric."""
+    """solo12 2 broken (default and dense multi-start); STriDER 2-2-2 general vs STriDER numeric; for
+    context (full runs only) solo12 with 4 broken encoders and anymal with 2."""
     full, quick = STANCES
     sfull, squick = STRIDER_STANCES
-    return [
+    context = [Case(f"stance.{robot}.broken{nb}", f"Stance.forward_displacement, {robot} 4 feet, {nb} random broken "
+                    "encoders, one stance (context)", _solo_setup(False, robot, nb, full_n), _run, unit="stance",
+                    params={"robot": robot, "broken": nb}, calls_per_sample=1, repeats=full_n, repeats_quick=quick_n,
+                    collect=_collect, quick=False)
+               for (robot, nb), (full_n, quick_n) in CONTEXT.items()]
+    return context + [
         Case("stance.solo12.broken2", "Stance.forward_displacement, solo12 4 feet, 2 random broken encoders, one stance",
              _solo_setup(False), _run, unit="stance", params={"robot": "solo12", "broken": 2},
              calls_per_sample=1, repeats=full, repeats_quick=quick, collect=_collect),
@@ -207,7 +238,8 @@ def targets() -> list[Target]:
 def tables(results) -> list[Table]:
     """Time per stance [ms], solutions, truth found, recall."""
     rows = []
-    for name in ("stance.solo12.broken2", "stance.solo12.broken2.dense", "stance.strider.2-2-2.general",
+    names = [f"stance.{robot}.broken{nb}" for robot, nb in CONTEXT]
+    for name in ("stance.solo12.broken2", "stance.solo12.broken2.dense", *names, "stance.strider.2-2-2.general",
                  "stance.strider.2-2-2.strider_numeric"):
         r = results.get(name)
         if r is None or not r.ok:
@@ -215,10 +247,16 @@ def tables(results) -> list[Table]:
         truth = (f"{r.extra['true_pose_found']}/{r.extra['stances']}" if "true_pose_found" in r.extra else "n/a")
         rows.append((name, r.extra["stances"], r.per_unit.median * 1e3, float(np.mean(r.extra["solutions"])), truth))
     a, d = results.get("stance.solo12.broken2"), results.get("stance.solo12.broken2.dense")
-    note = ""
+    notes = []
     if a and d and a.ok and d.ok:
         rc = recall(a.extra["_found"], d.extra["_found"])
-        note = f"solo12 recall vs {DENSE}x denser multistart: {rc['recall']:.4f} over {rc['stances']} stances"
+        notes.append(f"solo12 recall vs {DENSE}x denser multistart: {rc['recall']:.4f} over {rc['stances']} stances")
+    g, n = results.get("stance.strider.2-2-2.general"), results.get("stance.strider.2-2-2.strider_numeric")
+    if g and n and g.ok and n.ok:
+        rg, rn, union = union_recall(g.extra["_found"], n.extra["_found"])
+        notes.append(f"STriDER 2-2-2 share of the {union} distinct poses either found: general {rg:.4f}, "
+                     f"STriDER numeric {rn:.4f}")
+    note = "; ".join(notes)
     if not rows:
         return []
     return [Table("Stance forward displacement: time per stance [ms] and solutions",

@@ -1,0 +1,45 @@
+"""``stridyn stance``: from a pose with broken encoders, the printed solutions are the API's and one of
+them is the given pose; from readings, the same solutions as ``Stance.forward_displacement``."""
+
+import re
+
+import numpy as np
+import pinocchio as pin
+
+import stridyn
+from stridyn.cli import main
+
+
+def test_pose_with_broken_encoders_finds_the_pose(capsys, tmp_path):
+    html = tmp_path / "s.html"
+    argv = ["stance", "solo12", "--pose", "0.05,0,0.25,0.05,-0.1,0.3", "--foot", "FL_FOOT", "--foot", "FR_FOOT",
+            "--foot", "HL_FOOT", "--foot", "HR_FOOT", "--broken", "FL_KFE", "--broken", "HR_HAA", "--html", str(html)]
+    assert main(argv) == 0
+    out = capsys.readouterr().out
+    assert out.count("<- the given pose") == 1 and "unsensed: FL_KFE, HR_HAA" in out
+    assert html.is_file() and "<html" in html.read_text()[:2000].lower()
+    # the same readings through the API
+    pose = pin.SE3(pin.rpy.rpyToMatrix(0.05, -0.1, 0.3), np.array([0.05, 0.0, 0.25]))
+    probe = stridyn.Stance("solo12", {f: np.zeros(3) for f in ("FL_FOOT", "FR_FOOT", "HL_FOOT", "HR_FOOT")})
+    model, data = probe.model, probe.model.createData()
+    pin.framesForwardKinematics(model, data, probe.configuration(pose, {}))
+    stance = stridyn.Stance("solo12", {leg.foot: data.oMf[leg.frame_id].translation.copy() for leg in probe.legs})
+    readings = {n: v for n, v in stance.inverse_displacement(pose).angles.items() if n not in ("FL_KFE", "HR_HAA")}
+    res = stance.forward_displacement(readings)
+    assert f"{len(res.solutions)} solution" in out
+    printed = [float(x) for x in re.findall(r"FL_KFE=([+-]\d+\.\d+)", out)]
+    assert any(abs(v - s.angles["FL_KFE"]) < 1e-6 for s in res.solutions for v in printed)
+
+
+def test_sensed_readings_on_strider(capsys):
+    feet = {"leg1_foot": [1.0, 0.0, 0.0], "leg2_foot": [-0.5, 0.85, 0.0], "leg3_foot": [-0.5, -0.85, 0.0]}
+    stance = stridyn.Stance("strider", feet)
+    pose = pin.SE3(np.eye(3), np.array([0.0, 0.0, 1.4]))
+    angles = stance.inverse_displacement(pose).angles
+    sensed = {n: v for n, v in angles.items() if n not in ("leg1_J2", "leg2_J3", "leg3_J4")}
+    argv = ["stance", "strider", *[f"--foot={k}={','.join(map(str, v))}" for k, v in feet.items()],
+            *[f"--sensed={k}={v!r}" for k, v in sensed.items()]]
+    assert main(argv) == 0
+    out = capsys.readouterr().out
+    n = len(stance.forward_displacement(sensed).solutions)
+    assert f"{n} solution" in out and len(re.findall(r"^  \d+\. position", out, re.M)) == n
