@@ -4,7 +4,8 @@ solo12 with its four feet down and two random broken encoders per stance (random
 the SRDF standing posture, random body pose, footholds where it puts the feet, so the true pose is
 known). The default multi-start is timed; the same stances are solved again with a 10x denser
 multi-start, and recall is the share of the dense run's distinct poses the default run also found.
-For scale, STriDER's 2-2-2 is solved on the same STriDER stances by the general solver (through the
+A harder recall study (full runs): solo12 on three feet with three broken encoders, 2-6 poses per
+stance, default against dense. For scale, STriDER's 2-2-2 is solved on the same STriDER stances by the general solver (through the
 URDF) and by ``stridyn.strider.forward_displacement(method="numeric")``.
 """
 
@@ -35,8 +36,14 @@ FEET = {"solo12": SOLO_FEET, "anymal": ("LF_FOOT", "LH_FOOT", "RF_FOOT", "RH_FOO
 CONTEXT = {("solo12", 4): (50, 4), ("anymal", 2): (50, 4)}
 
 
+#: A harder recall study (full runs only): solo12 on three feet with three broken encoders, exactly as many
+#: constraints as unknowns, so several poses (2-6) per stance; (stances full, quick).
+THREE_FEET = SOLO_FEET[:3]
+THREE_FEET_STANCES = (60, 3)
+
+
 @functools.lru_cache(maxsize=4)
-def _solo_stances(n: int, seed: int = 15, robot_name: str = "solo12", n_broken: int = 2):
+def _solo_stances(n: int, seed: int = 15, robot_name: str = "solo12", n_broken: int = 2, feet=None):
     """``n`` stances of ``robot_name`` with ``n_broken`` random broken encoders (redrawn while they leave
     the pose under-determined): (Stance, true q, sensed readings, broken joints)."""
     Stance = _stance_api()
@@ -47,8 +54,8 @@ def _solo_stances(n: int, seed: int = 15, robot_name: str = "solo12", n_broken: 
     rng = np.random.default_rng(seed)
     out = []
     for _ in range(n):
-        q, feet = random_stance(robot, FEET[robot_name], rng)
-        stance = Stance(robot, feet)
+        q, footholds = random_stance(robot, feet or FEET[robot_name], rng)
+        stance = Stance(robot, footholds)
         while True:
             broken = tuple(rng.choice(stance.joints, n_broken, replace=False))
             if stance.mobility([j for j in stance.joints if j not in broken]).determined:
@@ -73,11 +80,11 @@ def _close(a, b) -> bool:
     return float(np.abs(a - b).max()) < SAME_POSE_TOL
 
 
-def _solo_setup(dense: bool, robot: str = "solo12", n_broken: int = 2, n: int = max(STANCES)):
+def _solo_setup(dense: bool, robot: str = "solo12", n_broken: int = 2, n: int = max(STANCES), feet=None):
     def setup():
         from stridyn.stance.stance import MAX_STARTS, STARTS
 
-        stances = _solo_stances(n, 15, robot, n_broken)
+        stances = _solo_stances(n, 15, robot, n_broken, feet)
         starts = DENSE * STARTS.get(n_broken, MAX_STARTS) if dense else None
         stance, _, sensed, _ = stances[-1]
         stance.forward_displacement(sensed, starts=starts)   # untimed warm-up
@@ -181,7 +188,8 @@ def union_recall(a: dict, b: dict) -> tuple[float, float, int]:
 
 def cases() -> list[Case]:
     """solo12 2 broken (default and dense multi-start); STriDER 2-2-2 general vs STriDER numeric; for
-    context (full runs only) solo12 with 4 broken encoders and anymal with 2."""
+    context (full runs only) solo12 with 4 broken encoders, anymal with 2, and solo12 on three feet with 3
+    broken (default and dense: several poses per stance)."""
     full, quick = STANCES
     sfull, squick = STRIDER_STANCES
     context = [Case(f"stance.{robot}.broken{nb}", f"Stance.forward_displacement, {robot} 4 feet, {nb} random broken "
@@ -189,6 +197,13 @@ def cases() -> list[Case]:
                     params={"robot": robot, "broken": nb}, calls_per_sample=1, repeats=full_n, repeats_quick=quick_n,
                     collect=_collect, quick=False)
                for (robot, nb), (full_n, quick_n) in CONTEXT.items()]
+    n3, q3 = THREE_FEET_STANCES
+    context += [Case(f"stance.solo12.3feet.broken3{'.dense' if dense else ''}",
+                     f"solo12 on 3 feet, 3 random broken encoders, one stance{f', {DENSE}x the starts' if dense else ''}",
+                     _solo_setup(dense, "solo12", 3, n3, THREE_FEET), _run, unit="stance",
+                     params={"robot": "solo12", "feet": 3, "broken": 3, "dense": DENSE if dense else 1},
+                     calls_per_sample=1, repeats=n3, repeats_quick=q3, collect=_collect, quick=False)
+                for dense in (False, True)]
     return context + [
         Case("stance.solo12.broken2", "Stance.forward_displacement, solo12 4 feet, 2 random broken encoders, one stance",
              _solo_setup(False), _run, unit="stance", params={"robot": "solo12", "broken": 2},
@@ -239,6 +254,7 @@ def tables(results) -> list[Table]:
     """Time per stance [ms], solutions, truth found, recall."""
     rows = []
     names = [f"stance.{robot}.broken{nb}" for robot, nb in CONTEXT]
+    names += ["stance.solo12.3feet.broken3", "stance.solo12.3feet.broken3.dense"]
     for name in ("stance.solo12.broken2", "stance.solo12.broken2.dense", *names, "stance.strider.2-2-2.general",
                  "stance.strider.2-2-2.strider_numeric"):
         r = results.get(name)
@@ -251,6 +267,11 @@ def tables(results) -> list[Table]:
     if a and d and a.ok and d.ok:
         rc = recall(a.extra["_found"], d.extra["_found"])
         notes.append(f"solo12 recall vs {DENSE}x denser multistart: {rc['recall']:.4f} over {rc['stances']} stances")
+    a3, d3 = results.get("stance.solo12.3feet.broken3"), results.get("stance.solo12.3feet.broken3.dense")
+    if a3 and d3 and a3.ok and d3.ok:
+        rc = recall(a3.extra["_found"], d3.extra["_found"])
+        notes.append(f"solo12 on 3 feet, 3 broken: recall {rc['recall']:.4f} of {rc['dense']} poses over "
+                     f"{rc['stances']} stances vs {DENSE}x denser")
     g, n = results.get("stance.strider.2-2-2.general"), results.get("stance.strider.2-2-2.strider_numeric")
     if g and n and g.ok and n.ok:
         rg, rn, union = union_recall(g.extra["_found"], n.extra["_found"])
