@@ -171,21 +171,6 @@ def _strider_collect(state) -> dict:
     return {"stances": len(found), "solutions": [len(found[i]) for i in sorted(found)], "_found": found}
 
 
-def union_recall(a: dict, b: dict) -> tuple[float, float, int]:
-    """Each side's share of the union of distinct poses both found, over the stances both solved
-    (``_found`` maps); and the union's size."""
-    union = hits_a = hits_b = 0
-    for i in sorted(set(a) & set(b)):
-        u: list[np.ndarray] = []
-        for v in [*a[i], *b[i]]:
-            if not any(_close(v, w) for w in u):
-                u.append(v)
-        union += len(u)
-        hits_a += sum(any(_close(w, v) for v in a[i]) for w in u)
-        hits_b += sum(any(_close(w, v) for v in b[i]) for w in u)
-    return (hits_a / union if union else float("nan"), hits_b / union if union else float("nan"), union)
-
-
 def cases() -> list[Case]:
     """solo12 2 broken (default and dense multi-start); STriDER 2-2-2 general vs STriDER numeric; for
     context (full runs only) solo12 with 4 broken encoders, anymal with 2, and solo12 on three feet with 3
@@ -274,9 +259,11 @@ def tables(results) -> list[Table]:
                      f"{rc['stances']} stances vs {DENSE}x denser")
     g, n = results.get("stance.strider.2-2-2.general"), results.get("stance.strider.2-2-2.strider_numeric")
     if g and n and g.ok and n.ok:
-        rg, rn, union = union_recall(g.extra["_found"], n.extra["_found"])
-        notes.append(f"STriDER 2-2-2 share of the {union} distinct poses either found: general {rg:.4f}, "
-                     f"STriDER numeric {rn:.4f}")
+        from stridyn.bench.suites.strider import recall as union_recall  # each side's share of the union
+
+        rc = union_recall(g.extra["_found"], n.extra["_found"])
+        notes.append(f"STriDER 2-2-2 share of the {rc['union']} distinct poses either found: general "
+                     f"{rc['recall_analytic']:.4f}, STriDER numeric {rc['recall_numeric']:.4f}")
     note = "; ".join(notes)
     if not rows:
         return []
