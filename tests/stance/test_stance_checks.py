@@ -8,7 +8,7 @@ from scipy.spatial import Delaunay
 
 import stridyn
 from stridyn.errors import InputError, SensingError, UnreachableError
-from stridyn.stance.chains import Chain
+from stridyn.stance.chains import Chain, rigid_fit, rotation_exp
 from stridyn.stance.legs import leg_of
 from stridyn.stance.reference import reference_posture
 from stridyn.stance.sampling import random_stance
@@ -98,6 +98,25 @@ def test_chain_derivatives_match_finite_differences_and_pinocchio():
         J = pin.getFrameJacobian(model, data, leg.frame_id, pin.LOCAL_WORLD_ALIGNED)[:3, leg.idx_v]
         assert np.abs(data.oMf[leg.frame_id].translation - foot[s]).max() < 1e-12
         assert np.abs(J - dfoot[s].T).max() < 1e-12
+
+
+def test_rigid_fit_recovers_a_rigid_motion_and_minimises_the_squared_misfit():
+    rng = np.random.default_rng(4)
+    body = rng.normal(size=(30, 4, 3))
+    R = rotation_exp(rng.uniform(-np.pi / 2, np.pi / 2, (30, 3)))
+    p = rng.normal(size=(30, 3))
+    ground = np.einsum("sij,snj->sni", R, body) + p[:, None]
+    Rf, pf = rigid_fit(body, ground)
+    assert np.abs(Rf - R).max() < 1e-12 and np.abs(pf - p).max() < 1e-12
+    # noisy points: proper rotations, and no nearby rigid motion fits better (sum of squared distances)
+    noisy = ground + rng.normal(scale=0.05, size=ground.shape)
+    Rf, pf = rigid_fit(body, noisy)
+    assert np.allclose(np.linalg.det(Rf), 1.0) and np.abs(Rf @ np.swapaxes(Rf, 1, 2) - np.eye(3)).max() < 1e-12
+    cost = lambda R, p: ((np.einsum("sij,snj->sni", R, body) + p[:, None] - noisy) ** 2).sum(axis=(1, 2))
+    best = cost(Rf, pf)
+    for _ in range(20):
+        dR = rotation_exp(rng.normal(scale=1e-3, size=(30, 3)))
+        assert (cost(dR @ Rf, pf + rng.normal(scale=1e-3, size=(30, 3))) >= best).all()
 
 
 def test_inverse_displacement_every_branch_closes_the_contact(solo):

@@ -36,24 +36,28 @@ def rotation_exp(w: np.ndarray) -> np.ndarray:
 
 
 def rigid_fit(body: np.ndarray, ground: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Least-squares rigid motion (Kabsch) with ``ground ~ R body + p``, batched over (..., n, 3).
+    """Least-squares rigid motion with ``ground ~ R body + p``, for every point set of a batch (..., n, 3).
+
+    The translation maps the body centroid onto the ground centroid; the rotation is scipy's Kabsch
+    solution (``Rotation.align_vectors``) for the centred points, one fit per set (scipy does not batch
+    it; measured at 1.5-1.7x the time of a batched numpy Kabsch in the forward solve, kept).
 
     Args:
-        body: (..., n, 3) points in the body frame [m].
+        body: (..., n, 3) points in the body frame [m], n >= 3 not collinear for a unique rotation.
         ground: (..., n, 3) the same points in the ground frame [m].
 
     Returns:
-        ``(R (..., 3, 3), p (..., 3) [m])``, a proper rotation (det +1) even for reflected or
-        degenerate point sets.
+        ``(R (..., 3, 3), p (..., 3) [m])``, a proper rotation (det +1).
     """
+    from scipy.spatial.transform import Rotation  # a heavy import: only when a solver runs
+
+    body = np.asarray(body, dtype=float)
+    ground = np.broadcast_to(np.asarray(ground, dtype=float), body.shape)
     cb, cg = body.mean(axis=-2), ground.mean(axis=-2)
-    H = np.swapaxes(body - cb[..., None, :], -1, -2) @ (ground - cg[..., None, :])
-    U, _, Vt = np.linalg.svd(H)
-    V, Ut = np.swapaxes(Vt, -1, -2), np.swapaxes(U, -1, -2)
-    d = np.sign(np.linalg.det(V @ Ut))
-    D = np.broadcast_to(np.eye(3), H.shape).copy()
-    D[..., 2, 2] = np.where(d == 0, 1.0, d)
-    R = V @ D @ Ut
+    b = (body - cb[..., None, :]).reshape(-1, *body.shape[-2:])
+    g = (ground - cg[..., None, :]).reshape(b.shape)
+    R = np.array([Rotation.align_vectors(gi, bi)[0].as_matrix() for gi, bi in zip(g, b)])
+    R = R.reshape(body.shape[:-2] + (3, 3))
     return R, cg - np.einsum("...ij,...j->...i", R, cb)
 
 
