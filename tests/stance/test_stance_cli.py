@@ -1,5 +1,6 @@
 """``stridyn stance``: from a pose with broken encoders, the printed solutions are the API's and one of
-them is the given pose; from readings, the same solutions as ``Stance.forward_displacement``."""
+them is the given pose; from readings, the same solutions as ``Stance.forward_displacement``, and
+without solutions the API's reason."""
 
 import re
 
@@ -8,6 +9,8 @@ import pinocchio as pin
 
 import stridyn
 from stridyn.cli import main
+from stridyn.stance.sampling import random_stance
+from stance_robots import FEET, description
 
 
 def test_pose_with_broken_encoders_finds_the_pose(capsys, tmp_path):
@@ -43,3 +46,18 @@ def test_sensed_readings_on_strider(capsys):
     out = capsys.readouterr().out
     n = len(stance.forward_displacement(sensed).solutions)
     assert f"{n} solution" in out and len(re.findall(r"^  \d+\. position", out, re.M)) == n
+
+
+def test_empty_result_prints_the_reason(capsys):
+    q, feet = random_stance(description("solo12"), FEET["solo12"], np.random.default_rng(0))
+    stance = stridyn.Stance(description("solo12"), feet)
+    model = stance.model
+    sensed = {n: float(q[model.joints[model.getJointId(n)].idx_q]) for n in stance.joints
+              if n not in ("FL_KFE", "HR_HAA")}
+    sensed["FR_KFE"] += 0.3
+    argv = ["stance", "solo12", *[f"--foot={k}={','.join(map(repr, v.tolist()))}" for k, v in feet.items()],
+            *[f"--sensed={k}={v!r}" for k, v in sensed.items()]]
+    assert main(argv) == 0
+    out = capsys.readouterr().out
+    reason = stance.forward_displacement(sensed).reason
+    assert reason.startswith("the sensed angles are inconsistent by") and "0 solutions (" in out and reason in out

@@ -153,7 +153,8 @@ def run(args) -> int:
     res = stance.forward_displacement(sensed, residual_tol=args.residual_tol, starts=args.starts)
     print(f"{stance.description.name}: {len(stance.legs)} feet down ({', '.join(l.foot for l in stance.legs)}), "
           f"{len(res.sensed)} joints sensed, unsensed: {', '.join(res.unsensed) or 'none'}")
-    print(f"{len(res.solutions)} solution{'s' if len(res.solutions) != 1 else ''} ({res.starts} starts):")
+    print(f"{len(res.solutions)} solution{'s' if len(res.solutions) != 1 else ''} ({res.starts} starts)"
+          + (f": {res.reason}" if res.reason else ":"))
     for k, sol in enumerate(res.solutions, start=1):
         mark = ""
         if pose is not None and np.linalg.norm(sol.pose.translation - pose.translation) < 1e-8 \

@@ -71,6 +71,10 @@ class ForwardResult:
         unsensed: the stance-leg joints solved for.
         starts: number of multi-start points tried.
         mobility: the rank analysis of the sensing.
+        reason: why there are no solutions, one sentence (``None`` when there are): a refused
+            candidate (joints outside their limits, or its residual [m] above ``residual_tol``),
+            "footholds out of reach" (naming the foot that misses most, by how much [m]), or "the
+            sensed angles are inconsistent by X m" (the footholds are reachable with other angles).
     """
 
     solutions: list
@@ -78,6 +82,7 @@ class ForwardResult:
     unsensed: tuple
     starts: int
     mobility: Mobility
+    reason: str | None = None
 
     def __len__(self) -> int:
         return len(self.solutions)

@@ -52,6 +52,11 @@ CLUSTER_TOL = 1e-6
 DUPLICATE_TOL = 1e-7
 #: Leg joint-set agreement [rad] under which two branches are one.
 BRANCH_TOL = 1e-6
+#: Explaining an empty result: starts of the all-joints-free reachability test, ends of the sensed
+#: multi-start refined to least squares, and Levenberg-Marquardt iterations of both.
+REACH_STARTS = 32
+LS_ENDS = 8
+LS_ITER = 200
 
 
 def as_pose(pose) -> tuple[np.ndarray, np.ndarray]:
@@ -381,6 +386,9 @@ class Stance:
 
         Returns:
             The :class:`~stridyn.stance.results.ForwardResult` (solutions ordered by position, then angles).
+            Without solutions its ``reason`` says why: candidates outside the joint limits, the best
+            rejected candidate's residual [m], footholds out of reach (the foot named), or the sensed
+            angles inconsistent by X m (:meth:`_empty_reason`); ``None`` when there are solutions.
 
         Raises:
             SensingError: an under-determined sensing (the message says how many more joints to sense
@@ -404,9 +412,10 @@ class Stance:
         n_start = starts or STARTS.get(len(unknown), MAX_STARTS)
         U = np.vstack([values0[unknown][None], _sobol(n_start, lower, upper)]) if unknown else values0[None, []]
         exact = residual_tol <= 1e-9
-        cands = self._multistart(values0, unknown, U, exact, residual_tol)
-        sols = self._verify(cands, base, unknown, residual_tol)
-        return ForwardResult(sols, sensed, tuple(self.joints[i] for i in unknown), len(U), mob)
+        cands, ends = self._multistart(values0, unknown, U, exact, residual_tol)
+        sols, rejected = self._verify(cands, base, unknown, residual_tol)
+        reason = None if sols else self._empty_reason(values0, unknown, ends, rejected, residual_tol, mob)
+        return ForwardResult(sols, sensed, tuple(self.joints[i] for i in unknown), len(U), mob, reason)
 
     def _underdetermined(self, mob: Mobility, unknown: list[int]) -> str:
         head = (f"under-determined sensing: {mob.n_unknowns} unknowns (6 body + {len(unknown)} unsensed joints: "
@@ -418,6 +427,50 @@ class Stance:
         return (head + f"; sense {mob.missing} more joint{'s' if mob.missing > 1 else ''}, e.g. "
                 f"{', '.join(mob.suggestion)} (joints that help: {', '.join(mob.helpful)})")
 
+    def _empty_reason(self, values0: np.ndarray, unknown: list[int], ends: np.ndarray, rejected: dict,
+                      residual_tol: float, mob: Mobility) -> str:
+        """Why no pose closes the contacts, in one sentence (:attr:`ForwardResult.reason`).
+
+        A refused candidate says it first: outside the joint limits, else its residual. With no
+        candidate at all, the footholds are tested with every stance joint free (joint limits
+        ignored): if no configuration reaches them they are out of reach (the foot missing most at the
+        best least-squares configuration named); if some does, the sensed angles are inconsistent with
+        them, by the largest foot miss of the least-squares pose for the sensed angles.
+        """
+        if "limits" in rejected:
+            excess, name, value, lo, hi = rejected["limits"]
+            return (f"every pose found that closes the contacts puts a joint outside its limits: the nearest has "
+                    f"{name} = {value:.4g} outside [{lo:.4g}, {hi:.4g}] (by {excess:.3g})")
+        if "residual" in rejected:
+            return (f"no solution within residual_tol = {residual_tol:.3g} m: the best rejected candidate misses "
+                    f"the footholds by {rejected['residual']:.3g} m on the Pinocchio contacts")
+        every = list(range(len(self.joints)))
+        lower = np.concatenate([leg.lower for leg in self.legs])
+        upper = np.concatenate([leg.upper for leg in self.legs])
+        ref = self._values(self.reference)
+        U = np.vstack([ref[None], _sobol(REACH_STARTS, lower, upper, seed=1)])
+        u, R, p, err = self._lm(ref, every, U, tol=1e-13, stall=False, max_iter=LS_ITER)
+        if err.min() > 1e-9:
+            b = int(np.argmin(err))
+            miss = self._foot_misses(ref, every, u[b:b + 1], R[b:b + 1], p[b:b + 1])[0]
+            l = int(np.argmax(miss))
+            return (f"footholds out of reach: no configuration of the legs puts every foot on its foothold (joint "
+                    f"limits ignored); at best foot {self.legs[l].foot!r} stays {miss[l]:.4g} m from its foothold "
+                    f"{np.round(self.footholds[l], 4).tolist()}")
+        start = ends[:LS_ENDS]
+        u, R, p, err = self._lm(values0, unknown, start, tol=0.0, stall=False, max_iter=LS_ITER)
+        b = int(np.argmin(err))
+        miss = self._foot_misses(values0, unknown, u[b:b + 1], R[b:b + 1], p[b:b + 1])[0]
+        l = int(np.argmax(miss))
+        hint = ""
+        if mob.n_unknowns < 3 * len(self.legs):
+            # twice the miss, one significant digit: above it whichever way it rounds
+            hint = (f"; the sensing is redundant ({mob.n_unknowns} unknowns, {3 * len(self.legs)} constraints): "
+                    f"residual_tol={2 * miss[l]:.1g} returns this least-squares pose")
+        return (f"the sensed angles are inconsistent by {miss[l]:.3g} m: the footholds are reachable, but the "
+                f"least-squares pose for these sensed angles leaves foot {self.legs[l].foot!r} that far from its "
+                f"foothold{hint}")
+
     def _feet_body(self, values: np.ndarray) -> tuple[np.ndarray, list]:
         """Body-frame feet (S, k, 3) [m] and per-leg derivatives for joint values (S, n)."""
         feet, derivs = [], []
@@ -427,9 +480,15 @@ class Stance:
             derivs.append(d)
         return np.stack(feet, axis=1), derivs
 
-    def _multistart(self, values0: np.ndarray, unknown: list[int], U: np.ndarray, exact: bool,
-                    residual_tol: float) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
-        """Levenberg-Marquardt from every start; the distinct converged ``(R, p, values)``."""
+    def _lm(self, values0: np.ndarray, unknown: list[int], U: np.ndarray, *, tol: float, stall: bool,
+            max_iter: int = 80) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Levenberg-Marquardt on every foot error from the starts ``U`` (S, len(unknown)) of the unknown
+        joints (the others as in ``values0``), each start's pose the rigid fit of its body-frame feet.
+
+        Returns:
+            ``(u (S, n), R (S, 3, 3), p (S, 3) [m], error (S,) [m])``: the end states and each one's
+            largest foot error.
+        """
         k = len(self.legs)
         nu = len(unknown)
         where = []   # per unknown: (leg index, column inside the leg)
@@ -462,10 +521,26 @@ class Stance:
             u, R, p = state
             return u + dx[:, 6:], rotation_exp(dx[:, 3:6]) @ R, p + dx[:, :3]
 
-        (u, R, p), err = newton.solve(fun, retract, (U, R, p), tol=1e-13 if exact else 0.0, max_iter=80, stall=exact)
+        (u, R, p), err = newton.solve(fun, retract, (U, R, p), tol=tol, max_iter=max_iter, stall=stall)
+        return u, R, p, err
+
+    def _foot_misses(self, values0: np.ndarray, unknown: list[int], u: np.ndarray, R: np.ndarray,
+                     p: np.ndarray) -> np.ndarray:
+        """(S, k) distance [m] of each foot from its foothold for end states of :meth:`_lm`."""
+        v = np.tile(values0, (len(u), 1))
+        v[:, unknown] = u
+        body, _ = self._feet_body(v)
+        return np.linalg.norm(np.einsum("sij,skj->ski", R, body) + p[:, None] - self.footholds, axis=-1)
+
+    def _multistart(self, values0: np.ndarray, unknown: list[int], U: np.ndarray, exact: bool,
+                    residual_tol: float) -> tuple[list[tuple[np.ndarray, np.ndarray, np.ndarray]], np.ndarray]:
+        """Levenberg-Marquardt from every start: the distinct converged ``(R, p, values)``, and the
+        unknowns' end values (S, n) ordered by their largest foot error (for :meth:`_empty_reason`)."""
+        u, R, p, err = self._lm(values0, unknown, U, tol=1e-13 if exact else 0.0, stall=exact)
+        ends = u[np.argsort(err, kind="stable")]
         ok = err <= (1e-9 if exact else residual_tol)
         if not ok.any():
-            return []
+            return [], ends
         u, R, p = u[ok], R[ok], p[ok]
         periodic = self._periodic[unknown]
         u = wrap(u, periodic)
@@ -477,21 +552,38 @@ class Stance:
             v = values0.copy()
             v[unknown] = u[r]
             out.append((R[r], p[r], v))
-        return out
+        return out, ends
 
-    def _verify(self, cands, base: np.ndarray, unknown: list[int], residual_tol: float) -> list[Solution]:
-        """Polish on the Pinocchio contacts, add joint-space twins, merge by pose, evaluate each pose."""
+    def _verify(self, cands, base: np.ndarray, unknown: list[int],
+                residual_tol: float) -> tuple[list[Solution], dict]:
+        """Polish on the Pinocchio contacts, add joint-space twins, merge by pose, evaluate each pose.
+
+        Returns:
+            ``(solutions, rejected)``; ``rejected`` holds the best refused candidates for
+            :meth:`_empty_reason`: ``"residual"`` (smallest Pinocchio residual above ``residual_tol``
+            [m]) and ``"limits"`` ``(excess, joint, value, lower, upper)`` (the candidate closing the
+            contacts nearest to its joint limits, the joint marked solved for or sensed).
+        """
         unknown_v = self._unknown_v(unknown)
+        lower = np.concatenate([leg.lower for leg in self.legs])
+        upper = np.concatenate([leg.upper for leg in self.legs])
         found = []   # (R, p, values, residual)
+        rejected: dict = {}
         for R, p, v in cands:
             q, res = self.contacts.solve(self._q(R, p, v, base), unknown_v)
             if res > residual_tol:
+                rejected["residual"] = min(res, rejected.get("residual", np.inf))
                 continue
             quat = q[3:7] / np.linalg.norm(q[3:7])
             q[3:7] = quat
             vals = self._values(q)
             vals[unknown] = wrap(vals[unknown], self._periodic[unknown])
             if not all(within_limits(vals[sl], leg) for leg, sl in zip(self.legs, self._slices)):
+                excess = np.where(self._periodic, 0.0, np.maximum(lower - vals, vals - upper))
+                i = int(np.argmax(excess))
+                worst = (float(excess[i]), self.joints[i] + (" (solved for)" if i in unknown else " (sensed)"),
+                         float(vals[i]), float(lower[i]), float(upper[i]))
+                rejected["limits"] = min(worst, rejected.get("limits", worst))
                 continue
             found.append((pin.Quaternion(quat[3], *quat[:3]).toRotationMatrix(), q[:3].copy(), vals, res))
         groups: list[list] = []
@@ -521,7 +613,7 @@ class Stance:
             sols.append(Solution(pin.SE3(R, p), dict(zip(self.joints, best.tolist())), q, residual, smin, support,
                                  twins))
         sols.sort(key=lambda s: tuple(np.round(s.pose.translation, 9)) + tuple(np.round(s.q[7:], 9)))
-        return sols
+        return sols, rejected
 
     def _twins(self, R: np.ndarray, p: np.ndarray, values: np.ndarray, unknown: list[int]) -> list[np.ndarray]:
         """Other joint sets with the same pose: legs with two or more unsensed joints re-solved from a

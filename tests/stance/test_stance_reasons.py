@@ -1,0 +1,100 @@
+"""An empty forward displacement says why (``ForwardResult.reason``): inconsistent sensed angles are told
+apart from footholds out of reach, each checked independently (a known configuration reaching the
+footholds; scipy's least squares on the Pinocchio contacts failing to), and the reported distances
+match the least-squares pose the solver returns when asked for it."""
+
+import re
+
+import numpy as np
+import pinocchio as pin
+import pytest
+from scipy.optimize import least_squares
+
+import stridyn
+from stridyn.stance.sampling import random_stance
+from stance_robots import FEET, TELE_FEET, description, joint_values, tele_reference, tele_urdf
+
+BROKEN = ("FL_KFE", "HR_HAA")
+
+
+def _readings(stance, q):
+    model = stance.model
+    return {n: float(q[model.joints[model.getJointId(n)].idx_q]) for n in stance.joints if n not in BROKEN}
+
+
+@pytest.fixture(scope="module")
+def solo():
+    q, feet = random_stance(description("solo12"), FEET["solo12"], np.random.default_rng(0))
+    return q, feet, stridyn.Stance(description("solo12"), feet)
+
+
+def test_solutions_have_no_reason(solo):
+    q, _, stance = solo
+    res = stance.forward_displacement(_readings(stance, q))
+    assert len(res.solutions) == 1 and res.reason is None
+
+
+def test_inconsistent_readings_say_by_how_much(solo):
+    q, _, stance = solo
+    sensed = _readings(stance, q)
+    sensed["FR_KFE"] += 0.3                                  # one wrong encoder, the sensing redundant
+    res = stance.forward_displacement(sensed)
+    assert res.solutions == []
+    m = re.match(r"the sensed angles are inconsistent by ([0-9.e+-]+) m: the footholds are reachable", res.reason)
+    assert m, res.reason
+    assert stance.residual(q) < 1e-12                        # the true configuration does reach them
+    tol = float(re.search(r"residual_tol=([0-9.e+-]+)", res.reason).group(1))
+    ls = stance.forward_displacement(sensed, residual_tol=tol)   # the hint gives the least-squares pose
+    assert len(ls.solutions) >= 1 and ls.reason is None
+    assert float(m.group(1)) == pytest.approx(min(s.residual for s in ls.solutions), rel=1e-3)
+
+
+def test_footholds_out_of_reach_name_the_foot(solo):
+    q, feet, _ = solo
+    centre = np.mean(list(feet.values()), axis=0)
+    wide = {k: centre + (v - centre) * [2.0, 2.0, 1.0] for k, v in feet.items()}   # within pairwise reach
+    stance = stridyn.Stance(description("solo12"), wide)
+    res = stance.forward_displacement(_readings(stance, q))
+    m = re.match(r"footholds out of reach: .* foot '(\w+)' stays ([0-9.e+-]+) m from its foothold", res.reason)
+    assert res.solutions == [] and m, res.reason
+    # independent: scipy's least squares over every joint on the Pinocchio contacts, from several starts
+    model, rng = stance.model, np.random.default_rng(1)
+    best = None
+    for _ in range(6):
+        q0 = pin.integrate(model, q, rng.normal(scale=0.5, size=model.nv))
+        fit = least_squares(lambda dv: stance.contacts.errors(pin.integrate(model, q0, dv)).ravel(),
+                            np.zeros(model.nv), method="trf")
+        if best is None or fit.cost < best.cost:
+            best = fit
+    miss = np.linalg.norm(best.fun.reshape(-1, 3), axis=1)
+    assert miss.max() > 1e-3                                  # scipy cannot reach them either
+    assert m.group(1) == stance.legs[int(np.argmax(miss))].foot
+    assert float(m.group(2)) == pytest.approx(miss.max(), rel=1e-3)
+
+
+def test_rejected_candidate_gives_its_residual(solo):
+    q, _, stance = solo
+    res = stance.forward_displacement(_readings(stance, q), residual_tol=1e-18)
+    m = re.search(r"best rejected candidate misses the footholds by ([0-9.e+-]+) m", res.reason)
+    assert res.solutions == [] and m, res.reason
+    assert 1e-18 < float(m.group(1)) < 1e-12
+
+
+def test_joints_outside_their_limits_are_named(tmp_path):
+    path = tmp_path / "tele.urdf"
+    path.write_text(tele_urdf())
+    model = stridyn.load(str(path)).model
+    ref = tele_reference(model)
+    long = ref.copy()
+    for i in (1, 2, 3):        # telescopic shanks beyond their 1.0 m upper limit
+        long[model.joints[model.getJointId(f"slide{i}")].idx_q] = 1.3
+    q, feet = random_stance(str(path), TELE_FEET, np.random.default_rng(1), reference=long, joint_spread=0.1)
+    stance = stridyn.Stance(str(path), feet, reference=ref)
+    truth = joint_values(model, q, stance.joints)
+    res = stance.forward_displacement({n: v for n, v in truth.items() if not n.startswith("slide")})
+    m = re.search(r"outside its limits: the nearest has (slide\d) \(solved for\) = ([0-9.]+) outside \[0.2, 1\]",
+                  res.reason)
+    assert res.solutions == [] and m, res.reason
+    # the candidate is the configuration the footholds came from: its longest shank is named
+    assert m.group(1) == max(("slide1", "slide2", "slide3"), key=truth.get)
+    assert float(m.group(2)) == pytest.approx(truth[m.group(1)], abs=1e-3)
