@@ -52,6 +52,18 @@ def _inverse(pose):
     return lambda: stridyn.Stance(_solo()[0], _solo()[2]).inverse_displacement(pose)
 
 
+def _covariance(sigma):
+    def call():
+        robot, q, feet = _solo()
+        import stridyn
+
+        st = stridyn.Stance(robot, feet)
+        readings = {n: float(q[robot.model.joints[robot.model.getJointId(n)].idx_q]) for n in st.joints
+                    if n != "FL_KFE"}
+        return st.forward_displacement(readings).solutions[0].covariance(sigma)
+    return call
+
+
 FOOT = "--foot=FL_FOOT=0.2,0.15,0"
 
 CASES = [
@@ -76,6 +88,9 @@ CASES = [
          SensingError, "sense 1 more joint"),
     Case("stance.forward.residual-tol", _forward(residual_tol=0.0), InputError, "residual_tol"),
     Case("stance.forward.starts", _forward(starts=0), InputError, "starts"),
+    Case("stance.covariance.negative", _covariance(-1e-3), InputError, "sigma must be >= 0, got -0.001"),
+    Case("stance.covariance.nan", _covariance(float("nan")), InputError, "sigma"),
+    Case("stance.covariance.text", _covariance("small"), InputError, "'small'"),
     Case("stance.inverse.bad-rotation", _inverse((np.ones((3, 3)), np.zeros(3))), InputError, "orthonormal"),
     Case("stance.inverse.bad-matrix", _inverse(np.eye(3)), InputError, "pose"),
     Case("stance.inverse.unreachable", _inverse((np.eye(3), np.array([0.0, 0.0, 2.0]))), UnreachableError,

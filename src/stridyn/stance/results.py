@@ -7,7 +7,9 @@ from dataclasses import dataclass, field
 import numpy as np
 import pinocchio as pin
 
+from stridyn.errors import InputError
 from stridyn.stance.mobility import Mobility
+from stridyn.stance.sensitivity import pose_covariance
 from stridyn.stance.support import SupportReport
 
 #: A solution whose min_singular_value is below this is flagged ``near_singular`` (Jacobian units,
@@ -29,6 +31,12 @@ class Solution:
         support: the static stability report (centre of mass over the support polygon).
         twins: other unsensed-joint sets ({name: value}) giving the same pose; ``angles`` is the one
             closest to the stance's reference posture.
+        sensitivity: (6 + unsensed, sensed) first-order change of the unknowns per unit change of each
+            reading (:func:`~stridyn.stance.sensitivity.sensitivity`): rows the body twist (linear
+            [m], angular [rad], body frame) then the unsensed joints (``ForwardResult.unsensed``
+            order); columns the sensed stance-leg joints, ``sensed_joints``. ``inf`` at a pose the
+            readings do not determine.
+        sensed_joints: names of the sensitivity's columns.
     """
 
     pose: pin.SE3
@@ -38,6 +46,26 @@ class Solution:
     min_singular_value: float
     support: SupportReport
     twins: tuple = ()
+    sensitivity: np.ndarray | None = None
+    sensed_joints: tuple = ()
+
+    def covariance(self, sigma: float) -> np.ndarray:
+        """First-order covariance (6, 6) of the body pose for independent noise of deviation ``sigma``
+        on every sensed joint ([rad]; [m] for a prismatic one).
+
+        Rows and columns are the body twist, linear [m] then angular [rad], in the body frame: the
+        Pinocchio free-flyer tangent, so ``pinocchio.difference(model, q_true, q)[:6]`` is the error it
+        describes. Units [m^2], [m rad], [rad^2]. It is the covariance of what
+        :meth:`~stridyn.stance.Stance.forward_displacement` returns for noisy readings (the exact pose
+        of a determined sensing, the least-squares pose of a redundant one); ``inf`` where the readings
+        do not determine the pose.
+
+        Raises:
+            InputError: ``sigma`` not a finite number >= 0, or a solution built without ``sensitivity``.
+        """
+        if self.sensitivity is None:
+            raise InputError("this solution carries no sensitivity (built without one)", None)
+        return pose_covariance(self.sensitivity, sigma)
 
     @property
     def near_singular(self) -> bool:

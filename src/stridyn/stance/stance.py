@@ -36,6 +36,7 @@ from stridyn.stance.legs import get_joints, legs_of, set_joints, within_limits, 
 from stridyn.stance.mobility import Mobility, analyse
 from stridyn.stance.reference import reference_posture
 from stridyn.stance.results import ForwardResult, InverseResult, LegBranches, Solution
+from stridyn.stance.sensitivity import sensitivity
 from stridyn.stance.support import SupportReport, report
 
 CONTACTS = ("point",)
@@ -565,6 +566,9 @@ class Stance:
             contacts nearest to its joint limits, the joint marked solved for or sensed).
         """
         unknown_v = self._unknown_v(unknown)
+        sensed = tuple(n for i, n in enumerate(self.joints) if i not in unknown)
+        idx_v = np.concatenate([leg.idx_v for leg in self.legs])
+        sensed_v = np.array([idx_v[i] for i in range(len(self.joints)) if i not in unknown], dtype=int)
         lower = np.concatenate([leg.lower for leg in self.legs])
         upper = np.concatenate([leg.upper for leg in self.legs])
         found = []   # (R, p, values, residual)
@@ -611,7 +615,7 @@ class Stance:
             support = self.support(q)
             twins = tuple({self.joints[i]: float(distinct[j][i]) for i in unknown} for j in order[1:])
             sols.append(Solution(pin.SE3(R, p), dict(zip(self.joints, best.tolist())), q, residual, smin, support,
-                                 twins))
+                                 twins, sensitivity(J, unknown_v, sensed_v), sensed))
         sols.sort(key=lambda s: tuple(np.round(s.pose.translation, 9)) + tuple(np.round(s.q[7:], 9)))
         return sols, rejected
 
