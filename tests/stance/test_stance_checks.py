@@ -12,7 +12,8 @@ from stridyn.stance.chains import Chain, rigid_fit, rotation_exp
 from stridyn.stance.legs import leg_of
 from stridyn.stance.reference import reference_posture
 from stridyn.stance.sampling import random_stance
-from stridyn.stance.support import convex_hull, margin, report
+from stridyn.stance.support import convex_hull, ground_plane, margin, report
+from stridyn.strider.stability import support_plane_height
 from stance_robots import FEET, description
 
 
@@ -162,3 +163,42 @@ def test_reference_posture_is_the_srdf_standing_state():
     q = reference_posture(description("solo12").model)
     assert np.allclose(q[7:10], [0.1, 0.8, -1.6])
     assert np.allclose(reference_posture(description("strider").model), pin.neutral(description("strider").model))
+
+
+def test_ground_plane_and_the_body_criteria():
+    rng = np.random.default_rng(21)
+    # three footholds: the plane through them, as STriDER's own support-plane height computes it
+    feet3 = rng.uniform(-1, 1, (3, 3))
+    bodies = rng.uniform(-1, 1, (10, 3))
+    point, normal = ground_plane(feet3)
+    assert np.allclose((bodies - point) @ normal, support_plane_height(bodies, feet3), atol=1e-12)
+    # four footholds on the plane z = 0.1 x - 0.2 y + 0.3: its normal, whatever their order
+    xy = np.array([[0.4, 0.3], [-0.4, 0.3], [-0.4, -0.3], [0.4, -0.3]])
+    feet4 = np.column_stack([xy, 0.1 * xy[:, 0] - 0.2 * xy[:, 1] + 0.3])
+    point, normal = ground_plane(feet4[[2, 0, 3, 1]])
+    n = np.array([-0.1, 0.2, 1.0]) / np.linalg.norm([-0.1, 0.2, 1.0])
+    assert np.allclose(normal, n, atol=1e-12) and abs((point - feet4[0]) @ n) < 1e-12
+    com = np.array([0.0, 0.0, 0.5])
+    above, below, outside = [0.0, 0.0, 0.8], [0.0, 0.0, 0.1], [0.5, 0.0, 0.8]
+    full = ("height", "body", "com")
+    rep = report(com, feet4, body=above, criteria=full)
+    assert rep.stable and rep.body_height == pytest.approx(0.5 * n[2]) and rep.body_margin == pytest.approx(0.3)
+    rep = report(com, feet4, body=below, criteria=full)
+    assert not rep.stable and rep.body_height == pytest.approx(-0.2 * n[2]) and "body below the ground" in rep.reason
+    assert report(com, feet4, body=below).stable                       # the default verdict: centre of mass only
+    rep = report(com, feet4, body=outside, criteria=full)
+    assert not rep.stable and rep.body_margin == pytest.approx(-0.1) and rep.reason.startswith("body origin projected")
+    # a horizontal ground at a given height
+    level = report(com, feet4, body=above, ground=ground_plane(feet4, -0.25), criteria=full)
+    assert level.body_height == pytest.approx(1.05)
+
+
+def test_stance_ground_height_and_criteria(solo):
+    q, stance = solo
+    paper = stridyn.Stance(description("solo12"), stance.feet, stability=("height", "body", "com"), ground_height=-1.0)
+    rep = paper.support(q)
+    assert rep.criteria == ("height", "body", "com") and rep.body_height == pytest.approx(q[2] + 1.0)
+    assert rep.margin == stance.support(q).margin
+    with pytest.raises(InputError, match="'feet'"):
+        stridyn.Stance(description("solo12"), stance.feet, stability=("com", "feet"))
+

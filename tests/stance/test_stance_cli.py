@@ -61,3 +61,20 @@ def test_empty_result_prints_the_reason(capsys):
     out = capsys.readouterr().out
     reason = stance.forward_displacement(sensed).reason
     assert reason.startswith("the sensed angles are inconsistent by") and "0 solutions (" in out and reason in out
+
+
+def test_stability_criteria_option(capsys):
+    feet = {"leg1_foot": [1.0, 0.0, 0.0], "leg2_foot": [-0.5, 0.85, 0.0], "leg3_foot": [-0.5, -0.85, 0.0]}
+    paper = ("height", "body", "com")
+    stance = stridyn.Stance("strider", feet, stability=paper)
+    angles = stance.inverse_displacement(pin.SE3(np.eye(3), np.array([0.0, 0.0, 1.4]))).angles
+    sensed = {n: v for n, v in angles.items() if n not in ("leg1_J2", "leg2_J3", "leg3_J4")}
+    argv = ["stance", "strider", *[f"--foot={k}={','.join(map(str, v))}" for k, v in feet.items()],
+            *[f"--sensed={k}={v!r}" for k, v in sensed.items()], "--stability", ",".join(paper)]
+    assert main(argv) == 0
+    out = capsys.readouterr().out
+    sols = stance.forward_displacement(sensed).solutions
+    below = [s for s in sols if s.support.body_height <= 0]
+    assert below and all(not s.stable for s in below)     # these poses have the body under the ground
+    assert out.count(" unstable (") == sum(not s.stable for s in sols)
+    assert all(s.support.reason in out for s in sols if not s.stable)

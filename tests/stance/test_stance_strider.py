@@ -1,6 +1,7 @@
 """On STriDER through its URDF, the general stance solver returns the same solution sets as STriDER's
-analytic forward displacement, for every sensing class of §3.2 on random stances: the same poses, and
-for each pose the same joint sets (the representative and its joint-space twins)."""
+analytic forward displacement, for every sensing class of §3.2 on random stances: the same poses, for
+each pose the same joint sets (the representative and its joint-space twins), and with the paper's
+criteria the same stability verdict."""
 
 import numpy as np
 import pytest
@@ -27,6 +28,13 @@ def stances(robot):
     return out
 
 
+@pytest.fixture(scope="module")
+def paper_verdict(stances):
+    """The same stances judged by the paper's criteria: body above the ground and over the triangle, and
+    the centre of mass over it."""
+    return [stridyn.Stance(st.description, st.feet, stability=("height", "body", "com")) for *_, st in stances]
+
+
 def _names(sensed):
     return {f"leg{leg}_J{j}": v for (leg, j), v in sensed.items()}
 
@@ -42,7 +50,7 @@ def _same_sets(A, B, tol=TOL):
 
 
 @pytest.mark.parametrize("name", list(PATTERNS))
-def test_same_solution_sets_as_analytic(robot, stances, name):
+def test_same_solution_sets_as_analytic(robot, stances, paper_verdict, name):
     for k, (pose, feet, angles, stance) in enumerate(stances):
         unsensed = relabel(PATTERNS[name], k)          # the second stance moves the pattern to other legs
         sensed = sensed_from_angles(angles, unsensed)
@@ -68,6 +76,13 @@ def test_same_solution_sets_as_analytic(robot, stances, name):
             c = r.margins["com_margin"]
             assert (rep.margin > 0) == (c > 0)
             assert abs(rep.margin - c) < 1e-9 if c > 0 else rep.margin <= c + 1e-12
+            # the full verdict with the paper's criteria: the same as STriDER's, criterion by criterion
+            full = paper_verdict[k].support(robot.q_from(r.pose, r.angles))
+            assert full.stable == r.stable and full.margin == rep.margin
+            assert abs(full.body_height - r.margins["body_height"]) < 1e-9
+            b = r.margins["body_margin"]
+            assert abs(full.body_margin - b) < 1e-9 if b > 0 else full.body_margin <= b + 1e-12
+            assert len(full.reason.split("; ")) == len(r.reasons) if r.reasons else full.reason == ""
 
 
 def test_inverse_branches_contain_both_elbows(robot, stances):

@@ -19,7 +19,8 @@ def register(sub) -> None:
     p = sub.add_parser("stance", help="body pose of a legged robot from the joint encoders that work",
                        description="Forward displacement of any legged robot with point feet on the ground: every "
                                    "body pose and unsensed joint set closing all contacts, with singularity and "
-                                   "static stability (centre of mass over the support polygon).")
+                                   "static stability (centre of mass over the support polygon; optionally the "
+                                   "body over it and above the ground).")
     p.add_argument("source", metavar="SOURCE",
                    help="robot: bundled name (strider), example-robot-data name (solo12, anymal, ...) or a "
                         "URDF/Xacro path")
@@ -41,6 +42,10 @@ def register(sub) -> None:
     p.add_argument("--starts", type=int, default=None, metavar="N",
                    help="multi-start points (default: by the number of unsensed joints, 24 for one, 96 for "
                         "two, 384 for three, 768 for four, 1536 beyond)")
+    p.add_argument("--stability", default="com", metavar="CRITERIA",
+                   help="comma-separated criteria of the stability verdict: com (centre of mass over the "
+                        "support polygon), body (body origin over it), height (body origin above the plane "
+                        "through the footholds); the STriDER paper uses height,body,com (default: com)")
     p.add_argument("--html", metavar="FILE", help="also write a meshcat page of every solution side by side "
                                                   "(default: none)")
     p.set_defaults(func=run)
@@ -99,6 +104,11 @@ def _rpy_pose(text: str):
     return pin.SE3(pin.rpy.rpyToMatrix(*v[3:]), v[:3])
 
 
+def _criteria(text: str) -> tuple[str, ...]:
+    """``"height,body,com"`` -> the criteria tuple (checked by :class:`stridyn.Stance`)."""
+    return tuple(c.strip() for c in text.split(",") if c.strip()) or (text,)
+
+
 def _readings(args):
     """The stance, the readings and (with --pose) the true pose."""
     import pinocchio as pin
@@ -111,7 +121,7 @@ def _readings(args):
         raise InputError(f"give --sensed or --pose, not both (got --sensed {args.sensed[0]!r})", args.sensed)
     feet = parse_feet(args.foot, args.pose is None)
     if args.pose is None:
-        stance = Stance(args.source, feet)
+        stance = Stance(args.source, feet, stability=_criteria(args.stability))
         return stance, parse_sensed(args.sensed), None
     pose = _rpy_pose(args.pose)
     robot = load(args.source)
@@ -121,7 +131,7 @@ def _readings(args):
         q = probe.configuration(pose, {})
         pin.framesForwardKinematics(model, data, q)
         feet = {f: data.oMf[model.getFrameId(f)].translation.copy() if v is None else v for f, v in feet.items()}
-    stance = Stance(robot, feet)
+    stance = Stance(robot, feet, stability=_criteria(args.stability))
     inv = stance.inverse_displacement(pose)
     for name in args.broken:
         if name not in inv.angles:
@@ -141,7 +151,8 @@ def format_solution(k: int, stance, sol, unsensed, mark: str = "") -> str:
              f"     unsensed [rad]: {joints}",
              f"     residual {sol.residual:.2g} m, min singular value {sol.min_singular_value:.4g}"
              f"{' (near singular)' if sol.near_singular else ''}, "
-             f"{'stable' if sol.stable else 'unstable'} (CoM margin {sol.margin:+.4g} m)"]
+             f"{'stable' if sol.stable else 'unstable'} (CoM margin {sol.margin:+.4g} m)"
+             + ("" if sol.stable else f": {sol.support.reason}")]
     lines[0] += mark
     for tw in sol.twins:
         lines.append("     twin (same pose): " + ", ".join(f"{n}={v:+.6f}" for n, v in tw.items()))

@@ -28,7 +28,8 @@ class Solution:
         residual: largest foot-to-foothold distance on the Pinocchio contact constraints [m].
         min_singular_value: smallest singular value of the constraint Jacobian over the unknowns (free
             flyer and unsensed joints); near 0 = near a singular configuration of this sensing.
-        support: the static stability report (centre of mass over the support polygon).
+        support: the static stability report (centre of mass over the support polygon; body origin over
+            it and above the ground).
         twins: other unsensed-joint sets ({name: value}) giving the same pose; ``angles`` is the one
             closest to the stance's reference posture.
         sensitivity: (6 + unsensed, sensed) first-order change of the unknowns per unit change of each
@@ -74,7 +75,8 @@ class Solution:
 
     @property
     def stable(self) -> bool:
-        """True when the centre of mass projects strictly inside the support polygon."""
+        """True when every criterion of the stance's verdict holds (by default: the centre of mass projects
+        strictly inside the support polygon; see ``Stance(stability=...)``)."""
         return self.support.stable
 
     @property

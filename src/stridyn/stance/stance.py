@@ -37,7 +37,7 @@ from stridyn.stance.mobility import Mobility, analyse
 from stridyn.stance.reference import reference_posture
 from stridyn.stance.results import ForwardResult, InverseResult, LegBranches, Solution
 from stridyn.stance.sensitivity import sensitivity
-from stridyn.stance.support import SupportReport, report
+from stridyn.stance.support import SupportReport, check_criteria, ground_plane, report
 
 CONTACTS = ("point",)
 #: A solution is accepted when every foot is within this of its foothold on the Pinocchio contacts [m].
@@ -133,6 +133,12 @@ class Stance:
             stance legs sit: ``{joint name: value}`` over the reference, or a configuration (nq,);
             default :func:`~stridyn.stance.reference.reference_posture` (the SRDF ``standing`` state of
             example-robot-data robots, else Pinocchio's neutral configuration).
+        stability: the criteria of each solution's stability verdict (:mod:`~stridyn.stance.support`):
+            ``"com"`` centre of mass projected inside the support polygon (the default), ``"body"`` body
+            origin projected inside it, ``"height"`` body origin above the ground. STriDER's paper
+            uses all three: ``("height", "body", "com")``.
+        ground_height: the ground for ``"height"``: a horizontal plane at this z [m] in the ground frame;
+            default the plane through the footholds (least squares for more than three, normal toward +Z).
 
     Attributes:
         description, model: the robot and its Pinocchio model (free-flyer root).
@@ -141,17 +147,24 @@ class Stance:
         contacts: the Pinocchio :class:`~stridyn.stance.contacts.Contacts`.
         joints: every stance-leg joint name, leg by leg, base to foot.
         reference: the reference configuration (nq,).
+        stability: the verdict's criteria.
+        ground: ``(point (3,) [m], unit normal (3,))`` of the ground plane in the ground frame.
 
     Raises:
-        InputError: ``feet`` empty or malformed, an unknown frame, a frame not on a leg chain (named).
+        InputError: ``feet`` empty or malformed, an unknown frame, a frame not on a leg chain (named), an
+            unknown stability criterion, a non-finite ``ground_height``.
         UnreachableError: two footholds farther apart than their legs can span (both named).
         UnknownOptionError: ``contact`` not ``"point"``.
         DescriptionError, UnknownRobotError: as :func:`stridyn.load`, or a leg joint that is not 1-DoF.
     """
 
-    def __init__(self, source, feet: Mapping, *, contact: str = "point", reference=None):
+    def __init__(self, source, feet: Mapping, *, contact: str = "point", reference=None, stability=("com",),
+                 ground_height: float | None = None):
         check_option(contact, "contact", CONTACTS)
         self.contact = contact
+        self.stability = check_criteria(stability)
+        if ground_height is not None:
+            ground_height = float(as_float_array(ground_height, "ground_height", ()))
         if not isinstance(feet, Mapping) or not feet:
             raise InputError(f"feet must be a non-empty mapping {{foot frame: foothold (3,) [m]}}, got {feet!r}", feet)
         self.description = load(source)
@@ -169,6 +182,7 @@ class Stance:
             start += leg.dof
         self._periodic = np.concatenate([leg.periodic for leg in self.legs])
         self.reference = self._reference(reference)
+        self.ground = ground_plane(self.footholds, ground_height)
         self._check_spans()
 
     # -- set-up ----------------------------------------------------------------------------------
@@ -644,9 +658,11 @@ class Stance:
     # -- evaluation --------------------------------------------------------------------------------------
     def support(self, q) -> SupportReport:
         """Static stability of configuration ``q`` (nq,) on the footholds: centre of mass (Pinocchio
-        ``centerOfMass``) projected along gravity (-Z) on the support polygon, with its margin [m]."""
+        ``centerOfMass``) projected along gravity (-Z) on the support polygon, with its margin [m], and
+        the body origin's margin and height above :attr:`ground`; the verdict checks :attr:`stability`."""
         q = as_float_array(q, "q", (self.model.nq,))
-        return report(self.contacts.center_of_mass(q), self.footholds)
+        return report(self.contacts.center_of_mass(q), self.footholds, body=q[:3], ground=self.ground,
+                      criteria=self.stability)
 
     def residual(self, q) -> float:
         """Largest foot-to-foothold distance [m] at configuration ``q`` (Pinocchio contacts)."""
@@ -667,4 +683,4 @@ class Stance:
 
     def __repr__(self) -> str:
         return (f"Stance({self.description.name!r}, feet={ {k: v.tolist() for k, v in self.feet.items()} }, "
-                f"contact={self.contact!r})")
+                f"contact={self.contact!r}, stability={self.stability!r})")

@@ -1,10 +1,19 @@
-"""Static stability of a stance: the centre of mass over the support polygon of the footholds.
+"""Static stability of a stance: the centre of mass over the support polygon of the footholds, and
+optionally the body over the polygon and above the ground.
 
 Gravity is -Z of the ground frame, so the support region is the convex hull of the footholds
 projected on the ground plane (x, y). The margin is the signed distance [m] of the projected centre of
 mass to the region's boundary: positive inside (distance to the nearest edge), negative outside (minus
 the distance to the region). With two feet (or collinear ones) the region is a segment, with one foot
 a point: the margin is then minus the distance to it and the stance is never strictly stable.
+
+The verdict checks a choice of :data:`CRITERIA`: ``"com"`` (the centre of mass projected inside, the
+default), ``"body"`` (the body origin projected inside) and ``"height"`` (the body origin above the
+ground). The ground is the plane through the footholds (a least-squares plane for more than three,
+horizontal through their mean height for fewer than three or collinear ones) with its normal toward
++Z, or a horizontal plane at a given height. STriDER's paper calls a posture unstable when "the
+positions of the body are either below the ground or projected out of the range of base triangle":
+its verdict is all three (:mod:`stridyn.strider.stability`).
 """
 
 from __future__ import annotations
@@ -13,18 +22,27 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from stridyn.errors import InputError
+
+
+#: The stability criteria a verdict can check.
+CRITERIA = ("com", "body", "height")
+
 
 @dataclass(frozen=True)
 class SupportReport:
     """Static stability of one configuration.
 
     Attributes:
-        stable: True when the projected centre of mass is strictly inside the support polygon.
+        stable: True when every checked criterion (``criteria``) holds.
         margin: signed distance [m] of the projected centre of mass inside the support region.
         com: (3,) centre of mass in the ground frame [m].
         support: (m, 2) vertices of the support region in the ground plane [m] (counter-clockwise;
             2 for a segment, 1 for a point).
-        reason: why it is not stable (empty when stable).
+        reason: why it is not stable, the failed criteria's sentences joined by "; " (empty when stable).
+        body_height: signed height [m] of the body origin (free-flyer frame) above the ground plane.
+        body_margin: signed distance [m] of the body origin projected inside the support region.
+        criteria: the criteria of the verdict (:data:`CRITERIA`).
     """
 
     stable: bool
@@ -32,6 +50,9 @@ class SupportReport:
     com: np.ndarray
     support: np.ndarray
     reason: str = ""
+    body_height: float = float("nan")
+    body_margin: float = float("nan")
+    criteria: tuple = ("com",)
 
 
 def convex_hull(points) -> np.ndarray:
@@ -81,19 +102,83 @@ def margin(points_xy, hull: np.ndarray) -> np.ndarray:
     return np.where(inner > 0, inner, -_segment_distance(x, a, b).min(axis=-1))
 
 
-def report(com, footholds) -> SupportReport:
-    """The :class:`SupportReport` of centre of mass ``com`` (3,) [m] over ``footholds`` (k, 3) [m],
-    both in the ground frame."""
+def check_criteria(criteria) -> tuple[str, ...]:
+    """``criteria`` as a tuple of distinct members of :data:`CRITERIA` (a single name allowed).
+
+    Raises:
+        InputError: empty, or an unknown criterion (named, with the known ones).
+    """
+    items = (criteria,) if isinstance(criteria, str) else (
+        tuple(criteria) if isinstance(criteria, (tuple, list)) else None)
+    if not items:
+        raise InputError(f"stability criteria must be a non-empty tuple of {', '.join(map(repr, CRITERIA))}, "
+                         f"got {criteria!r}", criteria)
+    for c in items:
+        if c not in CRITERIA:
+            raise InputError(f"unknown stability criterion {c!r}; known: {', '.join(map(repr, CRITERIA))}", c)
+    return tuple(dict.fromkeys(items))
+
+
+def ground_plane(footholds, height: float | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """The ground as ``(point (3,) [m], unit normal (3,) toward +Z)`` in the ground frame.
+
+    Args:
+        footholds: (k, 3) footholds in the ground frame [m].
+        height: a horizontal ground at z = ``height`` [m]; default the plane through the footholds
+            (least squares for k > 3; horizontal through their mean height for k < 3 or collinear ones).
+    """
+    if height is not None:
+        return np.array([0.0, 0.0, float(height)]), np.array([0.0, 0.0, 1.0])
+    F = np.asarray(footholds, dtype=float)
+    c = F.mean(axis=0)
+    if len(F) >= 3:
+        _, sv, Vt = np.linalg.svd(F - c)
+        if sv[1] > 1e-9 * max(sv[0], 1e-300):
+            n = Vt[2] / np.linalg.norm(Vt[2])
+            return c, (n if n[2] >= 0 else -n)
+    return c, np.array([0.0, 0.0, 1.0])
+
+
+def report(com, footholds, *, body=None, ground: tuple[np.ndarray, np.ndarray] | None = None,
+           criteria=("com",)) -> SupportReport:
+    """The :class:`SupportReport` of a configuration standing on ``footholds``.
+
+    Args:
+        com: (3,) centre of mass in the ground frame [m].
+        footholds: (k, 3) footholds in the ground frame [m].
+        body: (3,) body origin (free-flyer frame) in the ground frame [m]; needed by the ``"body"`` and
+            ``"height"`` criteria (default: those margins are NaN).
+        ground: ``(point, normal)`` of the ground plane (default :func:`ground_plane` of the footholds).
+        criteria: the criteria of the verdict, a subset of :data:`CRITERIA`.
+
+    Raises:
+        InputError: an unknown criterion, or ``"body"`` / ``"height"`` without ``body``.
+    """
+    criteria = check_criteria(criteria)
+    if body is None and {"body", "height"} & set(criteria):
+        raise InputError(f"the criteria {criteria} need the body origin (body=...)", criteria)
     com = np.asarray(com, dtype=float)
-    hull = convex_hull(np.asarray(footholds, dtype=float)[:, :2])
+    footholds = np.asarray(footholds, dtype=float)
+    hull = convex_hull(footholds[:, :2])
     m = float(margin(com[:2], hull))
-    if m > 0:
-        return SupportReport(True, m, com.copy(), hull)
     shape = {1: "a point", 2: "a segment"}.get(len(hull), "the support polygon")
     where = "outside" if len(hull) > 2 else "off"
-    reason = (f"centre of mass projected {where} {shape} by {-m:.4g} m" if m < 0 else
-              f"centre of mass projected on the boundary of {shape}")
-    if len(hull) <= 2:
-        reason += f" ({len(footholds)} foot{'hold' if len(footholds) == 1 else 'holds'} support only {shape}: "\
-                  "never strictly stable)"
-    return SupportReport(False, m, com.copy(), hull, reason)
+    height = body_m = float("nan")
+    if body is not None:
+        body = np.asarray(body, dtype=float)
+        point, normal = ground if ground is not None else ground_plane(footholds)
+        height = float((body - point) @ normal)
+        body_m = float(margin(body[:2], hull))
+    reasons = []
+    if "height" in criteria and not height > 0:
+        reasons.append(f"body below the ground: body origin {-height:.4g} m under the ground plane")
+    if "body" in criteria and not body_m > 0:
+        reasons.append(f"body origin projected {where} {shape} by {-body_m:.4g} m" if body_m < 0 else
+                       f"body origin projected on the boundary of {shape}")
+    if "com" in criteria and m <= 0:
+        reasons.append(f"centre of mass projected {where} {shape} by {-m:.4g} m" if m < 0 else
+                       f"centre of mass projected on the boundary of {shape}")
+    if reasons and len(hull) <= 2:
+        reasons[-1] += (f" ({len(footholds)} foot{'hold' if len(footholds) == 1 else 'holds'} support only {shape}: "
+                        "never strictly stable)")
+    return SupportReport(not reasons, m, com.copy(), hull, "; ".join(reasons), height, body_m, tuple(criteria))
