@@ -98,3 +98,18 @@ def test_joints_outside_their_limits_are_named(tmp_path):
     # the candidate is the configuration the footholds came from: its longest shank is named
     assert m.group(1) == max(("slide1", "slide2", "slide3"), key=truth.get)
     assert float(m.group(2)) == pytest.approx(truth[m.group(1)], abs=1e-3)
+
+
+def test_a_multistart_stopped_short_is_not_blamed_on_the_readings(solo, monkeypatch):
+    """Exact readings whose starts all stop early (the solver cut to one iteration): the refinement of the
+    best ends closes the contacts, so the reason asks for more starts instead of calling the readings
+    inconsistent."""
+    from stridyn.stance import newton
+
+    q, _, stance = solo
+    solve = newton.solve
+    monkeypatch.setattr(newton, "solve", lambda *a, stall=True, max_iter=60, **kw:
+                        solve(*a, stall=stall, max_iter=1 if stall else max_iter, **kw))
+    res = stance.forward_displacement(_readings(stance, q))
+    assert res.solutions == [] and res.reason.startswith("no solution from the 97 starts"), res.reason
+    assert float(re.search(r"closes the contacts to ([0-9.e+-]+) m", res.reason).group(1)) <= 1e-9

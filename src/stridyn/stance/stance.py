@@ -477,6 +477,9 @@ class Stance:
         b = int(np.argmin(err))
         miss = self._foot_misses(values0, unknown, u[b:b + 1], R[b:b + 1], p[b:b + 1])[0]
         l = int(np.argmax(miss))
+        if miss[l] <= 1e-9:   # the multi-start dropped a start that longer iterations bring home
+            return (f"no solution from the {len(ends)} starts, though refining the best of them closes the contacts "
+                    f"to {miss[l]:.2g} m: more starts (starts=...) should find it")
         hint = ""
         if mob.n_unknowns < 3 * len(self.legs):
             # twice the miss, one significant digit: above it whichever way it rounds
