@@ -3,8 +3,9 @@
 ``wright``: Wright leg equations of motion and inverse kinematics against Pinocchio. ``strider``:
 STriDER inverse and forward displacement, analytic against numeric. ``engine``: Pinocchio's own
 CRBA / RNEA / ABA per call, for context. ``scaling``: time against batch size for every batched path.
-``sweep``: a Wright design sweep through ``stridyn.sweep``, 1 vs 2 Dask workers.
+``sweep``: a Wright design sweep through ``stridyn.sweep``, 1 vs 2 Dask workers. ``stance``: the
+general stance solver (solo12, anymal) against STriDER's numeric method.
 """
 
 #: Suite modules in run order.
-NAMES = ("engine", "wright", "strider", "scaling", "sweep")
+NAMES = ("engine", "wright", "strider", "scaling", "sweep", "stance")
