@@ -151,13 +151,9 @@ def mutations(value) -> list[tuple[str, object, bool]]:
     return out
 
 
-#: Escapes found by the sweep in modules another issue is rewriting (strider/analytic/ belongs to issue
-#: 12): strict, so that the merge that fixes them must remove the entry.
-KNOWN_ESCAPES = {
-    ("strider.forward_displacement_batch", 0): "analytic/batch.py uses robot.geometry unchecked (issue 12)",
-    ("strider.forward_displacement_batch", 2, "a leading batch axis of 2"):
-        "analytic/cases.py broadcasts (2, 2, 3, 3) feet into a numpy error (issue 12)",
-}
+#: Bad inputs known to escape as a non-stridyn error: (function, argument slot[, mutation]) -> why. Each is a
+#: strict xfail, so the change that fixes one must remove its entry. Empty: nothing escapes.
+KNOWN_ESCAPES: dict = {}
 
 
 def _known(name, slot, what):

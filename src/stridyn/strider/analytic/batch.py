@@ -22,6 +22,7 @@ from stridyn.errors import InputError, SensingError
 from stridyn.strider import kinematics as kin
 from stridyn.strider.analytic.cases import base_angles, solve, two_two_two, wrap
 from stridyn.strider.pose import BodyPose, check_rotation, rigid_fit
+from stridyn.strider.robot import as_strider
 from stridyn.strider.sensing import SensingPattern, classify
 from stridyn.strider.solution import DUPLICATE_TOL, RESIDUAL_TOL, ForwardResult, Solution, representatives
 from stridyn.strider.stability import reports
@@ -173,6 +174,7 @@ def forward_displacement_batch(robot, sensed, feet, *, verify: str = "kinematic"
         SensingError: invalid pattern or mapping. InputError: bad shapes or non-finite angles / feet.
         UnknownOptionError: bad ``verify``. InputError: ``least_squares=True`` with kinematic verification.
     """
+    robot = as_strider(robot)
     check_option(verify, "verify", VERIFY)
     if least_squares is None and tol is None and verify == "pinocchio":
         # exact readings first (and unchanged); the least-squares pass only for the poses none fits
@@ -213,6 +215,8 @@ def _solve_batch(robot, sensed, feet, *, verify: str, residual_tol: float, tol: 
     ls = (is_redundant(pattern) and verify == "pinocchio") if least_squares is None else bool(least_squares)
     tol = (max(residual_tol, LS_CANDIDATE_TOL) if ls else residual_tol) if tol is None else as_positive(tol, "tol")
     feet = as_float_array(feet, "feet", (3, 3), batch=True)
+    if feet.ndim > 3:
+        raise InputError(f"feet must be (3, 3) or (N, 3, 3), got shape {feet.shape}", feet.shape)
     if feet.ndim == 2:
         feet = np.broadcast_to(feet, (n, 3, 3))
     elif feet.shape[0] != n:
