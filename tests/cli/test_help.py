@@ -49,10 +49,12 @@ def test_every_option_says_what_it_does_and_its_default(name, parser):
         text = _expanded(action)
         assert text.strip() and action.help is not argparse.SUPPRESS, f"{name} {label}: no help"
         assert not RST.search(text), f"{name} {label}: reStructuredText in help {text!r}"
-        if action.option_strings:  # options (not positionals) have defaults to state
+        if action.option_strings and not action.required:  # optional options have defaults to state
             assert "default" in text, f"{name} {label}: help does not state the default: {text!r}"
             if action.default not in (None, False, [], argparse.SUPPRESS):
                 assert str(action.default) in text, f"{name} {label}: default {action.default!r} not in {text!r}"
+        elif action.option_strings:  # a required option has no default: its help says it is required
+            assert "required" in text, f"{name} {label}: required option whose help does not say so: {text!r}"
 
 
 @pytest.mark.parametrize("name, parser", PARSERS, ids=[n for n, _ in PARSERS])
