@@ -26,7 +26,8 @@ def register(sub) -> None:
                        description="Parameter studies swept with stridyn.sweep on an embedded loopback Dask "
                                    "cluster (default), in process (--scheduler serial) or on any Dask cluster "
                                    "(--scheduler tcp://host:port).")
-    studies = p.add_subparsers(dest="study", metavar="NAME", required=True)
+    studies = p.add_subparsers(dest="study", metavar="NAME", required=True,
+                               help="the study to run: " + ", ".join(STUDIES) + " (required)")
     for name, target in STUDIES.items():
         module, _, func = target.partition(":")
         if importlib.util.find_spec(module) is None:
