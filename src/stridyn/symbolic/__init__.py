@@ -1,0 +1,16 @@
+"""Closed-form equations of motion for any leg of a robot description.
+
+``derive(source, tip)`` reads the chain from the body (root) to ``tip`` out of the description and
+writes ``H q̈ + B·products + gravity = A F + d + τ`` in closed form with sympy (:mod:`.derive`);
+``.compile()`` turns it into a numba-compiled callable (:mod:`.compiled`), ``.to_python(path)`` into a
+standalone module (:mod:`.emit`); :func:`check` compares a hand-derived entry table with it and
+returns errata records (:mod:`.check`). See ``docs/symbolic.md``.
+"""
+
+from stridyn.symbolic.base import BaseState
+from stridyn.symbolic.chain import Chain, ChainJoint, load_chain
+from stridyn.symbolic.derive import Derivation, derive
+from stridyn.symbolic.compiled import CompiledEOM, Dynamics, generated
+
+__all__ = ["BaseState", "Chain", "ChainJoint", "load_chain", "Derivation", "derive", "CompiledEOM", "Dynamics",
+           "generated"]

@@ -1,0 +1,274 @@
+"""The generated equations as a callable: ``f(q, qd, base=None)`` -> H, coriolis, gravity, A, d, B, G.
+
+A derivation's module (:func:`stridyn.symbolic.emit.module_source`) is written once to the user
+cache folder under a name made of a hash of what it was generated from (URDF text, root, tip,
+parameter mode, generator version), and imported from there; numba caches its machine code next to
+it (``__pycache__``), so a later process neither re-derives nor re-compiles. The folder is
+``$STRIDYN_CACHE_DIR/symbolic``, else ``$XDG_CACHE_HOME/stridyn/symbolic``, else
+``~/.cache/stridyn/symbolic``.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import importlib.util
+import os
+import sys
+import tempfile
+from pathlib import Path
+from typing import NamedTuple
+
+import numpy as np
+
+from stridyn import descriptions
+from stridyn._validation import check_option
+from stridyn.errors import InputError
+from stridyn.symbolic.base import BaseState
+
+BACKENDS = ("numba", "numpy")
+
+
+class Dynamics(NamedTuple):
+    """One evaluation of ``H q̈ + B·products + gravity = A F + d + τ`` (batched like ``q``).
+
+    Attributes:
+        H: mass matrix (..., n, n).
+        coriolis: ``B @ products`` (..., n) [N m].
+        gravity: gravity torque, left-hand side (..., n) [N m].
+        A: tip-force transmission (..., n, 3) [m], force in tip-frame components.
+        d: body-motion torque, right-hand side (..., n) [N m].
+        B: velocity-product matrix (..., n, n(n+1)/2).
+        G: gravity torque per unit gravity component (root-frame components) (..., n, 3) [kg m].
+    """
+
+    H: np.ndarray
+    coriolis: np.ndarray
+    gravity: np.ndarray
+    A: np.ndarray
+    d: np.ndarray
+    B: np.ndarray
+    G: np.ndarray
+
+
+def cache_dir() -> Path:
+    """Folder of generated modules (and numba's cache of them); see the module docstring."""
+    if os.environ.get("STRIDYN_CACHE_DIR"):
+        root = Path(os.environ["STRIDYN_CACHE_DIR"])
+    elif os.environ.get("XDG_CACHE_HOME"):
+        root = Path(os.environ["XDG_CACHE_HOME"]) / "stridyn"
+    else:
+        root = Path.home() / ".cache" / "stridyn"
+    return root / "symbolic"
+
+
+def _generator_version() -> str:
+    here = Path(__file__).resolve().parent
+    h = hashlib.sha256()
+    for name in ("chain.py", "derive.py", "emit.py"):
+        h.update((here / name).read_bytes())
+    return h.hexdigest()[:12]
+
+
+def module_key(urdf: str, root: str | None, tip: str, mode: str) -> str:
+    """Cache name of the module generated from these inputs."""
+    text = "\n".join([_generator_version(), mode, str(root), tip, urdf])
+    return "eom_" + hashlib.sha256(text.encode()).hexdigest()[:24]
+
+
+def _import(path: Path):
+    name = f"stridyn_generated_{path.stem}"
+    if name in sys.modules:
+        return sys.modules[name]
+    spec = importlib.util.spec_from_file_location(name, path)
+    mod = importlib.util.module_from_spec(spec)
+    sys.modules[name] = mod
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def _write(path: Path, text: str) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".tmp")
+    with os.fdopen(fd, "w") as fh:
+        fh.write(text)
+    os.replace(tmp, path)  # atomic: parallel processes never import a half-written file
+
+
+class CompiledEOM:
+    """Callable generated equations of one leg.
+
+    Attributes:
+        module: the generated module (``evaluate``, ``evaluate_one``, ``*_into``, ``PARAMETERS``).
+        path: its file.
+        joints, products: joint names root to tip; velocity-product pairs (1-based, j <= k).
+        n: number of joints.
+        parameters: default parameter vector (the description's values; empty when numeric).
+        parameter_names: names of its entries.
+        gravity: default gravity vector, world components [m/s^2] (the description's).
+        backend: ``"numba"`` or ``"numpy"``.
+    """
+
+    def __init__(self, path: Path, backend: str = "numba"):
+        self.backend = check_option(backend, "backend", BACKENDS)
+        self.path = Path(path)
+        self.module = _import(self.path)
+        m = self.module
+        self.joints, self.products, self.n = tuple(m.JOINTS), tuple(m.PRODUCTS), int(m.N_JOINTS)
+        self.parameter_names = tuple(p[0] for p in m.PARAMETERS)
+        self.parameters = np.array([p[1] for p in m.PARAMETERS], dtype=float)
+        self.gravity = np.array(m.GRAVITY, dtype=float)
+        self._gp = np.concatenate([self.gravity, self.parameters])
+        if self.backend == "numpy":
+            self._into = m.evaluate_numpy_into
+            self._one_into = lambda q, qd, base, gp, *o: m.evaluate_numpy_into(q[None], qd[None], base, gp,
+                                                                              *(x[None] for x in o))
+        else:
+            self._into, self._one_into = m.evaluate_into, m.evaluate_one_into
+        self._rest = BaseState()
+        self._shapes = ((self.n, self.n), (self.n,), (self.n,), (self.n, 3), (self.n,), (self.n, len(self.products)),
+                        (self.n, 3))
+
+    def allocate(self, N: int | None = None) -> Dynamics:
+        """Zeroed outputs for ``out=``: one state (``N=None``) or a batch of N (scratch space reused
+        across calls, as Pinocchio's ``data``)."""
+        arrays = self.module.allocate(1 if N is None else int(N))
+        return Dynamics(*(a[0] for a in arrays)) if N is None else Dynamics(*arrays)
+
+    def parameter_vector(self, values) -> np.ndarray:
+        """A parameter vector from a mapping name -> value (missing names keep their default) or an
+        array of :attr:`parameter_names`' length.
+
+        Raises:
+            InputError: unknown names, wrong length or non-finite values.
+        """
+        if isinstance(values, dict):
+            unknown = set(values) - set(self.parameter_names)
+            if unknown:
+                raise InputError(f"unknown parameters {sorted(unknown)}; known: {', '.join(self.parameter_names)}",
+                                 sorted(unknown))
+            p = self.parameters.copy()
+            for k, v in values.items():
+                p[self.parameter_names.index(k)] = float(v)
+            values = p
+        p = np.ascontiguousarray(values, dtype=float)
+        if p.shape != self.parameters.shape or not np.isfinite(p).all():
+            raise InputError(f"parameters must be {len(self.parameters)} finite numbers "
+                             f"({', '.join(self.parameter_names)}), got {p.tolist()}", values)
+        return p
+
+    def __call__(self, q, qd, base: BaseState | None = None, *, parameters=None, gravity=None,
+                 out: Dynamics | None = None) -> Dynamics:
+        """Evaluate at one state (``q`` of shape (n,)) or a batch (``q`` of shape (N, n)).
+
+        Args:
+            q: joint positions (n,) or (N, n) [rad or m], root to tip.
+            qd: joint rates, same shape [rad/s or m/s].
+            base: motion of the root (:class:`~stridyn.symbolic.base.BaseState`, one state or N);
+                ``None`` = at rest, identity attitude.
+            parameters: parameter values (symbolic derivations), mapping or vector; default: the
+                description's.
+            gravity: gravity vector, world components [m/s^2]; default: the description's.
+            out: outputs from :meth:`allocate` to write into (no allocation); default: fresh arrays.
+
+        Returns:
+            :class:`Dynamics` (``out`` itself when given), without a leading axis for a single state.
+
+        Raises:
+            InputError: wrong shapes, non-finite values (the message names the input), a ``base`` that
+                is not a :class:`BaseState` or has a batch size other than 1 or N, an ``out`` of the
+                wrong shapes.
+        """
+        if parameters is None and gravity is None:  # fast path: the compiled code checks shapes and values
+            try:
+                scalar = q.ndim == 1
+                if out is None:
+                    out = Dynamics(*[np.zeros(s) for s in self._shapes]) if scalar else self.allocate(q.shape[0])
+                (self._one_into if scalar else self._into)(q, qd, (base or self._rest).packed, self._gp, *out)
+                return out
+            except Exception:  # noqa: BLE001 - anything unusual is re-done below with the checks that name it
+                pass
+        return self._checked(q, qd, base, parameters, gravity, out)
+
+    def _checked(self, q, qd, base, parameters, gravity, out) -> Dynamics:
+        q, qd = _array(q, "q"), _array(qd, "qd")
+        if q.shape[-1:] != (self.n,) or q.ndim > 2 or qd.shape != q.shape:
+            raise InputError(f"q and qd must both have shape ({self.n},) or (N, {self.n}) for joints "
+                             f"{', '.join(self.joints)}; got {q.shape} and {qd.shape}", (q.shape, qd.shape))
+        if base is None:
+            base = self._rest
+        elif not isinstance(base, BaseState):
+            raise InputError(f"base must be a BaseState or None, got {base!r}", base)
+        g = self.gravity if gravity is None else _array(gravity, "gravity")
+        if g.shape != (3,):
+            raise InputError(f"gravity must have shape (3,), got {g.shape}", gravity)
+        p = self.parameters if parameters is None else self.parameter_vector(parameters)
+        gp = np.concatenate([g, p])
+        scalar = q.ndim == 1
+        N = 1 if scalar else q.shape[0]
+        if base.size not in (1, N):
+            raise InputError(f"base has {base.size} states for {N} configuration(s)", base.size)
+        for name, a in (("q", q), ("qd", qd), ("gravity", g)):
+            if not np.isfinite(a).all():
+                raise InputError(f"{name} must be finite, got {a.tolist()}", a)
+        if out is None:
+            out = self.allocate(None if scalar else N)
+        else:
+            want = self.allocate(None if scalar else N)
+            if not isinstance(out, Dynamics) or any(
+                    type(o) is not np.ndarray or o.shape != w.shape or o.dtype != np.float64 or not o.flags.c_contiguous
+                    for o, w in zip(out, want)):
+                raise InputError(f"out must come from allocate({None if scalar else N})", out)
+        (self._one_into if scalar else self._into)(q, qd, base.packed, gp, *out)
+        return out
+
+    def __repr__(self) -> str:
+        return f"CompiledEOM({self.module.ROBOT!r}: {' -> '.join(self.joints)}, backend={self.backend!r})"
+
+
+def _array(x, name: str) -> np.ndarray:
+    if isinstance(x, (str, bytes)) or x is None:
+        raise InputError(f"{name} must be a numeric array, got {x!r}", x)
+    try:
+        a = np.ascontiguousarray(x, dtype=float)
+    except (TypeError, ValueError):
+        raise InputError(f"{name} must be a numeric array, got {x!r}", x) from None
+    return a
+
+
+def compile_derivation(der, backend: str = "numba") -> CompiledEOM:
+    """Write ``der``'s module to the cache folder (if not there) and load it."""
+    from stridyn.symbolic.emit import module_source
+
+    backend = check_option(backend, "backend", BACKENDS)
+    ch = der.chain
+    path = cache_dir() / f"{module_key(ch.description.urdf, ch.root, ch.tip, der.mode)}.py"
+    if not path.exists():
+        _write(path, module_source(der))
+    return CompiledEOM(path, backend)
+
+
+def generated(source, tip: str, *, root: str | None = None, parameters: str = "numeric",
+              backend: str = "numba") -> CompiledEOM:
+    """The compiled equations of a leg, derived only if no cached module exists for these inputs.
+
+    Args:
+        source, tip, root, parameters: as :func:`stridyn.symbolic.derive`.
+        backend: ``"numba"`` or ``"numpy"``.
+
+    Returns:
+        :class:`CompiledEOM`.
+
+    Raises:
+        InputError, UnknownOptionError, DescriptionError: as :func:`stridyn.symbolic.derive`.
+    """
+    from stridyn.symbolic.chain import default_root
+    from stridyn.symbolic.derive import PARAMETER_MODES, derive
+
+    backend = check_option(backend, "backend", BACKENDS)
+    mode = check_option(parameters, "parameters", PARAMETER_MODES)
+    desc = descriptions.load(source)
+    root_name = default_root(desc.model) if root is None else root
+    path = cache_dir() / f"{module_key(desc.urdf, root_name, tip, mode)}.py"
+    if path.exists():
+        return CompiledEOM(path, backend)
+    return compile_derivation(derive(desc, tip, root=root_name, parameters=mode), backend)
