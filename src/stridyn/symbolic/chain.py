@@ -103,6 +103,15 @@ def _frame(model: pin.Model, name: str, what: str) -> int:
     return model.getFrameId(name)
 
 
+def _axis(model: pin.Model, jid: int, kind: str) -> np.ndarray:
+    """A joint's axis from its motion subspace S = [linear; angular] (not every binding exposes ``.axis``)."""
+    jm = model.joints[jid]
+    jd = jm.createData()
+    jm.calc(jd, pin.neutral(model))
+    S = np.asarray(jd.S, dtype=float).ravel()
+    return S[3:].copy() if kind == "revolute" else S[:3].copy()
+
+
 def default_root(model: pin.Model) -> str:
     """The free-flyer body (the first body frame on ``root_joint``), else the world body."""
     if model.njoints > 1 and model.joints[1].shortname() == "JointModelFreeFlyer":
@@ -158,7 +167,7 @@ def load_chain(source: str | Path | descriptions.RobotDescription, tip: str, *, 
             raise InputError(f"joint {model.names[jid]!r} ({jm.shortname()}) between {root!r} and {tip!r} is not "
                              "revolute, continuous or prismatic: the generator handles 1-DoF joints only",
                              model.names[jid])
-        axis = np.array(kind[1]) if kind[1] is not None else np.asarray(jm.extract().axis, dtype=float).copy()
+        axis = np.array(kind[1]) if kind[1] is not None else _axis(model, jid, kind[0])
         placement = model.jointPlacements[jid]
         if k == 0:
             placement = M_root.inverse() * placement

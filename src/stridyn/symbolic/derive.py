@@ -171,16 +171,41 @@ class Derivation:
                 f"{list(self.joints)}, parameters={self.mode!r}, {self.seconds:.2f} s)")
 
 
+def parameter_table(chain: Chain) -> dict[str, tuple[float, str]]:
+    """Every number of the chain the derivation uses, by the symbol name ``parameters="symbolic"`` gives
+    it: name -> (value in the description, meaning). Joint k = 1..n root to tip: ``px<k>, py<k>, pz<k>``
+    origin of joint k in the previous frame [m]; ``m<k>`` mass [kg], ``cx<k>..`` centre of mass [m] and
+    ``Ixx<k>, Iyy<k>, Izz<k>, Ixy<k>, Ixz<k>, Iyz<k>`` inertia about it [kg m^2] of joint k's body, in
+    joint-k frame; ``px_tip..`` the tip frame origin in the last joint frame [m]."""
+    out: dict[str, tuple[float, str]] = {}
+    for k, jt in enumerate(chain.joints, start=1):
+        for i, a in enumerate("xyz"):
+            out[f"p{a}{k}"] = (float(jt.translation[i]), f"origin of joint {jt.name} in the previous frame, {a} [m]")
+        out[f"m{k}"] = (jt.mass, f"mass of {jt.name}'s body [kg]")
+        for i, a in enumerate("xyz"):
+            out[f"c{a}{k}"] = (float(jt.com[i]), f"centre of mass of {jt.name}'s body, joint frame, {a} [m]")
+        for nm, (i, j) in zip(_INERTIA, ((0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2))):
+            out[f"I{nm}{k}"] = (float(jt.inertia[i, j]), f"inertia of {jt.name}'s body about its CM, joint frame, "
+                                                         f"{nm} [kg m^2]")
+    for i, a in enumerate("xyz"):
+        out[f"p{a}_tip"] = (float(chain.tip_translation[i]), f"tip frame origin in the last joint frame, {a} [m]")
+    return out
+
+
+_INERTIA = ("xx", "yy", "zz", "xy", "xz", "yz")
+
+
 class _Params:
     """Numbers of the chain as sympy values: floats, or named symbols (``parameters="symbolic"``)."""
 
-    def __init__(self, symbolic: bool):
+    def __init__(self, chain: Chain, symbolic: bool):
+        self.table = parameter_table(chain)
         self.symbolic = symbolic
         self.values: dict[sp.Symbol, float] = {}
         self.names: dict[str, str] = {}
 
-    def __call__(self, name: str, value: float, meaning: str) -> sp.Expr:
-        value = float(value)
+    def __call__(self, name: str) -> sp.Expr:
+        value, meaning = self.table[name]
         if not self.symbolic or value == 0.0:  # a zero of the description is structure: it stays 0
             return _number(value)
         s = sp.Symbol(name, real=True)
@@ -198,9 +223,8 @@ def derive(source: str | Path | descriptions.RobotDescription, tip: str, *, root
         tip: frame at the end of the leg (force point of A).
         root: frame whose motion is prescribed (body); default: the free-flyer body.
         parameters: ``"numeric"`` (the description's numbers substituted) or ``"symbolic"`` (every
-            non-zero joint offset ``px<k>, py<k>, pz<k>`` [m], mass ``m<k>`` [kg], centre of mass
-            ``cx<k>..`` [m] and inertia ``Ixx<k>, Ixy<k>, ..`` [kg m^2] of joint k's body, in joint-k
-            frame, and the tip offset ``px_tip..`` kept as symbols; k = 1..n root to tip).
+            non-zero number of :func:`parameter_table` kept as a symbol of that name; zeros of the
+            description are structure and stay 0).
 
     Returns:
         The :class:`Derivation`.
@@ -212,7 +236,7 @@ def derive(source: str | Path | descriptions.RobotDescription, tip: str, *, root
     mode = check_option(parameters, "parameters", PARAMETER_MODES)
     t0 = time.perf_counter()
     chain = load_chain(source, tip, root=root)
-    P = _Params(mode == "symbolic")
+    P = _Params(chain, mode == "symbolic")
     n = len(chain.joints)
     q = tuple(sp.Symbol(f"q{k + 1}", real=True) for k in range(n))
     qd = tuple(sp.Symbol(f"qd{k + 1}", real=True) for k in range(n))
@@ -222,8 +246,7 @@ def derive(source: str | Path | descriptions.RobotDescription, tip: str, *, root
     z, o, rc, Ib, revolute = [], [], [], [], []
     for k, jt in enumerate(chain.joints):
         kk = k + 1
-        t = sp.Matrix([P(f"p{a}{kk}", jt.translation[i], f"origin of joint {jt.name} in the previous frame, "
-                                                            f"{a} [m]") for i, a in enumerate("xyz")])
+        t = sp.Matrix([P(f"p{a}{kk}") for a in "xyz"])
         p = p + R * t
         R = R * sp.Matrix(3, 3, [_exact(x) for x in jt.rotation.ravel()])
         axis = sp.Matrix([_exact(x) for x in jt.axis])
@@ -235,19 +258,14 @@ def derive(source: str | Path | descriptions.RobotDescription, tip: str, *, root
         else:
             p = p + zk * q[k]
         o.append(p)
-        c = sp.Matrix([P(f"c{a}{kk}", jt.com[i], f"centre of mass of {jt.name}'s body, joint frame, {a} [m]")
-                       for i, a in enumerate("xyz")])
-        m = P(f"m{kk}", jt.mass, f"mass of {jt.name}'s body [kg]")
-        names = ("xx", "yy", "zz", "xy", "xz", "yz")
-        idx = ((0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2))
-        Iv = {nm: P(f"I{nm}{kk}", jt.inertia[ij], f"inertia of {jt.name}'s body about its CM, joint frame, {nm} "
-                                                  "[kg m^2]") for nm, ij in zip(names, idx)}
+        c = sp.Matrix([P(f"c{a}{kk}") for a in "xyz"])
+        m = P(f"m{kk}")
+        Iv = {nm: P(f"I{nm}{kk}") for nm in _INERTIA}
         Il = sp.Matrix([[Iv["xx"], Iv["xy"], Iv["xz"]], [Iv["xy"], Iv["yy"], Iv["yz"]],
                         [Iv["xz"], Iv["yz"], Iv["zz"]]])
         rc.append((m, p + R * c))
         Ib.append(R * Il * R.T)
-    t_tip = sp.Matrix([P(f"p{a}_tip", chain.tip_translation[i], f"tip frame origin in the last joint frame, {a} [m]")
-                       for i, a in enumerate("xyz")])
+    t_tip = sp.Matrix([P(f"p{a}_tip") for a in "xyz"])
     x_tip = p + R * t_tip
     R_tip = R * sp.Matrix(3, 3, [_exact(x) for x in chain.tip_rotation.ravel()])
     zero = sp.zeros(3, 1)

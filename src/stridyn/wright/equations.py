@@ -183,6 +183,30 @@ ENTRIES: tuple[Entry, ...] = (
 ENTRY = {e.name: e for e in ENTRIES}
 
 
+#: The paper's shorthand, eq 19 (alpha, beta, gamma) and eq 20 (J, K), in its own symbols; evaluated in
+#: order over the trigonometric terms S*/C* (numbers in :func:`symbols`, sympy in :func:`sympy_symbols`).
+SHORTHAND = {
+    # eq 19
+    "alpha11": "xC2*S2", "alpha21": "xC2*C2", "alpha12": "xC3*S23", "alpha22": "xC3*C23",
+    "alpha13": "xC4*S234", "alpha23": "xC4*C234",
+    "beta11": "L2*S2", "beta21": "L2*C2", "beta12": "L3*S23", "beta22": "L3*C23", "beta13": "L4*S234",
+    "beta23": "L4*C234",
+    "gamma11": "L3*S4", "gamma21": "L3*C4", "gamma12": "L2*S34", "gamma22": "L2*C34", "gamma13": "L2*S3",
+    "gamma23": "L2*C3", "gamma14": "L4", "gamma24": "L3*C34",
+    # eq 20
+    "J1": "I4_33 + m4*xC4**2", "J2": "J1 + I3_33 + m3*xC3**2", "J3": "J2 + I2_33 + m2*xC2**2",
+    "K1": "2*(I2_11 - I2_22)*S2*C2", "K2": "2*(I3_11 - I3_22)*S23*C23", "K3": "2*(I4_11 - I4_22)*S234*C234",
+}
+#: The angle of each trigonometric term S*/C* of eq 19 (sums of joint angles q1..q4).
+ANGLES = {"1": (1,), "2": (2,), "23": (2, 3), "234": (2, 3, 4), "3": (3,), "4": (4,), "34": (3, 4)}
+
+
+def _shorthand(ns: dict) -> dict:
+    for name, expr in SHORTHAND.items():
+        ns[name] = eval(_compiled(expr), {"__builtins__": {}}, ns)  # noqa: S307 - our own expressions
+    return ns
+
+
 def symbols(params: LegParameters, q: np.ndarray, euler: np.ndarray | None = None) -> dict[str, np.ndarray | float]:
     """The paper's shorthand (eqs 19-20) and parameters, as a namespace for the entry expressions.
 
@@ -194,40 +218,37 @@ def symbols(params: LegParameters, q: np.ndarray, euler: np.ndarray | None = Non
     Returns:
         Mapping symbol -> value (arrays of shape (N,) or floats).
     """
-    q1, q2, q3, q4 = q[:, 0], q[:, 1], q[:, 2], q[:, 3]
-    L1, L2, L3, L4 = (float(x) for x in params.L)
-    xC1, xC2, xC3, xC4 = (float(x) for x in params.xc)
-    ns: dict[str, np.ndarray | float] = {"L1": L1, "L2": L2, "L3": L3, "L4": L4,
-                                          "xC1": xC1, "xC2": xC2, "xC3": xC3, "xC4": xC4}
+    ns: dict[str, np.ndarray | float] = {}
     for i in range(4):
-        ns[f"m{i + 1}"] = float(params.m[i])
+        ns[f"L{i + 1}"], ns[f"xC{i + 1}"], ns[f"m{i + 1}"] = float(params.L[i]), float(params.xc[i]), float(params.m[i])
         for j, ax in enumerate(("11", "22", "33")):
             ns[f"I{i + 1}_{ax}"] = float(params.inertia[i, j])
-    S1, C1 = np.sin(q1), np.cos(q1)
-    # eq 19
-    S2, C2 = np.sin(q2), np.cos(q2)
-    S23, C23 = np.sin(q2 + q3), np.cos(q2 + q3)
-    S234, C234 = np.sin(q2 + q3 + q4), np.cos(q2 + q3 + q4)
-    S3, C3, S4, C4 = np.sin(q3), np.cos(q3), np.sin(q4), np.cos(q4)
-    S34, C34 = np.sin(q3 + q4), np.cos(q3 + q4)
-    ns.update(S1=S1, C1=C1, S2=S2, C2=C2, S23=S23, C23=C23, S234=S234, C234=C234,
-              S3=S3, C3=C3, S4=S4, C4=C4, S34=S34, C34=C34)
-    ns.update(alpha11=xC2 * S2, alpha21=xC2 * C2, alpha12=xC3 * S23, alpha22=xC3 * C23,
-              alpha13=xC4 * S234, alpha23=xC4 * C234,
-              beta11=L2 * S2, beta21=L2 * C2, beta12=L3 * S23, beta22=L3 * C23, beta13=L4 * S234, beta23=L4 * C234,
-              gamma11=L3 * S4, gamma21=L3 * C4, gamma12=L2 * S34, gamma22=L2 * C34, gamma13=L2 * S3, gamma23=L2 * C3,
-              gamma14=L4, gamma24=L3 * C34)
-    # eq 20
-    J1 = ns["I4_33"] + ns["m4"] * xC4**2
-    J2 = J1 + ns["I3_33"] + ns["m3"] * xC3**2
-    J3 = J2 + ns["I2_33"] + ns["m2"] * xC2**2
-    ns.update(J1=J1, J2=J2, J3=J3,
-              K1=2 * (ns["I2_11"] - ns["I2_22"]) * S2 * C2,
-              K2=2 * (ns["I3_11"] - ns["I3_22"]) * S23 * C23,
-              K3=2 * (ns["I4_11"] - ns["I4_22"]) * S234 * C234)
+    for name, idx in ANGLES.items():
+        angle = q[:, idx[0] - 1] if len(idx) == 1 else sum(q[:, i - 1] for i in idx)
+        ns[f"S{name}"], ns[f"C{name}"] = np.sin(angle), np.cos(angle)
+    _shorthand(ns)
     if euler is not None:
         _, theta, phi = (float(x) for x in euler)
         ns.update(sin_theta=np.sin(theta), cos_theta=np.cos(theta), sin_phi=np.sin(phi), cos_phi=np.cos(phi))
+    return ns
+
+
+def sympy_symbols() -> dict:
+    """The same namespace in sympy: parameters and q1..q4 as real symbols, S*/C* as sin/cos of the joint
+    angles, the eq 19-20 shorthand as expressions of them (for symbolic checks of the entries)."""
+    import sympy as sp
+
+    q = sp.symbols("q1:5", real=True)
+    ns: dict = {}
+    for i in range(1, 5):
+        for name in (f"L{i}", f"xC{i}", f"m{i}", *(f"I{i}_{ax}" for ax in ("11", "22", "33"))):
+            ns[name] = sp.Symbol(name, real=True)
+    for name, idx in ANGLES.items():
+        angle = sum(q[i - 1] for i in idx)
+        ns[f"S{name}"], ns[f"C{name}"] = sp.sin(angle), sp.cos(angle)
+    for name, expr in SHORTHAND.items():
+        ns[name] = sp.sympify(expr, locals=ns)
+    ns.update({f"q{i}": q[i - 1] for i in range(1, 5)})
     return ns
 
 
@@ -539,6 +560,8 @@ def eom(params: LegParameters, q, qd, base: BaseMotion | None = None, *, form: s
     params, q2, qd2, batch = check_state(params, q, qd)
     base = BaseMotion.resolve(base)
     n = q2.shape[0]
+    if form == "corrected" and not entries:
+        return _generated_eom(params, q2, qd2, base, batch)
     pairs = PRODUCTS_CORRECTED if form == "corrected" else PRODUCTS_PUBLISHED
     exprs = corrected_entries() if form == "corrected" else published_entries()
     if entries:
@@ -553,6 +576,25 @@ def eom(params: LegParameters, q, qd, base: BaseMotion | None = None, *, form: s
     return _shaped(batch, form, pairs, H=mats["H"], B=mats["B"], products=products, coriolis=coriolis,
                    G=mats["G"], gravity_direction=mats["gravity_direction"], gravity=gravity, A=mats["A"], d=d,
                    spring=spring)
+
+
+def _generated_eom(params: LegParameters, q: np.ndarray, qd: np.ndarray, base: BaseMotion,
+                   batch: tuple[int, ...]) -> LegEquations:
+    """The corrected form from the equation generator's compiled code for the Xacro leg
+    (:mod:`stridyn.wright.generated`), symbolically equal to the corrected entries above
+    (tests/wright/test_generated.py)."""
+    from stridyn.wright import generated
+
+    lg = generated.leg(PRODUCTS_CORRECTED)
+    R = lg.R_body_e0 if not base.euler.any() else _world_e0(lg.R_body_e0.tobytes(), *base.euler.tolist())
+    return _shaped(batch, "corrected", PRODUCTS_CORRECTED,
+                   **generated.corrected(params, q, qd, R, base.omega, base.alpha, base.accel, PRODUCTS_CORRECTED))
+
+
+@lru_cache(maxsize=256)
+def _world_e0(R_body_e0: bytes, psi: float, theta: float, phi: float) -> np.ndarray:
+    """e0 to URDF-world components: R_wE = R_body,e0 (docs/wright.md), R_E,e0 = [A]_0I^T (eq 11)."""
+    return np.frombuffer(R_body_e0).reshape(3, 3) @ body_orientation((psi, theta, phi)).T
 
 
 def _shaped(batch, form, pairs, **fields) -> LegEquations:
