@@ -67,8 +67,10 @@ def test_published_form_layout_is_the_papers():
     assert np.all(pub.H[0, 1:] == 0) and np.allclose(pub.H, pub.H.T)
     cor = eom(params, q, qd)
     assert cor.product_pairs == PRODUCTS_CORRECTED and cor.B.shape == (4, 10)
-    # entries the errata call right are shared verbatim by both forms
-    assert pub.H[2, 3] == cor.H[2, 3] and pub.A[1, 0] == cor.A[1, 0] and pub.G[1, 2] == cor.G[1, 2]
+    # entries the errata call right agree between both forms (the corrected form is the generator's
+    # compiled code, proven symbolically equal to these entries in tests/wright/test_generated.py)
+    assert np.allclose([pub.H[2, 3], pub.A[1, 0], pub.G[1, 2]], [cor.H[2, 3], cor.A[1, 0], cor.G[1, 2]],
+                       rtol=1e-13, atol=0)
 
 
 def test_residual_vanishes_on_pinocchio_dynamics():

@@ -560,8 +560,8 @@ def eom(params: LegParameters, q, qd, base: BaseMotion | None = None, *, form: s
     params, q2, qd2, batch = check_state(params, q, qd)
     base = BaseMotion.resolve(base)
     n = q2.shape[0]
-    if form == "corrected" and not entries:
-        return _generated_eom(params, q2, qd2, base, batch)
+    if form == "corrected":
+        return _generated_eom(params, q2, qd2, base, batch, entries)
     pairs = PRODUCTS_CORRECTED if form == "corrected" else PRODUCTS_PUBLISHED
     exprs = corrected_entries() if form == "corrected" else published_entries()
     if entries:
@@ -579,16 +579,30 @@ def eom(params: LegParameters, q, qd, base: BaseMotion | None = None, *, form: s
 
 
 def _generated_eom(params: LegParameters, q: np.ndarray, qd: np.ndarray, base: BaseMotion,
-                   batch: tuple[int, ...]) -> LegEquations:
+                   batch: tuple[int, ...], entries: Mapping[str, str | None] | None = None) -> LegEquations:
     """The corrected form from the equation generator's compiled code for the Xacro leg
     (:mod:`stridyn.wright.generated`), symbolically equal to the corrected entries above
-    (tests/wright/test_generated.py)."""
+    (tests/wright/test_generated.py); ``entries`` replace single entries by their expression."""
     from stridyn.wright import generated
 
     lg = generated.leg(PRODUCTS_CORRECTED)
     R = lg.R_body_e0 if not base.euler.any() else _world_e0(lg.R_body_e0.tobytes(), *base.euler.tolist())
-    return _shaped(batch, "corrected", PRODUCTS_CORRECTED,
-                   **generated.corrected(params, q, qd, R, base.omega, base.alpha, base.accel, PRODUCTS_CORRECTED))
+    mats = generated.corrected(params, q, qd, R, base.omega, base.alpha, base.accel, PRODUCTS_CORRECTED)
+    if entries:
+        unknown = set(entries) - set(ENTRY)
+        if unknown:
+            raise InputError(f"unknown entries {sorted(unknown)}; known: {', '.join(ENTRY)}", sorted(unknown))
+        n = q.shape[0]
+        ns = symbols(params, q, base.euler)
+        for name, expr in entries.items():
+            head, idx = _parse(name)
+            value = np.zeros(n) if expr is None else evaluate(expr, ns, n)
+            mats[head][(slice(None), *idx)] = value
+            if head == "H":
+                mats[head][:, idx[1], idx[0]] = value
+        mats["coriolis"] = np.einsum("nij,nj->ni", mats["B"], mats["products"])
+        mats["gravity"] = params.g * np.einsum("nij,nj->ni", mats["G"], mats["gravity_direction"])
+    return _shaped(batch, "corrected", PRODUCTS_CORRECTED, **mats)
 
 
 @lru_cache(maxsize=256)

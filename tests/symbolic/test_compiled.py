@@ -1,0 +1,120 @@
+"""The compiled equations equal Pinocchio (leg block of CRBA, leg part of RNEA with the body's motion
+imposed through the free flyer, frame Jacobian) to 1e-9 relative, body moving and tilted, for four legs;
+the scalar path, the batch path, the numpy reference path and reused outputs agree."""
+
+import numpy as np
+import pytest
+
+from stridyn.symbolic import BaseState, load_chain
+from stridyn.symbolic.reference import reference, relative_errors
+
+from .conftest import derivation, states
+
+QUANTITIES = ("H", "coriolis", "gravity", "A", "d", "B", "G")
+
+
+@pytest.mark.parametrize("backend", ["numba", "numpy"])
+def test_compiled_equals_pinocchio_body_moving_and_tilted(leg, backend):
+    q, qd, base = states(leg, 12, seed=1)
+    got = leg.compile(backend)(q, qd, base)
+    ref = reference(leg.chain, q, qd, base, with_B=True)
+    errors = relative_errors(got, ref, QUANTITIES)
+    assert max(errors.values()) <= 1e-9, errors
+    # the states exercise every term: nothing compared is identically zero
+    assert all(np.abs(getattr(ref, k)).max() > 1e-3 for k in QUANTITIES)
+
+
+def test_wright_leg_from_the_paper_frame_e0_equals_pinocchio():
+    der = derivation("wright", "foot", "e0")
+    q, qd, base = states(der, 8, seed=2)
+    errors = relative_errors(der.compile()(q, qd, base), reference(der.chain, q, qd, base, with_B=True), QUANTITIES)
+    assert max(errors.values()) <= 1e-9, errors
+
+
+def test_scalar_batch_numpy_and_reused_outputs_agree(leg):
+    q, qd, base = states(leg, 5, seed=3)
+    f, g = leg.compile("numba"), leg.compile("numpy")
+    batch, ref = f(q, qd, base), g(q, qd, base)
+    out = f.allocate()
+    for i in range(q.shape[0]):
+        one = BaseState(base.rotation[i], base.omega[i], base.alpha[i], base.accel[i])
+        single = f(q[i], qd[i], one)
+        again = f(q[i], qd[i], one, out=out)
+        assert again is out
+        for k in QUANTITIES:
+            assert np.allclose(getattr(single, k), getattr(batch, k)[i], rtol=1e-13, atol=1e-13)
+            assert np.array_equal(getattr(again, k), getattr(single, k))
+    for k in QUANTITIES:
+        assert np.allclose(getattr(batch, k), getattr(ref, k), rtol=1e-12, atol=1e-12)
+
+
+def test_one_base_state_applies_to_the_whole_batch(leg):
+    q, qd, base = states(leg, 4, seed=4)
+    one = BaseState(base.rotation[0], base.omega[0], base.alpha[0], base.accel[0])
+    f = leg.compile()
+    shared = f(q, qd, one)
+    repeated = f(q, qd, BaseState(np.repeat(base.rotation[:1], 4, 0), np.repeat(base.omega[:1], 4, 0),
+                                  np.repeat(base.alpha[:1], 4, 0), np.repeat(base.accel[:1], 4, 0)))
+    for k in QUANTITIES:
+        assert np.array_equal(getattr(shared, k), getattr(repeated, k))
+
+
+def test_symbolic_parameters_at_the_description_values_equal_the_numeric_derivation():
+    num, sym = derivation("solo12", "FL_FOOT"), derivation("solo12", "FL_FOOT", None, "symbolic")
+    assert sym.parameters and not num.parameters
+    q, qd, base = states(num, 6, seed=5)
+    a, b = num.compile()(q, qd, base), sym.compile()(q, qd, base)
+    for k in QUANTITIES:
+        assert np.allclose(getattr(a, k), getattr(b, k), rtol=1e-12, atol=1e-12)
+
+
+def test_symbolic_parameters_track_a_changed_description():
+    """Changing a parameter at call time = deriving the changed Xacro (Wright's L2 and m3)."""
+    from stridyn import descriptions
+
+    sym = derivation("wright", "foot", None, "symbolic")
+    changed = descriptions.load("wright", {"L2": 0.55, "m3": 2.0})
+    q, qd, base = states(sym, 5, seed=6)
+    f = sym.compile()
+    assert {"px3", "m3"} <= set(f.parameter_names)  # joint q3 sits L2 along link 2
+    got = f(q, qd, base, parameters={"px3": 0.55, "m3": 2.0})
+    ref = reference(load_chain(changed, "foot"), q, qd, base)
+    assert max(relative_errors(got, ref).values()) <= 1e-9
+
+
+def test_gravity_follows_the_description_gravity_at_the_body_attitude(leg):
+    """gravity = G @ (R^T g_world): tilting the body by R is gravity seen rotated by R^T."""
+    q, qd, base = states(leg, 4, seed=7)
+    f = leg.compile()
+    out = f(q, qd, base)
+    g_body = np.einsum("nji,j->ni", base.rotation, leg.chain.gravity)
+    assert np.allclose(out.gravity, np.einsum("nij,nj->ni", out.G, g_body), rtol=1e-12, atol=1e-12)
+    assert np.allclose(f(q, qd, base, gravity=2 * leg.chain.gravity).gravity, 2 * out.gravity, rtol=1e-12)
+
+
+def test_the_equation_of_motion_balances_pinocchio_rnea_with_a_tip_force(leg):
+    """H qdd + B products + gravity = A F + d + tau, with tau = Pinocchio's RNEA (body moving, tip force F
+    at the tip frame origin in tip-frame components)."""
+    import pinocchio as pin
+
+    from stridyn.symbolic.reference import pinocchio_state
+
+    q, qd, base = states(leg, 4, seed=8)
+    rng = np.random.default_rng(9)
+    qdd, F = rng.normal(size=q.shape), rng.normal(0, 20, (q.shape[0], 3))
+    out = leg.compile()(q, qd, base)
+    model = leg.chain.description.model
+    data = model.createData()
+    fid = model.getFrameId(leg.chain.tip)
+    frame = model.frames[fid]
+    leg_v = [j.idx_v for j in leg.chain.joints]
+    products = np.stack([qd[:, j - 1] * qd[:, k - 1] for j, k in leg.products], axis=1)
+    for i in range(q.shape[0]):
+        qf, v, a = pinocchio_state(leg.chain, q[i], qd[i], base, i)
+        a[leg_v] = qdd[i]
+        fext = [pin.Force.Zero() for _ in range(model.njoints)]
+        fext[frame.parentJoint] = frame.placement.act(pin.Force(F[i], np.zeros(3)))
+        tau = pin.rnea(model, data, qf, v, a, fext)[leg_v]
+        lhs = out.H[i] @ qdd[i] + out.B[i] @ products[i] + out.gravity[i]
+        rhs = out.A[i] @ F[i] + out.d[i] + tau
+        assert np.allclose(lhs, rhs, rtol=1e-9, atol=1e-9 * np.abs(tau).max())
