@@ -182,3 +182,42 @@ def check(entries: Mapping[str, str], source: str | Path | descriptions.RobotDes
             if rec is not None:
                 records.append(rec)
     return [r for r in records if r is not None]
+
+
+def read_table(path: str | Path) -> tuple[dict[str, str], dict[str, str]]:
+    """Read an entry table file: JSON ``{"entries": {...}, "definitions": {...}}`` (or a flat JSON object
+    of entries), or text with one ``NAME = EXPRESSION`` per line (``#`` starts a comment), where entry
+    names (``H[1,1]``, ``d[2]``) are entries and plain identifiers are definitions, applied in order.
+
+    Returns:
+        (entries, definitions).
+
+    Raises:
+        InputError: a line that is not ``NAME = EXPRESSION``, or JSON of another shape.
+        FileNotFoundError: no such file.
+    """
+    import json
+
+    text = Path(path).read_text()
+    if str(path).endswith(".json"):
+        try:
+            data = json.loads(text)
+        except json.JSONDecodeError as exc:
+            raise InputError(f"{path}: not valid JSON ({exc})", str(path)) from None
+        if not isinstance(data, dict):
+            raise InputError(f"{path}: expected a JSON object, got {type(data).__name__}", str(path))
+        if "entries" in data:
+            return dict(data["entries"]), dict(data.get("definitions", {}))
+        return dict(data), {}
+    entries: dict[str, str] = {}
+    definitions: dict[str, str] = {}
+    for k, line in enumerate(text.splitlines(), start=1):
+        line = line.split("#", 1)[0].strip()
+        if not line:
+            continue
+        name, sep, expr = line.partition("=")
+        name = name.strip().replace(" ", "")
+        if not sep or not name or not expr.strip():
+            raise InputError(f"{path}:{k}: expected NAME = EXPRESSION, got {line!r}", line)
+        (entries if "[" in name else definitions)[name] = expr.strip()
+    return entries, definitions

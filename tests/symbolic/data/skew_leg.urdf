@@ -76,4 +76,17 @@
     <parent link="arm_base"/><child link="hand"/><origin xyz="0 0 0.2"/><axis xyz="0 1 0"/>
     <limit lower="-3" upper="3" effort="5" velocity="10"/>
   </joint>
+  <!-- a drone on a floating joint: not a 1-DoF chain either -->
+  <link name="drone">
+    <inertial><origin xyz="0 0 0"/><mass value="0.4"/><inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.002"/></inertial>
+  </link>
+  <joint name="drone_float" type="floating">
+    <parent link="body"/><child link="drone"/><origin xyz="0 0 0.5"/>
+  </joint>
+  <link name="rotor">
+    <inertial><origin xyz="0 0 0"/><mass value="0.05"/><inertia ixx="0.0001" ixy="0" ixz="0" iyy="0.0001" iyz="0" izz="0.0002"/></inertial>
+  </link>
+  <joint name="rotor_spin" type="continuous">
+    <parent link="drone"/><child link="rotor"/><origin xyz="0 0 0.05"/><axis xyz="0 0 1"/>
+  </joint>
 </robot>

@@ -1,0 +1,60 @@
+"""check(): a table of the generated entries passes, a planted wrong entry is flagged with the generated
+expression as its correction, a left-out non-zero entry is missing, and a bad table names the entry."""
+
+import pytest
+
+from stridyn.errors import InputError
+from stridyn.symbolic.check import check
+
+from .conftest import derivation
+
+SOLO = ("solo12", "FL_FOOT")
+
+
+def _table(der, heads=("H", "G", "A")):
+    return {k: str(v) for k, v in der.entries().items() if k.startswith(heads)}
+
+
+def test_the_generated_entries_pass_and_a_planted_error_is_flagged():
+    der = derivation(*SOLO)
+    table = _table(der)
+    table["H[2,3]"] = table["H[2,3]"] + " + 0.002*cos(q3)"
+    records = check(table, *SOLO, derivation=der, samples=8)
+    by = {r.entry: r for r in records}
+    assert by["H[2,3]"].status == "wrong" and by["H[2,3]"].max_abs_error > 1e-3
+    assert by["H[2,3]"].corrected == str(der.H[1, 2])
+    assert all(r.status == "ok" for n, r in by.items() if n != "H[2,3]")
+    assert all(r.evidence["generated_max_rel_error"] <= 1e-9 for r in records)
+
+
+def test_a_left_out_entry_is_missing_and_a_zero_one_is_not():
+    der = derivation(*SOLO)
+    table = _table(der, ("G",))
+    nonzero = next(k for k, v in der.entries().items() if k.startswith("G") and v != 0)
+    zero = next(k for k, v in der.entries().items() if k.startswith("G") and v == 0)  # HAA turns about x
+    del table[nonzero], table[zero]
+    records = check(table, *SOLO, derivation=der, samples=6)
+    by = {r.entry: r for r in records}
+    assert by[nonzero].status == "missing" and zero not in by
+
+
+def test_definitions_substitute_a_hand_written_shorthand():
+    der = derivation(*SOLO)
+    entry = str(der.A[2, 0])
+    table = {"A[3,1]": "a31", "d[1]": str(der.d[0])}
+    records = check(table, *SOLO, derivation=der, definitions={"a31": entry}, samples=6)
+    assert [r.status for r in records if r.entry in table] == ["ok", "ok"]
+    missing = {r.entry for r in records if r.status == "missing"}
+    assert {"d[2]", "d[3]"} <= missing and all(n.startswith(("A", "d")) for n in missing)
+
+
+@pytest.mark.parametrize("table, fragment", [
+    ({"H[1,1]": "cos(q2) +"}, "H[1,1]"),
+    ({"H[1,2]": "Lthigh*cos(q2)"}, "Lthigh"),
+    ({"H[4,4]": "1"}, "H[4,4]"),
+    ({"M[1,1]": "1"}, "M[1,1]"),
+])
+def test_a_bad_table_names_the_entry(table, fragment):
+    with pytest.raises(InputError, match=None) as info:
+        check(table, *SOLO, derivation=derivation(*SOLO), samples=2)
+    assert fragment in str(info.value)
