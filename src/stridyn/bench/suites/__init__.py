@@ -3,7 +3,8 @@
 ``wright``: Wright leg equations of motion and inverse kinematics against Pinocchio. ``strider``:
 STriDER inverse and forward displacement, analytic against numeric. ``engine``: Pinocchio's own
 CRBA / RNEA / ABA per call, for context. ``scaling``: time against batch size for every batched path.
+``peers``: the generated leg equations against Pinocchio and MuJoCo.
 """
 
 #: Suite modules in run order.
-NAMES = ("engine", "wright", "strider", "scaling")
+NAMES = ("engine", "wright", "strider", "scaling", "peers")
