@@ -204,3 +204,50 @@ def _ik_records(n_samples: int, seed: int) -> list[ErrataRecord]:
         if fn is not None:
             return list(fn(n_samples, seed))
     return []
+
+
+def generator_table(form: str = "published", params: LegParameters | None = None) -> tuple[dict, dict]:
+    """Wright's H, B and A entries as a table for :func:`stridyn.symbolic.check` on the Xacro leg (root
+    ``e0``, tip ``foot``): entry names in the generator's layout (B's columns in its product order) and
+    definitions for the paper's symbols (parameter values of ``params``, S*/C* of eq 19, eqs 19-20).
+
+    G (against eq 18's gravity direction in link-1 components) and d (vector algebra) have no entry of
+    the generator's layout; they stay with :func:`errata`.
+
+    Args:
+        form: ``"published"`` or ``"corrected"``.
+        params: leg parameters (default: ``LegParameters.example()``, the Xacro's defaults).
+
+    Returns:
+        (entries, definitions); entries the paper does not print are left out (``check`` reports them
+        missing where they are not zero).
+    """
+    from stridyn._validation import check_option
+    from stridyn.wright.generated import ROOT, TIP  # noqa: F401 - the chain the table is written for
+
+    form = check_option(form, "form", eqs.FORMS)
+    params = LegParameters.example() if params is None else params
+    pairs = [(j, k) for j in range(1, 5) for k in range(j, 5)]  # the generator's product order
+    definitions = {}
+    for i in range(4):
+        definitions[f"L{i + 1}"] = repr(float(params.L[i]))
+        definitions[f"xC{i + 1}"] = repr(float(params.xc[i]))
+        definitions[f"m{i + 1}"] = repr(float(params.m[i]))
+        for j, ax in enumerate(("11", "22", "33")):
+            definitions[f"I{i + 1}_{ax}"] = repr(float(params.inertia[i, j]))
+    for name, idx in eqs.ANGLES.items():
+        angle = " + ".join(f"q{i}" for i in idx)
+        definitions[f"S{name}"], definitions[f"C{name}"] = f"sin({angle})", f"cos({angle})"
+    definitions.update(eqs.SHORTHAND)
+    entries = {}
+    for e in eqs.ENTRIES:
+        head, idx = eqs._parse(e.name)
+        text = e.published if form == "published" else e.correct
+        if head not in ("H", "B", "A") or text is None:
+            continue
+        if head == "B":
+            name = f"B[{idx[0] + 1},{pairs.index(eqs.PRODUCTS_CORRECTED[idx[1]]) + 1}]"
+        else:
+            name = e.name
+        entries[name] = text
+    return entries, definitions
