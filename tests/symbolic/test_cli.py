@@ -1,0 +1,41 @@
+"""stridyn generate prints the comparison with Pinocchio and writes the module and LaTeX it names;
+stridyn check-eom exits 1 on a wrong entry and 0 on a correct table."""
+
+import importlib.util
+
+import numpy as np
+
+from stridyn.cli import main
+
+from .conftest import derivation
+
+
+def test_generate_writes_a_module_that_agrees(tmp_path, capsys):
+    out, tex = tmp_path / "solo_fl.py", tmp_path / "solo_fl.tex"
+    assert main(["generate", "solo12", "--tip", "FL_FOOT", "-o", str(out), "--latex", str(tex), "--samples", "4"]) == 0
+    text = capsys.readouterr().out
+    assert "FL_HAA" in text and "entries: 45" in text
+    err = float(text.split("states (body moving and tilted): ")[1].split()[0])
+    assert err <= 1e-9
+    spec = importlib.util.spec_from_file_location("solo_fl_cli", out)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    q = np.array([[0.1, -0.4, 0.9]])
+    H = mod.allocate(1)
+    mod.evaluate_numpy_into(q, np.zeros((1, 3)), np.concatenate([np.eye(3).ravel(), np.zeros(9)])[None],
+                            np.array(mod.GRAVITY), *H)
+    assert np.allclose(H[0][0], np.array(derivation("solo12", "FL_FOOT").H.subs(
+        dict(zip(derivation("solo12", "FL_FOOT").q, q[0]))), dtype=float), rtol=1e-12)
+    assert tex.read_text().count("\n") == 45
+
+
+def test_check_eom_exits_1_on_a_wrong_entry_and_0_on_a_right_table(tmp_path, capsys):
+    der = derivation("solo12", "FL_FOOT")
+    good = tmp_path / "good.txt"
+    good.write_text("# solo12 FL, first row of H\n" + "".join(f"H[1,{j + 1}] = {der.H[0, j]}\n" for j in range(3))
+                    + "".join(f"H[{i + 1},{j + 1}] = {der.H[i, j]}\n" for i in (1, 2) for j in range(i, 3)))
+    assert main(["check-eom", str(good), "--source", "solo12", "--tip", "FL_FOOT", "--samples", "3"]) == 0
+    bad = tmp_path / "bad.txt"
+    bad.write_text(good.read_text().replace("H[1,1] = ", "c = 0.001\nH[1,1] = c + "))
+    assert main(["check-eom", str(bad), "--source", "solo12", "--tip", "FL_FOOT", "--samples", "3"]) == 1
+    assert "H[1,1]  wrong" in capsys.readouterr().out
