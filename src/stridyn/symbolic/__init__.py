@@ -9,8 +9,8 @@ returns errata records (:mod:`.check`). See ``docs/symbolic.md``.
 
 from stridyn.symbolic.base import BaseState
 from stridyn.symbolic.chain import Chain, ChainJoint, load_chain
-from stridyn.symbolic.derive import Derivation, derive
-from stridyn.symbolic.compiled import CompiledEOM, Dynamics, generated
+from stridyn.symbolic.compiled import CompiledEOM, Dynamics
+from stridyn.symbolic.derive import Derivation, derive, generated
 
 __all__ = ["BaseState", "Chain", "ChainJoint", "load_chain", "Derivation", "derive", "CompiledEOM", "Dynamics",
            "generated"]

@@ -20,10 +20,10 @@ from typing import NamedTuple
 
 import numpy as np
 
-from stridyn import descriptions
 from stridyn._validation import check_option
 from stridyn.errors import InputError
 from stridyn.symbolic.base import BaseState
+from stridyn.symbolic.emit import module_source
 
 BACKENDS = ("numba", "numpy")
 
@@ -236,39 +236,11 @@ def _array(x, name: str) -> np.ndarray:
 
 
 def compile_derivation(der, backend: str = "numba") -> CompiledEOM:
-    """Write ``der``'s module to the cache folder (if not there) and load it."""
-    from stridyn.symbolic.emit import module_source
-
+    """Write ``der``'s module (a :class:`~stridyn.symbolic.derive.Derivation`) to the cache folder (if not
+    there) and load it."""
     backend = check_option(backend, "backend", BACKENDS)
     ch = der.chain
     path = cache_dir() / f"{module_key(ch.description.urdf, ch.root, ch.tip, der.mode)}.py"
     if not path.exists():
         _write(path, module_source(der))
     return CompiledEOM(path, backend)
-
-
-def generated(source, tip: str, *, root: str | None = None, parameters: str = "numeric",
-              backend: str = "numba") -> CompiledEOM:
-    """The compiled equations of a leg, derived only if no cached module exists for these inputs.
-
-    Args:
-        source, tip, root, parameters: as :func:`stridyn.symbolic.derive`.
-        backend: ``"numba"`` or ``"numpy"``.
-
-    Returns:
-        :class:`CompiledEOM`.
-
-    Raises:
-        InputError, UnknownOptionError, DescriptionError: as :func:`stridyn.symbolic.derive`.
-    """
-    from stridyn.symbolic.chain import default_root
-    from stridyn.symbolic.derive import PARAMETER_MODES, derive
-
-    backend = check_option(backend, "backend", BACKENDS)
-    mode = check_option(parameters, "parameters", PARAMETER_MODES)
-    desc = descriptions.load(source)
-    root_name = default_root(desc.model) if root is None else root
-    path = cache_dir() / f"{module_key(desc.urdf, root_name, tip, mode)}.py"
-    if path.exists():
-        return CompiledEOM(path, backend)
-    return compile_derivation(derive(desc, tip, root=root_name, parameters=mode), backend)

@@ -21,7 +21,8 @@ import sympy as sp
 
 from stridyn import descriptions
 from stridyn._validation import check_option
-from stridyn.symbolic.chain import Chain, load_chain
+from stridyn.symbolic import compiled, emit
+from stridyn.symbolic.chain import Chain, default_root, load_chain
 
 PARAMETER_MODES = ("numeric", "symbolic")
 _SNAP = 1e-12
@@ -146,24 +147,18 @@ class Derivation:
 
     def to_latex(self) -> str:
         """Every entry as a LaTeX equation line (``H_{1,1} = ...``); see :func:`stridyn.symbolic.emit.latex`."""
-        from stridyn.symbolic.emit import latex
-
-        return latex(self)
+        return emit.latex(self)
 
     def compile(self, backend: str = "numba"):
         """The callable ``f(q, qd, base=None, *, parameters=None)`` (see
         :class:`stridyn.symbolic.compiled.CompiledEOM`); ``backend="numpy"`` is the readable
         vectorised path, ``"numba"`` the compiled one (cached on disk)."""
-        from stridyn.symbolic.compiled import compile_derivation
-
-        return compile_derivation(self, backend=backend)
+        return compiled.compile_derivation(self, backend=backend)
 
     def to_python(self, path: str | Path) -> Path:
         """Write a standalone module (numpy; numba if installed; no stridyn import) to ``path``."""
-        from stridyn.symbolic.emit import module_source
-
         path = Path(path)
-        path.write_text(module_source(self))
+        path.write_text(emit.module_source(self))
         return path
 
     def __repr__(self) -> str:
@@ -342,3 +337,27 @@ def derive(source: str | Path | descriptions.RobotDescription, tip: str, *, root
     return Derivation(chain, chain.names, q, qd, H, tuple((j + 1, k + 1) for j, k in pairs), terms, B, G, A, d,
                       gravity, coriolis, tuple(omega), tuple(alpha), tuple(accel), rotation, tuple(g_world),
                       P.values, P.names, mode, time.perf_counter() - t0)
+
+
+def generated(source, tip: str, *, root: str | None = None, parameters: str = "numeric",
+              backend: str = "numba") -> compiled.CompiledEOM:
+    """The compiled equations of a leg, derived only if no cached module exists for these inputs.
+
+    Args:
+        source, tip, root, parameters: as :func:`stridyn.symbolic.derive`.
+        backend: ``"numba"`` or ``"numpy"``.
+
+    Returns:
+        :class:`CompiledEOM`.
+
+    Raises:
+        InputError, UnknownOptionError, DescriptionError: as :func:`stridyn.symbolic.derive`.
+    """
+    backend = check_option(backend, "backend", compiled.BACKENDS)
+    mode = check_option(parameters, "parameters", PARAMETER_MODES)
+    desc = descriptions.load(source)
+    root_name = default_root(desc.model) if root is None else root
+    path = compiled.cache_dir() / f"{compiled.module_key(desc.urdf, root_name, tip, mode)}.py"
+    if path.exists():
+        return compiled.CompiledEOM(path, backend)
+    return compiled.compile_derivation(derive(desc, tip, root=root_name, parameters=mode), backend)

@@ -8,13 +8,12 @@ text is the same in both, so the compiled code is the readable reference code.
 
 from __future__ import annotations
 
-import hashlib
 import textwrap
 
 import sympy as sp
 from sympy.printing.numpy import NumPyPrinter
 
-from stridyn.symbolic.derive import Derivation
+# The emitters read a stridyn.symbolic.derive.Derivation ("der" below), which uses them: no import back.
 
 
 class _Printer(NumPyPrinter):
@@ -30,12 +29,12 @@ class _Printer(NumPyPrinter):
         return f"({int(expr.p)}/{int(expr.q)})"
 
 
-def entry_strings(der: Derivation) -> dict[str, str]:
+def entry_strings(der) -> dict[str, str]:
     """Every entry of :meth:`Derivation.entries` as a sympy string (``"H[1,1]": "m2*..."``)."""
     return {k: sp.sstr(v) for k, v in der.entries().items()}
 
 
-def latex(der: Derivation) -> str:
+def latex(der) -> str:
     """Every entry as a LaTeX equation line (``H_{1,1} = ...``)."""
     lines = []
     for name, expr in der.entries().items():
@@ -44,7 +43,7 @@ def latex(der: Derivation) -> str:
     return "\n".join(lines) + "\n"
 
 
-def _outputs(der: Derivation) -> list[tuple[str, tuple[int, ...], sp.Expr]]:
+def _outputs(der) -> list[tuple[str, tuple[int, ...], sp.Expr]]:
     """(array, index, expression) of every non-zero output; H upper triangle (mirrored on write)."""
     out = []
     n = der.n
@@ -60,7 +59,7 @@ def _outputs(der: Derivation) -> list[tuple[str, tuple[int, ...], sp.Expr]]:
     return [o for o in out if o[2] != 0]
 
 
-def _body(der: Derivation) -> tuple[list[str], list[tuple[str, tuple[int, ...], str]]]:
+def _body(der) -> tuple[list[str], list[tuple[str, tuple[int, ...], str]]]:
     outs = _outputs(der)
     temps, reduced = sp.cse([o[2] for o in outs], symbols=sp.numbered_symbols("x"), order="none")
     pr = _Printer()
@@ -68,7 +67,7 @@ def _body(der: Derivation) -> tuple[list[str], list[tuple[str, tuple[int, ...], 
     return lines, [(a, idx, pr.doprint(e)) for (a, idx, _), e in zip(outs, reduced)]
 
 
-def module_source(der: Derivation) -> str:
+def module_source(der) -> str:
     """The standalone module: ``evaluate(q, qd, base, gp)`` over a batch and ``evaluate_one`` for a
     single state, both also as ``*_into`` writing into given output arrays (numba-compiled when
     numba is importable, else numpy).
@@ -214,8 +213,3 @@ def evaluate_one(q, qd, base, gp):
     evaluate_one_into(q, qd, base, gp, *out)
     return out
 '''
-
-
-def source_hash(text: str) -> str:
-    """Short content hash of a module source (its cache file name)."""
-    return hashlib.sha256(text.encode()).hexdigest()[:20]
