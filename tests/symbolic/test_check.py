@@ -58,3 +58,17 @@ def test_a_bad_table_names_the_entry(table, fragment):
     with pytest.raises(InputError, match=None) as info:
         check(table, *SOLO, derivation=derivation(*SOLO), samples=2)
     assert fragment in str(info.value)
+
+
+def test_a_simplified_entry_is_the_same_function_of_q():
+    import numpy as np
+    import sympy as sp
+
+    der = derivation(*SOLO)
+    raw, simple = der.entry("A[2,1]"), der.entry("A[2,1]", simplify=True)
+    assert sp.count_ops(simple) < sp.count_ops(raw)
+    f, g = sp.lambdify(der.q, raw), sp.lambdify(der.q, simple)
+    for qv in np.random.default_rng(0).uniform(-3, 3, (5, 3)):
+        assert np.isclose(f(*qv), g(*qv), rtol=1e-12, atol=1e-15)
+    with pytest.raises(InputError, match="H\\[9,9\\]"):
+        der.entry("H[9,9]")

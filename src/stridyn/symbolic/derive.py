@@ -139,6 +139,21 @@ class Derivation:
             out[f"d[{i + 1}]"] = self.d[i]
         return out
 
+    def entry(self, name: str, *, simplify: bool = False) -> sp.Expr:
+        """One entry by name (as :meth:`entries` names them); ``simplify=True`` applies ``sympy.trigsimp``
+        for reading (sums of angles, double angles) — seconds to a minute per entry for a 4-joint leg,
+        which is why the generator itself never simplifies.
+
+        Raises:
+            InputError: not an entry name of this leg.
+        """
+        entries = self.entries()
+        if name not in entries:
+            from stridyn.errors import InputError
+
+            raise InputError(f"no entry {name!r}; entries: {', '.join(entries)}", name)
+        return sp.trigsimp(entries[name]) if simplify else entries[name]
+
     def symbols(self) -> dict[str, sp.Symbol]:
         """Every symbol an entry may contain, by name (joint variables, body motion, parameters)."""
         syms = [*self.q, *self.qd, *self.omega, *self.alpha, *self.accel, *self.rotation, *self.gravity_world,
