@@ -94,6 +94,10 @@ def _write(path: Path, text: str) -> None:
     os.replace(tmp, path)  # atomic: parallel processes never import a half-written file
 
 
+class _Scratch(Dynamics):
+    """Outputs of one state that are views of one flat buffer (``_buf``), from :meth:`CompiledEOM.allocate`."""
+
+
 class CompiledEOM:
     """Callable generated equations of one leg.
 
@@ -118,6 +122,7 @@ class CompiledEOM:
         self.parameters = np.array([p[1] for p in m.PARAMETERS], dtype=float)
         self.gravity = np.array(m.GRAVITY, dtype=float)
         self._gp = np.concatenate([self.gravity, self.parameters])
+        self._one_flat = m.evaluate_one_flat if self.backend == "numba" else None
         if self.backend == "numpy":
             self._into = m.evaluate_numpy_into
             self._one_into = lambda q, qd, base, gp, *o: m.evaluate_numpy_into(q[None], qd[None], base, gp,
@@ -131,8 +136,12 @@ class CompiledEOM:
     def allocate(self, N: int | None = None) -> Dynamics:
         """Zeroed outputs for ``out=``: one state (``N=None``) or a batch of N (scratch space reused
         across calls, as Pinocchio's ``data``)."""
-        arrays = self.module.allocate(1 if N is None else int(N))
-        return Dynamics(*(a[0] for a in arrays)) if N is None else Dynamics(*arrays)
+        if N is None:
+            buf, views = self.module.allocate_flat()
+            out = _Scratch(*views)
+            out._buf = buf
+            return out
+        return Dynamics(*self.module.allocate(int(N)))
 
     def parameter_vector(self, values) -> np.ndarray:
         """A parameter vector from a mapping name -> value (missing names keep their default) or an
@@ -180,10 +189,17 @@ class CompiledEOM:
         """
         if parameters is None and gravity is None:  # fast path: the compiled code checks shapes and values
             try:
-                scalar = q.ndim == 1
+                if q.ndim == 1:
+                    if out is None:
+                        out = Dynamics(*[np.zeros(s) for s in self._shapes])
+                    elif type(out) is _Scratch and self._one_flat is not None:
+                        self._one_flat(q, qd, (base or self._rest).packed, self._gp, out._buf)
+                        return out
+                    self._one_into(q, qd, (base or self._rest).packed, self._gp, *out)
+                    return out
                 if out is None:
-                    out = Dynamics(*[np.zeros(s) for s in self._shapes]) if scalar else self.allocate(q.shape[0])
-                (self._one_into if scalar else self._into)(q, qd, (base or self._rest).packed, self._gp, *out)
+                    out = self.allocate(q.shape[0])
+                self._into(q, qd, (base or self._rest).packed, self._gp, *out)
                 return out
             except Exception:  # noqa: BLE001 - anything unusual is re-done below with the checks that name it
                 pass

@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import textwrap
 
+import numpy as np
+
 import sympy as sp
 from sympy.printing.numpy import NumPyPrinter
 
@@ -183,9 +185,33 @@ def _evaluate_one_into(q, qd, base, gp, H, coriolis, gravity, A, d, B, G):
                   B.reshape((1, {n}, {npairs})), G.reshape((1, {n}, 3)))
 
 
+#: sizes of (H, coriolis, gravity, A, d, B, G) for one state, and their offsets in a flat buffer
+SIZES = ({n * n}, {n}, {n}, {3 * n}, {n}, {n * npairs}, {3 * n})
+OFFSETS = {tuple(int(x) for x in np.cumsum([0, n * n, n, n, 3 * n, n, n * npairs]))!r}
+
+
+def allocate_flat():
+    """One state's zeroed outputs as views of one flat buffer: (buffer, (H, coriolis, gravity, A, d, B, G))."""
+    buf = np.zeros({sum([n * n, n, n, 3 * n, n, n * npairs, 3 * n])})
+    o = OFFSETS
+    return buf, (buf[o[0]:o[1]].reshape(({n}, {n})), buf[o[1]:o[2]], buf[o[2]:o[3]], buf[o[3]:o[4]].reshape(({n}, 3)),
+                 buf[o[4]:o[5]], buf[o[5]:o[6]].reshape(({n}, {npairs})), buf[o[6]:].reshape(({n}, 3)))
+
+
+def _evaluate_one_flat(q, qd, base, gp, buf):
+    """A single state into the buffer of allocate_flat (fewer arguments to pass than seven arrays)."""
+    if buf.shape[0] != {sum([n * n, n, n, 3 * n, n, n * npairs, 3 * n])}:
+        raise ValueError("output shapes")
+    o = OFFSETS
+    _evaluate_one_into(q, qd, base, gp, buf[o[0]:o[1]].reshape(({n}, {n})), buf[o[1]:o[2]], buf[o[2]:o[3]],
+                       buf[o[3]:o[4]].reshape(({n}, 3)), buf[o[4]:o[5]], buf[o[5]:o[6]].reshape(({n}, {npairs})),
+                       buf[o[6]:].reshape(({n}, 3)))
+
+
 #: numba signatures (C-contiguous float64 only, so no other type is ever compiled)
 _SIG_ROWS = ("void(f8[:, ::1], f8[:, ::1], f8[:, ::1], f8[::1], f8[:, :, ::1], f8[:, ::1], f8[:, ::1], "
              "f8[:, :, ::1], f8[:, ::1], f8[:, :, ::1], f8[:, :, ::1])")
+_FASTMATH = {{"contract", "reassoc", "nsz", "arcp"}}
 _SIG_ONE = ("void(f8[::1], f8[::1], f8[:, ::1], f8[::1], f8[:, ::1], f8[::1], f8[::1], f8[:, ::1], f8[::1], "
             "f8[:, ::1], f8[:, ::1])")
 
@@ -195,9 +221,13 @@ except ImportError:  # numpy only
     evaluate_into = evaluate_numpy_into
 else:  # compiled on first call, cached next to this file (__pycache__)
     _finite = numba.njit(cache=True)(_finite)
-    evaluate_into = numba.njit(_SIG_ROWS, cache=True)(_evaluate_rows_into)
+    # fast-math without the no-NaN/no-inf assumptions, so the finiteness check keeps its meaning
+    evaluate_into = numba.njit(_SIG_ROWS, cache=True, fastmath=_FASTMATH)(_evaluate_rows_into)
     _evaluate_one_into = numba.njit(_SIG_ONE, cache=True)(_evaluate_one_into)
+    _evaluate_one_flat = numba.njit("void(f8[::1], f8[::1], f8[:, ::1], f8[::1], f8[::1])", cache=True)(
+        _evaluate_one_flat)
 evaluate_one_into = _evaluate_one_into
+evaluate_one_flat = _evaluate_one_flat
 
 
 def evaluate(q, qd, base, gp):

@@ -556,6 +556,15 @@ def eom(params: LegParameters, q, qd, base: BaseMotion | None = None, *, form: s
         InputError: ``q``/``qd`` of wrong shape or non-finite.
         UnknownOptionError: ``form`` is not ``"corrected"`` or ``"published"``.
     """
+    if (form == "corrected" and not entries and type(params) is LegParameters and type(q) is np.ndarray
+            and type(qd) is np.ndarray and q.dtype == np.float64 and qd.dtype == np.float64 and q.shape == qd.shape
+            and q.shape[-1:] == (4,) and (base is None or type(base) is BaseMotion)):
+        # fast path for float arrays: the compiled code checks finiteness; anything it refuses is
+        # re-done below by the checks that name the bad value
+        try:
+            return _generated_eom(params, q.reshape(-1, 4), qd.reshape(-1, 4), base or _AT_REST, q.shape[:-1])
+        except (ValueError, TypeError):
+            pass
     form = check_option(form, "form", FORMS)
     params, q2, qd2, batch = check_state(params, q, qd)
     base = BaseMotion.resolve(base)
@@ -578,6 +587,9 @@ def eom(params: LegParameters, q, qd, base: BaseMotion | None = None, *, form: s
                    spring=spring)
 
 
+_AT_REST = BaseMotion()
+
+
 def _generated_eom(params: LegParameters, q: np.ndarray, qd: np.ndarray, base: BaseMotion,
                    batch: tuple[int, ...], entries: Mapping[str, str | None] | None = None) -> LegEquations:
     """The corrected form from the equation generator's compiled code for the Xacro leg
@@ -586,8 +598,7 @@ def _generated_eom(params: LegParameters, q: np.ndarray, qd: np.ndarray, base: B
     from stridyn.wright import generated
 
     lg = generated.leg(PRODUCTS_CORRECTED)
-    R = lg.R_body_e0 if not base.euler.any() else _world_e0(lg.R_body_e0.tobytes(), *base.euler.tolist())
-    mats = generated.corrected(params, q, qd, R, base.omega, base.alpha, base.accel, PRODUCTS_CORRECTED)
+    mats = generated.corrected(params, q, qd, base, PRODUCTS_CORRECTED, _world_e0)
     if entries:
         unknown = set(entries) - set(ENTRY)
         if unknown:
@@ -605,13 +616,14 @@ def _generated_eom(params: LegParameters, q: np.ndarray, qd: np.ndarray, base: B
     return _shaped(batch, "corrected", PRODUCTS_CORRECTED, **mats)
 
 
-@lru_cache(maxsize=256)
-def _world_e0(R_body_e0: bytes, psi: float, theta: float, phi: float) -> np.ndarray:
+def _world_e0(base: BaseMotion, R_body_e0: np.ndarray) -> np.ndarray:
     """e0 to URDF-world components: R_wE = R_body,e0 (docs/wright.md), R_E,e0 = [A]_0I^T (eq 11)."""
-    return np.frombuffer(R_body_e0).reshape(3, 3) @ body_orientation((psi, theta, phi)).T
+    return R_body_e0 @ body_orientation(base.euler).T if base.euler.any() else R_body_e0
 
 
 def _shaped(batch, form, pairs, **fields) -> LegEquations:
+    if len(batch) == 1:  # already (N, ...)
+        return LegEquations(**fields, form=form, product_pairs=tuple(pairs))
     out = {k: v.reshape(batch + v.shape[1:]) for k, v in fields.items()}
     return LegEquations(**out, form=form, product_pairs=tuple(pairs))
 

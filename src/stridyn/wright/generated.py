@@ -17,7 +17,7 @@ import numpy as np
 
 from stridyn.symbolic import generated
 from stridyn.symbolic.xacro_args import xacro_parameters
-from stridyn.wright.params import LegParameters
+from stridyn.wright.params import BaseMotion, LegParameters
 
 ROOT, TIP = "e0", "foot"
 
@@ -36,6 +36,16 @@ class _Leg:
         model = descriptions.load("wright").model
         self.R_body_e0 = model.frames[model.getFrameId(ROOT)].placement.rotation.copy()
         self._last: tuple[LegParameters, np.ndarray] | None = None
+        self._last_base: tuple[BaseMotion, np.ndarray, np.ndarray] | None = None
+
+    def base(self, base: BaseMotion, world_e0) -> tuple[np.ndarray, np.ndarray]:
+        """(R_world_e0, packed (1, 18) root state) for ``base`` (the last one is remembered)."""
+        if self._last_base is not None and self._last_base[0] is base:
+            return self._last_base[1], self._last_base[2]
+        R = np.ascontiguousarray(world_e0(base, self.R_body_e0))
+        packed = np.concatenate((R.ravel(), base.omega, base.alpha, base.accel)).reshape(1, 18)
+        self._last_base = (base, R, packed)
+        return R, packed
 
     def gp(self, params: LegParameters) -> np.ndarray:
         """[gravity (world, [m/s^2]), parameters] for ``params`` (the last one is remembered)."""
@@ -54,16 +64,17 @@ def leg(pairs: tuple[tuple[int, int], ...]) -> _Leg:
     return _Leg(pairs)
 
 
-def corrected(params: LegParameters, q: np.ndarray, qd: np.ndarray, R_world_e0: np.ndarray, omega: np.ndarray,
-              alpha: np.ndarray, accel: np.ndarray, pairs: tuple[tuple[int, int], ...]) -> dict[str, np.ndarray]:
+def corrected(params: LegParameters, q: np.ndarray, qd: np.ndarray, base: BaseMotion,
+              pairs: tuple[tuple[int, int], ...], world_e0) -> dict[str, np.ndarray]:
     """Eq 18's corrected H, B, G, A, coriolis, gravity and d from the compiled generated code.
 
     Args:
         params: leg parameters.
-        q, qd: (N, 4) joint angles [rad] and rates [rad/s] (validated by the caller).
-        R_world_e0: (3, 3) body frame e0 to URDF-world components (world z up).
-        omega, alpha, accel: body motion, e0 components [rad/s], [rad/s^2], [m/s^2].
+        q, qd: (N, 4) joint angles [rad] and rates [rad/s] (C-contiguous float64; finiteness is checked
+            by the compiled code, which raises ValueError).
+        base: body motion (Euler angles; omega, alpha, accel in e0 components).
         pairs: the velocity products (1-based joint pairs) in the order B's columns should have.
+        world_e0: ``world_e0(base, R_body_e0)`` -> (3, 3) e0 to URDF-world components (eq 11).
 
     Returns:
         H (N,4,4), B (N,4,len(pairs)) in the order of ``pairs``, G (N,4,3) against eq 18's
@@ -72,13 +83,13 @@ def corrected(params: LegParameters, q: np.ndarray, qd: np.ndarray, R_world_e0: 
     """
     lg = leg(pairs)
     f = lg.eom
-    base = np.concatenate((R_world_e0.ravel(), omega, alpha, accel)).reshape(1, 18)
+    R, packed = lg.base(base, world_e0)
     out = f.allocate(q.shape[0])
-    f._into(q, qd, base, lg.gp(params), *out)
+    f._into(q, qd, packed, lg.gp(params), *out)
     n, m = q.shape[0], len(pairs)
     G, B, gdir, products, spring = np.empty((n, 4, 3)), np.empty((n, 4, m)), np.empty((n, 3)), np.empty((n, m)), \
         np.empty((n, 4))
-    _paper_layout(out.G, out.B, lg.perm, lg.pairs, q, qd, R_world_e0, params.k, G, B, gdir, products, spring)
+    _paper_layout(out.G, out.B, lg.perm, lg.pairs, q, qd, R, params.k, G, B, gdir, products, spring)
     return {"H": out.H, "B": B, "G": G, "A": out.A, "coriolis": out.coriolis, "gravity": out.gravity, "d": out.d,
             "gravity_direction": gdir, "products": products, "spring": spring}
 
