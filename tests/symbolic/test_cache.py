@@ -32,12 +32,16 @@ def test_a_cached_leg_is_loaded_without_deriving(monkeypatch, tmp_path):
         generated("solo12", "FL_FOOT", backend="numpy")
 
 
-def test_the_cache_name_follows_the_description_root_tip_and_mode():
-    urdf = derivation("solo12", "FL_FOOT").chain.description.urdf
-    key = compiled.module_key(urdf, "base_link", "FL_FOOT", "numeric")
-    assert key == compiled.module_key(urdf, "base_link", "FL_FOOT", "numeric")
-    others = {compiled.module_key(urdf + " ", "base_link", "FL_FOOT", "numeric"),
-              compiled.module_key(urdf, "FL_SHOULDER", "FL_FOOT", "numeric"),
-              compiled.module_key(urdf, "base_link", "FL_LOWER_LEG", "numeric"),
-              compiled.module_key(urdf, "base_link", "FL_FOOT", "symbolic")}
+def test_the_cache_name_follows_the_chain_and_mode_not_the_rest_of_the_description():
+    from dataclasses import replace
+
+    import numpy as np
+
+    chain = derivation("solo12", "FL_FOOT").chain
+    key = compiled.module_key(chain, "numeric")
+    assert key == compiled.module_key(derivation("solo12", "FL_FOOT").chain, "numeric")
+    heavier = replace(chain, joints=(replace(chain.joints[0], mass=chain.joints[0].mass + 1e-9),) + chain.joints[1:])
+    others = {compiled.module_key(chain, "symbolic"), compiled.module_key(heavier, "numeric"),
+              compiled.module_key(replace(chain, tip="FL_LOWER_LEG"), "numeric"),
+              compiled.module_key(replace(chain, gravity=np.array([0.0, 0.0, -9.80])), "numeric")}
     assert key not in others and len(others) == 4

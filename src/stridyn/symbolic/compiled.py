@@ -1,7 +1,7 @@
 """The generated equations as a callable: ``f(q, qd, base=None)`` -> H, coriolis, gravity, A, d, B, G.
 
 A derivation's module (:func:`stridyn.symbolic.emit.module_source`) is written once to the user
-cache folder under a name made of a hash of what it was generated from (URDF text, root, tip,
+cache folder under a name made of a hash of what it was generated from (the chain's names and numbers,
 parameter mode, generator version), and imported from there; numba caches its machine code next to
 it (``__pycache__``), so a later process neither re-derives nor re-compiles. The folder is
 ``$STRIDYN_CACHE_DIR/symbolic``, else ``$XDG_CACHE_HOME/stridyn/symbolic``, else
@@ -69,10 +69,17 @@ def _generator_version() -> str:
     return h.hexdigest()[:12]
 
 
-def module_key(urdf: str, root: str | None, tip: str, mode: str) -> str:
-    """Cache name of the module generated from these inputs."""
-    text = "\n".join([_generator_version(), mode, str(root), tip, urdf])
-    return "eom_" + hashlib.sha256(text.encode()).hexdigest()[:24]
+def module_key(chain, mode: str) -> str:
+    """Cache name of the module generated from a chain (:class:`~stridyn.symbolic.chain.Chain`): a hash
+    of the generator's source, the parameter mode and every number and name of the chain (joints, axes,
+    placements, bodies, tip, gravity), so two descriptions that differ only outside the chain share it."""
+    parts = [_generator_version(), mode, chain.description.name, chain.root, chain.tip,
+             np.asarray(chain.tip_rotation).tobytes().hex(), np.asarray(chain.tip_translation).tobytes().hex(),
+             np.asarray(chain.gravity).tobytes().hex()]
+    for j in chain.joints:
+        parts += [j.name, j.kind, str(j.nq)] + [np.asarray(a, dtype=float).tobytes().hex() for a in (
+            j.axis, j.rotation, j.translation, [j.mass], j.com, j.inertia)]
+    return "eom_" + hashlib.sha256("\n".join(parts).encode()).hexdigest()[:24]
 
 
 def _import(path: Path):
@@ -256,7 +263,7 @@ def compile_derivation(der, backend: str = "numba") -> CompiledEOM:
     there) and load it."""
     backend = check_option(backend, "backend", BACKENDS)
     ch = der.chain
-    path = cache_dir() / f"{module_key(ch.description.urdf, ch.root, ch.tip, der.mode)}.py"
+    path = cache_dir() / f"{module_key(ch, der.mode)}.py"
     if not path.exists():
         _write(path, module_source(der))
     return CompiledEOM(path, backend)

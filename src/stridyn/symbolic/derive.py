@@ -22,7 +22,7 @@ import sympy as sp
 from stridyn import descriptions
 from stridyn._validation import check_option
 from stridyn.symbolic import compiled, emit
-from stridyn.symbolic.chain import Chain, default_root, load_chain
+from stridyn.symbolic.chain import Chain, load_chain
 
 PARAMETER_MODES = ("numeric", "symbolic")
 _SNAP = 1e-12
@@ -370,9 +370,8 @@ def generated(source, tip: str, *, root: str | None = None, parameters: str = "n
     """
     backend = check_option(backend, "backend", compiled.BACKENDS)
     mode = check_option(parameters, "parameters", PARAMETER_MODES)
-    desc = descriptions.load(source)
-    root_name = default_root(desc.model) if root is None else root
-    path = compiled.cache_dir() / f"{compiled.module_key(desc.urdf, root_name, tip, mode)}.py"
+    chain = load_chain(source, tip, root=root)
+    path = compiled.cache_dir() / f"{compiled.module_key(chain, mode)}.py"
     if path.exists():
         return compiled.CompiledEOM(path, backend)
-    return compiled.compile_derivation(derive(desc, tip, root=root_name, parameters=mode), backend)
+    return compiled.compile_derivation(derive(chain.description, tip, root=chain.root, parameters=mode), backend)
