@@ -72,13 +72,13 @@ def test_symbolic_parameters_track_a_changed_description():
     """Changing a parameter at call time = deriving the changed Xacro (Wright's L2 and m3)."""
     from stridyn import descriptions
 
-    sym = derivation("wright", "foot", None, "symbolic")
+    sym = derivation("wright", "foot", "e0", "symbolic")  # the module wright.eom uses
     changed = descriptions.load("wright", {"L2": 0.55, "m3": 2.0})
     q, qd, base = states(sym, 5, seed=6)
     f = sym.compile()
     assert {"px3", "m3"} <= set(f.parameter_names)  # joint q3 sits L2 along link 2
     got = f(q, qd, base, parameters={"px3": 0.55, "m3": 2.0})
-    ref = reference(load_chain(changed, "foot"), q, qd, base)
+    ref = reference(load_chain(changed, "foot", root="e0"), q, qd, base)
     assert max(relative_errors(got, ref).values()) <= 1e-9
 
 
