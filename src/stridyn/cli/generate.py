@@ -48,7 +48,7 @@ def run_generate(args) -> int:
 
     from stridyn.errors import InputError
     from stridyn.symbolic import derive
-    from stridyn.symbolic.check import _states
+    from stridyn.symbolic.check import random_states
     from stridyn.symbolic.reference import reference, relative_errors
 
     if args.samples < 1:
@@ -58,7 +58,7 @@ def run_generate(args) -> int:
     nonzero = sum(1 for v in entries.values() if v != 0)
     t0 = time.perf_counter()
     f = der.compile()
-    q, qd, base = _states(der, args.samples, 0)
+    q, qd, base = random_states(der, args.samples, 0)
     out = f(q, qd, base)
     first = time.perf_counter() - t0
     errors = relative_errors(out, reference(der.chain, q, qd, base))

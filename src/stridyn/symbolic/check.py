@@ -99,7 +99,10 @@ def parse_table(entries: Mapping[str, str], der: Derivation, definitions: Mappin
     return out
 
 
-def _states(der: Derivation, samples: int, seed: int):
+def random_states(der: Derivation, samples: int, seed: int):
+    """``samples`` random states of the leg: joint positions (uniform in ±π [rad], ±0.2 m for prismatic
+    joints) and rates (normal, σ = 2), uniformly random attitudes, body ω ~ N(0, 1) [rad/s], α ~ N(0, 2)
+    [rad/s^2], a ~ N(0, 3) [m/s^2] (root-frame components). Returns (q, qd, BaseState)."""
     rng = np.random.default_rng(seed)
     lim = np.array([np.pi if j.kind == "revolute" else 0.2 for j in der.chain.joints])
     q = rng.uniform(-1, 1, (samples, der.n)) * lim
@@ -141,7 +144,7 @@ def check(entries: Mapping[str, str], source: str | Path | descriptions.RobotDes
         raise InputError(f"samples must be a positive integer, got {samples!r}", samples)
     der = derivation if derivation is not None else derive(source, tip, root=root)
     table = parse_table(entries, der, definitions)
-    q, qd, base = _states(der, samples, seed)
+    q, qd, base = random_states(der, samples, seed)
     ref = reference(der.chain, q, qd, base, with_B=True)
     mats = {"H": ref.H, "B": ref.B, "G": ref.G, "A": ref.A, "d": ref.d[:, :, None]}
     scale = {k: np.maximum(np.abs(v).reshape(samples, -1).max(axis=1), np.finfo(float).tiny) for k, v in mats.items()}

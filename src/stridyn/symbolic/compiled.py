@@ -10,6 +10,7 @@ it (``__pycache__``), so a later process neither re-derives nor re-compiles. The
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import importlib.util
 import os
@@ -61,6 +62,7 @@ def cache_dir() -> Path:
     return root / "symbolic"
 
 
+@functools.lru_cache(maxsize=1)
 def _generator_version() -> str:
     here = Path(__file__).resolve().parent
     h = hashlib.sha256()

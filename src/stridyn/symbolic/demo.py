@@ -18,13 +18,13 @@ from stridyn.errata import summary
 
 def _leg_report(source, tip: str, *, root: str | None = None, samples: int = 10) -> tuple[dict, object]:
     from stridyn.symbolic import derive
-    from stridyn.symbolic.check import _states
+    from stridyn.symbolic.check import random_states
     from stridyn.symbolic.reference import reference, relative_errors
 
     der = derive(source, tip, root=root)
     t0 = time.perf_counter()
     f = der.compile("numpy")  # a handful of states: the readable path, no compiler start-up
-    q, qd, base = _states(der, samples, 0)
+    q, qd, base = random_states(der, samples, 0)
     out = f(q, qd, base)
     first = time.perf_counter() - t0
     err = relative_errors(out, reference(der.chain, q, qd, base))

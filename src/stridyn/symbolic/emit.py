@@ -31,11 +31,6 @@ class _Printer(NumPyPrinter):
         return f"({int(expr.p)}/{int(expr.q)})"
 
 
-def entry_strings(der) -> dict[str, str]:
-    """Every entry of :meth:`Derivation.entries` as a sympy string (``"H[1,1]": "m2*..."``)."""
-    return {k: sp.sstr(v) for k, v in der.entries().items()}
-
-
 def latex(der) -> str:
     """Every entry as a LaTeX equation line (``H_{1,1} = ...``)."""
     lines = []

@@ -39,17 +39,17 @@ GENERATION_S = {"numeric": 30.0, "symbolic": 120.0}
 def _leg(leg: str):
     from stridyn.symbolic import BaseState, generated
     from stridyn.symbolic.chain import load_chain
-    from stridyn.symbolic.check import _states
+    from stridyn.symbolic.check import random_states
 
     source, tip = LEGS[leg]
     f = generated(source, tip)
     chain = load_chain(source, tip)
 
-    class _D:  # what _states needs of a derivation
+    class _D:  # what random_states needs of a derivation
         n = len(chain.joints)
 
     _D.chain = chain
-    q, qd, base = _states(_D, TARGET_N, 1)
+    q, qd, base = random_states(_D, TARGET_N, 1)
     one = [BaseState(base.rotation[i], base.omega[i], base.alpha[i], base.accel[i]) for i in range(_POOL)]
     return f, chain, q, qd, base, one
 
