@@ -624,6 +624,8 @@ def _world_e0(base: BaseMotion, R_body_e0: np.ndarray) -> np.ndarray:
 def _shaped(batch, form, pairs, **fields) -> LegEquations:
     if len(batch) == 1:  # already (N, ...)
         return LegEquations(**fields, form=form, product_pairs=tuple(pairs))
+    if not batch:  # one configuration: drop the batch axis of one
+        return LegEquations(**{k: v[0] for k, v in fields.items()}, form=form, product_pairs=tuple(pairs))
     out = {k: v.reshape(batch + v.shape[1:]) for k, v in fields.items()}
     return LegEquations(**out, form=form, product_pairs=tuple(pairs))
 
