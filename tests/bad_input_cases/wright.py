@@ -48,3 +48,10 @@ CASES = [
     Case("wright.errata.unknown-entry", lambda: errata(n_samples=1, published={"H[5,1]": "0"}), InputError,
          "H[5,1]"),
 ]
+
+CASES += [
+    Case("wright.errata.planted-syntax-error", lambda: errata(2, published={"H[2,2]": "J3 + m3*("}), InputError,
+         "H[2,2]"),
+    Case("wright.errata.planted-unknown-symbol", lambda: errata(2, published={"B[4,5]": "m4*xC5"}), InputError,
+         "xC5"),
+]

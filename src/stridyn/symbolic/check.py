@@ -65,6 +65,26 @@ def _parse(text: str, what: str, local: dict) -> sp.Expr:
         raise InputError(f"{what}: cannot parse {text!r} ({type(exc).__name__}: {exc})", text) from None
 
 
+def parse_expression(text: str, what: str, symbols: Mapping[str, sp.Expr]) -> sp.Expr:
+    """One expression string as sympy, in the given symbols (and sin, cos, sqrt, pi, ...).
+
+    Args:
+        text: the expression.
+        what: how to name it in an error (``"entry H[1,1]"``).
+        symbols: name -> sympy symbol or expression the text may use.
+
+    Raises:
+        InputError: a syntax error or a name that is not in ``symbols`` (the message names ``what``).
+    """
+    expr = _parse(text, what, {**symbols, **_FUNCTIONS})
+    allowed = set().union(*(sp.sympify(v).free_symbols for v in symbols.values())) | {
+        sp.Symbol(k, real=True) for k in symbols} | {sp.Symbol(k) for k in symbols}
+    bad = {str(s) for s in expr.free_symbols} - {str(s) for s in allowed}
+    if bad:
+        raise InputError(f"{what} = {text!r} uses unknown symbols {sorted(bad)}", what)
+    return expr
+
+
 def parse_table(entries: Mapping[str, str], der: Derivation, definitions: Mapping[str, str] | None = None
                 ) -> dict[str, sp.Expr]:
     """Entries as sympy expressions in the leg's symbols (definitions substituted).

@@ -89,6 +89,7 @@ def errata(n_samples: int = 200, seed: int = 0, *, published: Mapping[str, str |
             from stridyn.errors import InputError
 
             raise InputError(f"unknown entries {sorted(unknown)}; known: {', '.join(pub)}", sorted(unknown))
+        _check_expressions(published)
         pub.update(published)
     cor = eqs.corrected_entries()
     names = [e.name for e in eqs.ENTRIES]
@@ -177,6 +178,20 @@ def errata(n_samples: int = 200, seed: int = 0, *, published: Mapping[str, str |
     if include_ik:
         records += _ik_records(n_samples, seed)
     return records
+
+
+def _check_expressions(entries: Mapping[str, str | None]) -> None:
+    """Parse replaced entries with the generic checker's parser: a syntax error or an unknown symbol is an
+    InputError naming the entry, not a Python error from inside the evaluation."""
+    import sympy as sp
+
+    from stridyn.symbolic.check import parse_expression
+
+    names = {**eqs.sympy_symbols(), **{k: sp.Symbol(k, real=True) for k in
+                                       ("sin_theta", "cos_theta", "sin_phi", "cos_phi")}}
+    for name, expr in entries.items():
+        if expr is not None:
+            parse_expression(expr, f"entry {name}", names)
 
 
 def ns_vector(ns, pub) -> np.ndarray:
