@@ -51,3 +51,10 @@ CASES = [
     Case("wright.errata.negative-seed", lambda: errata(n_samples=1, seed=-3), InputError, "-3"),
     Case("wright.errata.zero-samples", lambda: errata(n_samples=0), InputError, "n_samples"),
 ]
+
+CASES += [
+    Case("wright.errata.planted-syntax-error", lambda: errata(2, published={"H[2,2]": "J3 + m3*("}), InputError,
+         "H[2,2]"),
+    Case("wright.errata.planted-unknown-symbol", lambda: errata(2, published={"B[4,5]": "m4*xC5"}), InputError,
+         "xC5"),
+]
