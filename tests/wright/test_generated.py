@@ -84,3 +84,16 @@ def test_corrected_eom_is_the_compiled_generated_code_and_matches_the_readable_d
     assert np.allclose(e.d, eqs.disturbance_corrected(params, q, qd, base), rtol=1e-12, atol=1e-12)
     one = eom(params, q[2], qd[2], base)
     assert one.H.shape == (4, 4) and np.allclose(one.H, e.H[2], rtol=1e-14) and np.allclose(one.d, e.d[2])
+
+
+def test_read_only_states_give_the_same_equations():
+    """A batch of states that is a read-only view (np.broadcast_to, a frozen array) evaluates like a copy:
+    the compiled kernels' explicit signatures take writable arrays only, so the path must copy."""
+    p = LegParameters.example()
+    q = np.broadcast_to(np.array([0.1, 0.4, -0.8, 0.3]), (3, 4))
+    qd = np.broadcast_to(np.array([0.5, -0.2, 0.3, 0.1]), (3, 4))
+    assert not q.flags.writeable
+    frozen, fresh = eom(p, q, qd), eom(p, q.copy(), qd.copy())
+    for name in ("H", "B", "G", "A", "coriolis", "d"):
+        assert np.array_equal(getattr(frozen, name), getattr(fresh, name)), name
+    assert np.allclose(frozen.H[0], eom(p, q[0].copy(), qd[0].copy()).H, rtol=1e-14)

@@ -168,7 +168,7 @@ class CompiledEOM:
             for k, v in values.items():
                 p[self.parameter_names.index(k)] = float(v)
             values = p
-        p = np.ascontiguousarray(values, dtype=float)
+        p = np.require(values, dtype=float, requirements=("C", "W"))
         if p.shape != self.parameters.shape or not np.isfinite(p).all():
             raise InputError(f"parameters must be {len(self.parameters)} finite numbers "
                              f"({', '.join(self.parameter_names)}), got {p.tolist()}", values)
@@ -254,7 +254,8 @@ def _array(x, name: str) -> np.ndarray:
     if isinstance(x, (str, bytes)) or x is None:
         raise InputError(f"{name} must be a numeric array, got {x!r}", x)
     try:
-        a = np.ascontiguousarray(x, dtype=float)
+        # writable too: the kernels' explicit numba signatures take no read-only (e.g. broadcast) arrays
+        a = np.require(x, dtype=float, requirements=("C", "W"))
     except (TypeError, ValueError):
         raise InputError(f"{name} must be a numeric array, got {x!r}", x) from None
     return a

@@ -83,6 +83,8 @@ def corrected(params: LegParameters, q: np.ndarray, qd: np.ndarray, base: BaseMo
     """
     lg = leg(pairs)
     f = lg.eom
+    # the kernels' explicit signatures take no read-only arrays (a caller's broadcast q, say): copy those
+    q, qd = np.require(q, float, ("C", "W")), np.require(qd, float, ("C", "W"))
     R, packed = lg.base(base, world_e0)
     out = f.allocate(q.shape[0])
     f._into(q, qd, packed, lg.gp(params), *out)
