@@ -27,8 +27,6 @@ from stridyn.wright.design import (DESIGN_VARIABLES, envelope_of, optimise, requ
 from stridyn.wright.params import LegParameters
 from stridyn.wright.trajectory import BodyTrajectory, Stride, joint_motion
 
-#: Default folder of the studies' outputs (tables as .npz, figures as .png).
-DEFAULT_OUT = Path("out") / "studies"
 #: Body-motion scales (of :meth:`BodyTrajectory.gait`) and stride frequencies [Hz] of the control study.
 CONTROL_SCALES = (0.25, 0.5, 1.0, 2.0)
 CONTROL_FREQUENCIES = (0.5, 1.0, 1.5)
@@ -315,11 +313,13 @@ def demo(out_dir: Path, figures_dir: Path, *, quick: bool) -> tuple[dict, str]:
 
 # --------------------------------------------------------------------------------------------- CLI
 def _add_common(p, name: str) -> None:
+    from stridyn.cli._common import default_output  # the one output rule of every command
+
+    out = default_output("studies", f"{name}.npz")
     p.add_argument("--scheduler", metavar="ADDRESS", default=None,
                    help="Dask scheduler address (tcp://host:port) or 'serial'; default: an embedded loopback "
                         "cluster with one worker per core")
-    p.add_argument("-o", "--output", metavar="FILE", default=str(DEFAULT_OUT / f"{name}.npz"),
-                   help=f"sweep result (.npz); default {DEFAULT_OUT / (name + '.npz')}")
+    p.add_argument("-o", "--output", metavar="FILE", default=out, help=f"sweep result (.npz); default {out}")
     p.add_argument("--figure", metavar="FILE", default=None,
                    help="figure (.png); default the output path with .png")
     p.add_argument("--connect-timeout", type=float, default=10.0, metavar="S",
@@ -335,10 +335,10 @@ def _floats(text: str, what: str) -> list[float]:
 
 
 def _write(res: sweep.SweepResult, args, figure) -> str:
-    out = Path(args.output)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    saved = res.save(out)
-    fig = figure(res, Path(args.figure) if args.figure else saved.with_suffix(".png"))
+    from stridyn.cli._common import output_file
+
+    saved = res.save(output_file(args.output, "--output"))
+    fig = figure(res, output_file(args.figure, "--figure") if args.figure else saved.with_suffix(".png"))
     return (f"{len(res)} points in {res.elapsed:.1f} s on {res.workers} worker(s) ({res.scheduler}); "
             f"wrote {saved} and {fig}")
 
