@@ -71,3 +71,64 @@ def test_unreachable_names_leg_and_distance(robot):
 def test_bad_options(robot):
     with pytest.raises(UnknownOptionError, match="sideways"):
         inverse_displacement(robot, PAPER_POSE, PAPER_FEET, elbow="sideways")
+
+
+# --- per-item inverse displacement (issue 14) --------------------------------------------------------
+
+def _random_poses(rng, n):
+    from stridyn.strider.pose import rot_x, rot_y, rot_z
+
+    R = np.array([rot_z(a[2]) @ rot_y(a[1]) @ rot_x(a[0]) for a in rng.uniform(-0.3, 0.3, (n, 3))])
+    p = rng.uniform([-0.5, -0.5, 0.9], [0.5, 0.5, 2.0], (n, 3))
+    return R, p
+
+
+def test_all_agrees_with_strict_verdict_pose_by_pose(robot):
+    """inverse_displacement_all's reached mask is the strict call's own verdict, pose by pose."""
+    from stridyn.strider import inverse_displacement_all
+
+    R, p = _random_poses(np.random.default_rng(3), 200)
+    res = inverse_displacement_all(robot, (R, p), PAPER_FEET)
+    assert 0 < res.reachable.sum() < len(R)                    # both kinds are exercised
+    for i in range(len(R)):
+        try:
+            th = inverse_displacement(robot, BodyPose(R[i], p[i]), PAPER_FEET)
+        except UnreachableError as exc:
+            assert not res.reachable[i]
+            leg = int(str(exc).split()[1].rstrip(":"))
+            assert not res.reached[i, leg - 1]
+            assert np.all(np.isnan(res.angles[i, leg - 1]))
+            continue
+        assert res.reachable[i]
+        np.testing.assert_array_equal(res.angles[i], th)
+
+
+def test_gap_is_pinocchio_distance_outside_reach(robot):
+    """The gap of an unreachable leg is |foothold - J3| outside [|L3 - L4|, L3 + L4], with J3 placed by
+    Pinocchio's forward kinematics (J3 lies on the rotator axis, so any Θ2 gives it)."""
+    import pinocchio as pin
+
+    from stridyn.strider import inverse_displacement_all
+
+    R, p = _random_poses(np.random.default_rng(4), 60)
+    res = inverse_displacement_all(robot, (R, p), PAPER_FEET)
+    g = robot.geometry
+    data = robot.model.createData()
+    for i in range(len(R)):
+        q = robot.q_from(BodyPose(R[i], p[i]), np.zeros((3, 3)))
+        pin.forwardKinematics(robot.model, data, q)
+        for leg in (1, 2, 3):
+            j3 = data.oMi[robot.model.getJointId(f"leg{leg}_J3")].translation
+            d = np.linalg.norm(PAPER_FEET[leg - 1] - j3)
+            want = max(d - (g.L3 + g.L4), abs(g.L3 - g.L4) - d, 0.0)
+            assert res.distance[i, leg - 1] == pytest.approx(d, abs=1e-12)
+            assert res.gap[i, leg - 1] == pytest.approx(want, abs=1e-12)
+            assert res.reached[i, leg - 1] == (want == 0.0)
+
+
+def test_mismatched_batches_name_both_shapes(robot):
+    from stridyn.errors import InputError
+
+    with pytest.raises(InputError) as info:
+        inverse_displacement(robot, [PAPER_POSE] * 3, np.stack([PAPER_FEET] * 2))
+    assert "(3,)" in str(info.value) and "(2, 3, 3)" in str(info.value)

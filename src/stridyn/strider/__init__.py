@@ -30,3 +30,10 @@ from stridyn.strider.analytic import forward_displacement_batch  # noqa: E402
 from stridyn.strider.table6 import Table6Result, format_table6, reproduce_table6  # noqa: E402
 
 __all__ += ["Table6Result", "format_table6", "forward_displacement_batch", "reproduce_table6"]
+
+# per-item inverse displacement, workspace maps and posture changes (issue 14)
+from stridyn.strider.inverse import InverseDisplacement, inverse_displacement_all  # noqa: E402
+from stridyn.strider.posture import PosturePath, posture_path  # noqa: E402
+from stridyn.strider.workspace import PoseMap, pose_map  # noqa: E402
+
+__all__ += ["InverseDisplacement", "PoseMap", "PosturePath", "inverse_displacement_all", "pose_map", "posture_path"]

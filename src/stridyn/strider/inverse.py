@@ -11,6 +11,7 @@ swaps the arguments.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -81,6 +82,83 @@ def _elbow(geom: StriderGeometry, xyz: np.ndarray, sign: float, form: str) -> np
     return D, wrap_angle(np.stack([th2, th3, th4], axis=-1))
 
 
+@dataclass(frozen=True)
+class InverseDisplacement:
+    """The inverse displacement of a batch of poses, leg by leg, with the legs that cannot reach.
+
+    Attributes:
+        angles: (..., 3, 3) joint angles [rad] in (-pi, pi]; rows legs 1-3, columns Θ2, Θ3, Θ4. The row
+            of a leg that cannot reach its foothold is NaN.
+        reached: (..., 3) bool: leg i reaches its foothold (eq 7: |D| <= 1 + :data:`REACH_TOL`).
+        gap: (..., 3) distance [m] by which the foothold lies outside the leg's reach, i.e. outside
+            ``[|L3 - L4|, L3 + L4]`` from the flexure joint J3; 0 when reached.
+        distance: (..., 3) distance [m] from the flexure joint J3 to the foothold.
+        axis_distance: (..., 3) distance [m] from the foothold to the leg's rotator axis J2 (z_1i).
+        elbow: ``"down"`` or ``"up"``.
+    """
+
+    angles: np.ndarray
+    reached: np.ndarray
+    gap: np.ndarray
+    distance: np.ndarray
+    axis_distance: np.ndarray
+    elbow: str
+
+    @property
+    def reachable(self) -> np.ndarray:
+        """(...,) bool: every leg reaches its foothold."""
+        return self.reached.all(axis=-1)
+
+
+def _batch_shapes(R: np.ndarray, feet: np.ndarray) -> None:
+    """Reject pose and foothold batches that do not broadcast, naming both shapes (numpy would only
+    say "operands could not be broadcast")."""
+    try:
+        np.broadcast_shapes(R.shape[:-2], feet.shape[:-2])
+    except ValueError:
+        raise InputError(f"pose batch shape {R.shape[:-2]} and feet batch shape {feet.shape[:-2]} (feet array "
+                         f"{feet.shape}) do not match: give one foothold set (3, 3), or one per pose",
+                         (R.shape[:-2], feet.shape)) from None
+
+
+def inverse_displacement_all(robot, pose, feet, *, elbow: str = "down", form: str = "corrected") -> InverseDisplacement:
+    """Inverse displacement of every pose of a batch, without raising for the legs that cannot reach.
+
+    The same equations as :func:`inverse_displacement` (which calls this and raises on the first leg
+    that cannot reach); here an unreachable leg gets NaN angles, ``reached = False`` and its ``gap``.
+
+    Args:
+        robot: a :class:`~stridyn.strider.robot.Strider` (or its :class:`StriderGeometry`).
+        pose: body frame in the ground frame: a :class:`BodyPose`, a list of them, or a pair
+            ``(rotations (..., 3, 3), translations (..., 3) [m])``.
+        feet: (3, 3) or (..., 3, 3) footholds P_1..P_3 in the ground frame [m]; the batch shape must
+            broadcast with the poses'.
+        elbow: ``"down"`` (Θ4 <= 0) or ``"up"`` (Θ4 >= 0).
+        form: ``"corrected"`` (default) or ``"published"``.
+
+    Returns:
+        The :class:`InverseDisplacement`.
+
+    Raises:
+        InputError: bad pose, feet or robot, or pose and feet batches of different sizes;
+            UnknownOptionError: bad ``elbow`` or ``form``.
+    """
+    check_option(elbow, "elbow", ("down", "up"))
+    check_option(form, "form", ("corrected", "published"))
+    geom = _geometry(robot)
+    R, p = _poses(pose)
+    feet = as_float_array(feet, "feet", (3, 3), batch=True)
+    _batch_shapes(R, feet)
+    xyz = feet_in_rotator_frames(geom, R, p, feet)
+    D, angles = _elbow(geom, xyz, -1.0 if elbow == "down" else 1.0, form)
+    reached = np.abs(D) <= 1.0 + REACH_TOL
+    angles = np.where(reached[..., None], angles, np.nan)
+    axis_distance = np.hypot(xyz[..., 0], xyz[..., 1])
+    distance = np.sqrt(axis_distance**2 + (xyz[..., 2] - geom.L2) ** 2)
+    gap = np.where(reached, 0.0, np.maximum(distance - (geom.L3 + geom.L4), abs(geom.L3 - geom.L4) - distance))
+    return InverseDisplacement(angles, reached, np.maximum(gap, 0.0), distance, axis_distance, elbow)
+
+
 def inverse_displacement(robot, pose, feet, *, elbow: str = "down", form: str = "corrected") -> np.ndarray:
     """Joint angles that put each foot on its foothold for a given body pose.
 
@@ -97,25 +175,22 @@ def inverse_displacement(robot, pose, feet, *, elbow: str = "down", form: str = 
 
     Raises:
         UnreachableError: a foothold is farther from (or nearer to) the leg's flexure joint J3 than the
-            thigh and shank can reach; the message names the leg and the distance [m].
-        InputError: bad pose, feet or robot; UnknownOptionError: bad ``elbow`` or ``form``.
+            thigh and shank can reach; the message names the leg and the distance [m]. For a batch
+            that should not stop at the first such pose use :func:`inverse_displacement_all`.
+        InputError: bad pose, feet or robot, or pose and feet batches of different sizes;
+            UnknownOptionError: bad ``elbow`` or ``form``.
     """
-    check_option(elbow, "elbow", ("down", "up"))
-    check_option(form, "form", ("corrected", "published"))
-    geom = _geometry(robot)
-    R, p = _poses(pose)
-    feet = as_float_array(feet, "feet", (3, 3), batch=True)
-    xyz = feet_in_rotator_frames(geom, R, p, feet)
-    D, angles = _elbow(geom, xyz, -1.0 if elbow == "down" else 1.0, form)
-    bad = np.abs(D) > 1.0 + REACH_TOL
+    result = inverse_displacement_all(robot, pose, feet, elbow=elbow, form=form)
+    bad = ~result.reached
     if np.any(bad):
+        geom = _geometry(robot)
+        feet = np.broadcast_to(as_float_array(feet, "feet", (3, 3), batch=True), result.angles.shape)
         idx = tuple(int(i) for i in np.argwhere(bad)[0])
         leg = idx[-1] + 1
-        v = xyz[idx]
-        dist = float(np.sqrt(v[0] ** 2 + v[1] ** 2 + (v[2] - geom.L2) ** 2))
+        dist = float(result.distance[idx])
         where = f" (pose {idx[:-1]})" if len(idx) > 1 else ""
         raise UnreachableError(
-            f"leg {leg}{where}: foothold {np.array2string(feet[idx[:-1] + (leg - 1,)] if feet.ndim > 2 else feet[leg - 1], precision=4)} "
+            f"leg {leg}{where}: foothold {np.array2string(feet[idx[:-1] + (leg - 1,)], precision=4)} "
             f"is {dist:.6g} m from its flexure joint J3; the leg reaches "
             f"[{abs(geom.L3 - geom.L4):.6g}, {geom.L3 + geom.L4:.6g}] m", dist)
-    return angles
+    return result.angles
