@@ -111,4 +111,51 @@ CASES = [
     Case("strider.finalize.candidates-shape", lambda: __import__("stridyn.strider", fromlist=["x"]).finalize(
         _robot(), __import__("stridyn.strider", fromlist=["x"]).classify(_sensed()),
         __import__("stridyn.strider", fromlist=["x"]).PAPER_FEET, np.zeros((2, 4))), InputError, "candidate_angles"),
+
+    # issue 14: per-item inverse displacement, workspace maps, posture paths
+    Case("strider.inverse.batch-mismatch", lambda: _inverse(pose=[_paper_pose()] * 3,
+                                                            feet=np.stack([FAR, FAR]))(), InputError, "(2, 3, 3)"),
+    Case("strider.inverse_all.elbow", lambda: _ws("inverse_displacement_all")(_robot(), _paper_pose(), FAR,
+                                                                             elbow="sideways"),
+         UnknownOptionError, "sideways"),
+    Case("strider.workspace.grid-axis", lambda: _ws("grid")(heave=[0.0]), InputError, "heave"),
+    Case("strider.workspace.transform-row", lambda: _ws("pose_map")(_robot(), FAR, _bad_transforms()), InputError,
+         "poses[1]"),
+    Case("strider.workspace.unsensed-leg", lambda: _ws("pose_map")(_robot(), FAR, [_paper_pose()], unsensed=((4, 2),)),
+         InputError, "(4, 2)"),
+    Case("strider.workspace.too-few-sensed", lambda: _ws("pose_map")(_robot(), FAR, [_paper_pose()],
+                                                                     unsensed=((1, 2), (1, 3), (2, 3), (3, 4))),
+         SensingError, "5"),
+    Case("strider.workspace.collinear-feet", lambda: _ws("pose_map")(_robot(), [[0, 0, 0], [1, 0, 0], [2, 0, 0]],
+                                                                     [_paper_pose()]), DegenerateGeometryError,
+         "collinear"),
+    Case("strider.workspace.empty-poses", lambda: _ws("pose_map")(_robot(), FAR, []), InputError, "empty"),
+    Case("strider.workspace.elbow", lambda: _ws("pose_map")(_robot(), FAR, [_paper_pose()], elbow="middle"),
+         UnknownOptionError, "middle"),
+    Case("strider.posture.steps", lambda: _ws("posture_path")(_robot(), FAR, _paper_pose(), _paper_pose(), steps=0),
+         InputError, "steps"),
+    Case("strider.posture.threshold", lambda: _ws("posture_path")(_robot(), FAR, _paper_pose(), _paper_pose(),
+                                                                  sigma_threshold=-1.0), InputError, "-1"),
+    Case("strider.posture.goal-shape", lambda: _ws("posture_path")(_robot(), FAR, _paper_pose(), np.eye(3)),
+         InputError, "(3, 3)"),
 ]
+
+
+def _ws(name):
+    import stridyn.strider.posture
+    import stridyn.strider.workspace
+    from stridyn import strider
+
+    return getattr(strider, name, None) or getattr(stridyn.strider.workspace, name)
+
+
+def _paper_pose():
+    from stridyn.strider import PAPER_POSE
+
+    return PAPER_POSE
+
+
+def _bad_transforms():
+    H = np.tile(np.eye(4), (2, 1, 1))
+    H[1, 3, 0] = 1.0
+    return H
