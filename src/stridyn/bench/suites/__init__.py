@@ -7,3 +7,4 @@ CRBA / RNEA / ABA per call, for context. ``scaling``: time against batch size fo
 
 #: Suite modules in run order.
 NAMES = ("engine", "wright", "strider", "scaling")
+NAMES += ("workspace",)  # issue 14: STriDER workspace maps through stridyn.sweep
