@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from stridyn.errors import InputError, UnreachableError
+from stridyn.errors import InputError, SingularityError, UnreachableError
 from stridyn.strider import (PAPER_FEET, PAPER_POSE, BodyPose, Strider, forward_displacement, inverse_displacement,
                              inverse_displacement_all, sensed_from_angles)
 from stridyn.strider import workspace as ws
@@ -122,6 +122,20 @@ def test_sigma_goes_to_zero_linearly_at_a_known_singularity(robot):
     np.testing.assert_allclose(slope, slope[0], rtol=0.02)       # sigma = c * distance, c constant
 
 
+def test_infinitely_many_solutions_marked_for_that_pose_only(robot):
+    """Foot 1 on the axis of its unsensed rotator: the forward solver reports infinitely many solutions;
+    the map marks that pose and maps its neighbours as usual."""
+    pose, feet, th = _foot_on_rotator_axis(robot)
+    near = [BodyPose(pose.rotation, pose.translation + [d, 0.0, 0.0]) for d in (-2e-3, 2e-3)]
+    m = ws.pose_map(robot, feet, [near[0], pose, near[1]])
+    assert m.reachable.all()
+    assert m.infinite.tolist() == [False, True, False]
+    assert m.n_real[1] == ws.INFINITE and m.n_real[0] > 0 and m.n_real[2] > 0
+    with pytest.raises(SingularityError):
+        forward_displacement(robot, sensed_from_angles(th, UNSENSED), feet)
+    assert m.summary()["infinite"] == 1
+
+
 def test_self_motion_found_on_rotator_axis_not_on_a_fold(robot, slice_map):
     pose, feet, th = _foot_on_rotator_axis(robot)
     sm = self_motion(robot, feet, pose, th, UNSENSED)
@@ -224,7 +238,7 @@ def test_two_worker_cluster_equals_serial(robot):
         par = ws.pose_map(robot, PAPER_FEET, g, scheduler=client, chunk_size=7)
     assert 0 < serial.reachable.sum() < len(serial)
     for key in ("reachable", "reached", "gap", "angles", "leg_margins", "min_singular_value", "det_sign", "n_real",
-                "n_stable", "stable", "com_margin", "truth_found"):
+                "n_stable", "stable", "com_margin", "truth_found", "infinite"):
         np.testing.assert_array_equal(getattr(serial, key), getattr(par, key), err_msg=key)
 
 

@@ -21,7 +21,7 @@ import numpy as np
 import pinocchio as pin
 
 from stridyn._validation import as_float_array, as_positive, check_option
-from stridyn.errors import InputError
+from stridyn.errors import InputError, SingularityError
 from stridyn.strider.inverse import inverse_displacement_all
 from stridyn.strider.paper import TABLE3
 from stridyn.strider.pose import BodyPose, check_rotation
@@ -42,6 +42,8 @@ PAPER_UNSENSED = ((1, 2), (2, 3), (3, 4))
 FORWARD_BATCH = 2000
 #: Two poses are the same assembly mode when :meth:`BodyPose.distance` is below this ([m] + [rad]).
 SAME_POSE_TOL = 1e-6
+#: ``n_real`` (and ``n_stable``) of a pose whose sensed angles have infinitely many solutions.
+INFINITE = -2
 _ROT_COLS = tuple(f"r{i}{j}" for i in range(3) for j in range(3))
 
 
@@ -181,7 +183,8 @@ def map_arrays(robot, feet, R: np.ndarray, p: np.ndarray, *, unsensed=PAPER_UNSE
            "leg_margins": np.where(reach[:, None], leg_margins(robot, inv), 0.0),
            "min_singular_value": np.zeros(n), "det_sign": np.zeros(n, dtype=np.int8),
            "n_real": np.full(n, -1, dtype=np.int64), "n_stable": np.full(n, -1, dtype=np.int64),
-           "stable": np.zeros(n, dtype=bool), "com_margin": np.zeros(n), "truth_found": np.zeros(n, dtype=bool)}
+           "stable": np.zeros(n, dtype=bool), "com_margin": np.zeros(n), "truth_found": np.zeros(n, dtype=bool),
+           "infinite": np.zeros(n, dtype=bool)}
     idx = np.flatnonzero(reach)
     if idx.size == 0:
         return out
@@ -205,15 +208,29 @@ def map_arrays(robot, feet, R: np.ndarray, p: np.ndarray, *, unsensed=PAPER_UNSE
     from stridyn.strider.analytic import forward_displacement_batch
 
     keep = [(leg, j) for leg in (1, 2, 3) for j in (2, 3, 4) if (leg, j) not in unsensed]
-    for s in range(0, idx.size, FORWARD_BATCH):
-        part = idx[s:s + FORWARD_BATCH]
+
+    def solve(part):
         sensed = {k: angles[part, k[0] - 1, k[1] - 2] for k in keep}
-        results = forward_displacement_batch(robot, sensed, feet)
+        try:
+            results = forward_displacement_batch(robot, sensed, feet)
+        except SingularityError:
+            # the solver found infinitely many solutions for some pose (a foot on an unsensed axis, a
+            # circle on a locus surface): isolate it by halving, so only that pose is marked
+            if part.size == 1:
+                out["infinite"][part[0]] = True
+                out["n_real"][part[0]] = out["n_stable"][part[0]] = INFINITE
+                return
+            solve(part[:part.size // 2])
+            solve(part[part.size // 2:])
+            return
         for i, res in zip(part, results):
             out["n_real"][i] = len(res.solutions)
             out["n_stable"][i] = sum(sol.stable for sol in res.solutions)
             truth = BodyPose._trusted(R[i], p[i])
             out["truth_found"][i] = any(sol.pose.distance(truth) < SAME_POSE_TOL for sol in res.solutions)
+
+    for s in range(0, idx.size, FORWARD_BATCH):
+        solve(idx[s:s + FORWARD_BATCH])
     return out
 
 
@@ -239,13 +256,17 @@ class PoseMap:
             singularity; NaN if unreachable.
         det_sign: (N,) sign of that Jacobian's determinant when it is square (3 unsensed joints), else 0.
         n_real: (N,) number of real forward-displacement solutions of the sensed angles (assembly
-            modes, the pose itself included); -1 if unreachable.
-        n_stable: (N,) how many of them are stable; -1 if unreachable.
+            modes, the pose itself included); -1 if unreachable, -2 if infinitely many.
+        n_stable: (N,) how many of them are stable; -1 if unreachable, -2 if infinitely many.
         stable: (N,) the pose itself is stable (:mod:`stridyn.strider.stability`); False if unreachable.
         com_margin: (N,) signed distance [m] of the centre of mass's ground projection inside the
             support triangle; NaN if unreachable.
         truth_found: (N,) the pose itself is among the forward solutions (False only where the solver
             loses it, e.g. on a singularity).
+        infinite: (N,) the sensed angles have infinitely many solutions (the paper's case of a locus
+            lying on another, e.g. a foot on the axis of its unsensed joint: the forward solver raises
+            :class:`~stridyn.errors.SingularityError` for that pose); ``n_real = n_stable =``
+            :data:`INFINITE` (-2) there.
         shape: the grid's shape (one entry per :data:`AXES` axis) when the poses were a grid, else None.
         axes: the grid's axes ``name -> values`` when the poses were a grid, else None.
     """
@@ -267,6 +288,7 @@ class PoseMap:
     stable: np.ndarray
     com_margin: np.ndarray
     truth_found: np.ndarray
+    infinite: np.ndarray
     shape: tuple | None = None
     axes: dict | None = None
 
@@ -309,7 +331,7 @@ class PoseMap:
         path = Path(path)
         arrays = {k: getattr(self, k) for k in ("rotations", "translations", "feet", "reachable", "reached", "gap",
                                                 "angles", "leg_margins", "min_singular_value", "det_sign", "n_real",
-                                                "n_stable", "stable", "com_margin", "truth_found")}
+                                                "n_stable", "stable", "com_margin", "truth_found", "infinite")}
         arrays["unsensed"] = np.array(self.unsensed, dtype=int).reshape(-1, 2)
         for k, v in (self.axes or {}).items():
             arrays[f"axis_{k}"] = v
@@ -319,8 +341,9 @@ class PoseMap:
     def summary(self) -> dict:
         """Counts over the map: poses, reachable, stable, histogram of n_real, singular fraction."""
         r = self.reachable
-        counts = {int(k): int(v) for k, v in zip(*np.unique(self.n_real[r], return_counts=True))}
+        counts = {int(k): int(v) for k, v in zip(*np.unique(self.n_real[r & ~self.infinite], return_counts=True))}
         return {"poses": len(self), "reachable": int(r.sum()), "stable": int(self.stable.sum()),
+                "infinite": int(self.infinite.sum()),
                 "n_real": counts, "truth_found": int(self.truth_found[r].sum()),
                 "min_singular_value_min": float(np.nanmin(self.min_singular_value)) if r.any() else float("nan")}
 
@@ -404,7 +427,7 @@ def _assemble(raw: Mapping, R, p, feet, unsensed, elbow, shape, axes) -> PoseMap
                    masked("min_singular_value"), np.asarray(raw["det_sign"], dtype=np.int8),
                    np.asarray(raw["n_real"], dtype=np.int64), np.asarray(raw["n_stable"], dtype=np.int64),
                    np.asarray(raw["stable"], dtype=bool), masked("com_margin"),
-                   np.asarray(raw["truth_found"], dtype=bool), shape, axes)
+                   np.asarray(raw["truth_found"], dtype=bool), np.asarray(raw["infinite"], dtype=bool), shape, axes)
 
 
 # --- singular loci on a 2-D slice ------------------------------------------------------------------
@@ -473,7 +496,7 @@ def mode_curves(pmap: PoseMap) -> list[Curve]:
     """
     names, u, v = _slice_2d(pmap)
     z = pmap.field("n_real").astype(float)
-    z[~pmap.field("reachable")] = np.nan
+    z[~pmap.field("reachable") | pmap.field("infinite")] = np.nan
     counts = np.unique(z[np.isfinite(z)])
     out = []
     for lo, hi in zip(counts[:-1], counts[1:]):

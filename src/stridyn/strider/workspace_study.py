@@ -97,9 +97,16 @@ def study(robot, feet, slice_axes: dict, *, fixed: dict | None = None, unsensed=
         checks.append({"pose_index": int(i), "translation": m.translations[i].tolist(), "sigma": sm.sigma,
                        "continuum": sm.continuum, "kind": sm.kind, "residual": sm.residual.tolist()})
     continuum = [c for c in checks if c["continuum"]]
-    verdict = (f"infinitely many solutions (a locus lying on another): a {continuum[0]['kind']} self-motion at pose "
-               f"{continuum[0]['pose_index']}" if continuum else
-               f"no continuum of solutions at the {len(checks)} most singular poses (isolated double solutions)")
+    infinite = np.flatnonzero(m.infinite)
+    if infinite.size:
+        verdict = (f"infinitely many solutions (a locus lying on another) at {infinite.size} poses of the slice, "
+                   f"first at body centre {np.round(m.translations[infinite[0]], 4).tolist()} m")
+    elif continuum:
+        verdict = (f"infinitely many solutions (a locus lying on another): a {continuum[0]['kind']} self-motion at "
+                   f"pose {continuum[0]['pose_index']}")
+    else:
+        verdict = (f"no pose of the slice has infinitely many solutions, and the {len(checks)} most singular are "
+                   f"isolated double solutions (no continuum along the Jacobian's kernel)")
     report = {
         "slice": {k: list(v) for k, v in slice_axes.items()},
         "fixed": {k: float(v[0]) for k, v in m.axes.items() if len(v) == 1},
@@ -111,7 +118,7 @@ def study(robot, feet, slice_axes: dict, *, fixed: dict | None = None, unsensed=
         "changes_even": all(c.change % 2 == 0 for c in both),
         "singular_changes": sorted({c.change for c in both if c.kind == "singular"}),
         "mode_changes": sorted({c.change for c in both if c.kind == "modes"}),
-        "self_motion": checks, "infinite_solutions": verdict, "files": {},
+        "self_motion": checks, "infinite_poses": infinite.tolist(), "infinite_solutions": verdict, "files": {},
     }
     if out_dir is not None:
         from stridyn.viz.meshcat_viewer import Scene
