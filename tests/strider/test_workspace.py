@@ -238,7 +238,7 @@ def test_two_worker_cluster_equals_serial(robot):
         par = ws.pose_map(robot, PAPER_FEET, g, scheduler=client, chunk_size=7)
     assert 0 < serial.reachable.sum() < len(serial)
     for key in ("reachable", "reached", "gap", "angles", "leg_margins", "min_singular_value", "det_sign", "n_real",
-                "n_stable", "stable", "com_margin", "truth_found", "infinite"):
+                "n_stable", "stable", "com_margin", "body_margin", "body_height", "truth_found", "infinite"):
         np.testing.assert_array_equal(getattr(serial, key), getattr(par, key), err_msg=key)
 
 

@@ -39,3 +39,18 @@ def test_slice_parsing():
     for bad in (["x=0:1:3"], ["x=0:1:3", "w=0:1:3"], ["x=0:1", "y=0:1:3"], ["x=0:1:1", "y=0:1:3"]):
         with pytest.raises(InputError):
             parse_slice(bad)
+
+
+def test_demo_step_maps_the_slice_and_checks_the_push(tmp_path):
+    from stridyn.strider import PAPER_POSE, BodyPose, posture_path
+    from stridyn.strider.workspace_demo import PUSH_GOAL, PUSH_STEPS, RESOLUTION, demo
+
+    report, text = demo(tmp_path / "out", tmp_path / "figs", quick=True)
+    n = RESOLUTION["quick"]
+    m = ws.pose_map(Strider(), PAPER_FEET, ws.grid(x=np.linspace(-0.4, 0.4, n), y=np.linspace(-0.4, 0.4, n)))
+    assert report["map"]["reachable"] == int(m.reachable.sum())
+    path = posture_path(Strider(), PAPER_FEET, PAPER_POSE, BodyPose(PAPER_POSE.rotation, PUSH_GOAL), steps=PUSH_STEPS)
+    assert report["posture_change"]["first_failure"]["index"] == path.first_failure.index
+    assert report["posture_change"]["first_failure"]["check"] == "stability" and "stability" in text
+    assert (tmp_path / "figs" / "strider_workspace_slice.png").exists()
+    assert (tmp_path / "figs" / "strider_posture_margins.png").exists()

@@ -183,7 +183,8 @@ def map_arrays(robot, feet, R: np.ndarray, p: np.ndarray, *, unsensed=PAPER_UNSE
            "leg_margins": np.where(reach[:, None], leg_margins(robot, inv), 0.0),
            "min_singular_value": np.zeros(n), "det_sign": np.zeros(n, dtype=np.int8),
            "n_real": np.full(n, -1, dtype=np.int64), "n_stable": np.full(n, -1, dtype=np.int64),
-           "stable": np.zeros(n, dtype=bool), "com_margin": np.zeros(n), "truth_found": np.zeros(n, dtype=bool),
+           "stable": np.zeros(n, dtype=bool), "com_margin": np.zeros(n), "body_margin": np.zeros(n),
+           "body_height": np.zeros(n), "truth_found": np.zeros(n, dtype=bool),
            "infinite": np.zeros(n, dtype=bool)}
     idx = np.flatnonzero(reach)
     if idx.size == 0:
@@ -204,6 +205,7 @@ def map_arrays(robot, feet, R: np.ndarray, p: np.ndarray, *, unsensed=PAPER_UNSE
         com[k] = pin.centerOfMass(model, data, q)
     for k, rep in zip(idx, reports(p[idx], com, feet)):
         out["stable"][k], out["com_margin"][k] = rep.stable, rep.com_margin
+        out["body_margin"][k], out["body_height"][k] = rep.body_margin, rep.body_height
     # its assembly modes: all forward solutions of the sensed angles
     from stridyn.strider.analytic import forward_displacement_batch
 
@@ -261,6 +263,8 @@ class PoseMap:
         stable: (N,) the pose itself is stable (:mod:`stridyn.strider.stability`); False if unreachable.
         com_margin: (N,) signed distance [m] of the centre of mass's ground projection inside the
             support triangle; NaN if unreachable.
+        body_margin: (N,) the same for the body centre [m]; body_height: (N,) height [m] of the body
+            centre above the support plane; NaN if unreachable.
         truth_found: (N,) the pose itself is among the forward solutions (False only where the solver
             loses it, e.g. on a singularity).
         infinite: (N,) the sensed angles have infinitely many solutions (the paper's case of a locus
@@ -287,6 +291,8 @@ class PoseMap:
     n_stable: np.ndarray
     stable: np.ndarray
     com_margin: np.ndarray
+    body_margin: np.ndarray
+    body_height: np.ndarray
     truth_found: np.ndarray
     infinite: np.ndarray
     shape: tuple | None = None
@@ -331,7 +337,8 @@ class PoseMap:
         path = Path(path)
         arrays = {k: getattr(self, k) for k in ("rotations", "translations", "feet", "reachable", "reached", "gap",
                                                 "angles", "leg_margins", "min_singular_value", "det_sign", "n_real",
-                                                "n_stable", "stable", "com_margin", "truth_found", "infinite")}
+                                                "n_stable", "stable", "com_margin", "body_margin", "body_height",
+                                                "truth_found", "infinite")}
         arrays["unsensed"] = np.array(self.unsensed, dtype=int).reshape(-1, 2)
         for k, v in (self.axes or {}).items():
             arrays[f"axis_{k}"] = v
@@ -426,7 +433,7 @@ def _assemble(raw: Mapping, R, p, feet, unsensed, elbow, shape, axes) -> PoseMap
                    np.asarray(raw["gap"], dtype=float), masked("angles"), masked("leg_margins"),
                    masked("min_singular_value"), np.asarray(raw["det_sign"], dtype=np.int8),
                    np.asarray(raw["n_real"], dtype=np.int64), np.asarray(raw["n_stable"], dtype=np.int64),
-                   np.asarray(raw["stable"], dtype=bool), masked("com_margin"),
+                   np.asarray(raw["stable"], dtype=bool), masked("com_margin"), masked("body_margin"), masked("body_height"),
                    np.asarray(raw["truth_found"], dtype=bool), np.asarray(raw["infinite"], dtype=bool), shape, axes)
 
 

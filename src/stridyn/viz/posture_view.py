@@ -1,7 +1,8 @@
 """A STriDER posture change in meshcat with its margins plotted beside it.
 
 :func:`margins_figure` plots the margins of a :class:`~stridyn.strider.posture.PosturePath` against the
-path parameter (leg margin [m], centre-of-mass margin [m], σ_min of the sensing pattern) with the first
+path parameter (leg margin [m], centre-of-mass and body-centre support margins [m], σ_min of the
+sensing pattern) with the first
 failure marked; :func:`animate_posture` plays the body moving along the path (up to the last reachable
 sample) in a :class:`~stridyn.viz.meshcat_viewer.Scene`; :func:`posture_page` writes both side by side in
 one self-contained HTML page.
@@ -25,10 +26,14 @@ def _margins_fig(path):
     plt = _pyplot()
     fig, axes = plt.subplots(3, 1, figsize=(5.2, 6.4), sharex=True)
     m = path.map
-    series = [("leg margin [m]", m.leg_margin, None), ("centre-of-mass margin [m]", m.com_margin, 0.0),
-              (f"σ_min, unsensed {m.unsensed}", m.min_singular_value, path.sigma_threshold)]
-    for ax, (label, y, limit) in zip(axes, series):
-        ax.plot(path.t, y, "-", color="#2a6fb0", lw=1.6)
+    series = [("leg margin [m]", [(m.leg_margin, None)], None),
+              ("support-triangle margin [m]", [(m.com_margin, "centre of mass"), (m.body_margin, "body centre")], 0.0),
+              (f"σ_min, unsensed {m.unsensed}", [(m.min_singular_value, None)], path.sigma_threshold)]
+    for ax, (label, curves, limit) in zip(axes, series):
+        for (y, name), color in zip(curves, ("#2a6fb0", "#3a9d4a")):
+            ax.plot(path.t, y, "-", color=color, lw=1.6, label=name)
+        if len(curves) > 1:
+            ax.legend(fontsize=7)
         if limit is not None:
             ax.axhline(limit, color="#888888", lw=0.8, ls=":")
         for f, color in ((path.unreachable, "#d1432e"), (path.unstable, "#e69f00"), (path.ill_conditioned, "#7b3294")):
