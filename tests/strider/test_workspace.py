@@ -136,6 +136,28 @@ def test_infinitely_many_solutions_marked_for_that_pose_only(robot):
     assert m.summary()["infinite"] == 1
 
 
+def test_foot_circle_on_its_sphere_is_a_body_continuum(robot):
+    """The paper's "locus lying on another": 3-3-1, leg 3 with Θ32, Θ33 unsensed keeps foot 3 on a sphere
+    about the point C where its J2 and J3 axes meet; with legs 1 and 2 sensed the body can only turn
+    about the line P1 P2, carrying C on a circle about it. With C on that line the circle shrinks to C
+    and the body turns freely with every sensed joint fixed: infinitely many poses."""
+    from stridyn.strider.kinematics import joint_axes_in_body
+
+    g = robot.geometry
+    th0 = inverse_displacement(robot, PAPER_POSE, PAPER_FEET)
+    body = feet_in_body(g, th0)
+    C = joint_axes_in_body(g, 3, th0[2])[0][1]
+    feet = np.array([body[0], C + 0.8 * (C - body[0]), body[2]])       # P2 on the line P1 C
+    pose = BodyPose.identity()
+    th = inverse_displacement(robot, pose, feet)
+    unsensed = ((3, 2), (3, 3))
+    sm = self_motion(robot, feet, pose, th, unsensed)
+    assert sm.continuum and sm.kind == "body" and sm.sigma < 1e-12
+    m = ws.pose_map(robot, feet, [pose, BodyPose(np.eye(3), [0.01, 0.0, 0.0])], unsensed=unsensed)
+    assert m.infinite.tolist() == [True, False] and m.n_real[0] == ws.INFINITE
+    assert m.n_real[1] >= 1 and m.truth_found[1]
+
+
 def test_self_motion_found_on_rotator_axis_not_on_a_fold(robot, slice_map):
     pose, feet, th = _foot_on_rotator_axis(robot)
     sm = self_motion(robot, feet, pose, th, UNSENSED)

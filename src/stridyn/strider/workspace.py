@@ -42,6 +42,8 @@ PAPER_UNSENSED = ((1, 2), (2, 3), (3, 4))
 FORWARD_BATCH = 2000
 #: Two poses are the same assembly mode when :meth:`BodyPose.distance` is below this ([m] + [rad]).
 SAME_POSE_TOL = 1e-6
+#: A pose the forward solver lost with σ_min below this is checked for a continuum of solutions.
+CONTINUUM_SIGMA = 1e-6
 #: ``n_real`` (and ``n_stable``) of a pose whose sensed angles have infinitely many solutions.
 INFINITE = -2
 _ROT_COLS = tuple(f"r{i}{j}" for i in range(3) for j in range(3))
@@ -134,7 +136,7 @@ def _robot_from(overrides: tuple) -> object:
     return Strider(**dict(overrides))
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class MapChunk:
     """The per-chunk computation of :func:`pose_map` (a picklable callable for :func:`stridyn.sweep.run`
     with ``batch=True``).
@@ -233,6 +235,15 @@ def map_arrays(robot, feet, R: np.ndarray, p: np.ndarray, *, unsensed=PAPER_UNSE
 
     for s in range(0, idx.size, FORWARD_BATCH):
         solve(idx[s:s + FORWARD_BATCH])
+    # a singular pose the solver lost: on a continuum of solutions the count is infinite, not n_real
+    # (the solver may return none there: a circle lying on a locus surface is not always caught)
+    from stridyn.strider.singularity import self_motion
+
+    lost = idx[~out["truth_found"][idx] & ~out["infinite"][idx] & (out["min_singular_value"][idx] < CONTINUUM_SIGMA)]
+    for i in lost:
+        if self_motion(robot, feet, BodyPose._trusted(R[i], p[i]), angles[i], unsensed).continuum:
+            out["infinite"][i] = True
+            out["n_real"][i] = out["n_stable"][i] = INFINITE
     return out
 
 
@@ -268,9 +279,11 @@ class PoseMap:
         truth_found: (N,) the pose itself is among the forward solutions (False only where the solver
             loses it, e.g. on a singularity).
         infinite: (N,) the sensed angles have infinitely many solutions (the paper's case of a locus
-            lying on another, e.g. a foot on the axis of its unsensed joint: the forward solver raises
-            :class:`~stridyn.errors.SingularityError` for that pose); ``n_real = n_stable =``
-            :data:`INFINITE` (-2) there.
+            lying on another, e.g. a foot on the axis of its unsensed joint or a foot's circle on its
+            sphere): the forward solver raised :class:`~stridyn.errors.SingularityError` for that pose,
+            or lost the pose at σ_min < :data:`CONTINUUM_SIGMA` and
+            :func:`~stridyn.strider.singularity.self_motion` finds a continuum through it;
+            ``n_real = n_stable =`` :data:`INFINITE` (-2) there.
         shape: the grid's shape (one entry per :data:`AXES` axis) when the poses were a grid, else None.
         axes: the grid's axes ``name -> values`` when the poses were a grid, else None.
     """
