@@ -26,7 +26,7 @@ from stridyn.strider.inverse import inverse_displacement_all
 from stridyn.strider.paper import TABLE3
 from stridyn.strider.pose import BodyPose, check_rotation
 from stridyn.strider.sensing import sensed_from_angles
-from stridyn.strider.singularity import check_unsensed, leg_margins, tripod_jacobian
+from stridyn.strider.singularity import check_unsensed, leg_margins, self_motion, tripod_jacobian
 from stridyn.strider.stability import reports
 
 #: Grid axes of a pose: body centre x, y, z [m] in the ground frame, and roll, pitch, yaw [rad] about
@@ -237,8 +237,6 @@ def map_arrays(robot, feet, R: np.ndarray, p: np.ndarray, *, unsensed=PAPER_UNSE
         solve(idx[s:s + FORWARD_BATCH])
     # a singular pose the solver lost: on a continuum of solutions the count is infinite, not n_real
     # (the solver may return none there: a circle lying on a locus surface is not always caught)
-    from stridyn.strider.singularity import self_motion
-
     lost = idx[~out["truth_found"][idx] & ~out["infinite"][idx] & (out["min_singular_value"][idx] < CONTINUUM_SIGMA)]
     for i in lost:
         if self_motion(robot, feet, BodyPose._trusted(R[i], p[i]), angles[i], unsensed).continuum:
