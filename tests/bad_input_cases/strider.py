@@ -4,7 +4,7 @@ import functools
 
 import numpy as np
 
-from bad_input_cases import Case
+from bad_input_cases import Case, CliCase
 from stridyn.errors import (DegenerateGeometryError, InputError, ParameterError, SensingError, UnknownOptionError,
                             UnreachableError, XacroArgumentError)
 
@@ -136,6 +136,12 @@ CASES = [
          InputError, "steps"),
     Case("strider.posture.threshold", lambda: _ws("posture_path")(_robot(), FAR, _paper_pose(), _paper_pose(),
                                                                   sigma_threshold=-1.0), InputError, "-1"),
+    # the study command (registered in stridyn.cli.study's STUDIES)
+    CliCase("cli.study.strider-workspace.slice", ("study", "strider-workspace", "--slice", "x=0:1"), "x=0:1"),
+    CliCase("cli.study.strider-workspace.fix-axis", ("study", "strider-workspace", "--fix", "heave=1",
+                                                     "--scheduler", "serial"), "heave"),
+    CliCase("cli.study.strider-workspace.unsensed", ("study", "strider-workspace", "--unsensed", "1,9",
+                                                     "--scheduler", "serial"), "(1, 9)"),
     Case("strider.posture.goal-shape", lambda: _ws("posture_path")(_robot(), FAR, _paper_pose(), np.eye(3)),
          InputError, "(3, 3)"),
 ]

@@ -20,7 +20,7 @@ def _parser():
 
 def test_command_writes_map_figure_clouds_and_report(tmp_path, capsys):
     args = _parser().parse_args(["strider-workspace", "--slice", "x=-0.3:0.3:9", "--slice", "y=-0.3:0.3:8",
-                                 "--fix", "z=1.5", "-o", str(tmp_path)])
+                                 "--fix", "z=1.5", "--scheduler", "serial", "-o", str(tmp_path)])
     assert args.func(args) == 0
     assert "poses" in capsys.readouterr().out
     report = json.loads((tmp_path / FILES["report"]).read_text())

@@ -383,9 +383,11 @@ def pose_map(robot, feet, poses, *, unsensed=PAPER_UNSENSED, elbow: str = "down"
         unsensed: the sensing pattern's unsensed ``(leg, joint)`` pairs (default the paper's 2-2-2:
             Θ21, Θ32, Θ43); the other joints are sensed.
         elbow: ``"down"`` (default, Table 5) or ``"up"``.
-        scheduler: ``None`` (default): computed here, in this process; otherwise run through
-            :func:`stridyn.sweep.run` with this scheduler (``"serial"``, a ``"tcp://host:port"``
-            address or a :class:`distributed.Client`). Every way gives the same map.
+        scheduler: ``None`` (default): computed here, in this process, without Dask; otherwise run
+            through :func:`stridyn.sweep.run`: ``"local"`` on an embedded loopback
+            :class:`distributed.LocalCluster` (one worker per core), ``"serial"`` in this process, a
+            ``"tcp://host:port"`` address, a :class:`distributed.Client` or a Dask cluster object.
+            Every way gives the same map.
         chunk_size: poses per sweep task (default: the sweep's).
         progress: show the sweep's progress bar (ignored for ``scheduler=None``).
 
@@ -421,8 +423,8 @@ def pose_map(robot, feet, poses, *, unsensed=PAPER_UNSENSED, elbow: str = "down"
         fn = MapChunk(overrides, feet, unsensed, elbow)
         points = poses if shape is not None else sweep.Points(
             {**{k: R.reshape(-1, 9)[:, c] for c, k in enumerate(_ROT_COLS)}, "x": p[:, 0], "y": p[:, 1], "z": p[:, 2]})
-        result = sweep.run(fn, points, scheduler=scheduler, batch=True, chunk_size=chunk_size, progress=progress,
-                           desc="strider workspace")
+        result = sweep.run(fn, points, scheduler=None if scheduler == "local" else scheduler, batch=True,
+                           chunk_size=chunk_size, progress=progress, desc="strider workspace")
         if result.failures:
             f = result.failures[0]
             raise InputError(f"{len(result.failures)} poses of the map failed; first: pose {f.index} {f.point}: "

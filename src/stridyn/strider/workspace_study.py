@@ -55,7 +55,8 @@ def parse_slice(items) -> dict[str, tuple[float, float, int]]:
 
 
 def study(robot, feet, slice_axes: dict, *, fixed: dict | None = None, unsensed=None, elbow: str = "down",
-          scheduler=None, out_dir: str | Path | None = None, figures_dir: str | Path | None = None) -> dict:
+          scheduler=None, out_dir: str | Path | None = None, figures_dir: str | Path | None = None,
+          progress: bool = False) -> dict:
     """Map one slice and read its singular loci.
 
     Args:
@@ -67,6 +68,7 @@ def study(robot, feet, slice_axes: dict, *, fixed: dict | None = None, unsensed=
         elbow: ``"down"`` or ``"up"``.
         scheduler: as :func:`~stridyn.strider.workspace.pose_map`.
         out_dir: folder for the map, point clouds and report (nothing written if None).
+        progress: show the sweep's progress bar while mapping (with a scheduler).
         figures_dir: folder for the figure (default ``out_dir``).
 
     Returns:
@@ -81,7 +83,8 @@ def study(robot, feet, slice_axes: dict, *, fixed: dict | None = None, unsensed=
     unsensed = ws.PAPER_UNSENSED if unsensed is None else unsensed
     axes = {**(fixed or {}), **{k: np.linspace(a, b, int(n)) for k, (a, b, n) in slice_axes.items()}}
     t0 = time.perf_counter()
-    m = ws.pose_map(robot, feet, ws.grid(**axes), unsensed=unsensed, elbow=elbow, scheduler=scheduler)
+    m = ws.pose_map(robot, feet, ws.grid(**axes), unsensed=unsensed, elbow=elbow, scheduler=scheduler,
+                    progress=progress)
     t_map = time.perf_counter() - t0
     square = len(m.unsensed) == 3
     singular = ws.singular_curves(m) if square else []
@@ -189,7 +192,7 @@ def _run(args) -> int:
             raise InputError(f"--unsensed expects LEG,JOINT pairs such as 1,2, got {args.unsensed!r}",
                              args.unsensed) from None
     report = study(Strider(), PAPER_FEET, slice_axes, fixed=fixed, unsensed=unsensed, elbow=args.elbow,
-                   scheduler=args.scheduler, out_dir=args.output)
+                   scheduler=args.scheduler, out_dir=args.output, progress=args.progress)
     print(format_report(report))
     return 0
 
@@ -209,8 +212,10 @@ def register_study(subparsers) -> argparse.ArgumentParser:
     p.add_argument("--unsensed", nargs="+", metavar="LEG,JOINT",
                    help="unsensed joints of the sensing pattern (default: 1,2 2,3 3,4, the paper's 2-2-2)")
     p.add_argument("--elbow", choices=("down", "up"), default="down", help="leg branch (default: down)")
-    p.add_argument("--scheduler", metavar="ADDRESS", default=None,
-                   help="Dask scheduler address (tcp://host:port) or 'serial' (default: compute in this process)")
+    p.add_argument("--scheduler", metavar="ADDRESS", default="local",
+                   help="where the map runs: 'local' (default: an embedded loopback Dask cluster, one worker per "
+                        "core), 'serial' (in this process) or a Dask scheduler address tcp://host:port")
+    p.add_argument("--progress", action="store_true", help="show the sweep's progress bar (default: off)")
     p.add_argument("-o", "--output", metavar="DIR", default="strider-workspace",
                    help="output folder (default: ./strider-workspace)")
     p.set_defaults(func=_run)
