@@ -550,7 +550,7 @@ class Crossing:
         return self.n_plus - self.n_minus
 
 
-def crossings(robot, pmap: PoseMap, curves: Sequence[Curve], *, offset: float = 0.25,
+def crossings(robot, pmap: PoseMap, curves: Sequence[Curve], *, offset: float = 0.5,
               per_curve: int = 5, scheduler=None) -> list[Crossing]:
     """Step across curves of a slice and count the assembly modes on both sides.
 
@@ -566,7 +566,8 @@ def crossings(robot, pmap: PoseMap, curves: Sequence[Curve], *, offset: float = 
         robot: the robot of the map.
         pmap: a 2-D slice from :func:`pose_map`.
         curves: curves of that slice (:func:`singular_curves`, :func:`mode_curves`).
-        offset: how far to step on each side, in grid steps (> 0).
+        offset: how far to step on each side, in grid steps (> 0; default half a step: the nodes next to a
+            mode boundary, whose contour runs half-way between them).
         per_curve: points per curve (>= 1).
         scheduler: as :func:`pose_map`.
 
