@@ -24,7 +24,7 @@ from stridyn.errors import InputError, ParameterError, SolverError
 from stridyn.wright.equations import eom
 from stridyn.wright.params import BaseMotion, LegParameters
 from stridyn.wright.simulation import _Aba
-from stridyn.wright.trajectory import BodyTrajectory, JointMotion, Stride, check_base_motion, joint_motion
+from stridyn.wright.trajectory import BodyTrajectory, JointMotion, Stride, as_count, check_base_motion, joint_motion
 
 MODELS = ("corrected", "published", "no-disturbance")
 #: Default gains: critically damped motor-joint error dynamics at 5 Hz, kp = (2 pi 5)^2 [1/s^2], kd = 2 (2 pi 5) [1/s].
@@ -107,8 +107,8 @@ def _force(ground_force):
 def _gains(value, default, name):
     if value is None:
         return np.full(3, default)
-    arr = np.broadcast_to(as_float_array(value, name, None), (3,)) if np.ndim(value) == 0 else \
-        as_float_array(value, name, (3,))
+    arr = as_float_array(value, name)
+    arr = np.broadcast_to(arr, (3,)) if arr.ndim == 0 else as_float_array(arr, name, (3,))
     if np.any(arr <= 0):
         raise InputError(f"{name} must be > 0 (one gain or one per motor joint), got {np.asarray(value).tolist()}", value)
     return np.array(arr, dtype=float)
@@ -154,14 +154,14 @@ def track(params: LegParameters, motion, body=None, *, model: str = "corrected",
         ground_force: F_G [N] at the foot, foot-frame components: constant (3,) or ``f(t, q, q̇)``; the
             controller knows it (a measured force).
         samples: number of stored samples (uniform over [0, t_final], >= 2).
-        rtol, atol: integrator (DOP853) tolerances.
+        rtol, atol: integrator (DOP853) tolerances (> 0).
 
     Returns:
         :class:`TrackingResult`; the run starts on the reference (q(0) = q_ref(0), q̇(0) = q̇_ref(0)).
 
     Raises:
         UnknownOptionError: unknown ``model``.
-        InputError: bad gains, t_final, an inconsistent body motion, a bad reference.
+        InputError: bad gains, t_final, samples or tolerances, an inconsistent body motion, a bad reference.
         UnreachableError: a stride outside this leg's workspace (names the time and gap).
         SolverError: the integrator failed.
     """
@@ -174,8 +174,8 @@ def track(params: LegParameters, motion, body=None, *, model: str = "corrected",
         motion = joint_motion(params, motion)
     period = motion.period if isinstance(motion, JointMotion) else None
     t_final = as_positive(t_final if t_final is not None else (period or 1.0), "t_final")
-    if isinstance(samples, bool) or not isinstance(samples, (int, np.integer)) or samples < 2:
-        raise InputError(f"samples must be an integer >= 2, got {samples!r}", samples)
+    samples = as_count(samples, "samples", 2)
+    rtol, atol = as_positive(rtol, "rtol"), as_positive(atol, "atol")
     kp_, kd_ = _gains(kp, KP_DEFAULT, "kp"), _gains(kd, KD_DEFAULT, "kd")
     ref, base_at, force = _reference(motion), _body(body, t_final), _force(ground_force)
     plant = _Aba(params)
@@ -192,7 +192,7 @@ def track(params: LegParameters, motion, body=None, *, model: str = "corrected",
         return np.concatenate([qd, plant.qdd(q, qd, b, tau, F)])
 
     q0, qd0, _ = ref(0.0)
-    t_eval = np.linspace(0.0, t_final, int(samples))
+    t_eval = np.linspace(0.0, t_final, samples)
     sol = solve_ivp(rhs, (0.0, t_final), np.concatenate([q0, qd0]), method="DOP853", t_eval=t_eval, rtol=rtol,
                     atol=atol)
     if not sol.success:

@@ -19,12 +19,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from stridyn._validation import as_float_array, check_option
+from stridyn._validation import as_float_array, as_positive, check_option
 from stridyn.errors import InputError, ParameterError, SolverError, UnreachableError
 from stridyn.wright.equations import eom
 from stridyn.wright.kinematics import BRANCHES, cos_q3_line, q1_corrected, rho1_line, rho2_corrected
 from stridyn.wright.params import BaseMotion, LegParameters
-from stridyn.wright.trajectory import BodySamples, BodyTrajectory, JointMotion, Stride, joint_motion
+from stridyn.wright.trajectory import (BodySamples, BodyTrajectory, JointMotion, Stride, as_count, check_foot_path,
+                                       joint_motion)
 
 OBJECTIVES = ("peak", "energy")
 #: Leg parameters :func:`optimise` can vary: link lengths, CM offsets and masses (1-based link index).
@@ -256,11 +257,10 @@ def torque_envelope(params: LegParameters, stride: Stride | JointMotion, body=No
 
     Raises:
         UnreachableError: the stride leaves this leg's workspace (names the time and the gap).
-        InputError: bad ``samples`` or ``body``.
+        InputError: bad ``samples``, ``body`` or ``stride`` (not a Stride or JointMotion).
     """
     motion = stride if isinstance(stride, JointMotion) else joint_motion(params, stride)
-    if isinstance(samples, bool) or not isinstance(samples, (int, np.integer)) or samples < 4:
-        raise InputError(f"samples must be an integer >= 4, got {samples!r}", samples)
+    samples = as_count(samples, "samples", 4)
     period = motion.period or 1.0
     t = np.arange(samples) * (period / samples)
     q, qd, qdd = motion.sample(t)
@@ -367,22 +367,33 @@ def optimise(params: LegParameters, stride: Stride, body=None, *, variables: Seq
         bounds: name -> (low, high) [m or kg]; default ±40 % of the starting value.
         objective: ``"peak"`` (largest |tau| of joints 1-3 [N m]) or ``"energy"`` (positive motor work
             per stride [J]).
-        samples: stride samples per evaluation.
+        samples: stride samples per evaluation (>= 4).
         min_margin: required ``1 - |cos q3|`` (0 < margin < 1).
-        maxiter: optimiser iterations.
+        maxiter: optimiser iterations (>= 1).
 
     Returns:
         :class:`DesignResult`.
 
     Raises:
+        ParameterError: ``params`` is not a LegParameters.
         UnknownOptionError: unknown objective or variable.
-        InputError: bad bounds (low >= high, or a start outside them).
+        InputError: bad bounds (low >= high, or a start outside them), samples, min_margin or maxiter, a
+            ``stride`` without ``foot(t)``.
         UnreachableError: the stride is not reachable by the starting leg.
         SolverError: the optimiser ends on an infeasible design.
     """
     from scipy.optimize import minimize
 
+    if not isinstance(params, LegParameters):
+        raise ParameterError(f"params must be a LegParameters, got {type(params).__name__}: {params!r}", params)
+    check_foot_path(stride)
     check_option(objective, "objective", OBJECTIVES)
+    samples, maxiter = as_count(samples, "samples", 4), as_count(maxiter, "maxiter", 1)
+    min_margin = as_positive(min_margin, "min_margin")
+    if min_margin >= 1:
+        raise InputError(f"min_margin must be < 1 (a margin on 1 - |cos q3|), got {min_margin!r}", min_margin)
+    if isinstance(variables, str) or not isinstance(variables, Sequence):
+        raise InputError(f"variables must be a sequence of names from {DESIGN_VARIABLES}, got {variables!r}", variables)
     variables = tuple(variables)
     if not variables:
         raise InputError("optimise needs at least one variable, got none", variables)
@@ -390,9 +401,12 @@ def optimise(params: LegParameters, stride: Stride, body=None, *, variables: Seq
         check_option(v, "design variable", DESIGN_VARIABLES)
     start = dict(zip(("L", "xc", "m"), (params.L, params.xc, params.m)))
     x0 = np.array([start[v[:-1]][int(v[-1]) - 1] for v in variables])
+    if bounds is not None and not isinstance(bounds, Mapping):
+        raise InputError(f"bounds must be None or a mapping name -> (low, high), got {bounds!r}", bounds)
     bounds = dict(bounds or {})
     for v in bounds:
         check_option(v, "bounds variable", variables)
+    bounds = {v: as_float_array(b, f"bounds[{v!r}]", (2,)) for v, b in bounds.items()}
     lo = np.array([bounds.get(v, (0.6 * x, 1.4 * x))[0] for v, x in zip(variables, x0)], dtype=float)
     hi = np.array([bounds.get(v, (0.6 * x, 1.4 * x))[1] for v, x in zip(variables, x0)], dtype=float)
     bad = np.flatnonzero(~(lo < hi) | (x0 < lo) | (x0 > hi) | (lo <= 0))
@@ -402,7 +416,8 @@ def optimise(params: LegParameters, stride: Stride, body=None, *, variables: Seq
                          f"got ({float(lo[i])!r}, {float(hi[i])!r})", (float(lo[i]), float(hi[i])))
     motion0 = joint_motion(params, stride)
     branch = motion0.branch
-    t = np.arange(samples) * (stride.period / samples)
+    period = motion0.period or 1.0  # as torque_envelope's samples
+    t = np.arange(samples) * (period / samples)
     env0 = torque_envelope(params, motion0, body, samples=samples)
     f0 = env0.objective(objective)
     scale = f0 if f0 > 0 else 1.0
@@ -435,13 +450,13 @@ def optimise(params: LegParameters, stride: Stride, body=None, *, variables: Seq
             {"type": "ineq", "fun": lambda z: evaluate(z)[2]}]
     z0 = (x0 - lo) / (hi - lo)
     res = minimize(fun, z0, method="COBYLA", constraints=cons, bounds=[(0.0, 1.0)] * len(variables),
-                   options={"maxiter": int(maxiter), "rhobeg": 0.15, "tol": 1e-4})
+                   options={"maxiter": maxiter, "rhobeg": 0.15, "tol": 1e-4})
     z = np.clip(res.x, 0, 1)
     if not np.isfinite(evaluate(z)[0]) or evaluate(z)[0] > 1.0:  # not better than the start: keep the start
         z = z0
     best = leg(z)
     motion = JointMotion(best, stride, branch, motion0._q_ref)
-    motion.sample(np.linspace(0, stride.period, 200, endpoint=False))
+    motion.sample(np.linspace(0, period, 200, endpoint=False))
     env = torque_envelope(best, motion, body, samples=samples)
     margin = float(reach_margin(best, stride, branch, t).min())
     if margin < 0:

@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from stridyn._validation import as_float_array, as_positive
+from stridyn._validation import as_float_array, as_positive, check_option
 from stridyn.errors import InputError, ParameterError, SingularityError, UnreachableError
 from stridyn.wright.equations import check_state
 from stridyn.wright.kinematics import (BRANCHES, cos_q3_line, foot_angle, foot_jacobian, foot_position,
@@ -52,6 +52,12 @@ class Harmonic:
         object.__setattr__(self, "frequency", as_positive(self.frequency, "frequency", allow_zero=True))
 
     def __call__(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Value, rate and acceleration at the times t [s] (any shape).
+
+        Raises:
+            InputError: non-numeric or non-finite t.
+        """
+        t = as_float_array(t, "t")
         w = 2 * np.pi * self.frequency
         s, c = np.sin(w * t + self.phase), np.cos(w * t + self.phase)
         a = self.amplitude
@@ -76,6 +82,7 @@ class Sampled:
 
         t = as_float_array(t, "t", (None,))
         v = as_float_array(values, "values", (None,))
+        check_option(periodic, "periodic", (False, True))
         if t.size < 4 or v.shape != t.shape:
             raise InputError(f"a sampled channel needs >= 4 samples and as many values as times, got {t.size} times "
                              f"and {v.size} values", values)
@@ -93,7 +100,12 @@ class Sampled:
         self._spline = CubicSpline(t, v, bc_type="periodic" if periodic else "not-a-knot")
 
     def __call__(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        t = np.asarray(t, dtype=float)
+        """Value, rate and acceleration at the times t [s] (any shape).
+
+        Raises:
+            InputError: non-numeric or non-finite t, or (not periodic) t outside the samples' span.
+        """
+        t = as_float_array(t, "t")
         if self.periodic:
             t = self.t0 + np.mod(t - self.t0, self.t1 - self.t0)
         elif np.any(t < self.t0) or np.any(t > self.t1):
@@ -162,6 +174,20 @@ def _check_derivative(f: Callable, t: np.ndarray, name: str) -> None:
             raise InputError(f"inconsistent body trajectory: {name} {what} is {float(got[i]):.6g} at t={float(t[i]):.6g} s "
                              f"but the derivative of its {'value' if what == 'rate' else 'rate'} is {float(fd[i]):.6g}",
                              float(t[i]))
+
+
+def as_count(value, name: str, minimum: int) -> int:
+    """``value`` as an int if it is an integer (not a bool) >= ``minimum``, else :class:`InputError`."""
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < minimum:
+        raise InputError(f"{name} must be an integer >= {minimum}, got {value!r}", value)
+    return int(value)
+
+
+def check_foot_path(stride, name: str = "stride") -> None:
+    """Raise :class:`InputError` unless ``stride`` has a ``foot(t)`` method like :class:`Stride`'s."""
+    if not callable(getattr(stride, "foot", None)):
+        raise InputError(f"{name} must be a Stride (or an object with a foot(t) method like it), got "
+                         f"{type(stride).__name__}: {stride!r:.100}", stride)
 
 
 def _as_channel(value, name: str):
@@ -297,9 +323,13 @@ class BodyTrajectory:
             scale: amplitude factor (>= 0).
             frequency: stride frequency [Hz] (>= 0).
             sagittal: only heave, surge and pitch (straight walking: no roll, no yaw).
+
+        Raises:
+            InputError: a negative or non-finite scale or frequency; UnknownOptionError: ``sagittal`` not a bool.
         """
         s = as_positive(scale, "scale", allow_zero=True)
         f = as_positive(frequency, "frequency", allow_zero=True)
+        check_option(sagittal, "sagittal", (False, True))
         lateral = 0.0 if sagittal else s
         return cls(heave=Harmonic(0.020 * s, 2 * f), surge=Harmonic(0.010 * s, 2 * f, np.pi / 2),
                    pitch=Harmonic(0.05 * s, f, np.pi / 3), roll=Harmonic(0.04 * lateral, f, np.pi / 2),
@@ -632,7 +662,7 @@ def joint_motion(params: LegParameters, stride: Stride, *, branch: int | None = 
         branch: inverse-kinematics branch (index into :data:`stridyn.wright.kinematics.BRANCHES`) kept
             over the whole stride; ``None`` = of the branches reaching the stride's first point, the one
             whose foot joint is nearest the spring's rest q4 = 0 (the passive foot's natural pose).
-        check_samples: the stride is checked reachable and non-singular at this many times per period.
+        check_samples: the stride is checked reachable and non-singular at this many times per period (>= 1).
 
     Returns:
         A :class:`JointMotion`.
@@ -642,13 +672,14 @@ def joint_motion(params: LegParameters, stride: Stride, *, branch: int | None = 
             and the gap [m]).
         SingularityError: the stride passes a singular pose (names the time).
         UnknownOptionError: bad ``branch``.
+        InputError: ``stride`` without a ``foot(t)``, bad ``check_samples``.
     """
-    from stridyn._validation import check_option
-
     if not isinstance(params, LegParameters):
         raise ParameterError(f"params must be a LegParameters, got {type(params).__name__}: {params!r}", params)
+    check_foot_path(stride)
     if branch is not None:
         check_option(branch, "branch", tuple(range(len(BRANCHES))))
+    check_samples = as_count(check_samples, "check_samples", 1)
     X0, _, _, phi0, _, _ = stride.foot(0.0)
     sol = inverse_kinematics_all(params, X0[0], phi0[0])
     if branch is None:
@@ -660,5 +691,5 @@ def joint_motion(params: LegParameters, stride: Stride, *, branch: int | None = 
         branch = int(np.argmin(np.where(sol.reached, np.abs(sol.q[:, 3]), np.inf)))
     motion = JointMotion(params, stride, branch, sol.q[branch])
     period = getattr(stride, "period", 1.0)
-    motion.sample(np.linspace(0.0, period, int(check_samples), endpoint=False))
+    motion.sample(np.linspace(0.0, period, check_samples, endpoint=False))
     return motion
