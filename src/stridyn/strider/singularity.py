@@ -31,7 +31,7 @@ def check_unsensed(unsensed) -> tuple[tuple[int, int], ...]:
     """
     try:
         pairs = [tuple(int(x) for x in k) for k in unsensed]
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):
         raise InputError(f"unsensed must be (leg, joint) pairs, got {unsensed!r}", unsensed) from None
     for k in pairs:
         if len(k) != 2 or k[0] not in LEGS or k[1] not in JOINTS:

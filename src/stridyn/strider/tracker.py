@@ -71,7 +71,7 @@ class PoseTracker:
         self.noise_tol = as_positive(noise_tol, "noise_tol")
         try:
             unsensed = tuple((int(leg), int(j)) for leg, j in unsensed)
-        except (TypeError, ValueError) as exc:
+        except (TypeError, ValueError, OverflowError) as exc:
             raise SensingError(f"unsensed must be a sequence of (leg, joint) pairs, got {unsensed!r}",
                                unsensed) from exc
         self.pattern = classify({(leg, j): 0.0 for leg in (1, 2, 3) for j in (2, 3, 4) if (leg, j) not in unsensed})
@@ -125,6 +125,7 @@ class PoseTracker:
         """
         if not isinstance(sensed, Mapping):
             raise SensingError(f"sensed must be a mapping {{(leg, joint): angle [rad]}}, got {sensed!r}", sensed)
+        sensed = classify(sensed).sensed                       # keys and finite scalar angles checked
         note = self._set_pattern(sensed)
         self.branch_lost = False
         if self.solution is None:

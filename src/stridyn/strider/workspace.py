@@ -398,11 +398,15 @@ def pose_map(robot, feet, poses, *, unsensed=PAPER_UNSENSED, elbow: str = "down"
     Raises:
         InputError: bad feet, poses or unsensed joints; UnknownOptionError: bad ``elbow``;
         SensingError: ``unsensed`` leaves fewer than 6 sensed joints or a leg with none;
-        DegenerateGeometryError: collinear footholds; SchedulerError: the scheduler cannot be used.
+        DegenerateGeometryError: collinear footholds; SchedulerError: the scheduler cannot be used;
+        ParameterError: ``robot`` is not a Strider.
     """
+    from stridyn.strider.robot import as_strider
     from stridyn.strider.sensing import classify
 
+    as_strider(robot)                    # a Dask chunk rebuilds the robot from its overrides: check it here
     check_option(elbow, "elbow", ("down", "up"))
+    check_option(progress, "progress", (False, True))
     unsensed = check_unsensed(unsensed)
     classify(sensed_from_angles(np.zeros((3, 3)), unsensed))           # a valid pattern, or SensingError
     feet = as_float_array(feet, "feet", (3, 3))
