@@ -11,6 +11,7 @@ keeps new functions and new shapes honest.
 
 from __future__ import annotations
 
+import copy
 import functools
 import math
 import warnings
@@ -49,6 +50,45 @@ QD = np.array([0.5, -0.2, 0.3, 0.1])
 FOOT = wright.foot_position(P, Q)
 PHI = float(wright.foot_angle(P, Q))
 GEOM = strider.StriderGeometry()
+UNSENSED = ((1, 2), (2, 3), (3, 4))
+#: Two body poses (4, 4) near Table 3's, both reachable on the paper's footholds (body -> ground, [m]).
+POSES = np.stack([strider.PAPER_POSE.homogeneous, strider.PAPER_POSE.homogeneous])
+POSES[1, :3, 3] += [0.05, 0.0, 0.0]
+
+
+@functools.lru_cache(maxsize=1)
+def _stride():
+    return wright.Stride.nominal(P, period=0.8)
+
+
+@functools.lru_cache(maxsize=1)
+def _motion():
+    return wright.joint_motion(P, _stride(), check_samples=16)
+
+
+@functools.lru_cache(maxsize=1)
+def _held_motion():
+    """The foot held still for a 20 ms period (the body moves): a run of one period, what track does with
+    t_final=None, takes ~0.1 s instead of the nominal stride's seconds."""
+    return wright.joint_motion(P, wright.Stride.nominal(P, period=0.02, length=0.0, lift=0.0), check_samples=4)
+
+
+@functools.lru_cache(maxsize=1)
+def _body():
+    return wright.BodyTrajectory.gait(1.0, 1.25)
+
+
+@functools.lru_cache(maxsize=1)
+def _started_tracker():
+    tracker = strider.PoseTracker(_strider(), np.asarray(strider.PAPER_FEET), UNSENSED, initial=strider.PAPER_POSE)
+    tracker.update(_sensed())
+    return tracker
+
+
+def _tracker_update(sensed):
+    """The warm-started path of PoseTracker.update: a copy of a tracker already on its branch (the copy shares
+    no state that update changes in place) takes the next readings."""
+    return copy.copy(_started_tracker()).update(sensed)
 
 #: public name -> () -> (callable, args, kwargs) of a call that succeeds.
 GOOD: dict[str, Callable[[], tuple]] = {
@@ -90,13 +130,67 @@ GOOD: dict[str, Callable[[], tuple]] = {
     "strider.Strider.feet_world": lambda: (_strider().feet_world,
                                            (_strider().q_from(strider.PAPER_POSE, _angles()),), {}),
     "strider.Tripod": lambda: (strider.Tripod, (_strider(), np.asarray(strider.PAPER_FEET)), {}),
+    # trajectories, control and design of the Wright leg
+    "wright.Harmonic": lambda: (wright.Harmonic, (0.02, 2.5), {"phase": 0.3, "offset": 0.01}),
+    "wright.Harmonic.call": lambda: (wright.Harmonic(0.02, 2.5), (np.array([0.0, 0.1]),), {}),
+    "wright.Sampled": lambda: (wright.Sampled, (np.linspace(0.0, 1.0, 5), np.array([0.0, 0.1, 0.0, -0.1, 0.0])),
+                               {"periodic": True}),
+    "wright.Sampled.call": lambda: (wright.Sampled(np.linspace(0.0, 1.0, 5), np.array([0.0, 0.1, 0.0, -0.1, 0.2])),
+                                    (np.array([0.2, 0.7]),), {}),
+    "wright.BodyTrajectory": lambda: (wright.BodyTrajectory, (), {"heave": wright.Harmonic(0.02, 2.5), "pitch": 0.05,
+                                                                  "roll": [wright.Harmonic(0.04, 1.25)]}),
+    "wright.BodyTrajectory.gait": lambda: (wright.BodyTrajectory.gait, (1.0, 1.25), {"sagittal": True}),
+    "wright.BodyTrajectory.sample": lambda: (_body().sample, (np.array([0.0, 0.1, 0.2]),),
+                                             {"scale": 1.0, "time_scale": 2.0}),
+    "wright.BodyTrajectory.call": lambda: (_body(), (0.1,), {}),
+    "wright.Stride": lambda: (wright.Stride, (_stride().center,), {"period": 0.8, "duty": 0.6, "length": 0.1,
+                                                                  "lift": 0.03, "foot_angle": -0.3, "foot_swing": 0.1,
+                                                                  "direction": np.array([1.0, 0.2, 0.0])}),
+    "wright.Stride.nominal": lambda: (wright.Stride.nominal, (P,), {"period": 0.8}),
+    "wright.Stride.foot": lambda: (_stride().foot, (np.array([0.0, 0.3, 0.6]),), {}),
+    "wright.joint_motion": lambda: (wright.joint_motion, (P, _stride()), {"branch": _motion().branch,
+                                                                          "check_samples": 16}),
+    "wright.joint_motion.sample": lambda: (_motion().sample, (np.array([0.0, 0.3, 0.6]),), {}),
+    "wright.joint_motion.call": lambda: (_motion(), (0.3,), {}),
+    "wright.track": lambda: (wright.track, (P, _held_motion(), _body()),
+                             {"model": "corrected", "kp": np.full(3, 900.0), "kd": 60.0, "t_final": 0.002,
+                              "ground_force": np.array([0.0, 0.0, -5.0]), "samples": 3, "rtol": 1e-6, "atol": 1e-8}),
+    "wright.required_torques": lambda: (wright.required_torques, (P, Q, QD, 0.5 * QD),
+                                        {"base": wright.BaseMotion(np.zeros(3), np.ones(3), np.ones(3), np.ones(3)),
+                                         "ground_force": np.array([0.0, 0.0, -5.0])}),
+    "wright.required_torques.samples": lambda: (wright.required_torques, (P, *_motion().sample(np.array([0.0, 0.3]))),
+                                                {"base": _body().sample(np.array([0.0, 0.3]))}),
+    "wright.torque_envelope": lambda: (wright.torque_envelope, (P, _stride(), _body()),
+                                       {"samples": 8, "ground_force": np.array([0.0, 0.0, -5.0])}),
+    "wright.optimise": lambda: (wright.optimise, (P, _stride(), None),
+                                {"variables": ("L2",), "bounds": None, "objective": "peak", "samples": 8,
+                                 "min_margin": 0.02, "maxiter": 3}),
+    # STriDER's per-item inverse displacement, workspace maps, posture changes and tracking
+    "strider.inverse_displacement_all": lambda: (strider.inverse_displacement_all,
+                                                 (_strider(), strider.PAPER_POSE, np.asarray(strider.PAPER_FEET)),
+                                                 {"elbow": "down", "form": "corrected"}),
+    "strider.inverse_displacement_all.pairs": lambda: (strider.inverse_displacement_all,
+                                                       (_strider(), (POSES[:, :3, :3], POSES[:, :3, 3]),
+                                                        np.asarray(strider.PAPER_FEET)), {}),
+    "strider.pose_map": lambda: (strider.pose_map, (_strider(), np.asarray(strider.PAPER_FEET), POSES),
+                                 {"unsensed": UNSENSED, "elbow": "down", "scheduler": "serial", "chunk_size": 1,
+                                  "progress": False}),
+    "strider.pose_map.in_process": lambda: (strider.pose_map, (_strider(), np.asarray(strider.PAPER_FEET), POSES), {}),
+    "strider.posture_path": lambda: (strider.posture_path, (_strider(), np.asarray(strider.PAPER_FEET),
+                                                            POSES[0], POSES[1]),
+                                     {"steps": 1, "elbow": "down", "sensing": UNSENSED, "sigma_threshold": 1e-3}),
+    "strider.PoseTracker": lambda: (strider.PoseTracker, (_strider(), np.asarray(strider.PAPER_FEET), UNSENSED),
+                                    {"initial": strider.PAPER_POSE, "residual_tol": 1e-6, "noise_tol": 1e-3}),
+    "strider.PoseTracker.update": lambda: (_tracker_update, (_sensed(),), {}),
+    "strider.PoseTracker.first_update": lambda: (strider.PoseTracker(_strider(), np.asarray(strider.PAPER_FEET),
+                                                                     UNSENSED).update, (_sensed(),), {}),
 }
 
 # Every public callable of both packages has a good call above (or is a result type, built by the API).
 RESULT_TYPES = {"LegEquations", "IKSolutions", "IKResult", "SingularityWarning", "SimulationResult", "ik_errata_records",
                 "ForwardResult", "SensingPattern", "Solution", "StabilityReport", "Table6Result", "LegChains",
                 "Strider", "dh_corrected", "dh_published", "finalize", "finalize_batch", "format_table6",
-                "reproduce_table6"}
+                "reproduce_table6", "TrackingResult", "InverseDisplacement", "PoseMap", "PosturePath"}
 
 
 def test_every_public_function_is_swept():
@@ -178,15 +272,38 @@ def _calls():
                                id=f"{name}[{s1},{s2}]:batches of 2 and 3")
 
 
+#: Fields documented NaN exactly where the result's own reach mask (its ``reachable`` or else ``reached`` field)
+#: is False (InverseDisplacement, PoseMap): they must be finite wherever it is True.
+NAN_WHERE_UNREACHED = ("angles", "leg_margins", "min_singular_value", "com_margin", "body_margin", "body_height")
+
+
 def _finite(result) -> bool:
     if isinstance(result, np.ndarray) and result.dtype.kind in "fc":
         return bool(np.all(np.isfinite(result)))
     if isinstance(result, (list, tuple)):
         return all(_finite(r) for r in result)
     if hasattr(result, "__dataclass_fields__"):
-        return all(_finite(getattr(result, f)) for f in result.__dataclass_fields__
-                   if f not in ("gap", "position_error", "angle_error", "q"))  # IKSolutions: NaN marks unreached
+        fields = result.__dataclass_fields__
+        mask = next((np.asarray(getattr(result, m)) for m in ("reachable", "reached") if m in fields), None)
+        for f in fields:
+            if f in ("gap", "position_error", "angle_error", "q"):  # IKSolutions: NaN marks unreached
+                continue
+            value = getattr(result, f)
+            if f in NAN_WHERE_UNREACHED and mask is not None and mask.dtype == bool:
+                value = np.asarray(value)[mask]
+            if not _finite(value):
+                return False
+        return True
     return True
+
+
+@pytest.mark.parametrize("name", list(GOOD))
+def test_good_calls_succeed_with_finite_results(name):
+    fn, args, kwargs = GOOD[name]()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        result = fn(*args, **kwargs)
+    assert _finite(result), f"the good call of {name} returned non-finite numbers"
 
 
 @pytest.mark.parametrize("name, slot, what, bad, must_raise", list(_calls()))
