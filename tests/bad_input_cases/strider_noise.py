@@ -49,6 +49,20 @@ def _update(sensed):
     return lambda: PoseTracker(_robot(), feet, ((1, 2), (2, 3), (3, 4))).update(sensed)
 
 
+def _warm_update(change):
+    """A tracker started on the paper's readings, then updated with some of them replaced by ``change`` (the
+    warm-started Newton path)."""
+    from stridyn.strider import PoseTracker, sensed_from_angles
+
+    def call():
+        _, feet, th = _stance()
+        sensed = sensed_from_angles(th, ((1, 2), (2, 3), (3, 4)))
+        tracker = PoseTracker(_robot(), feet, ((1, 2), (2, 3), (3, 4)))
+        tracker.update(sensed)
+        return tracker.update({**sensed, **change})
+    return call
+
+
 def _impossible():
     from stridyn.strider import PoseTracker, sensed_from_angles
 
@@ -83,4 +97,7 @@ CASES = [
     Case("strider.tracker.update-not-a-mapping", _update([0.1] * 6), SensingError, "[0.1"),
     Case("strider.tracker.update-too-few", _update({(1, 3): 0.1, (1, 4): 0.1, (2, 2): 0.1}), SensingError, "3"),
     Case("strider.tracker.no-pose", _impossible, SolverError, "out of reach"),
+    # found by the API sweep (tests/test_api_bad_shapes.py)
+    Case("strider.tracker.unsensed-inf", _tracker(unsensed=((1, 2), (2, 3), (3, float("inf")))), SensingError, "inf"),
+    Case("strider.tracker.update-vector-reading", _warm_update({(1, 3): np.array([0.1, 0.2])}), SensingError, "(1, 3)"),
 ]

@@ -3,7 +3,7 @@
 import numpy as np
 
 from bad_input_cases import Case, CliCase
-from stridyn.errors import InputError, UnknownOptionError, UnreachableError
+from stridyn.errors import InputError, ParameterError, UnknownOptionError, UnreachableError
 from stridyn.wright import BaseMotion, LegParameters
 from stridyn.wright.control import track
 from stridyn.wright.design import optimise, required_torques, torque_envelope
@@ -34,6 +34,26 @@ CASES = [
     Case("wright.design.samples", lambda: torque_envelope(P, Stride.nominal(P), samples=2), InputError, "2"),
     Case("wright.design.objective", lambda: optimise(P, Stride.nominal(P), objective="mass"), UnknownOptionError,
          "'mass'"),
+    # found by the API sweep (tests/test_api_bad_shapes.py)
+    Case("wright.trajectory.sampled-call-nan", lambda: Sampled([0, 1, 2, 3], [0, 1, 0, 1])([0.5, np.nan]), InputError,
+         "nan"),
+    Case("wright.trajectory.sampled-periodic-flag", lambda: Sampled([0, 1, 2, 3], [0, 1, 1, 0], periodic="yes"),
+         UnknownOptionError, "'yes'"),
+    Case("wright.trajectory.harmonic-call-type", lambda: Harmonic(0.1, 1.0)("noon"), InputError, "'noon'"),
+    Case("wright.trajectory.gait-sagittal-flag", lambda: BodyTrajectory.gait(sagittal="no"), UnknownOptionError,
+         "'no'"),
+    Case("wright.trajectory.joint-motion-stride-type", lambda: joint_motion(P, None), InputError, "NoneType"),
+    Case("wright.trajectory.joint-motion-check-samples", lambda: joint_motion(P, Stride.nominal(P), check_samples=np.inf),
+         InputError, "inf"),
+    Case("wright.control.rtol", lambda: track(P, _motion(), None, t_final=0.01, rtol="tight"), InputError, "'tight'"),
+    Case("wright.control.kp-ragged", lambda: track(P, _motion(), None, t_final=0.01, kp=[[1.0, 2.0], [3.0]]),
+         InputError, "ragged"),
+    Case("wright.design.envelope-stride-type", lambda: torque_envelope(P, "walk"), InputError, "'walk'"),
+    Case("wright.design.min-margin-nan", lambda: optimise(P, Stride.nominal(P), min_margin=np.nan), InputError, "nan"),
+    Case("wright.design.maxiter", lambda: optimise(P, Stride.nominal(P), maxiter=None), InputError, "None"),
+    Case("wright.design.bounds-pair", lambda: optimise(P, Stride.nominal(P), variables=("L2",),
+                                                       bounds={"L2": (0.3, 0.4, 0.5)}), InputError, "(3,)"),
+    Case("wright.design.params-type", lambda: optimise(None, Stride.nominal(P)), ParameterError, "NoneType"),
 ]
 
 CLI_CASES = [
