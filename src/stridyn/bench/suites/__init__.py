@@ -9,4 +9,4 @@ through ``stridyn.sweep``, 1 vs 2 Dask workers. ``workspace``: STriDER pose maps
 """
 
 #: Suite modules in run order.
-NAMES = ("engine", "wright", "strider", "scaling", "peers", "sweep", "stance")
+NAMES = ("engine", "wright", "strider", "scaling", "peers", "sweep", "workspace", "stance")
