@@ -76,9 +76,9 @@ def test_bad_options(robot):
 # --- per-item inverse displacement (issue 14) --------------------------------------------------------
 
 def _random_poses(rng, n):
-    from stridyn.strider.pose import rot_x, rot_y, rot_z
+    import pinocchio as pin
 
-    R = np.array([rot_z(a[2]) @ rot_y(a[1]) @ rot_x(a[0]) for a in rng.uniform(-0.3, 0.3, (n, 3))])
+    R = np.array([pin.rpy.rpyToMatrix(*a) for a in rng.uniform(-0.3, 0.3, (n, 3))])  # Rz Ry Rx
     p = rng.uniform([-0.5, -0.5, 0.9], [0.5, 0.5, 2.0], (n, 3))
     return R, p
 
