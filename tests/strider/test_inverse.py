@@ -132,3 +132,17 @@ def test_mismatched_batches_name_both_shapes(robot):
     with pytest.raises(InputError) as info:
         inverse_displacement(robot, [PAPER_POSE] * 3, np.stack([PAPER_FEET] * 2))
     assert "(3,)" in str(info.value) and "(2, 3, 3)" in str(info.value)
+
+
+def test_pinocchio_and_homogeneous_poses_give_the_same_angles(robot):
+    """inverse_displacement takes a pin.SE3, a 4x4 matrix, a list of them or an (N, 4, 4) array, as it
+    takes BodyPoses (Table 5's pose; a second pose from pin.rpy)."""
+    import pinocchio as pin
+
+    other = pin.SE3(pin.rpy.rpyToMatrix(0.05, -0.1, 0.2), PAPER_POSE.translation + [0.03, -0.02, 0.01])
+    want = inverse_displacement(robot, [PAPER_POSE, BodyPose(other)], PAPER_FEET)
+    oMb = PAPER_POSE.to_se3()
+    assert np.allclose(inverse_displacement(robot, oMb, PAPER_FEET), want[0], atol=1e-12)
+    assert np.allclose(inverse_displacement(robot, oMb.homogeneous, PAPER_FEET), want[0], atol=1e-12)
+    for batch in ([oMb, other], [oMb.homogeneous, other.homogeneous], np.stack([oMb.homogeneous, other.homogeneous])):
+        assert np.allclose(inverse_displacement(robot, batch, PAPER_FEET), want, atol=1e-12)

@@ -14,11 +14,12 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
+import pinocchio as pin
 
 from stridyn._validation import as_float_array, check_option
 from stridyn.errors import InputError, UnreachableError
 from stridyn.strider.kinematics import LEGS, StriderGeometry, rotator_frame
-from stridyn.strider.pose import BodyPose, check_rotation
+from stridyn.strider.pose import BodyPose, as_pose, check_rotation
 
 #: Slack on |D| <= 1 (eq 7) before a foothold counts as unreachable (round-off at full stretch).
 REACH_TOL = 1e-12
@@ -40,17 +41,24 @@ def _geometry(robot) -> StriderGeometry:
 
 
 def _poses(pose) -> tuple[np.ndarray, np.ndarray]:
-    """(R (..., 3, 3), p (..., 3)) from a BodyPose, a sequence of BodyPoses or a (R, p) pair of arrays."""
-    if isinstance(pose, BodyPose):
-        return pose.rotation, pose.translation
-    if isinstance(pose, Sequence) and len(pose) > 0 and all(isinstance(x, BodyPose) for x in pose):
-        return np.stack([x.rotation for x in pose]), np.stack([x.translation for x in pose])
-    if isinstance(pose, tuple) and len(pose) == 2:
+    """(R (..., 3, 3), p (..., 3)) from one pose (a BodyPose, a ``pin.SE3`` or a (4, 4) homogeneous
+    matrix), a sequence of them, an (N, 4, 4) array, or a (rotations, translations) pair of arrays."""
+    one = (BodyPose, pin.SE3)
+    if isinstance(pose, tuple) and len(pose) == 2 and not isinstance(pose[0], one):
         R = check_rotation(pose[0], "pose rotation")
         p = as_float_array(pose[1], "pose translation", (3,), batch=True)
         return R, p
-    raise InputError(f"pose must be a BodyPose, a list of them, or a (rotations, translations) pair; got "
-                     f"{type(pose).__name__}", pose)
+    if isinstance(pose, one) or (isinstance(pose, np.ndarray) and pose.shape == (4, 4)):
+        body = as_pose(pose)
+        return body.rotation, body.translation
+    if isinstance(pose, np.ndarray) and pose.ndim == 3 and pose.shape[1:] == (4, 4) and len(pose):
+        pose = list(pose)
+    if isinstance(pose, Sequence) and len(pose) > 0 and all(
+            isinstance(x, one) or (isinstance(x, np.ndarray) and x.shape == (4, 4)) for x in pose):
+        bodies = [as_pose(x, f"pose[{i}]") for i, x in enumerate(pose)]
+        return np.stack([x.rotation for x in bodies]), np.stack([x.translation for x in bodies])
+    raise InputError(f"pose must be a BodyPose, a pin.SE3, a (4, 4) homogeneous matrix, a list of them, an "
+                     f"(N, 4, 4) array, or a (rotations, translations) pair; got {type(pose).__name__}", pose)
 
 
 def feet_in_rotator_frames(geom: StriderGeometry, R: np.ndarray, p: np.ndarray, feet: np.ndarray) -> np.ndarray:
@@ -129,7 +137,8 @@ def inverse_displacement_all(robot, pose, feet, *, elbow: str = "down", form: st
 
     Args:
         robot: a :class:`~stridyn.strider.robot.Strider` (or its :class:`StriderGeometry`).
-        pose: body frame in the ground frame: a :class:`BodyPose`, a list of them, or a pair
+        pose: body frame in the ground frame: a :class:`BodyPose`, a ``pin.SE3`` or a (4, 4) homogeneous
+            matrix (body -> ground, [m]), a list of them, an (N, 4, 4) array, or a pair
             ``(rotations (..., 3, 3), translations (..., 3) [m])``.
         feet: (3, 3) or (..., 3, 3) footholds P_1..P_3 in the ground frame [m]; the batch shape must
             broadcast with the poses'.
@@ -164,7 +173,8 @@ def inverse_displacement(robot, pose, feet, *, elbow: str = "down", form: str = 
 
     Args:
         robot: a :class:`~stridyn.strider.robot.Strider` (or its :class:`StriderGeometry`).
-        pose: body frame in the ground frame: a :class:`BodyPose`, a list of them, or a pair
+        pose: body frame in the ground frame: a :class:`BodyPose`, a ``pin.SE3`` or a (4, 4) homogeneous
+            matrix (body -> ground, [m]), a list of them, an (N, 4, 4) array, or a pair
             ``(rotations (..., 3, 3), translations (..., 3) [m])`` for a batch.
         feet: (3, 3) or (..., 3, 3) footholds P_1..P_3 in the ground frame [m].
         elbow: ``"down"`` (Θ4 <= 0, the branch of Table 5) or ``"up"`` (Θ4 >= 0).
