@@ -13,12 +13,15 @@ import numpy as np
 import pinocchio as pin
 
 from stridyn._validation import as_float_array
+from stridyn.stance.contacts import Contacts
 from stridyn.strider.pose import triangle_frame
 from stridyn.strider.robot import as_strider
 
 
-class Tripod:
-    """Three point-anchor constraints (feet on footholds) on a :class:`~stridyn.strider.robot.Strider`.
+class Tripod(Contacts):
+    """Three point-anchor constraints (feet on footholds) on a :class:`~stridyn.strider.robot.Strider`:
+    the :class:`~stridyn.stance.contacts.Contacts` of its three feet (``errors``, ``residual``,
+    ``errors_and_jacobian``, ``center_of_mass`` come from there), with the tripod's own checks.
 
     Args:
         robot: the robot (its ``model`` is used; a private ``data`` is created).
@@ -32,22 +35,15 @@ class Tripod:
 
     def __init__(self, robot, feet):
         self.robot = robot = as_strider(robot)
-        self.model: pin.Model = robot.model
-        self.data: pin.Data = self.model.createData()
-        self.feet = as_float_array(feet, "feet", (3, 3)).copy()
-        triangle_frame(self.feet)  # rejects coincident / collinear footholds
-        self._anchor_models = []
-        self.constraint_models = pin.StdVec_ConstraintModel()
-        self.constraint_datas = pin.StdVec_ConstraintData()
-        for leg in range(3):
-            frame = self.model.frames[robot.foot_frame_ids[leg]]
-            anchor = pin.PointAnchorConstraintModel(self.model, 0, pin.SE3(np.eye(3), self.feet[leg]),
-                                                    frame.parentJoint, frame.placement)
-            self.constraint_models.append(pin.ConstraintModel(anchor))
-            self.constraint_datas.append(self.constraint_models[leg].createData())
-        # references into the std::vector elements: take them only once the vector stops growing
-        self._anchors = [cd.extract() for cd in self.constraint_datas]
+        feet = as_float_array(feet, "feet", (3, 3))
+        triangle_frame(feet)  # rejects coincident / collinear footholds
+        super().__init__(robot.model, robot.foot_frame_ids, feet)
         self._anchor_models = [cm.extract() for cm in self.constraint_models]
+
+    @property
+    def feet(self) -> np.ndarray:
+        """(3, 3) footholds P_1..P_3 in the ground frame [m]."""
+        return self.footholds
 
     def set_feet(self, feet, *, check: bool = True) -> None:
         """Move the three ground anchors to new footholds (3, 3) [m] in place (no new constraints).
@@ -58,34 +54,9 @@ class Tripod:
         feet = as_float_array(feet, "feet", (3, 3))
         if check:
             triangle_frame(feet)
-        self.feet = feet.copy()
+        self.footholds = feet.copy()
         for leg, cm in enumerate(self._anchor_models):
-            cm.joint1_placement = pin.SE3(np.eye(3), self.feet[leg])
-        self.size = 9
-
-    def _calc(self, q: np.ndarray, jacobians: bool) -> None:
-        if jacobians:
-            pin.computeJointJacobians(self.model, self.data, q)  # also does the forward kinematics
-        else:
-            pin.forwardKinematics(self.model, self.data, q)
-        for cm, cd in zip(self.constraint_models, self.constraint_datas):
-            cm.calc(self.model, self.data, cd)
-
-    def errors(self, q) -> np.ndarray:
-        """(3, 3) constraint position errors, row i = foot i - foothold i in the ground frame [m]."""
-        self._calc(np.asarray(q, dtype=float), False)
-        return np.array([a.constraint_position_error for a in self._anchors])
-
-    def residual(self, q) -> float:
-        """Largest distance of a foot from its foothold [m] at configuration ``q``."""
-        return float(np.linalg.norm(self.errors(q), axis=1).max())
-
-    def errors_and_jacobian(self, q) -> tuple[np.ndarray, np.ndarray]:
-        """Stacked errors (9,) [m] and constraint Jacobian (9, nv) (d error / dv) at ``q``."""
-        self._calc(np.asarray(q, dtype=float), True)
-        e = np.concatenate([a.constraint_position_error for a in self._anchors])
-        J = pin.getConstraintsJacobian(self.model, self.data, self.constraint_models, self.constraint_datas)
-        return e, J
+            cm.joint1_placement = pin.SE3(np.eye(3), self.footholds[leg])
 
     def jacobian(self, q) -> np.ndarray:
         """Constraint Jacobian (9, nv) at ``q``: rows feet x/y/z, columns Pinocchio velocity v."""
