@@ -84,16 +84,24 @@ class Contacts:
         Returns:
             ``(q, residual [m])``.
         """
+        q, res, _ = self.gauss_newton(q0, unknown_v, tol=tol, max_iter=max_iter, step_limit=step_limit,
+                                      stop_on_stall=True)
+        return q, res
+
+    def gauss_newton(self, q0, unknown_v, *, tol: float, max_iter: int, step_limit: float,
+                     stop_on_stall: bool) -> tuple[np.ndarray, float, int]:
+        """The Gauss-Newton iteration of :meth:`solve` (``stop_on_stall``: also stop once the error
+        stops shrinking, for least-squares solutions); returns ``(q, residual [m], iterations)``."""
         q = np.array(q0, dtype=float)
         cols = np.asarray(unknown_v, dtype=int)
         dv = np.zeros(self.model.nv)
-        prev = np.inf
+        prev = res = np.inf
         for it in range(max_iter + 1):
             e, J = self.errors_and_jacobian(q)
             res = float(np.sqrt((e.reshape(-1, 3) ** 2).sum(axis=1).max()))
             # exact solutions stop at tol; least-squares ones once the error stops shrinking
-            if res <= tol or it == max_iter or res > prev * (1 - 1e-9) and res > 1e-9:
-                return q, res
+            if res <= tol or it == max_iter or stop_on_stall and res > prev * (1 - 1e-9) and res > 1e-9:
+                return q, res, it
             prev = res
             step = np.linalg.lstsq(J[:, cols], -e, rcond=None)[0]
             n = np.linalg.norm(step)
@@ -102,4 +110,4 @@ class Contacts:
             dv[:] = 0.0
             dv[cols] = step
             q = pin.integrate(self.model, q, dv)
-        return q, res
+        return q, res, max_iter

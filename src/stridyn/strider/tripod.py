@@ -86,20 +86,5 @@ class Tripod(Contacts):
         Returns:
             ``(q, residual [m], iterations)``.
         """
-        q = np.array(q0, dtype=float)
-        cols = np.asarray(unknown_v)
-        dv = np.zeros(self.model.nv)
-        res = np.inf
-        for it in range(max_iter + 1):
-            e, J = self.errors_and_jacobian(q)
-            res = float(np.sqrt((e.reshape(3, 3) ** 2).sum(axis=1).max()))
-            if res <= tol or it == max_iter:
-                return q, res, it
-            step = np.linalg.lstsq(J[:, cols], -e, rcond=None)[0]
-            n = np.linalg.norm(step)
-            if n > step_limit:
-                step *= step_limit / n
-            dv[:] = 0.0
-            dv[cols] = step
-            q = pin.integrate(self.model, q, dv)
-        return q, res, max_iter
+        return self.gauss_newton(q0, unknown_v, tol=tol, max_iter=max_iter, step_limit=step_limit,
+                                 stop_on_stall=False)
