@@ -25,14 +25,11 @@ def _skew(a: np.ndarray) -> np.ndarray:
 
 
 def rotation_exp(w: np.ndarray) -> np.ndarray:
-    """Rotation matrices (..., 3, 3) of rotation vectors ``w`` (..., 3) [rad] (Rodrigues)."""
-    t = np.linalg.norm(w, axis=-1)[..., None, None]
-    K = _skew(w)
-    small = t < 1e-8
-    ts = np.where(small, 1.0, t)
-    a = np.where(small, 1.0, np.sin(ts) / ts)
-    b = np.where(small, 0.5, (1.0 - np.cos(ts)) / ts ** 2)
-    return np.eye(3) + a * K + b * (K @ K)
+    """Rotation matrices (..., 3, 3) of rotation vectors ``w`` (..., 3) [rad] (scipy's ``from_rotvec``)."""
+    from scipy.spatial.transform import Rotation  # a heavy import: only when a solver runs
+
+    w = np.asarray(w, dtype=float)
+    return Rotation.from_rotvec(w.reshape(-1, 3)).as_matrix().reshape(w.shape[:-1] + (3, 3))
 
 
 def rigid_fit(body: np.ndarray, ground: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
