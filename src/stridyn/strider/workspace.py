@@ -38,8 +38,10 @@ DEFAULTS = {"x": TABLE3["translation"][0], "y": TABLE3["translation"][1], "z": T
             "yaw": float(np.radians(TABLE3["rotation_deg"][2]))}
 #: The paper's Table 6 sensing: Θ21, Θ32, Θ43 unsensed (2-2-2).
 PAPER_UNSENSED = ((1, 2), (2, 3), (3, 4))
-#: Poses per forward-displacement call inside a chunk (bounds the 2-2-2 solver's memory, ~50 MB).
-FORWARD_BATCH = 2000
+#: Poses per forward-displacement call inside a chunk. The batched 2-2-2 solver's time per pose grows
+#: with the batch (0.77 ms at 100 poses, 1.4 ms at 2000, 1.8 ms at 4000: its per-pose bookkeeping scans
+#: the whole batch), so calls are kept small.
+FORWARD_BATCH = 200
 #: Two poses are the same assembly mode when :meth:`BodyPose.distance` is below this ([m] + [rad]).
 SAME_POSE_TOL = 1e-6
 #: A pose the forward solver lost with σ_min below this is checked for a continuum of solutions.
