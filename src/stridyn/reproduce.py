@@ -215,19 +215,12 @@ def format_summary(items: list[dict]) -> str:
 # --- the run ------------------------------------------------------------------------------------------
 
 def _demo_steps() -> dict[str, Callable]:
-    """The :data:`DEMO_STEPS` functions, imported."""
+    """The :data:`DEMO_STEPS` functions, imported (a missing one is an error, not a skipped step)."""
     import importlib
-    import importlib.util
 
     out = {}
     for name, target in DEMO_STEPS.items():
         modname, _, func = target.partition(":")
-        try:  # a step whose package is not merged yet is skipped (find_spec imports the parents)
-            found = importlib.util.find_spec(modname) is not None
-        except ModuleNotFoundError:
-            found = False
-        if not found:  # FIXME(merge): every step must exist on main
-            continue
         out[name] = getattr(importlib.import_module(modname), func)
     return out
 

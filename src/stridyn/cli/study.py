@@ -11,7 +11,6 @@ passed to :func:`stridyn.sweep.run`. An entry whose module is not importable yet
 from __future__ import annotations
 
 import importlib
-import importlib.util
 
 #: Study name -> "module:function" adding its parser (see the module docstring for the contract).
 STUDIES = {
@@ -28,8 +27,6 @@ def register(sub) -> None:
                                    "(--scheduler tcp://host:port).")
     studies = p.add_subparsers(dest="study", metavar="NAME", required=True,
                                help="the study to run: " + ", ".join(STUDIES) + " (required)")
-    for name, target in STUDIES.items():
+    for target in STUDIES.values():
         module, _, func = target.partition(":")
-        if importlib.util.find_spec(module) is None:
-            continue
         getattr(importlib.import_module(module), func)(studies)

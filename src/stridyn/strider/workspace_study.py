@@ -191,8 +191,10 @@ def _run(args) -> int:
         except ValueError:
             raise InputError(f"--unsensed expects LEG,JOINT pairs such as 1,2, got {args.unsensed!r}",
                              args.unsensed) from None
+    from stridyn.cli._common import output_dir
+
     report = study(Strider(), PAPER_FEET, slice_axes, fixed=fixed, unsensed=unsensed, elbow=args.elbow,
-                   scheduler=args.scheduler, out_dir=args.output, progress=args.progress)
+                   scheduler=args.scheduler, out_dir=output_dir(args.output, "--output"), progress=args.progress)
     print(format_report(report))
     return 0
 
@@ -216,7 +218,9 @@ def register_study(subparsers) -> argparse.ArgumentParser:
                    help="where the map runs: 'local' (default: an embedded loopback Dask cluster, one worker per "
                         "core), 'serial' (in this process) or a Dask scheduler address tcp://host:port")
     p.add_argument("--progress", action="store_true", help="show the sweep's progress bar (default: off)")
-    p.add_argument("-o", "--output", metavar="DIR", default="strider-workspace",
-                   help="output folder (default: ./strider-workspace)")
+    from stridyn.cli._common import default_output  # the one output rule of every command
+
+    out = default_output("studies", "strider-workspace")
+    p.add_argument("-o", "--output", metavar="DIR", default=out, help=f"output folder (default {out})")
     p.set_defaults(func=_run)
     return p
