@@ -198,12 +198,12 @@ class CompiledEOM:
         """
         if parameters is None and gravity is None:  # fast path: the compiled code checks shapes and values
             try:
+                if type(out) is _Scratch and self._one_flat is not None:  # one state into reused scratch
+                    self._one_flat(q, qd, self._rest.packed if base is None else base.packed, self._gp, out._buf)
+                    return out
                 if q.ndim == 1:
                     if out is None:
                         out = Dynamics(*[np.zeros(s) for s in self._shapes])
-                    elif type(out) is _Scratch and self._one_flat is not None:
-                        self._one_flat(q, qd, (base or self._rest).packed, self._gp, out._buf)
-                        return out
                     self._one_into(q, qd, (base or self._rest).packed, self._gp, *out)
                     return out
                 if out is None:
