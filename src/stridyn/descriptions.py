@@ -61,8 +61,6 @@ EXAMPLE_ALIASES = {
     "romeo": ("romeo_description", "urdf/romeo.urdf"),
     "double_pendulum": ("double_pendulum_description", "urdf/double_pendulum.urdf"),
 }
-#: Kept for callers of the first release: the curated names (every name of :func:`example_robots` loads).
-EXAMPLE_ROBOTS = EXAMPLE_ALIASES
 
 
 def urdf_dir() -> Path:
