@@ -6,6 +6,7 @@ name and the offending value in the message.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterable
 from typing import Any
 
@@ -43,6 +44,28 @@ def as_float_array(value: Any, name: str, shape: tuple[int | None, ...] | None =
     Raises:
         InputError: wrong dtype (non-numeric, complex, bool), wrong shape, NaN or inf.
     """
+    if type(value) is np.ndarray and value.dtype == np.float64:
+        arr = value                                      # the hot path: already a float64 array
+    else:
+        arr = _converted(value, name)
+    if shape is not None:
+        n = len(shape)
+        tail = arr.shape[arr.ndim - n:] if arr.ndim >= n else None
+        ok = tail is not None and all(s is None or s == t for s, t in zip(shape, tail))
+        ok = ok and (batch or arr.ndim == n)
+        if not ok:
+            want = "(..., " + ", ".join("n" if s is None else str(s) for s in shape) + ")" if batch \
+                else "(" + ", ".join("n" if s is None else str(s) for s in shape) + ("," if n == 1 else "") + ")"
+            raise InputError(f"{name} must have shape {want}, got shape {arr.shape}: {_short(value)}", value)
+    # one reduction instead of an isfinite pass: a finite sum means finite entries (an overflowing sum
+    # of finite entries falls through to the exact test)
+    if not math.isfinite(arr.sum()) and not np.all(np.isfinite(arr)):
+        raise InputError(f"{name} must be finite, got {_short(value)}", value)
+    return arr
+
+
+def _converted(value: Any, name: str) -> np.ndarray:
+    """``value`` as a float64 array, refusing strings, None, ragged nestings, bool, complex and objects."""
     if isinstance(value, (str, bytes)) or value is None:
         raise InputError(f"{name} must be a numeric array, got {value!r}", value)
     try:
@@ -54,27 +77,17 @@ def as_float_array(value: Any, name: str, shape: tuple[int | None, ...] | None =
         raise InputError(f"{name} must be a real numeric array, got dtype {arr_in.dtype}: {_short(value)}",
                          value)
     try:
-        arr = np.asarray(value, dtype=float)
+        return np.asarray(value, dtype=float)
     except (TypeError, ValueError):
         raise InputError(f"{name} must be a numeric array, got {value!r}", value) from None
-    if shape is not None:
-        n = len(shape)
-        tail = arr.shape[arr.ndim - n:] if arr.ndim >= n else None
-        ok = tail is not None and all(s is None or s == t for s, t in zip(shape, tail))
-        ok = ok and (batch or arr.ndim == n)
-        if not ok:
-            want = "(..., " + ", ".join("n" if s is None else str(s) for s in shape) + ")" if batch \
-                else "(" + ", ".join("n" if s is None else str(s) for s in shape) + ("," if n == 1 else "") + ")"
-            raise InputError(f"{name} must have shape {want}, got shape {arr.shape}: {_short(value)}", value)
-    if not np.all(np.isfinite(arr)):
-        raise InputError(f"{name} must be finite, got {_short(value)}", value)
-    return arr
 
 
 def as_positive(value: Any, name: str, *, allow_zero: bool = False) -> float:
     """A finite scalar > 0 (or >= 0 with ``allow_zero``)."""
-    arr = as_float_array(value, name, ())
-    x = float(arr)
+    if type(value) is float and math.isfinite(value):
+        x = value                                        # the hot path: a plain float
+    else:
+        x = float(as_float_array(value, name, ()))
     if x < 0 or (x == 0 and not allow_zero):
         raise InputError(f"{name} must be {'>= 0' if allow_zero else '> 0'}, got {x!r}", value)
     return x

@@ -13,6 +13,7 @@ import numpy as np
 import pinocchio as pin
 
 from stridyn.errors import DescriptionError
+from stridyn.strider.geometry_jit import leg_kinematics
 
 _AXES = {"JointModelRX": (1.0, 0.0, 0.0), "JointModelRY": (0.0, 1.0, 0.0), "JointModelRZ": (0.0, 0.0, 1.0)}
 
@@ -70,7 +71,23 @@ class LegChains:
             arr.flags.writeable = False
 
     def kinematics(self, angles: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Feet and joint axes for a batch of angle sets.
+        """Feet and joint axes for a batch of angle sets, compiled
+        (:func:`stridyn.strider.geometry_jit.leg_kinematics`); :meth:`kinematics_reference` is the
+        same composition in numpy.
+
+        Args:
+            angles: (S, 3, 3) rows legs 1-3, columns Θ2, Θ3, Θ4 [rad] (not validated: hot path).
+
+        Returns:
+            ``(feet (S, 3, 3), axis_points (S, 3, 3, 3), axis_dirs (S, 3, 3, 3))`` in the body frame [m]:
+            ``feet[s, leg]``; ``axis_points[s, leg, k]`` / ``axis_dirs[s, leg, k]`` a point on and the
+            unit direction of joint J(k+2) of that leg.
+        """
+        return leg_kinematics(self.placements, self.axes, self._all_z, np.ascontiguousarray(angles, dtype=float))
+
+    def kinematics_reference(self, angles: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Feet and joint axes for a batch of angle sets, composed with numpy (the readable reference
+        of :meth:`kinematics`).
 
         Args:
             angles: (S, 3, 3) rows legs 1-3, columns Θ2, Θ3, Θ4 [rad] (not validated: hot path).

@@ -17,6 +17,7 @@ import pinocchio as pin
 
 from stridyn._validation import as_float_array
 from stridyn.errors import DegenerateGeometryError, InputError
+from stridyn.strider.geometry_jit import fit_frames, rotation_angles, triangle_frames
 
 #: Triangles whose side lengths differ by more than this [m] are fitted by least squares (Kabsch).
 CONGRUENCE_TOL = 1e-9
@@ -42,16 +43,13 @@ def check_rotation(rotation, name: str = "rotation", tol: float = 1e-9) -> np.nd
 
 def rotation_angle(Ra, Rb) -> np.ndarray:
     """Angle [rad] of the rotation between Ra and Rb, (..., 3, 3) each (broadcast), in [0, pi]:
-    ``|log3(Ra^T Rb)|``, through scipy's quaternion ``magnitude`` (2 atan2(|v|, |w|): accurate near 0,
-    where the arccos of the trace loses half the digits)."""
-    from scipy.spatial.transform import Rotation
-
+    ``|log3(Ra^T Rb)|``, through the quaternion, 2 atan2(|v|, |w|) (accurate near 0, where the arccos
+    of the trace loses half the digits; compiled, :func:`stridyn.strider.geometry_jit.rotation_angles`)."""
     Ra, Rb = np.asarray(Ra, dtype=float), np.asarray(Rb, dtype=float)
-    rel = np.swapaxes(Ra, -1, -2) @ Rb
-    flat = rel.reshape(-1, 3, 3)
-    if flat.shape[0] == 0:
-        return np.zeros(rel.shape[:-2])
-    return Rotation.from_matrix(flat).magnitude().reshape(rel.shape[:-2])
+    shape = np.broadcast_shapes(Ra.shape, Rb.shape)
+    a = np.ascontiguousarray(np.broadcast_to(Ra, shape).reshape(-1, 3, 3))
+    b = np.ascontiguousarray(np.broadcast_to(Rb, shape).reshape(-1, 3, 3))
+    return rotation_angles(a, b).reshape(shape[:-2])
 
 
 @dataclass(frozen=True, eq=False)
@@ -212,29 +210,15 @@ def triangle_frame(points) -> np.ndarray:
         DegenerateGeometryError: coincident or collinear points.
     """
     P = as_float_array(points, "feet", (3, 3), batch=True)
-    Pc = P.mean(axis=-2)                                                        # eq 9
-    e1 = P[..., 0, :] - Pc
-    e2 = P[..., 1, :] - Pc
-    n1 = np.linalg.norm(e1, axis=-1)
-    normal = cross(e1, e2)
-    nn = np.linalg.norm(normal, axis=-1)
-    scale = np.maximum(np.abs(P - Pc[..., None, :]).max(axis=(-2, -1)), 1e-300)
-    bad = (n1 <= 1e-9 * scale) | (nn <= 1e-9 * scale**2) | (scale < 1e-12)
-    if np.any(bad):
-        idx = np.unravel_index(np.argmax(bad), bad.shape) if bad.ndim else ()
+    flat = np.ascontiguousarray(P.reshape(-1, 3, 3))
+    R, c, bad = triangle_frames(flat)                                  # eqs 9-10, compiled
+    if bad >= 0:
         raise DegenerateGeometryError(
-            f"feet are coincident or collinear: {np.array2string(P[idx], precision=6)}", P[idx])
-    ux = e1 / n1[..., None]                                                     # eq 10 (first line)
-    uz = normal / nn[..., None]                                                 # eq 10, normalised
-    uy = cross(uz, ux)                                                       # eq 10 (third line)
-    H = np.zeros(P.shape[:-2] + (4, 4))
-    H[..., :3, 0], H[..., :3, 1], H[..., :3, 2], H[..., :3, 3] = ux, uy, uz, Pc
-    H[..., 3, 3] = 1.0
-    return H
-
-
-def _side_lengths(P: np.ndarray) -> np.ndarray:
-    return np.linalg.norm(P[..., [1, 2, 0], :] - P, axis=-1)
+            f"feet are coincident or collinear: {np.array2string(flat[bad], precision=6)}", flat[bad])
+    H = np.zeros((len(flat), 4, 4))
+    H[:, :3, :3], H[:, :3, 3] = R, c
+    H[:, 3, 3] = 1.0
+    return H.reshape(P.shape[:-2] + (4, 4))
 
 
 def least_squares_fit(body_points: np.ndarray, ground_points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -276,18 +260,25 @@ def rigid_fit(body_feet, ground_feet, *, ground_frames: np.ndarray | None = None
     except ValueError:
         raise InputError(f"body_feet (batch {B.shape[:-2]}) and ground_feet (batch {G.shape[:-2]}) have batch "
                          "shapes that do not match", (B.shape, G.shape)) from None
-    Fb = triangle_frame(B)
-    Fg = triangle_frame(G) if ground_frames is None else ground_frames
-    R = Fg[..., :3, :3] @ np.swapaxes(Fb[..., :3, :3], -1, -2)
-    p = Fg[..., :3, 3] - np.einsum("...ij,...j->...i", R, Fb[..., :3, 3])
-    mismatch = np.abs(_side_lengths(B) - _side_lengths(G)).max(axis=-1)
+    shape = np.broadcast_shapes(B.shape, G.shape)
+    Bs = np.ascontiguousarray(np.broadcast_to(B, shape).reshape(-1, 3, 3))
+    Gs = np.ascontiguousarray(np.broadcast_to(G, shape).reshape(-1, 3, 3))
+    if ground_frames is None:
+        Rg, cg, bad = triangle_frames(Gs)
+        if bad >= 0:
+            raise DegenerateGeometryError(
+                f"feet are coincident or collinear: {np.array2string(Gs[bad], precision=6)}", Gs[bad])
+    else:
+        Fg = np.broadcast_to(ground_frames, shape[:-2] + (4, 4)).reshape(-1, 4, 4)
+        Rg, cg = np.ascontiguousarray(Fg[:, :3, :3]), np.ascontiguousarray(Fg[:, :3, 3])
+    R, p, mismatch, bad = fit_frames(Bs, Rg, cg, Gs)                   # H_0^B = F_ground F_body^-1
+    if bad >= 0:
+        raise DegenerateGeometryError(
+            f"feet are coincident or collinear: {np.array2string(Bs[bad], precision=6)}", Bs[bad])
     sel = mismatch > CONGRUENCE_TOL
     if np.any(sel):  # fitted only where needed: one scipy call per stance
-        shape = np.broadcast_shapes(B.shape, G.shape)
-        Bs, Gs = np.broadcast_to(B, shape), np.broadcast_to(G, shape)
-        R, p = np.array(R), np.array(p)
         R[sel], p[sel] = least_squares_fit(Bs[sel], Gs[sel])
-    return R, p
+    return R.reshape(shape[:-2] + (3, 3)), p.reshape(shape[:-2] + (3,))
 
 
 def pose_from_feet(body_feet, ground_feet) -> BodyPose:

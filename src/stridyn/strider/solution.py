@@ -13,7 +13,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from stridyn.strider.pose import BodyPose, rotation_angle
+from stridyn.strider.geometry_jit import pose_distances
+from stridyn.strider.pose import BodyPose
 from stridyn.strider.sensing import SensingPattern
 from stridyn.strider.sensitivity import pose_covariance
 
@@ -172,7 +173,7 @@ def pose_groups(R: np.ndarray, p: np.ndarray, tol: float = DUPLICATE_TOL) -> lis
     first member; groups in order of their first member."""
     if len(R) < 2:
         return [[i] for i in range(len(R))]
-    dist = np.linalg.norm(p[:, None] - p[None], axis=-1) + rotation_angle(R[:, None], R[None])
+    dist = pose_distances(np.ascontiguousarray(R, dtype=float), np.ascontiguousarray(p, dtype=float))
     groups: list[list[int]] = []
     for i in range(len(R)):
         for g in groups:

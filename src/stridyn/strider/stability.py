@@ -14,6 +14,8 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
+from stridyn.strider.geometry_jit import support_margins
+
 
 @dataclass(frozen=True)
 class StabilityReport:
@@ -87,6 +89,22 @@ def evaluate(robot, q: np.ndarray, feet: np.ndarray, *, data: pin.Data | None = 
     return reports(np.asarray(q[:3], dtype=float)[None], com[None], np.asarray(feet, dtype=float))[0]
 
 
+def margins(body: np.ndarray, com: np.ndarray, feet: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The three margins [m] of many postures, compiled (:func:`stridyn.strider.geometry_jit.support_margins`;
+    :func:`support_plane_height` and :func:`triangle_margin` are the numpy reference).
+
+    Args:
+        body: (n, 3) body centres in the ground frame [m].
+        com: (n, 3) centres of mass in the ground frame [m].
+        feet: (3, 3) footholds in the ground frame [m].
+
+    Returns:
+        ``(body_height, body_margin, com_margin)``, each (n,) [m], positive when the criterion holds.
+    """
+    return support_margins(np.ascontiguousarray(body, dtype=float), np.ascontiguousarray(com, dtype=float),
+                           np.ascontiguousarray(feet, dtype=float))
+
+
 def reports(body: np.ndarray, com: np.ndarray, feet: np.ndarray) -> list[StabilityReport]:
     """The criteria for many postures at once.
 
@@ -98,8 +116,6 @@ def reports(body: np.ndarray, com: np.ndarray, feet: np.ndarray) -> list[Stabili
     Returns:
         One :class:`StabilityReport` per posture.
     """
-    height = support_plane_height(body, feet)
-    body_margin = triangle_margin(body[:, :2], feet[:, :2])
-    com_margin = triangle_margin(com[:, :2], feet[:, :2])
+    height, body_margin, com_margin = margins(body, com, feet)
     return [StabilityReport(float(h), float(b), float(c), com[k].copy(), _reasons(h, b, c))
             for k, (h, b, c) in enumerate(zip(height, body_margin, com_margin))]

@@ -23,7 +23,8 @@ from stridyn.strider import kinematics as kin
 from stridyn.strider import numeric
 from stridyn.strider.chains import leg_chains
 from stridyn.strider.inverse import wrap_angle
-from stridyn.strider.pose import BodyPose, rigid_fit, triangle_frame
+from stridyn.strider.geometry_jit import candidate_poses, quaternions
+from stridyn.strider.pose import CONGRUENCE_TOL, BodyPose, rigid_fit, triangle_frame
 from stridyn.strider.sensing import SensingPattern
 from stridyn.strider.solution import DUPLICATE_TOL, RESIDUAL_TOL, Solution, representatives
 from stridyn.strider.stability import reports as stability_reports
@@ -94,6 +95,16 @@ def _pattern_constants(robot, pattern: SensingPattern) -> tuple:
         cache[key] = (numeric.unknowns(pattern), unknown_v(robot, pattern), jacobian_columns(robot), mask,
                       np.concatenate([np.arange(6), 6 + np.flatnonzero(~mask.reshape(-1))]))
     return cache[key]
+
+
+def _identity_columns(robot) -> bool:
+    """The Jacobian columns of :func:`jacobian_columns` are Pinocchio's velocity order (no reindexing)."""
+    same = robot.__dict__.get("_stridyn_identity_columns")
+    if same is None:
+        cols = jacobian_columns(robot)
+        same = robot._stridyn_identity_columns = bool(np.array_equal(cols, np.arange(robot.model.nv)))
+    return same
+
 
 
 def tripod_for(robot, feet: np.ndarray) -> Tripod:
@@ -234,25 +245,29 @@ def verify_batch(robot, pattern: SensingPattern, feet, candidate_angles, owner, 
     if owner.shape != (len(cands),) or owner.min() < 0 or owner.max() >= n_st:
         raise InputError(f"owner must give a stance index in [0, {n_st}) for each of the {len(cands)} candidates, "
                          f"got {owner!r}", owner)
-    ground_frames = triangle_frame(feet)                                   # rejects degenerate footholds
     if n_st == 1:
         for (leg, j), val in pattern.sensed.items():
             cands[:, leg - 1, j - 2] = val                                 # sensed joints are locked
     model = robot.model
     tr = tripod if tripod is not None else tripod_for(robot, feet[0])
     unknown, unk_v, cols, mask, uc = _pattern_constants(robot, pattern)
+    identity_cols = _identity_columns(robot)
     chains = leg_chains(robot)                                            # Pinocchio model's leg chains
     cands = wrap_angle(cands)
     body = chains.feet(cands)
+    # eqs 9-10 for all candidates (compiled); mismatch: the foot triangle's loop-closure error
+    R, p, quat, mismatch, bad_stance, _ = candidate_poses(body, feet, owner)
+    if bad_stance >= 0:
+        triangle_frame(feet[bad_stance])                                  # raises DegenerateGeometryError
     if unknown:
         # loop-closure polish of the candidates whose foot triangle misses the foothold sides by more
         # than numeric.ROOT_TOL (Gauss-Newton would leave the others unchanged: it stops there)
-        sides = numeric.side_lengths(feet)[owner]
-        todo = np.flatnonzero(np.abs(numeric.side_lengths(body) - sides).max(axis=1) >= numeric.ROOT_TOL)
+        todo = np.flatnonzero(mismatch >= numeric.ROOT_TOL)
         if todo.size:
+            sides = numeric.side_lengths(feet)[owner[todo]]
             ucols = [(leg - 1, j - 2) for leg, j in unknown]
             u = np.stack([cands[todo, i, j] for i, j in ucols], axis=1)
-            u, _ = numeric.newton(robot, pattern, sides[todo], u, max_iter=polish_iter, stall=False,
+            u, _ = numeric.newton(robot, pattern, sides, u, max_iter=polish_iter, stall=False,
                                   sensed=cands[todo])
             for k, (i, j) in enumerate(ucols):
                 cands[todo, i, j] = u[:, k]
@@ -265,11 +280,17 @@ def verify_batch(robot, pattern: SensingPattern, feet, candidate_angles, owner, 
             cands = np.concatenate([cands, extra])
             owner = np.concatenate([owner, owner[src]])
             body = np.concatenate([body, chains.feet(extra)])
+        if todo.size or len(extra):
+            R, p, quat, mismatch, _, _ = candidate_poses(body, feet, owner)
+    bad_body = np.flatnonzero(mismatch > CONGRUENCE_TOL)
+    if bad_body.size:              # not congruent: the least-squares fit (verified on Pinocchio below)
+        R[bad_body], p[bad_body] = rigid_fit(body[bad_body], feet[owner[bad_body]])
+        quat[bad_body] = quaternions(R[bad_body])
     measured = cands.copy()                                               # the readings, per candidate
-    R, p = rigid_fit(body, feet[owner], ground_frames=ground_frames[owner])  # eqs 9-10, batched
     m = len(cands)
     q = np.zeros((m, model.nq))
     q[:, :3] = p
+    q[:, 3:7] = quat
     q[:, robot.idx_q] = cands
     errs = np.empty((m, 9))
     jacs = np.empty((m, 9, 15))
@@ -277,24 +298,25 @@ def verify_batch(robot, pattern: SensingPattern, feet, candidate_angles, owner, 
     misfit = np.zeros(m)
     data = tr.data
     current = -1
-    for k in np.argsort(owner, kind="stable"):
+    order = np.arange(m) if n_st == 1 else np.argsort(owner, kind="stable")
+    for k in order:
         if owner[k] != current:
             current = int(owner[k])
             if not np.array_equal(tr.feet, feet[current]):
                 tr.set_feet(feet[current], check=False)
-        q[k, 3:7] = pin.Quaternion(R[k]).coeffs()
         e, J = tr.errors_and_jacobian(q[k])
-        if np.abs(e).max() > 1e-12:
+        if max(e.max(), -e.min()) > 1e-12:
             q[k], _, _ = tr.solve(q[k], unk_v, max_iter=polish_iter)
             if least_squares:
                 misfit[k] = tr.residual(q[k])                             # readings as measured
                 q[k] = least_squares_step(robot, tr, q[k], measured[k], mask, cols)
             q[k, robot.idx_q] = wrap_angle(q[k, robot.idx_q])
             e, J = tr.errors_and_jacobian(q[k])
-            quat = q[k, 3:7] / np.linalg.norm(q[k, 3:7])
-            R[k] = pin.Quaternion(quat[3], *quat[:3]).toRotationMatrix()
+            qn = q[k, 3:7] / np.linalg.norm(q[k, 3:7])
+            R[k] = pin.Quaternion(qn[3], *qn[:3]).toRotationMatrix()
             p[k] = q[k, :3]
-        errs[k], jacs[k] = e, J[:, cols]
+        errs[k] = e
+        jacs[k] = J if identity_cols else J[:, cols]
         coms[k] = pin.centerOfMass(model, data, pin.KinematicLevel.POSITION, False)
     residual = np.linalg.norm(errs.reshape(m, 3, 3), axis=2).max(axis=1)
     angles = q[:, robot.idx_q]
@@ -312,16 +334,17 @@ def verify_batch(robot, pattern: SensingPattern, feet, candidate_angles, owner, 
     dup_tol = max(DUPLICATE_TOL, 10 * residual_tol)
     out: list[list[Solution]] = [[] for _ in range(n_st)]
     rejected: list[Rejected | None] = [None] * n_st
+    bounds = [0, m] if n_st == 1 else np.searchsorted(owner[order], np.arange(n_st + 1))
     for st in range(n_st):
-        mine = owner == st
-        idx = np.flatnonzero(ok & mine)
+        mine = order[bounds[st]:bounds[st + 1]]                          # this stance's candidates
+        idx = mine[ok[mine]]
         if least_squares:
             # readings that some candidate fits exactly: the exact solutions only (the least-squares
             # refinement is for inconsistent readings; it must not add near-misses to exact data)
             exact = idx[misfit[idx] <= residual_tol]
             idx = exact if exact.size else idx
         if idx.size == 0:
-            bad = np.flatnonzero(mine)
+            bad = mine
             if bad.size:
                 key = corr_max[bad] if least_squares else residual[bad]
                 b = int(bad[np.argmin(key)])

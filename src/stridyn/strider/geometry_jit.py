@@ -1,0 +1,316 @@
+"""Compiled kernels of the small-array geometry every forward-displacement candidate goes through.
+
+A state estimator verifies a handful of candidates per control cycle, and a workspace map millions:
+at 3-9 numbers per array, numpy's per-call overhead (~1-3 µs) is most of the cost of the readable
+batched code. These numba kernels (``cache=True``: compiled once per environment, then loaded from
+disk) do the same arithmetic in one call per batch, in the same operation order as the numpy
+functions they serve, which stay the documented entry points and validate their input first:
+
+- :func:`leg_kinematics`: feet and J2-J4 axes of the three legs in the body frame
+  (:meth:`stridyn.strider.chains.LegChains.kinematics`; ``LegChains.kinematics_reference`` is the
+  numpy composition, compared in ``tests/strider/test_geometry_jit.py``);
+- :func:`triangle_frames`: the foot-triangle frame of eqs 9-10 (:func:`stridyn.strider.pose.triangle_frame`);
+- :func:`fit_frames`: the body pose carrying one triangle onto another, ``F_ground F_body^-1``
+  (:func:`stridyn.strider.pose.rigid_fit`), with the side-length mismatch;
+- :func:`rotation_angles`: the angle of ``Ra^T Rb`` by the quaternion ``2 atan2(|v|, |w|)``
+  (:func:`stridyn.strider.pose.rotation_angle`), accurate near 0;
+- :func:`quaternions`: quaternions (x, y, z, w) of rotation matrices, as ``pin.Quaternion(R).coeffs()``
+  (Eigen's algorithm; Pinocchio's coefficient order);
+- :func:`candidate_poses`: eqs 9-10 for every candidate of every stance in one call.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+_JIT = dict(cache=True, nogil=True, error_model="numpy")
+
+
+@njit(**_JIT)
+def leg_kinematics(placements, axes, all_z, angles):
+    """Feet (S, 3, 3), axis points (S, 3, 3, 3) and unit axis directions (S, 3, 3, 3) in the body
+    frame [m] for (S, 3, 3) joint angles [rad] (rows legs, columns Θ2, Θ3, Θ4).
+
+    ``placements`` (3 legs, 4, 4, 4): J2 placement in the body frame, J3 in J2, J4 in J3, foot in J4
+    (homogeneous); ``axes`` (3, 3, 3) the local unit axis of each joint; ``all_z``: every axis is +z
+    (the URDF's revolute-about-z joints: the rotation turns two columns in their plane)."""
+    S = angles.shape[0]
+    feet = np.empty((S, 3, 3))
+    points = np.empty((S, 3, 3, 3))
+    dirs = np.empty((S, 3, 3, 3))
+    R = np.empty((3, 3))
+    Rn = np.empty((3, 3))
+    Rk = np.empty((3, 3))
+    p = np.empty(3)
+    t = np.empty(3)
+    for s in range(S):
+        for leg in range(3):
+            for i in range(3):
+                p[i] = placements[leg, 0, i, 3]
+                for j in range(3):
+                    R[i, j] = placements[leg, 0, i, j]
+            for k in range(3):
+                if k:
+                    M = placements[leg, k]
+                    for i in range(3):
+                        t[i] = R[i, 0] * M[0, 3] + R[i, 1] * M[1, 3] + R[i, 2] * M[2, 3]
+                    for i in range(3):
+                        p[i] = p[i] + t[i]
+                    for i in range(3):
+                        for j in range(3):
+                            Rn[i, j] = R[i, 0] * M[0, j] + R[i, 1] * M[1, j] + R[i, 2] * M[2, j]
+                    R[:, :] = Rn
+                for i in range(3):
+                    points[s, leg, k, i] = p[i]
+                th = angles[s, leg, k]
+                c, sn = math.cos(th), math.sin(th)
+                if all_z:
+                    for i in range(3):
+                        dirs[s, leg, k, i] = R[i, 2]
+                        x, y = R[i, 0], R[i, 1]
+                        R[i, 0] = c * x + sn * y
+                        R[i, 1] = c * y - sn * x
+                else:
+                    a0, a1, a2 = axes[leg, k, 0], axes[leg, k, 1], axes[leg, k, 2]
+                    for i in range(3):
+                        dirs[s, leg, k, i] = R[i, 0] * a0 + R[i, 1] * a1 + R[i, 2] * a2
+                    # Rodrigues: I + sin t K + (1 - cos t) K^2, K = [a]x
+                    K = np.array([[0.0, -a2, a1], [a2, 0.0, -a0], [-a1, a0, 0.0]])
+                    K2 = K @ K
+                    for i in range(3):
+                        for j in range(3):
+                            Rk[i, j] = (1.0 if i == j else 0.0) + sn * K[i, j] + (1.0 - c) * K2[i, j]
+                    for i in range(3):
+                        for j in range(3):
+                            Rn[i, j] = R[i, 0] * Rk[0, j] + R[i, 1] * Rk[1, j] + R[i, 2] * Rk[2, j]
+                    R[:, :] = Rn
+            F = placements[leg, 3]
+            for i in range(3):
+                feet[s, leg, i] = p[i] + (R[i, 0] * F[0, 3] + R[i, 1] * F[1, 3] + R[i, 2] * F[2, 3])
+    return feet, points, dirs
+
+
+@njit(**_JIT)
+def _frame(P, R, c):
+    """Triangle frame of one (3, 3) P into R (columns u_x, u_y, u_z) and c (centroid); False when
+    degenerate (coincident or collinear points, relative 1e-9)."""
+    for i in range(3):
+        c[i] = (P[0, i] + P[1, i] + P[2, i]) / 3.0
+    e1x, e1y, e1z = P[0, 0] - c[0], P[0, 1] - c[1], P[0, 2] - c[2]
+    e2x, e2y, e2z = P[1, 0] - c[0], P[1, 1] - c[1], P[1, 2] - c[2]
+    n1 = math.sqrt(e1x * e1x + e1y * e1y + e1z * e1z)
+    nx, ny, nz = e1y * e2z - e1z * e2y, e1z * e2x - e1x * e2z, e1x * e2y - e1y * e2x
+    nn = math.sqrt(nx * nx + ny * ny + nz * nz)
+    scale = 0.0
+    for r in range(3):
+        for i in range(3):
+            scale = max(scale, abs(P[r, i] - c[i]))
+    scale = max(scale, 1e-300)
+    if not (n1 > 1e-9 * scale and nn > 1e-9 * scale * scale and scale >= 1e-12):
+        return False
+    ux, uy_, uz_ = e1x / n1, e1y / n1, e1z / n1
+    zx, zy, zz = nx / nn, ny / nn, nz / nn
+    R[0, 0], R[1, 0], R[2, 0] = ux, uy_, uz_
+    R[0, 2], R[1, 2], R[2, 2] = zx, zy, zz
+    R[0, 1] = zy * uz_ - zz * uy_                           # u_y = u_z x u_x
+    R[1, 1] = zz * ux - zx * uz_
+    R[2, 1] = zx * uy_ - zy * ux
+    return True
+
+
+@njit(**_JIT)
+def triangle_frames(P):
+    """Frames of (M, 3, 3) triangles: rotations (M, 3, 3) (columns u_x, u_y, u_z), centroids (M, 3)
+    [m], and the index of the first degenerate triangle (-1 if none)."""
+    M = P.shape[0]
+    R = np.zeros((M, 3, 3))
+    c = np.zeros((M, 3))
+    bad = -1
+    for m in range(M):
+        if not _frame(P[m], R[m], c[m]) and bad < 0:
+            bad = m
+    return R, c, bad
+
+
+@njit(**_JIT)
+def _side_lengths(P, out):
+    for k in range(3):
+        n = (k + 1) % 3
+        dx, dy, dz = P[n, 0] - P[k, 0], P[n, 1] - P[k, 1], P[n, 2] - P[k, 2]
+        out[k] = math.sqrt(dx * dx + dy * dy + dz * dz)
+
+
+@njit(**_JIT)
+def fit_frames(B, Rg, cg, G):
+    """Body poses ``R (M, 3, 3)``, ``p (M, 3)`` [m] carrying body-frame triangles B (M, 3, 3) onto the
+    ground triangles G (M, 3, 3) with frames (Rg, cg) (eqs 9-10: ``H = F_ground F_body^-1``), the
+    largest side-length mismatch (M,) [m] of each pair (inf for a degenerate body triangle), and the index of the first degenerate body
+    triangle (-1 if none)."""
+    M = B.shape[0]
+    R = np.zeros((M, 3, 3))
+    p = np.zeros((M, 3))
+    mismatch = np.zeros(M)
+    Rb = np.empty((3, 3))
+    cb = np.empty(3)
+    sb = np.empty(3)
+    sg = np.empty(3)
+    bad = -1
+    for m in range(M):
+        if not _frame(B[m], Rb, cb):
+            if bad < 0:
+                bad = m
+            mismatch[m] = np.inf                             # no frame: only a least-squares fit
+            continue
+        for i in range(3):
+            for j in range(3):
+                R[m, i, j] = Rg[m, i, 0] * Rb[j, 0] + Rg[m, i, 1] * Rb[j, 1] + Rg[m, i, 2] * Rb[j, 2]
+        for i in range(3):
+            p[m, i] = cg[m, i] - (R[m, i, 0] * cb[0] + R[m, i, 1] * cb[1] + R[m, i, 2] * cb[2])
+        _side_lengths(B[m], sb)
+        _side_lengths(G[m], sg)
+        mismatch[m] = max(abs(sb[0] - sg[0]), abs(sb[1] - sg[1]), abs(sb[2] - sg[2]))
+    return R, p, mismatch, bad
+
+
+@njit(**_JIT)
+def _quaternion(R, out):
+    """Quaternion (x, y, z, w) of one rotation matrix, Eigen's algorithm step for step (so the same
+    numbers as ``pin.Quaternion(R).coeffs()``)."""
+    t = R[0, 0] + R[1, 1] + R[2, 2]
+    if t > 0:
+        t = math.sqrt(t + 1.0)
+        out[3] = 0.5 * t
+        t = 0.5 / t
+        out[0] = (R[2, 1] - R[1, 2]) * t
+        out[1] = (R[0, 2] - R[2, 0]) * t
+        out[2] = (R[1, 0] - R[0, 1]) * t
+    else:
+        i = 0
+        if R[1, 1] > R[0, 0]:
+            i = 1
+        if R[2, 2] > R[i, i]:
+            i = 2
+        j = (i + 1) % 3
+        k = (j + 1) % 3
+        t = math.sqrt(R[i, i] - R[j, j] - R[k, k] + 1.0)
+        out[i] = 0.5 * t
+        t = 0.5 / t
+        out[3] = (R[k, j] - R[j, k]) * t
+        out[j] = (R[j, i] + R[i, j]) * t
+        out[k] = (R[k, i] + R[i, k]) * t
+
+
+@njit(**_JIT)
+def quaternions(R):
+    """(M, 4) quaternions (x, y, z, w) of (M, 3, 3) rotation matrices, as ``pin.Quaternion(R).coeffs()``."""
+    out = np.empty((R.shape[0], 4))
+    for m in range(R.shape[0]):
+        _quaternion(R[m], out[m])
+    return out
+
+
+@njit(**_JIT)
+def rotation_angles(Ra, Rb):
+    """Angles [rad] in [0, pi] of ``Ra[m]^T Rb[m]`` for (M, 3, 3) pairs: ``2 atan2(|v|, |w|)`` of its
+    quaternion."""
+    M = Ra.shape[0]
+    out = np.empty(M)
+    rel = np.empty((3, 3))
+    quat = np.empty(4)
+    for m in range(M):
+        for i in range(3):
+            for j in range(3):
+                rel[i, j] = Ra[m, 0, i] * Rb[m, 0, j] + Ra[m, 1, i] * Rb[m, 1, j] + Ra[m, 2, i] * Rb[m, 2, j]
+        _quaternion(rel, quat)
+        v = math.sqrt(quat[0] * quat[0] + quat[1] * quat[1] + quat[2] * quat[2])
+        out[m] = 2.0 * math.atan2(v, abs(quat[3]))
+    return out
+
+
+@njit(**_JIT)
+def pose_distances(R, p):
+    """(n, n) pose distances |p_i - p_j| [m] + rotation angle [rad] between (n, 3, 3) rotations and
+    (n, 3) positions (:meth:`stridyn.strider.pose.BodyPose.distance`)."""
+    n = R.shape[0]
+    out = np.zeros((n, n))
+    rel = np.empty((3, 3))
+    quat = np.empty(4)
+    for a in range(n):
+        for b in range(a + 1, n):
+            for i in range(3):
+                for j in range(3):
+                    rel[i, j] = R[a, 0, i] * R[b, 0, j] + R[a, 1, i] * R[b, 1, j] + R[a, 2, i] * R[b, 2, j]
+            _quaternion(rel, quat)
+            v = math.sqrt(quat[0] * quat[0] + quat[1] * quat[1] + quat[2] * quat[2])
+            dx, dy, dz = p[a, 0] - p[b, 0], p[a, 1] - p[b, 1], p[a, 2] - p[b, 2]
+            out[a, b] = out[b, a] = math.sqrt(dx * dx + dy * dy + dz * dz) + 2.0 * math.atan2(v, abs(quat[3]))
+    return out
+
+
+@njit(**_JIT)
+def candidate_poses(body, feet, owner):
+    """Eqs 9-10 for every candidate of every stance at once: the body pose carrying candidate m's
+    body-frame feet ``body[m]`` (M, 3, 3) onto its stance's footholds ``feet[owner[m]]`` (N, 3, 3) [m].
+
+    Returns:
+        ``(R (M, 3, 3), p (M, 3) [m], quat (M, 4) (x, y, z, w), mismatch (M,) [m], bad_stance,
+        bad_candidate)``: ``mismatch`` the largest foot-triangle side-length difference (the
+        loop-closure error), ``bad_*`` the first degenerate foothold / body triangle (-1 if none).
+    """
+    N, M = feet.shape[0], body.shape[0]
+    Rg = np.zeros((N, 3, 3))
+    cg = np.zeros((N, 3))
+    bad_stance = -1
+    for n in range(N):
+        if not _frame(feet[n], Rg[n], cg[n]) and bad_stance < 0:
+            bad_stance = n
+    G = np.empty((M, 3, 3))
+    Rm = np.empty((M, 3, 3))
+    cm = np.empty((M, 3))
+    for m in range(M):
+        G[m] = feet[owner[m]]
+        Rm[m] = Rg[owner[m]]
+        cm[m] = cg[owner[m]]
+    R, p, mismatch, bad_candidate = fit_frames(body, Rm, cm, G)
+    return R, p, quaternions(R), mismatch, bad_stance, bad_candidate
+
+
+@njit(**_JIT)
+def _edge_margin(x, y, feet, sign):
+    out = np.inf
+    for e in range(3):
+        n = (e + 1) % 3
+        ex, ey = feet[n, 0] - feet[e, 0], feet[n, 1] - feet[e, 1]
+        v = (ex * (y - feet[e, 1]) - ey * (x - feet[e, 0])) / math.hypot(ex, ey)
+        out = min(out, v)
+    return sign * out
+
+
+@njit(**_JIT)
+def support_margins(body, com, feet):
+    """Stability margins [m] of n postures on the footholds ``feet`` (3, 3): the body centres' height
+    above the support plane (normal toward +Z), and the signed distances of the body centres' and
+    the centres of mass's ground projections inside the support triangle (min over its edges), as
+    :func:`stridyn.strider.stability.support_plane_height` and ``triangle_margin``."""
+    n = body.shape[0]
+    ax, ay, az = feet[1, 0] - feet[0, 0], feet[1, 1] - feet[0, 1], feet[1, 2] - feet[0, 2]
+    bx, by, bz = feet[2, 0] - feet[0, 0], feet[2, 1] - feet[0, 1], feet[2, 2] - feet[0, 2]
+    nx, ny, nz = ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx
+    norm = math.sqrt(nx * nx + ny * ny + nz * nz) * (1.0 if nz >= 0 else -1.0)
+    nx, ny, nz = nx / norm, ny / norm, nz / norm
+    area2 = ax * by - ay * bx
+    sign = 1.0 if area2 >= 0 else -1.0
+    height = np.empty(n)
+    body_margin = np.empty(n)
+    com_margin = np.empty(n)
+    for k in range(n):
+        height[k] = (body[k, 0] - feet[0, 0]) * nx + (body[k, 1] - feet[0, 1]) * ny + (body[k, 2] - feet[0, 2]) * nz
+        body_margin[k] = _edge_margin(body[k, 0], body[k, 1], feet, sign)
+        com_margin[k] = _edge_margin(com[k, 0], com[k, 1], feet, sign)
+    return height, body_margin, com_margin
+
+
+__all__ = ["support_margins", "candidate_poses", "leg_kinematics", "triangle_frames", "fit_frames", "quaternions", "rotation_angles", "pose_distances"]
