@@ -36,16 +36,19 @@ class Contacts:
             self.constraint_models.append(pin.ConstraintModel(anchor))
         for cm in self.constraint_models:
             self.constraint_datas.append(cm.createData())
-        # references into the std::vector elements: taken once the vectors stop growing
+        # references into the std::vector elements: taken once the vectors stop growing (iterating the
+        # bound vectors on every call costs more than the Pinocchio work itself)
         self._anchors = [cd.extract() for cd in self.constraint_datas]
+        self._pairs = list(zip(self.constraint_models, self.constraint_datas))
 
     def _calc(self, q: np.ndarray, jacobians: bool) -> None:
         if jacobians:
             pin.computeJointJacobians(self.model, self.data, q)  # also the forward kinematics
         else:
             pin.forwardKinematics(self.model, self.data, q)
-        for cm, cd in zip(self.constraint_models, self.constraint_datas):
-            cm.calc(self.model, self.data, cd)
+        model, data = self.model, self.data
+        for cm, cd in self._pairs:
+            cm.calc(model, data, cd)
 
     def errors(self, q) -> np.ndarray:
         """(k, 3) constraint errors, row i = foot i - foothold i in the ground frame [m]."""

@@ -231,26 +231,6 @@ def rotation_angles(Ra, Rb):
 
 
 @njit(**_JIT)
-def pose_distances(R, p):
-    """(n, n) pose distances |p_i - p_j| [m] + rotation angle [rad] between (n, 3, 3) rotations and
-    (n, 3) positions (:meth:`stridyn.strider.pose.BodyPose.distance`)."""
-    n = R.shape[0]
-    out = np.zeros((n, n))
-    rel = np.empty((3, 3))
-    quat = np.empty(4)
-    for a in range(n):
-        for b in range(a + 1, n):
-            for i in range(3):
-                for j in range(3):
-                    rel[i, j] = R[a, 0, i] * R[b, 0, j] + R[a, 1, i] * R[b, 1, j] + R[a, 2, i] * R[b, 2, j]
-            _quaternion(rel, quat)
-            v = math.sqrt(quat[0] * quat[0] + quat[1] * quat[1] + quat[2] * quat[2])
-            dx, dy, dz = p[a, 0] - p[b, 0], p[a, 1] - p[b, 1], p[a, 2] - p[b, 2]
-            out[a, b] = out[b, a] = math.sqrt(dx * dx + dy * dy + dz * dz) + 2.0 * math.atan2(v, abs(quat[3]))
-    return out
-
-
-@njit(**_JIT)
 def candidate_poses(body, feet, owner):
     """Eqs 9-10 for every candidate of every stance at once: the body pose carrying candidate m's
     body-frame feet ``body[m]`` (M, 3, 3) onto its stance's footholds ``feet[owner[m]]`` (N, 3, 3) [m].
@@ -276,6 +256,107 @@ def candidate_poses(body, feet, owner):
         cm[m] = cg[owner[m]]
     R, p, mismatch, bad_candidate = fit_frames(body, Rm, cm, G)
     return R, p, quaternions(R), mismatch, bad_stance, bad_candidate
+
+
+@njit(**_JIT)
+def _less(a, b, n):
+    """Lexicographic a[:n] < b[:n]."""
+    for i in range(n):
+        if a[i] != b[i]:
+            return a[i] < b[i]
+    return False
+
+
+@njit(**_JIT)
+def _round9(x):
+    """numpy's ``np.round(x, 9)``, step for step."""
+    return np.rint(x * 1e9) / 1e9
+
+
+@njit(**_JIT)
+def select_candidates(angles, R, p, owner, idx, n_stances, tol):
+    """The work of :func:`stridyn.strider.solution.select`, compiled.
+
+    The candidates ``idx`` (ascending) are grouped by stance (``owner``) and, within each stance, by
+    pose (:func:`pose_group_heads`' rule); each group's representative is its least folded member
+    (smallest sum of |angles| rounded to 1e-9, then the rounded angles); each stance's
+    representatives are sorted by their rounded angles, then rounded position.
+
+    Returns:
+        ``(reps, offsets, rep_of)``: representatives (indices into the candidates), stance by stance in
+        solution order; ``offsets`` (n_stances + 1,); ``rep_of`` (len(idx),) the representative of each
+        candidate of ``idx``.
+    """
+    n = idx.size
+    counts = np.zeros(n_stances + 1, np.int64)
+    for i in range(n):
+        counts[owner[idx[i]] + 1] += 1
+    for s in range(n_stances):
+        counts[s + 1] += counts[s]
+    fill = counts[:n_stances].copy()
+    order = np.empty(n, np.int64)                    # idx, stable-sorted by stance
+    pos_of = np.empty(n, np.int64)
+    for i in range(n):
+        s = owner[idx[i]]
+        order[fill[s]] = idx[i]
+        pos_of[i] = fill[s]
+        fill[s] += 1
+    fkey = np.empty((n, 10))
+    skey = np.empty((n, 12))
+    for k in range(n):
+        c = order[k]
+        fold = 0.0
+        for i in range(3):
+            for j in range(3):
+                fold += abs(angles[c, i, j])
+                a = _round9(angles[c, i, j])
+                fkey[k, 1 + 3 * i + j] = a
+                skey[k, 3 * i + j] = a
+        fkey[k, 0] = _round9(fold)
+        for i in range(3):
+            skey[k, 9 + i] = _round9(p[c, i])
+    head = np.empty(n, np.int64)
+    heads = np.empty(n, np.int64)
+    rep = np.full(n, -1, np.int64)
+    rel = np.empty((3, 3))
+    quat = np.empty(4)
+    out = np.empty(n, np.int64)
+    offsets = np.zeros(n_stances + 1, np.int64)
+    m = 0
+    for s in range(n_stances):
+        lo, hi = counts[s], counts[s + 1]
+        nh = 0
+        for k in range(lo, hi):
+            g = -1
+            for h in range(nh):
+                j = heads[h]
+                if _pose_distance(R[order[k]], p[order[k]], R[order[j]], p[order[j]], rel, quat) < tol:
+                    g = j
+                    break
+            if g < 0:
+                heads[nh] = k
+                nh += 1
+                g = k
+            head[k] = g
+            if rep[g] < 0 or _less(fkey[k], fkey[rep[g]], 10):
+                rep[g] = k
+        start = m
+        for h in range(nh):
+            r = rep[heads[h]]
+            j = m
+            while j > start and _less(skey[r], skey[out[j - 1]], 12):
+                out[j] = out[j - 1]
+                j -= 1
+            out[j] = r
+            m += 1
+        offsets[s + 1] = m
+    reps = np.empty(m, np.int64)
+    for i in range(m):
+        reps[i] = order[out[i]]
+    rep_of = np.empty(n, np.int64)
+    for i in range(n):
+        rep_of[i] = order[rep[head[pos_of[i]]]]
+    return reps, offsets, rep_of
 
 
 @njit(**_JIT)
@@ -313,4 +394,418 @@ def support_margins(body, com, feet):
     return height, body_margin, com_margin
 
 
-__all__ = ["support_margins", "candidate_poses", "leg_kinematics", "triangle_frames", "fit_frames", "quaternions", "rotation_angles", "pose_distances"]
+@njit(**_JIT)
+def _pose_distance(Ra, pa, Rb, pb, rel, quat):
+    """|pa - pb| [m] + the rotation angle [rad] between Ra and Rb (``rel``, ``quat``: scratch)."""
+    for i in range(3):
+        for j in range(3):
+            rel[i, j] = Ra[0, i] * Rb[0, j] + Ra[1, i] * Rb[1, j] + Ra[2, i] * Rb[2, j]
+    _quaternion(rel, quat)
+    v = math.sqrt(quat[0] * quat[0] + quat[1] * quat[1] + quat[2] * quat[2])
+    dx, dy, dz = pa[0] - pb[0], pa[1] - pb[1], pa[2] - pb[2]
+    return math.sqrt(dx * dx + dy * dy + dz * dz) + 2.0 * math.atan2(v, abs(quat[3]))
+
+
+@njit(**_JIT)
+def _less(a, b, n):
+    """Lexicographic a[:n] < b[:n]."""
+    for i in range(n):
+        if a[i] != b[i]:
+            return a[i] < b[i]
+    return False
+
+
+@njit(**_JIT)
+def _round9(x):
+    """numpy's ``np.round(x, 9)``, step for step."""
+    return np.rint(x * 1e9) / 1e9
+
+
+@njit(**_JIT)
+def select_candidates(angles, R, p, owner, idx, n_stances, tol):
+    """The work of :func:`stridyn.strider.solution.select`, compiled.
+
+    The candidates ``idx`` (ascending) are grouped by stance (``owner``) and, within each stance, by
+    pose (:func:`pose_group_heads`' rule); each group's representative is its least folded member
+    (smallest sum of |angles| rounded to 1e-9, then the rounded angles); each stance's
+    representatives are sorted by their rounded angles, then rounded position.
+
+    Returns:
+        ``(reps, offsets, rep_of)``: representatives (indices into the candidates), stance by stance in
+        solution order; ``offsets`` (n_stances + 1,); ``rep_of`` (len(idx),) the representative of each
+        candidate of ``idx``.
+    """
+    n = idx.size
+    counts = np.zeros(n_stances + 1, np.int64)
+    for i in range(n):
+        counts[owner[idx[i]] + 1] += 1
+    for s in range(n_stances):
+        counts[s + 1] += counts[s]
+    fill = counts[:n_stances].copy()
+    order = np.empty(n, np.int64)                    # idx, stable-sorted by stance
+    pos_of = np.empty(n, np.int64)
+    for i in range(n):
+        s = owner[idx[i]]
+        order[fill[s]] = idx[i]
+        pos_of[i] = fill[s]
+        fill[s] += 1
+    fkey = np.empty((n, 10))
+    skey = np.empty((n, 12))
+    for k in range(n):
+        c = order[k]
+        fold = 0.0
+        for i in range(3):
+            for j in range(3):
+                fold += abs(angles[c, i, j])
+                a = _round9(angles[c, i, j])
+                fkey[k, 1 + 3 * i + j] = a
+                skey[k, 3 * i + j] = a
+        fkey[k, 0] = _round9(fold)
+        for i in range(3):
+            skey[k, 9 + i] = _round9(p[c, i])
+    head = np.empty(n, np.int64)
+    heads = np.empty(n, np.int64)
+    rep = np.full(n, -1, np.int64)
+    rel = np.empty((3, 3))
+    quat = np.empty(4)
+    out = np.empty(n, np.int64)
+    offsets = np.zeros(n_stances + 1, np.int64)
+    m = 0
+    for s in range(n_stances):
+        lo, hi = counts[s], counts[s + 1]
+        nh = 0
+        for k in range(lo, hi):
+            g = -1
+            for h in range(nh):
+                j = heads[h]
+                if _pose_distance(R[order[k]], p[order[k]], R[order[j]], p[order[j]], rel, quat) < tol:
+                    g = j
+                    break
+            if g < 0:
+                heads[nh] = k
+                nh += 1
+                g = k
+            head[k] = g
+            if rep[g] < 0 or _less(fkey[k], fkey[rep[g]], 10):
+                rep[g] = k
+        start = m
+        for h in range(nh):
+            r = rep[heads[h]]
+            j = m
+            while j > start and _less(skey[r], skey[out[j - 1]], 12):
+                out[j] = out[j - 1]
+                j -= 1
+            out[j] = r
+            m += 1
+        offsets[s + 1] = m
+    reps = np.empty(m, np.int64)
+    for i in range(m):
+        reps[i] = order[out[i]]
+    rep_of = np.empty(n, np.int64)
+    for i in range(n):
+        rep_of[i] = order[rep[head[pos_of[i]]]]
+    return reps, offsets, rep_of
+
+
+@njit(**_JIT)
+def _edge_margin(x, y, feet, sign):
+    out = np.inf
+    for e in range(3):
+        n = (e + 1) % 3
+        ex, ey = feet[n, 0] - feet[e, 0], feet[n, 1] - feet[e, 1]
+        v = (ex * (y - feet[e, 1]) - ey * (x - feet[e, 0])) / math.hypot(ex, ey)
+        out = min(out, v)
+    return sign * out
+
+
+@njit(**_JIT)
+def support_margins(body, com, feet):
+    """Stability margins [m] of n postures on the footholds ``feet`` (3, 3): the body centres' height
+    above the support plane (normal toward +Z), and the signed distances of the body centres' and
+    the centres of mass's ground projections inside the support triangle (min over its edges), as
+    :func:`stridyn.strider.stability.support_plane_height` and ``triangle_margin``."""
+    n = body.shape[0]
+    ax, ay, az = feet[1, 0] - feet[0, 0], feet[1, 1] - feet[0, 1], feet[1, 2] - feet[0, 2]
+    bx, by, bz = feet[2, 0] - feet[0, 0], feet[2, 1] - feet[0, 1], feet[2, 2] - feet[0, 2]
+    nx, ny, nz = ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx
+    norm = math.sqrt(nx * nx + ny * ny + nz * nz) * (1.0 if nz >= 0 else -1.0)
+    nx, ny, nz = nx / norm, ny / norm, nz / norm
+    area2 = ax * by - ay * bx
+    sign = 1.0 if area2 >= 0 else -1.0
+    height = np.empty(n)
+    body_margin = np.empty(n)
+    com_margin = np.empty(n)
+    for k in range(n):
+        height[k] = (body[k, 0] - feet[0, 0]) * nx + (body[k, 1] - feet[0, 1]) * ny + (body[k, 2] - feet[0, 2]) * nz
+        body_margin[k] = _edge_margin(body[k, 0], body[k, 1], feet, sign)
+        com_margin[k] = _edge_margin(com[k, 0], com[k, 1], feet, sign)
+    return height, body_margin, com_margin
+
+
+@njit(**_JIT)
+def _pose_distance(Ra, pa, Rb, pb, rel, quat):
+    """|pa - pb| [m] + the rotation angle [rad] between Ra and Rb (``rel``, ``quat``: scratch)."""
+    for i in range(3):
+        for j in range(3):
+            rel[i, j] = Ra[0, i] * Rb[0, j] + Ra[1, i] * Rb[1, j] + Ra[2, i] * Rb[2, j]
+    _quaternion(rel, quat)
+    v = math.sqrt(quat[0] * quat[0] + quat[1] * quat[1] + quat[2] * quat[2])
+    dx, dy, dz = pa[0] - pb[0], pa[1] - pb[1], pa[2] - pb[2]
+    return math.sqrt(dx * dx + dy * dy + dz * dz) + 2.0 * math.atan2(v, abs(quat[3]))
+
+
+@njit(**_JIT)
+def _unused_heads(R, p, stance, tol):
+    """Group the poses (R (n, 3, 3), p (n, 3) [m]) of each stance: ``stance`` (n,) in contiguous
+    blocks; a pose joins the first group (in order of creation) whose first member is closer than
+    ``tol`` ([m] + [rad]), else starts one. Returns, per pose, the index of its group's first member."""
+    n = R.shape[0]
+    head = np.empty(n, np.int64)
+    heads = np.empty(n, np.int64)
+    rel = np.empty((3, 3))
+    quat = np.empty(4)
+    nh = 0
+    for i in range(n):
+        if i == 0 or stance[i] != stance[i - 1]:
+            nh = 0
+        g = -1
+        for h in range(nh):
+            j = heads[h]
+            if _pose_distance(R[i], p[i], R[j], p[j], rel, quat) < tol:
+                g = j
+                break
+        if g < 0:
+            heads[nh] = i
+            nh += 1
+            g = i
+        head[i] = g
+    return head
+
+
+@njit(**_JIT)
+def _less(a, b, n):
+    """Lexicographic a[:n] < b[:n]."""
+    for i in range(n):
+        if a[i] != b[i]:
+            return a[i] < b[i]
+    return False
+
+
+@njit(**_JIT)
+def representative_order(stance, head, fold_key, sort_key):
+    """The representatives of the pose groups and their order (:func:`stridyn.strider.solution.select`).
+
+    Candidates in stance blocks (``stance`` (n,) non-decreasing), ``head`` from
+    :func:`pose_group_heads`. A group's representative is the member with the smallest
+    ``fold_key`` rows (n, k) (fold, then the angles), lexicographically; the representatives of each
+    stance are then sorted by their ``sort_key`` rows (n, k') (angles, then position). Returns their
+    indices, stance by stance, in that order."""
+    n = stance.shape[0]
+    rep = np.full(n, -1, np.int64)                   # group head -> its representative
+    kf = fold_key.shape[1]
+    for i in range(n):
+        h = head[i]
+        if rep[h] < 0 or _less(fold_key[i], fold_key[rep[h]], kf):
+            rep[h] = i
+    out = np.empty(n, np.int64)
+    m = 0
+    ks = sort_key.shape[1]
+    start = 0
+    for i in range(n):
+        if i > 0 and stance[i] != stance[i - 1]:
+            start = m
+        if head[i] != i:
+            continue
+        r = rep[i]
+        # insertion into this stance's sorted run out[start:m]
+        j = m
+        while j > start and _less(sort_key[r], sort_key[out[j - 1]], ks):
+            out[j] = out[j - 1]
+            j -= 1
+        out[j] = r
+        m += 1
+    return out[:m]
+
+
+@njit(**_JIT)
+def _edge_margin(x, y, feet, sign):
+    out = np.inf
+    for e in range(3):
+        n = (e + 1) % 3
+        ex, ey = feet[n, 0] - feet[e, 0], feet[n, 1] - feet[e, 1]
+        v = (ex * (y - feet[e, 1]) - ey * (x - feet[e, 0])) / math.hypot(ex, ey)
+        out = min(out, v)
+    return sign * out
+
+
+@njit(**_JIT)
+def _margins(body, com, feet, height, body_margin, com_margin, k):
+    ax, ay, az = feet[1, 0] - feet[0, 0], feet[1, 1] - feet[0, 1], feet[1, 2] - feet[0, 2]
+    bx, by, bz = feet[2, 0] - feet[0, 0], feet[2, 1] - feet[0, 1], feet[2, 2] - feet[0, 2]
+    nx, ny, nz = ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx
+    norm = math.sqrt(nx * nx + ny * ny + nz * nz) * (1.0 if nz >= 0 else -1.0)
+    nx, ny, nz = nx / norm, ny / norm, nz / norm
+    sign = 1.0 if ax * by - ay * bx >= 0 else -1.0
+    height[k] = (body[k, 0] - feet[0, 0]) * nx + (body[k, 1] - feet[0, 1]) * ny + (body[k, 2] - feet[0, 2]) * nz
+    body_margin[k] = _edge_margin(body[k, 0], body[k, 1], feet, sign)
+    com_margin[k] = _edge_margin(com[k, 0], com[k, 1], feet, sign)
+
+
+@njit(**_JIT)
+def support_margins(body, com, feet):
+    """Stability margins [m] of n postures on the footholds ``feet`` (3, 3): the body centres' height
+    above the support plane (normal toward +Z), and the signed distances of the body centres' and
+    the centres of mass's ground projections inside the support triangle (min over its edges), as
+    :func:`stridyn.strider.stability.support_plane_height` and ``triangle_margin``."""
+    n = body.shape[0]
+    height, body_margin, com_margin = np.empty(n), np.empty(n), np.empty(n)
+    for k in range(n):
+        _margins(body, com, feet, height, body_margin, com_margin, k)
+    return height, body_margin, com_margin
+
+
+@njit(**_JIT)
+def support_margins_each(body, com, feet, stance):
+    """:func:`support_margins` with posture k on the footholds ``feet[stance[k]]`` (N, 3, 3)."""
+    n = body.shape[0]
+    height, body_margin, com_margin = np.empty(n), np.empty(n), np.empty(n)
+    for k in range(n):
+        _margins(body, com, feet[stance[k]], height, body_margin, com_margin, k)
+    return height, body_margin, com_margin
+
+
+@njit(**_JIT)
+def _bidiagonal(A, d, e):
+    """Householder bidiagonalisation of A (r, c), r >= c, in place: diagonal d (c,) and
+    superdiagonal e (c - 1,) of B = U^T A V (U, V orthogonal, not formed; same singular values)."""
+    r, c = A.shape
+    for k in range(c):
+        # left reflector: zero A[k+1:, k]
+        norm = 0.0
+        for i in range(k, r):
+            norm += A[i, k] * A[i, k]
+        norm = math.sqrt(norm)
+        if norm == 0.0:
+            d[k] = 0.0
+        else:
+            alpha = -norm if A[k, k] >= 0 else norm
+            v0 = A[k, k] - alpha
+            # v = (v0, A[k+1:, k]); H = I - 2 v v^T / (v^T v)
+            vv = v0 * v0
+            for i in range(k + 1, r):
+                vv += A[i, k] * A[i, k]
+            for j in range(k + 1, c):
+                s = v0 * A[k, j]
+                for i in range(k + 1, r):
+                    s += A[i, k] * A[i, j]
+                s = 2.0 * s / vv
+                A[k, j] -= s * v0
+                for i in range(k + 1, r):
+                    A[i, j] -= s * A[i, k]
+            d[k] = alpha
+        if k >= c - 1:
+            continue
+        # right reflector: zero A[k, k+2:]
+        norm = 0.0
+        for j in range(k + 1, c):
+            norm += A[k, j] * A[k, j]
+        norm = math.sqrt(norm)
+        if norm == 0.0:
+            e[k] = 0.0
+            continue
+        alpha = -norm if A[k, k + 1] >= 0 else norm
+        v0 = A[k, k + 1] - alpha
+        vv = v0 * v0
+        for j in range(k + 2, c):
+            vv += A[k, j] * A[k, j]
+        for i in range(k + 1, r):
+            s = v0 * A[i, k + 1]
+            for j in range(k + 2, c):
+                s += A[k, j] * A[i, j]
+            s = 2.0 * s / vv
+            A[i, k + 1] -= s * v0
+            for j in range(k + 2, c):
+                A[i, j] -= s * A[k, j]
+        e[k] = alpha
+
+
+@njit(**_JIT)
+def _log_derivative(b2, x):
+    """p'(x) / p(x) of p(x) = det(T - x I), T the zero-diagonal symmetric tridiagonal matrix with
+    squared off-diagonals b2 (from its LDL^T pivots: the sum of pivot'/pivot)."""
+    q = -x
+    dq = -1.0
+    acc = dq / q
+    for i in range(b2.size):
+        if q == 0.0:
+            q = -1e-300
+        dq = -1.0 + b2[i] * dq / (q * q)
+        q = -x - b2[i] / q
+        if q == 0.0:
+            q = -1e-300
+        acc += dq / q
+    return acc
+
+
+@njit(**_JIT)
+def _min_singular_value(A, d, e, b2):
+    """Smallest singular value of A (r, c), r >= c (A destroyed).
+
+    Bidiagonalise (B, same singular values), then Newton on q(y) = det(B^T B - y I) = prod(σ_i² - y)
+    from below: starting at y = 1 / ||B^-1||_F² <= σ_min² (the harmonic mean bound), each step
+    ``y += 1 / sum 1 / (σ_i² - y)`` stays below σ_min² and converges to it (quadratically at the end).
+    The sum is evaluated through the Golub-Kahan matrix (zero diagonal, off-diagonals d0, e0, d1, ...,
+    eigenvalues ±σ_i), whose pivots keep the small singular values' relative accuracy.
+    """
+    c = A.shape[1]
+    _bidiagonal(A, d, e)
+    for k in range(c):
+        if d[k] == 0.0:
+            return 0.0                                       # B (and A) singular
+    # ||B^-1||_F^2, B upper bidiagonal: column j of B^-1 by back-substitution
+    frob = 0.0
+    for j in range(c):
+        x = 1.0 / d[j]
+        frob += x * x
+        for i in range(j - 1, -1, -1):
+            x = -e[i] * x / d[i]
+            frob += x * x
+    y = 1.0 / frob
+    for k in range(c):
+        b2[2 * k] = d[k] * d[k]
+        if k < c - 1:
+            b2[2 * k + 1] = e[k] * e[k]
+    for it in range(200):
+        x = math.sqrt(y)
+        g = _log_derivative(b2, x)                           # = -2x sum 1 / (σ_i² - y)
+        if not g < 0.0:
+            break                                            # at σ_min to rounding
+        step = -2.0 * x / g
+        y += step
+        if step <= 1e-15 * y:
+            break
+    return math.sqrt(y)
+
+
+@njit(**_JIT)
+def min_singular_values(J, cols):
+    """Smallest singular value [J's units] of ``J[m][:, cols]`` for each of the (M, r, n) matrices
+    (``len(cols) <= r``): Householder bidiagonalisation and Newton on the Golub-Kahan matrix (see
+    ``_min_singular_value``), as accurate as LAPACK's SVD (``tests/strider/test_geometry_jit.py``)
+    at a fraction of its per-matrix overhead on 9 x 9 matrices."""
+    M, r = J.shape[0], J.shape[1]
+    c = cols.size
+    out = np.empty(M)
+    A = np.empty((r, c))
+    d = np.empty(c)
+    e = np.empty(max(c - 1, 1))
+    b2 = np.empty(2 * c - 1)
+    for m in range(M):
+        for i in range(r):
+            for k in range(c):
+                A[i, k] = J[m, i, cols[k]]
+        out[m] = _min_singular_value(A, d, e, b2)
+    return out
+
+
+__all__ = ["select_candidates", "min_singular_values", "support_margins", "support_margins_each", "candidate_poses", "leg_kinematics", "triangle_frames", "fit_frames", "quaternions", "rotation_angles"]

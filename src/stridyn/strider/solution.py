@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from stridyn.strider.geometry_jit import pose_distances
+from stridyn.strider.geometry_jit import select_candidates
 from stridyn.strider.pose import BodyPose
 from stridyn.strider.sensing import SensingPattern
 from stridyn.strider.sensitivity import pose_covariance
@@ -123,7 +123,8 @@ class ForwardResult:
 def representatives(angles: np.ndarray, R: np.ndarray, p: np.ndarray, idx: np.ndarray,
                     tol: float = DUPLICATE_TOL) -> list[tuple[int, list[np.ndarray]]]:
     """One verified solution per distinct pose among the candidates ``idx``, in the order of
-    :func:`finalize`; shared by every entry point so that they return the same solutions.
+    :func:`finalize`; shared by every entry point so that they return the same solutions
+    (:func:`select` for the candidates of one stance).
 
     Joint-space twins (one pose, several unsensed-angle sets) are grouped (poses closer than ``tol``,
     :meth:`BodyPose.distance`); the representative is the least folded set (smallest sum of |angles|,
@@ -140,23 +141,42 @@ def representatives(angles: np.ndarray, R: np.ndarray, p: np.ndarray, idx: np.nd
         ``[(index of the representative, [twin angles (3, 3) [rad], ...]), ...]`` in solution order.
     """
     idx = np.asarray(idx, dtype=int)
+    reps, _, twins = select(angles, R, p, np.zeros(len(angles), dtype=int), idx, 1, tol)
+    return [(int(k), twins.get(int(k), [])) for k in reps]
+
+
+def select(angles: np.ndarray, R: np.ndarray, p: np.ndarray, owner: np.ndarray, idx: np.ndarray, n_stances: int,
+           tol: float = DUPLICATE_TOL) -> tuple[np.ndarray, np.ndarray, dict]:
+    """:func:`representatives` for the candidates of many stances at once.
+
+    Args:
+        angles, R, p: as :func:`representatives` (all candidates).
+        owner: (m,) stance of each candidate, in [0, n_stances).
+        idx: the candidates to consider (ascending indices).
+        n_stances: the number of stances.
+        tol: as :func:`representatives`.
+
+    Returns:
+        ``(reps, offsets, twins)``: the representatives' indices, stance by stance, each stance's in
+        solution order; ``offsets`` (n_stances + 1,) so that stance i's are ``reps[offsets[i]:offsets[i + 1]]``;
+        ``twins`` ``{representative: [twin angles (3, 3) [rad], ...]}`` for those that have twins.
+    """
+    idx = np.asarray(idx, dtype=np.int64)
     if idx.size == 0:
-        return []
-    groups = [idx[g] for g in pose_groups(R[idx], p[idx], tol)]
-    fold = np.abs(angles).sum(axis=(1, 2))
-    rep_of = []
-    for g in groups:
-        if len(g) == 1:
-            rep_of.append(int(g[0]))
-            continue
-        ang = np.round(angles[g].reshape(len(g), 9), 9)
-        order = np.lexsort(np.vstack([ang.T[::-1], np.round(fold[g], 9)]))   # fold first, then angles
-        rep_of.append(int(g[order[0]]))
-    twins = {r: _distinct_angles(angles[r], [angles[k] for k in g if k != r]) if len(g) > 1 else []
-             for r, g in zip(rep_of, groups)}
-    reps = np.array(rep_of, dtype=int)
-    keys = np.round(np.concatenate([angles[reps].reshape(-1, 9), p[reps]], axis=1), 9)
-    return [(int(k), twins[int(k)]) for k in reps[np.lexsort(keys.T[::-1])]]
+        return idx, np.zeros(n_stances + 1, dtype=np.int64), {}
+    angles, R, p = (np.ascontiguousarray(a, dtype=float) for a in (angles, R, p))
+    reps, offsets, rep_of = select_candidates(angles, R, p, np.asarray(owner, dtype=np.int64), idx.astype(np.int64),
+                                              int(n_stances), float(tol))
+    twins: dict = {}
+    if reps.size < idx.size:                          # some poses have several angle sets: their twins
+        by_rep = np.argsort(rep_of, kind="stable")     # each group contiguous, in idx order
+        sorted_rep = rep_of[by_rep]
+        starts = np.flatnonzero(np.r_[True, sorted_rep[1:] != sorted_rep[:-1]])
+        ends = np.r_[starts[1:], len(sorted_rep)]
+        for a, b in zip(starts[ends - starts > 1], ends[ends - starts > 1]):
+            r = int(sorted_rep[a])
+            twins[r] = _distinct_angles(angles[r], [angles[k] for k in idx[by_rep[a:b]] if k != r])
+    return reps, offsets, twins
 
 
 def _distinct_angles(first: np.ndarray, others: list[np.ndarray], tol: float = 1e-6) -> list[np.ndarray]:
@@ -166,20 +186,3 @@ def _distinct_angles(first: np.ndarray, others: list[np.ndarray], tol: float = 1
         if all(np.abs(np.mod(a - b + np.pi, 2 * np.pi) - np.pi).max() > tol for b in [first, *kept]):
             kept.append(a.copy())
     return kept
-
-
-def pose_groups(R: np.ndarray, p: np.ndarray, tol: float = DUPLICATE_TOL) -> list[list[int]]:
-    """Group poses (R (n, 3, 3), p (n, 3)) closer than ``tol`` (:meth:`BodyPose.distance`) to a group's
-    first member; groups in order of their first member."""
-    if len(R) < 2:
-        return [[i] for i in range(len(R))]
-    dist = pose_distances(np.ascontiguousarray(R, dtype=float), np.ascontiguousarray(p, dtype=float))
-    groups: list[list[int]] = []
-    for i in range(len(R)):
-        for g in groups:
-            if dist[i, g[0]] < tol:
-                g.append(i)
-                break
-        else:
-            groups.append([i])
-    return groups

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from stridyn.strider.geometry_jit import support_margins
+from stridyn.strider.geometry_jit import support_margins, support_margins_each
 
 
 @dataclass(frozen=True)
@@ -61,7 +61,8 @@ def support_plane_height(points, feet) -> np.ndarray:
     return (np.asarray(points, dtype=float) - feet[0]) @ n
 
 
-def _reasons(height: float, body_margin: float, com_margin: float) -> tuple[str, ...]:
+def reasons(height: float, body_margin: float, com_margin: float) -> tuple[str, ...]:
+    """One sentence per failed criterion, from the three margins [m] (empty when stable)."""
     reasons = []
     if height <= 0:
         reasons.append(f"body below the ground: body centre {-height:.4g} m under the support plane")
@@ -105,6 +106,13 @@ def margins(body: np.ndarray, com: np.ndarray, feet: np.ndarray) -> tuple[np.nda
                            np.ascontiguousarray(feet, dtype=float))
 
 
+def margins_each(body: np.ndarray, com: np.ndarray, feet: np.ndarray, stance: np.ndarray):
+    """:func:`margins` of postures on different footholds: ``feet`` (N, 3, 3) [m], posture k on
+    ``feet[stance[k]]``; ``body``, ``com`` (n, 3) [m], ``stance`` (n,)."""
+    return support_margins_each(np.ascontiguousarray(body, dtype=float), np.ascontiguousarray(com, dtype=float),
+                                np.ascontiguousarray(feet, dtype=float), np.ascontiguousarray(stance, dtype=np.int64))
+
+
 def reports(body: np.ndarray, com: np.ndarray, feet: np.ndarray) -> list[StabilityReport]:
     """The criteria for many postures at once.
 
@@ -117,5 +125,5 @@ def reports(body: np.ndarray, com: np.ndarray, feet: np.ndarray) -> list[Stabili
         One :class:`StabilityReport` per posture.
     """
     height, body_margin, com_margin = margins(body, com, feet)
-    return [StabilityReport(float(h), float(b), float(c), com[k].copy(), _reasons(h, b, c))
+    return [StabilityReport(float(h), float(b), float(c), com[k].copy(), reasons(h, b, c))
             for k, (h, b, c) in enumerate(zip(height, body_margin, com_margin))]

@@ -23,10 +23,11 @@ from stridyn.strider import kinematics as kin
 from stridyn.strider import numeric
 from stridyn.strider.chains import leg_chains
 from stridyn.strider.inverse import wrap_angle
-from stridyn.strider.geometry_jit import candidate_poses, quaternions
+from stridyn.strider.geometry_jit import candidate_poses, min_singular_values, quaternions
 from stridyn.strider.pose import CONGRUENCE_TOL, BodyPose, rigid_fit, triangle_frame
 from stridyn.strider.sensing import SensingPattern
-from stridyn.strider.solution import DUPLICATE_TOL, RESIDUAL_TOL, Solution, representatives
+from stridyn.strider.solution import DUPLICATE_TOL, RESIDUAL_TOL, Solution, select
+from stridyn.strider.stability import margins_each, reasons as stability_reasons
 from stridyn.strider.stability import reports as stability_reports
 from stridyn.strider.tripod import Tripod
 from stridyn.strider.twins import find_twins
@@ -330,37 +331,38 @@ def verify_batch(robot, pattern: SensingPattern, feet, candidate_angles, owner, 
         ok = residual <= residual_tol
     smin = np.full(m, np.nan)
     if ok.any():
-        smin[ok] = np.linalg.svd(jacs[ok][:, :, uc], compute_uv=False).min(axis=1)
+        smin[ok] = min_singular_values(jacs[ok], uc)
     dup_tol = max(DUPLICATE_TOL, 10 * residual_tol)
     out: list[list[Solution]] = [[] for _ in range(n_st)]
     rejected: list[Rejected | None] = [None] * n_st
-    bounds = [0, m] if n_st == 1 else np.searchsorted(owner[order], np.arange(n_st + 1))
+    accepted = ok.copy()
+    if least_squares:
+        # readings that some candidate fits exactly: the exact solutions only (the least-squares
+        # refinement is for inconsistent readings; it must not add near-misses to exact data)
+        exact = np.bincount(owner[ok & (misfit <= residual_tol)], minlength=n_st) > 0
+        accepted &= ~exact[owner] | (misfit <= residual_tol)
+    reps, offsets, twins = select(angles, R, p, owner, np.flatnonzero(accepted), n_st, dup_tol)
+    empty = np.flatnonzero(offsets[1:] == offsets[:-1])                # stances without a solution
+    by_stance = np.argsort(owner, kind="stable") if empty.size else None
+    bounds = np.searchsorted(owner[by_stance], np.arange(n_st + 1)) if empty.size else None
+    for st in empty:
+        bad = by_stance[bounds[st]:bounds[st + 1]]
+        if bad.size:
+            key = corr_max[bad] if least_squares else residual[bad]
+            b = int(bad[np.argmin(key)])
+            rejected[st] = Rejected(float(residual[b]), float(misfit[b] if least_squares else residual[b]),
+                                    float(corr_max[b]))
+    st_of = owner[reps]
+    height, body_margin, com_margin = margins_each(p[reps], coms[reps], feet, st_of)
+    stable = (height > 0) & (body_margin > 0) & (com_margin > 0)
+    sols = [Solution(angles[k].copy(), BodyPose._trusted(R[k], p[k]), float(residual[k]), float(smin[k]),
+                     bool(stable[i]), [] if stable[i] else list(stability_reasons(height[i], body_margin[i], com_margin[i])),
+                     q[k].copy(), {"body_height": float(height[i]), "body_margin": float(body_margin[i]),
+                                   "com_margin": float(com_margin[i])}, twins.get(int(k), []), jacs[k], mask,
+                     float(misfit[k]), correction[k] if least_squares else _ZERO33)
+            for i, k in enumerate(reps)]
     for st in range(n_st):
-        mine = order[bounds[st]:bounds[st + 1]]                          # this stance's candidates
-        idx = mine[ok[mine]]
-        if least_squares:
-            # readings that some candidate fits exactly: the exact solutions only (the least-squares
-            # refinement is for inconsistent readings; it must not add near-misses to exact data)
-            exact = idx[misfit[idx] <= residual_tol]
-            idx = exact if exact.size else idx
-        if idx.size == 0:
-            bad = mine
-            if bad.size:
-                key = corr_max[bad] if least_squares else residual[bad]
-                b = int(bad[np.argmin(key)])
-                rejected[st] = Rejected(float(residual[b]), float(misfit[b] if least_squares else residual[b]),
-                                        float(corr_max[b]))
-            continue
-        ordered = representatives(angles, R, p, idx, dup_tol)
-        reps_idx = np.array([k for k, _ in ordered], dtype=int)
-        twins = dict(ordered)
-        reports = stability_reports(p[reps_idx], coms[reps_idx], feet[st])
-        out[st] = [Solution(q[k, robot.idx_q].copy(), BodyPose._trusted(R[k], p[k]), float(residual[k]),
-                            float(smin[k]), rep.stable, list(rep.reasons), q[k].copy(),
-                            {"body_height": rep.body_height, "body_margin": rep.body_margin,
-                             "com_margin": rep.com_margin}, twins[int(k)], jacs[k], mask,
-                            float(misfit[k]), correction[k] if least_squares else _ZERO33)
-                   for rep, k in zip(reports, reps_idx)]
+        out[st] = sols[offsets[st]:offsets[st + 1]]
     return out, rejected
 
 
@@ -389,7 +391,7 @@ def verified_solution(robot, tr: Tripod, q: np.ndarray, pattern: SensingPattern,
         return None
     Jf = J[:, jacobian_columns(robot)]
     uc = np.concatenate([np.arange(6), 6 + np.flatnonzero(~mask.reshape(-1))])
-    smin = float(np.linalg.svd(Jf[:, uc], compute_uv=False).min())
+    smin = float(min_singular_values(Jf[None], uc)[0])
     com = pin.centerOfMass(robot.model, tr.data, pin.KinematicLevel.POSITION, False)
     quat = q[3:7] / np.linalg.norm(q[3:7])
     R = pin.Quaternion(quat[3], *quat[:3]).toRotationMatrix()
