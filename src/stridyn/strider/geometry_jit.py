@@ -16,7 +16,15 @@ functions they serve, which stay the documented entry points and validate their 
   (:func:`stridyn.strider.pose.rotation_angle`), accurate near 0;
 - :func:`quaternions`: quaternions (x, y, z, w) of rotation matrices, as ``pin.Quaternion(R).coeffs()``
   (Eigen's algorithm; Pinocchio's coefficient order);
-- :func:`candidate_poses`: eqs 9-10 for every candidate of every stance in one call.
+- :func:`candidate_poses`: eqs 9-10 for every candidate of every stance in one call;
+- :func:`select_candidates`: the pose groups, representatives and solution order of
+  :func:`stridyn.strider.solution.select` (the rules of ``representatives``);
+- :func:`foot_jacobians`: d(feet)/d(body twist, joints) from the leg kinematics
+  (:func:`stridyn.strider.analytic.batch.foot_jacobian`);
+- :func:`support_margins`, :func:`support_margins_each`: the stability margins
+  (:func:`stridyn.strider.stability.support_plane_height`, ``triangle_margin``);
+- :func:`min_singular_values`: the smallest singular value of many small matrices, as accurate as
+  LAPACK's SVD (``np.linalg.svd``).
 """
 
 from __future__ import annotations
@@ -259,142 +267,6 @@ def candidate_poses(body, feet, owner):
 
 
 @njit(**_JIT)
-def _less(a, b, n):
-    """Lexicographic a[:n] < b[:n]."""
-    for i in range(n):
-        if a[i] != b[i]:
-            return a[i] < b[i]
-    return False
-
-
-@njit(**_JIT)
-def _round9(x):
-    """numpy's ``np.round(x, 9)``, step for step."""
-    return np.rint(x * 1e9) / 1e9
-
-
-@njit(**_JIT)
-def select_candidates(angles, R, p, owner, idx, n_stances, tol):
-    """The work of :func:`stridyn.strider.solution.select`, compiled.
-
-    The candidates ``idx`` (ascending) are grouped by stance (``owner``) and, within each stance, by
-    pose (:func:`pose_group_heads`' rule); each group's representative is its least folded member
-    (smallest sum of |angles| rounded to 1e-9, then the rounded angles); each stance's
-    representatives are sorted by their rounded angles, then rounded position.
-
-    Returns:
-        ``(reps, offsets, rep_of)``: representatives (indices into the candidates), stance by stance in
-        solution order; ``offsets`` (n_stances + 1,); ``rep_of`` (len(idx),) the representative of each
-        candidate of ``idx``.
-    """
-    n = idx.size
-    counts = np.zeros(n_stances + 1, np.int64)
-    for i in range(n):
-        counts[owner[idx[i]] + 1] += 1
-    for s in range(n_stances):
-        counts[s + 1] += counts[s]
-    fill = counts[:n_stances].copy()
-    order = np.empty(n, np.int64)                    # idx, stable-sorted by stance
-    pos_of = np.empty(n, np.int64)
-    for i in range(n):
-        s = owner[idx[i]]
-        order[fill[s]] = idx[i]
-        pos_of[i] = fill[s]
-        fill[s] += 1
-    fkey = np.empty((n, 10))
-    skey = np.empty((n, 12))
-    for k in range(n):
-        c = order[k]
-        fold = 0.0
-        for i in range(3):
-            for j in range(3):
-                fold += abs(angles[c, i, j])
-                a = _round9(angles[c, i, j])
-                fkey[k, 1 + 3 * i + j] = a
-                skey[k, 3 * i + j] = a
-        fkey[k, 0] = _round9(fold)
-        for i in range(3):
-            skey[k, 9 + i] = _round9(p[c, i])
-    head = np.empty(n, np.int64)
-    heads = np.empty(n, np.int64)
-    rep = np.full(n, -1, np.int64)
-    rel = np.empty((3, 3))
-    quat = np.empty(4)
-    out = np.empty(n, np.int64)
-    offsets = np.zeros(n_stances + 1, np.int64)
-    m = 0
-    for s in range(n_stances):
-        lo, hi = counts[s], counts[s + 1]
-        nh = 0
-        for k in range(lo, hi):
-            g = -1
-            for h in range(nh):
-                j = heads[h]
-                if _pose_distance(R[order[k]], p[order[k]], R[order[j]], p[order[j]], rel, quat) < tol:
-                    g = j
-                    break
-            if g < 0:
-                heads[nh] = k
-                nh += 1
-                g = k
-            head[k] = g
-            if rep[g] < 0 or _less(fkey[k], fkey[rep[g]], 10):
-                rep[g] = k
-        start = m
-        for h in range(nh):
-            r = rep[heads[h]]
-            j = m
-            while j > start and _less(skey[r], skey[out[j - 1]], 12):
-                out[j] = out[j - 1]
-                j -= 1
-            out[j] = r
-            m += 1
-        offsets[s + 1] = m
-    reps = np.empty(m, np.int64)
-    for i in range(m):
-        reps[i] = order[out[i]]
-    rep_of = np.empty(n, np.int64)
-    for i in range(n):
-        rep_of[i] = order[rep[head[pos_of[i]]]]
-    return reps, offsets, rep_of
-
-
-@njit(**_JIT)
-def _edge_margin(x, y, feet, sign):
-    out = np.inf
-    for e in range(3):
-        n = (e + 1) % 3
-        ex, ey = feet[n, 0] - feet[e, 0], feet[n, 1] - feet[e, 1]
-        v = (ex * (y - feet[e, 1]) - ey * (x - feet[e, 0])) / math.hypot(ex, ey)
-        out = min(out, v)
-    return sign * out
-
-
-@njit(**_JIT)
-def support_margins(body, com, feet):
-    """Stability margins [m] of n postures on the footholds ``feet`` (3, 3): the body centres' height
-    above the support plane (normal toward +Z), and the signed distances of the body centres' and
-    the centres of mass's ground projections inside the support triangle (min over its edges), as
-    :func:`stridyn.strider.stability.support_plane_height` and ``triangle_margin``."""
-    n = body.shape[0]
-    ax, ay, az = feet[1, 0] - feet[0, 0], feet[1, 1] - feet[0, 1], feet[1, 2] - feet[0, 2]
-    bx, by, bz = feet[2, 0] - feet[0, 0], feet[2, 1] - feet[0, 1], feet[2, 2] - feet[0, 2]
-    nx, ny, nz = ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx
-    norm = math.sqrt(nx * nx + ny * ny + nz * nz) * (1.0 if nz >= 0 else -1.0)
-    nx, ny, nz = nx / norm, ny / norm, nz / norm
-    area2 = ax * by - ay * bx
-    sign = 1.0 if area2 >= 0 else -1.0
-    height = np.empty(n)
-    body_margin = np.empty(n)
-    com_margin = np.empty(n)
-    for k in range(n):
-        height[k] = (body[k, 0] - feet[0, 0]) * nx + (body[k, 1] - feet[0, 1]) * ny + (body[k, 2] - feet[0, 2]) * nz
-        body_margin[k] = _edge_margin(body[k, 0], body[k, 1], feet, sign)
-        com_margin[k] = _edge_margin(com[k, 0], com[k, 1], feet, sign)
-    return height, body_margin, com_margin
-
-
-@njit(**_JIT)
 def _pose_distance(Ra, pa, Rb, pb, rel, quat):
     """|pa - pb| [m] + the rotation angle [rad] between Ra and Rb (``rel``, ``quat``: scratch)."""
     for i in range(3):
@@ -508,123 +380,30 @@ def select_candidates(angles, R, p, owner, idx, n_stances, tol):
 
 
 @njit(**_JIT)
-def _edge_margin(x, y, feet, sign):
-    out = np.inf
-    for e in range(3):
-        n = (e + 1) % 3
-        ex, ey = feet[n, 0] - feet[e, 0], feet[n, 1] - feet[e, 1]
-        v = (ex * (y - feet[e, 1]) - ey * (x - feet[e, 0])) / math.hypot(ex, ey)
-        out = min(out, v)
-    return sign * out
-
-
-@njit(**_JIT)
-def support_margins(body, com, feet):
-    """Stability margins [m] of n postures on the footholds ``feet`` (3, 3): the body centres' height
-    above the support plane (normal toward +Z), and the signed distances of the body centres' and
-    the centres of mass's ground projections inside the support triangle (min over its edges), as
-    :func:`stridyn.strider.stability.support_plane_height` and ``triangle_margin``."""
-    n = body.shape[0]
-    ax, ay, az = feet[1, 0] - feet[0, 0], feet[1, 1] - feet[0, 1], feet[1, 2] - feet[0, 2]
-    bx, by, bz = feet[2, 0] - feet[0, 0], feet[2, 1] - feet[0, 1], feet[2, 2] - feet[0, 2]
-    nx, ny, nz = ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx
-    norm = math.sqrt(nx * nx + ny * ny + nz * nz) * (1.0 if nz >= 0 else -1.0)
-    nx, ny, nz = nx / norm, ny / norm, nz / norm
-    area2 = ax * by - ay * bx
-    sign = 1.0 if area2 >= 0 else -1.0
-    height = np.empty(n)
-    body_margin = np.empty(n)
-    com_margin = np.empty(n)
-    for k in range(n):
-        height[k] = (body[k, 0] - feet[0, 0]) * nx + (body[k, 1] - feet[0, 1]) * ny + (body[k, 2] - feet[0, 2]) * nz
-        body_margin[k] = _edge_margin(body[k, 0], body[k, 1], feet, sign)
-        com_margin[k] = _edge_margin(com[k, 0], com[k, 1], feet, sign)
-    return height, body_margin, com_margin
-
-
-@njit(**_JIT)
-def _pose_distance(Ra, pa, Rb, pb, rel, quat):
-    """|pa - pb| [m] + the rotation angle [rad] between Ra and Rb (``rel``, ``quat``: scratch)."""
-    for i in range(3):
-        for j in range(3):
-            rel[i, j] = Ra[0, i] * Rb[0, j] + Ra[1, i] * Rb[1, j] + Ra[2, i] * Rb[2, j]
-    _quaternion(rel, quat)
-    v = math.sqrt(quat[0] * quat[0] + quat[1] * quat[1] + quat[2] * quat[2])
-    dx, dy, dz = pa[0] - pb[0], pa[1] - pb[1], pa[2] - pb[2]
-    return math.sqrt(dx * dx + dy * dy + dz * dz) + 2.0 * math.atan2(v, abs(quat[3]))
-
-
-@njit(**_JIT)
-def _unused_heads(R, p, stance, tol):
-    """Group the poses (R (n, 3, 3), p (n, 3) [m]) of each stance: ``stance`` (n,) in contiguous
-    blocks; a pose joins the first group (in order of creation) whose first member is closer than
-    ``tol`` ([m] + [rad]), else starts one. Returns, per pose, the index of its group's first member."""
-    n = R.shape[0]
-    head = np.empty(n, np.int64)
-    heads = np.empty(n, np.int64)
-    rel = np.empty((3, 3))
-    quat = np.empty(4)
-    nh = 0
-    for i in range(n):
-        if i == 0 or stance[i] != stance[i - 1]:
-            nh = 0
-        g = -1
-        for h in range(nh):
-            j = heads[h]
-            if _pose_distance(R[i], p[i], R[j], p[j], rel, quat) < tol:
-                g = j
-                break
-        if g < 0:
-            heads[nh] = i
-            nh += 1
-            g = i
-        head[i] = g
-    return head
-
-
-@njit(**_JIT)
-def _less(a, b, n):
-    """Lexicographic a[:n] < b[:n]."""
-    for i in range(n):
-        if a[i] != b[i]:
-            return a[i] < b[i]
-    return False
-
-
-@njit(**_JIT)
-def representative_order(stance, head, fold_key, sort_key):
-    """The representatives of the pose groups and their order (:func:`stridyn.strider.solution.select`).
-
-    Candidates in stance blocks (``stance`` (n,) non-decreasing), ``head`` from
-    :func:`pose_group_heads`. A group's representative is the member with the smallest
-    ``fold_key`` rows (n, k) (fold, then the angles), lexicographically; the representatives of each
-    stance are then sorted by their ``sort_key`` rows (n, k') (angles, then position). Returns their
-    indices, stance by stance, in that order."""
-    n = stance.shape[0]
-    rep = np.full(n, -1, np.int64)                   # group head -> its representative
-    kf = fold_key.shape[1]
-    for i in range(n):
-        h = head[i]
-        if rep[h] < 0 or _less(fold_key[i], fold_key[rep[h]], kf):
-            rep[h] = i
-    out = np.empty(n, np.int64)
-    m = 0
-    ks = sort_key.shape[1]
-    start = 0
-    for i in range(n):
-        if i > 0 and stance[i] != stance[i - 1]:
-            start = m
-        if head[i] != i:
-            continue
-        r = rep[i]
-        # insertion into this stance's sorted run out[start:m]
-        j = m
-        while j > start and _less(sort_key[r], sort_key[out[j - 1]], ks):
-            out[j] = out[j - 1]
-            j -= 1
-        out[j] = r
-        m += 1
-    return out[:m]
+def foot_jacobians(feet, points, dirs):
+    """d(feet)/d(body twist, Θ2..Θ4 of legs 1-3) (M, 9, 15) from :func:`leg_kinematics`' outputs
+    (body frame): rows the feet, columns the twist (linear, angular, body frame; Pinocchio's
+    free-flyer velocity) then the nine joints, as
+    :func:`stridyn.strider.analytic.batch.foot_jacobian`."""
+    M = feet.shape[0]
+    J = np.zeros((M, 9, 15))
+    for m in range(M):
+        for leg in range(3):
+            fx, fy, fz = feet[m, leg, 0], feet[m, leg, 1], feet[m, leg, 2]
+            r = 3 * leg
+            J[m, r, 0] = J[m, r + 1, 1] = J[m, r + 2, 2] = 1.0
+            # -[f]x: d foot / d omega = omega x f -> -[f]x omega
+            J[m, r, 4], J[m, r, 5] = fz, -fy
+            J[m, r + 1, 3], J[m, r + 1, 5] = -fz, fx
+            J[m, r + 2, 3], J[m, r + 2, 4] = fy, -fx
+            for k in range(3):
+                ax, ay, az = dirs[m, leg, k, 0], dirs[m, leg, k, 1], dirs[m, leg, k, 2]
+                dx, dy, dz = fx - points[m, leg, k, 0], fy - points[m, leg, k, 1], fz - points[m, leg, k, 2]
+                c = 6 + 3 * leg + k
+                J[m, r, c] = ay * dz - az * dy
+                J[m, r + 1, c] = az * dx - ax * dz
+                J[m, r + 2, c] = ax * dy - ay * dx
+    return J
 
 
 @njit(**_JIT)
@@ -808,4 +587,5 @@ def min_singular_values(J, cols):
     return out
 
 
-__all__ = ["select_candidates", "min_singular_values", "support_margins", "support_margins_each", "candidate_poses", "leg_kinematics", "triangle_frames", "fit_frames", "quaternions", "rotation_angles"]
+__all__ = ["leg_kinematics", "triangle_frames", "fit_frames", "quaternions", "rotation_angles", "candidate_poses",
+           "select_candidates", "foot_jacobians", "support_margins", "support_margins_each", "min_singular_values"]

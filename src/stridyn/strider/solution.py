@@ -9,6 +9,8 @@ a given encoder noise.
 
 from __future__ import annotations
 
+import operator
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -118,6 +120,104 @@ class ForwardResult:
     method: str
     pattern: SensingPattern
     reason: str | None = None
+
+
+class ForwardBatch(Sequence):
+    """The results of :func:`~stridyn.strider.analytic.batch.forward_displacement_batch` for N poses.
+
+    A sequence of N :class:`ForwardResult` (``batch[i]``, slices, iteration, ``len``) that also holds
+    every solution of every pose as arrays, stance by stance, each pose's in solution order: a state
+    estimator or a workspace map reads the arrays, and a :class:`Solution` object is only built when a
+    pose's result is read.
+
+    Attributes:
+        offsets: (N + 1,) pose i's solutions are rows ``offsets[i]:offsets[i + 1]`` of the arrays.
+        counts: (N,) number of solutions of each pose.
+        stance: (K,) pose index of each solution row.
+        angles: (K, 3, 3) joint angles [rad] (rows legs, columns Θ2, Θ3, Θ4).
+        rotations: (K, 3, 3) body orientations in the ground frame; translations: (K, 3) body centres
+            in the ground frame [m].
+        residual: (K,) largest foot-to-foothold distance [m].
+        min_singular_value: (K,) as :attr:`Solution.min_singular_value`.
+        stable: (K,) bool; body_height, body_margin, com_margin: (K,) stability margins [m].
+        n_total: (N,) complex solution counts (-1 where not counted).
+    """
+
+    _FIELDS = ("angles", "rotations", "translations", "residual", "min_singular_value", "stable", "body_height",
+               "body_margin", "com_margin")
+
+    def __init__(self, n: int, build, *, offsets: np.ndarray | None = None, arrays: dict | None = None,
+                 n_total=None, results: list | None = None):
+        self._n = int(n)
+        self._build = build                          # i -> ForwardResult
+        self._items: dict = {} if results is None else dict(enumerate(results))
+        self._offsets = offsets
+        self._arrays = arrays
+        self._n_total = n_total
+
+    @classmethod
+    def from_results(cls, results: list) -> ForwardBatch:
+        """A batch of already built results (its arrays are stacked from them when first read)."""
+        return cls(len(results), None, results=list(results))
+
+    def __len__(self) -> int:
+        return self._n
+
+    def __getitem__(self, i):
+        if isinstance(i, slice):
+            return [self[k] for k in range(*i.indices(self._n))]
+        k = operator.index(i)
+        if k < 0:
+            k += self._n
+        if not 0 <= k < self._n:
+            raise IndexError(f"pose index {i} out of range for a batch of {self._n}")
+        item = self._items.get(k)
+        if item is None:
+            item = self._items[k] = self._build(k)
+        return item
+
+    def _stacked(self) -> dict:
+        if self._arrays is None:                     # built results: stack their solutions once
+            sols = [s for k in range(self._n) for s in self[k].solutions]
+            counts = [len(self[k].solutions) for k in range(self._n)]
+            self._offsets = np.concatenate([[0], np.cumsum(counts)]).astype(np.int64)
+            self._arrays = {
+                "angles": np.array([s.angles for s in sols]).reshape(-1, 3, 3),
+                "rotations": np.array([s.pose.rotation for s in sols]).reshape(-1, 3, 3),
+                "translations": np.array([s.pose.translation for s in sols]).reshape(-1, 3),
+                "residual": np.array([s.residual for s in sols], dtype=float),
+                "min_singular_value": np.array([s.min_singular_value for s in sols], dtype=float),
+                "stable": np.array([s.stable for s in sols], dtype=bool),
+                **{m: np.array([s.margins[m] for s in sols], dtype=float)
+                   for m in ("body_height", "body_margin", "com_margin")}}
+        return self._arrays
+
+    @property
+    def offsets(self) -> np.ndarray:
+        self._stacked()
+        return self._offsets
+
+    @property
+    def counts(self) -> np.ndarray:
+        return np.diff(self.offsets)
+
+    @property
+    def stance(self) -> np.ndarray:
+        return np.repeat(np.arange(self._n), self.counts)
+
+    @property
+    def n_total(self) -> np.ndarray:
+        if self._n_total is None:
+            self._n_total = np.array([-1 if self[k].n_total is None else self[k].n_total for k in range(self._n)])
+        return np.asarray(self._n_total)
+
+    def __getattr__(self, name):
+        if name in ForwardBatch._FIELDS:
+            return self._stacked()[name]
+        raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
+
+    def __repr__(self) -> str:
+        return f"ForwardBatch({self._n} poses)"
 
 
 def representatives(angles: np.ndarray, R: np.ndarray, p: np.ndarray, idx: np.ndarray,

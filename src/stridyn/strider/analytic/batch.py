@@ -21,11 +21,14 @@ from stridyn._validation import as_float_array, as_positive, check_option
 from stridyn.errors import InputError, SensingError
 from stridyn.strider import kinematics as kin
 from stridyn.strider.analytic.cases import base_angles, solve, two_two_two, wrap
-from stridyn.strider.pose import BodyPose, check_rotation, rigid_fit
+from stridyn.strider.chains import leg_chains
+from stridyn.strider.geometry_jit import candidate_poses, foot_jacobians, min_singular_values, quaternions
+from stridyn.strider.pose import CONGRUENCE_TOL, BodyPose, rigid_fit
 from stridyn.strider.robot import as_strider
 from stridyn.strider.sensing import SensingPattern, classify
-from stridyn.strider.solution import DUPLICATE_TOL, RESIDUAL_TOL, ForwardResult, Solution, representatives
-from stridyn.strider.stability import reports
+from stridyn.strider.solution import DUPLICATE_TOL, RESIDUAL_TOL, ForwardBatch, ForwardResult, Solution, select
+from stridyn.strider.stability import margins_each
+from stridyn.strider.stability import reasons as stability_reasons
 from stridyn.strider.verify import (LS_CANDIDATE_TOL, NOISE_TOL, Rejected, empty_reason, is_redundant,
                                     out_of_reach, sensed_mask, verify_batch)
 
@@ -55,21 +58,6 @@ def _sensed_arrays(sensed) -> tuple[dict, int]:
                              f"angles, sensed[{first!r}] has {n}", arr.shape)
         arrays[key] = arr
     return arrays, int(n)
-
-
-def _poses(R: np.ndarray, p: np.ndarray) -> list:
-    """BodyPose objects for (M, 3, 3) rotations and (M, 3) translations [m], validated in one batched
-    :func:`~stridyn.strider.pose.check_rotation` call instead of once per object."""
-    check_rotation(R, "rotation")
-    out = []
-    for Rk, pk in zip(R, p):
-        pose = object.__new__(BodyPose)
-        Rk, pk = Rk.copy(), pk.copy()
-        Rk.flags.writeable = pk.flags.writeable = False
-        object.__setattr__(pose, "rotation", Rk)
-        object.__setattr__(pose, "translation", pk)
-        out.append(pose)
-    return out
 
 
 def foot_jacobian(geom, angles: np.ndarray) -> np.ndarray:
@@ -192,8 +180,10 @@ def forward_displacement_batch(robot, sensed, feet, *, verify: str = "kinematic"
                 again = _solve_batch(robot, {k: v[redo] for k, v in arrays.items()}, sub_feet, verify=verify,
                                      residual_tol=residual_tol, tol=None, least_squares=True, noise_tol=noise_tol,
                                      pattern=pattern if n == 1 else None, jacobians=jacobians)
+                merged = list(first)
                 for i, r in zip(redo, again):
-                    first[i] = r
+                    merged[i] = r
+                return ForwardBatch.from_results(merged)
             return first
     return _solve_batch(robot, sensed, feet, verify=verify, residual_tol=residual_tol, tol=tol,
                         least_squares=least_squares, noise_tol=noise_tol, pattern=pattern, jacobians=jacobians)
@@ -227,29 +217,34 @@ def _solve_batch(robot, sensed, feet, *, verify: str, residual_tol: float, tol: 
     geom = robot.geometry
     unsensed = [(leg, j) for leg in (1, 2, 3) for j in pattern.unsensed[leg]]
 
-    cands: list[list[np.ndarray]] = []
+    pattern_cache: dict = {}
+
+    def patterns_of(i: int) -> SensingPattern:
+        """Pose i's sensing pattern (its sensed values), classified when first asked for."""
+        if n == 1:
+            return pattern
+        if i not in pattern_cache:
+            pattern_cache[i] = classify({k: float(v[i]) for k, v in arrays.items()})
+        return pattern_cache[i]
+
     n_total: list[int | None] = []
     if pattern.case == "2-2-2":
         joints = tuple(pattern.unsensed[leg][0] for leg in (1, 2, 3))
         out = two_two_two(geom, A, joints, feet, tol)
-        B = np.repeat(A[:, None], out["real_theta"].shape[-2], axis=1)
+        owner, root = np.nonzero(out["accept"])                   # pose by pose, roots in order
+        flat = A[owner]
         for leg in (1, 2, 3):
-            B[:, :, leg - 1, joints[leg - 1] - 2] = out["real_theta"][..., leg - 1]
-        B = wrap(B)
-        for i in range(n):
-            cands.append(list(B[i][out["accept"][i]]))
+            flat[:, leg - 1, joints[leg - 1] - 2] = out["real_theta"][owner, root, leg - 1]
+        flat = wrap(flat)
         n_total = [int(x) for x in out["n_roots"]]
     else:
+        cands: list[list[np.ndarray]] = []
         for i in range(n):
-            pat_i = pattern if n == 1 else classify({k: float(v[i]) for k, v in arrays.items()})
-            c = solve(geom, pat_i, feet[i], tol=tol)
+            c = solve(geom, patterns_of(i), feet[i], tol=tol)
             cands.append(c.angles)
             n_total.append(c.n_total)
-
-    patterns = [pattern if n == 1 else classify({k: float(v[i]) for k, v in arrays.items()}) for i in range(n)]
-    counts = [len(c) for c in cands]
-    flat = np.array([a for c in cands for a in c]).reshape(-1, 3, 3)
-    owner = np.repeat(np.arange(n), counts)
+        flat = np.array([a for c in cands for a in c]).reshape(-1, 3, 3)
+        owner = np.repeat(np.arange(n), [len(c) for c in cands])
     settings = dict(least_squares=ls, residual_tol=residual_tol, noise_tol=noise_tol)
     if verify == "pinocchio":
         # the per-pose pipeline itself, its numpy work batched over every candidate of every pose
@@ -257,46 +252,77 @@ def _solve_batch(robot, sensed, feet, *, verify: str, residual_tol: float, tol: 
         # (tests/strider/test_twins.py): no numerical twin search
         sols, rejected = verify_batch(robot, pattern, feet, flat, owner, residual_tol=residual_tol,
                                       least_squares=ls, noise_tol=noise_tol, search_twins=False)
-        return [ForwardResult(pattern.case, pattern.subcase, sols[i], n_total[i], "analytic", patterns[i],
-                              None if sols[i] or not explain_empty else
-                              explain(robot, patterns[i], np.asarray(feet[i]), rejected[i], n_total[i],
-                                      thorough=n == 1, **settings))
-                for i in range(n)]
+        return ForwardBatch.from_results(
+            [ForwardResult(pattern.case, pattern.subcase, sols[i], n_total[i], "analytic", patterns_of(i),
+                           None if sols[i] or not explain_empty else
+                           explain(robot, patterns_of(i), np.asarray(feet[i]), rejected[i], n_total[i],
+                                   thorough=n == 1, **settings))
+             for i in range(n)])
 
-    body = kin.feet_in_body(geom, flat) if flat.size else np.zeros((0, 3, 3))
-    R, p = rigid_fit(body, feet[owner]) if flat.size else (np.zeros((0, 3, 3)), np.zeros((0, 3)))
-    res = np.linalg.norm(body @ np.swapaxes(R, -1, -2) + p[:, None, :] - feet[owner], axis=-1).max(axis=-1) \
-        if flat.size else np.zeros(0)
-    jac = foot_jacobian(geom, flat) if flat.size else np.zeros((0, 9, 15))
-    smin = np.linalg.svd(jac[:, :, _unknown_columns(unsensed)], compute_uv=False)[:, -1] if flat.size else np.zeros(0)
-    mask = sensed_mask(pattern)
-    dup_tol = max(DUPLICATE_TOL, 10 * residual_tol)
-    results = []
+    return _kinematic_results(robot, pattern, patterns_of, flat, owner, feet, n, n_total, residual_tol, jacobians,
+                              (lambda i, rejected: explain(robot, patterns_of(i), np.asarray(feet[i]), rejected, n_total[i],
+                                                           thorough=n == 1, **settings)) if explain_empty else None)
+
+
+def _kinematic_results(robot, pattern: SensingPattern, patterns_of, flat: np.ndarray, owner: np.ndarray,
+                       feet: np.ndarray, n: int, n_total: list, residual_tol: float, jacobians: bool,
+                       explain_empty) -> ForwardBatch:
+    """Kinematic verification of the candidates ``flat`` (M, 3, 3) of N poses (``owner`` (M,)): poses
+    from eqs 9-10, foot residuals and constraint Jacobians from the Pinocchio model's leg chains, all
+    compiled and batched; the :class:`ForwardBatch` builds each pose's solutions when it is read."""
+    model = robot.model
+    feet = np.ascontiguousarray(feet, dtype=float)
+    unsensed = [(leg, j) for leg in (1, 2, 3) for j in pattern.unsensed[leg]]
+    m = len(flat)
+    if m:
+        body, points, dirs = leg_chains(robot).kinematics(flat)
+        R, p, quat, mismatch, _, _ = candidate_poses(body, feet, owner)
+        lsq = np.flatnonzero(mismatch > CONGRUENCE_TOL)
+        if lsq.size:                                # not congruent: least-squares poses (checked below)
+            R[lsq], p[lsq] = rigid_fit(body[lsq], feet[owner[lsq]])
+            quat[lsq] = quaternions(R[lsq])
+        res = np.linalg.norm(body @ np.swapaxes(R, -1, -2) + p[:, None, :] - feet[owner], axis=-1).max(axis=-1)
+        jac = foot_jacobians(body, points, dirs)
+    else:
+        R, p, quat, res, jac = np.zeros((0, 3, 3)), np.zeros((0, 3)), np.zeros((0, 4)), np.zeros(0), np.zeros((0, 9, 15))
+    ok = res <= residual_tol
+    smin = np.full(m, np.nan)
+    if ok.any():
+        smin[ok] = min_singular_values(jac[ok], _unknown_columns(unsensed))
+    reps, offsets, twins = select(flat, R, p, owner, np.flatnonzero(ok), n, max(DUPLICATE_TOL, 10 * residual_tol))
+    q = np.zeros((len(reps), model.nq))
+    q[:, :3], q[:, 3:7], q[:, robot.idx_q] = p[reps], quat[reps], flat[reps]
     data = robot.model.createData()
-    for i in range(n):
-        mine = np.flatnonzero(owner == i)
-        ordered = representatives(flat, R, p, mine[res[mine] <= residual_tol], dup_tol)
-        keep = [k for k, _ in ordered]
+    com = np.array([pin.centerOfMass(model, data, qk) for qk in q]).reshape(-1, 3)
+    height, body_margin, com_margin = margins_each(p[reps], com, feet, owner[reps])
+    arrays = {"angles": flat[reps], "rotations": R[reps], "translations": p[reps], "residual": res[reps],
+              "min_singular_value": smin[reps], "stable": (height > 0) & (body_margin > 0) & (com_margin > 0),
+              "body_height": height, "body_margin": body_margin, "com_margin": com_margin}
+    for a in arrays.values():
+        a.flags.writeable = False
+    J = jac[reps] if jacobians else None
+    mask = sensed_mask(pattern)
+    row = np.empty(m, dtype=np.int64)
+    row[reps] = np.arange(len(reps))
+    twins_of = {int(row[k]): t for k, t in twins.items()}               # candidate -> solution row
+
+    def build(i: int) -> ForwardResult:
+        lo, hi = offsets[i], offsets[i + 1]
         sols = []
-        if keep:
-            qs = np.zeros((len(keep), robot.model.nq))
-            qs[:, :3] = p[keep]
-            qs[:, 3:7] = [pin.Quaternion(R[k]).coeffs() for k in keep]
-            qs[:, robot.idx_q] = flat[keep]
-            com = np.array([pin.centerOfMass(robot.model, data, qk) for qk in qs])
-            poses = _poses(R[keep], p[keep])
-            for (k, twins), qk, rep, pose in zip(ordered, qs, reports(p[keep], com, np.asarray(feet[i])), poses):
-                sols.append(Solution(flat[k].copy(), pose, float(res[k]), float(smin[k]), rep.stable,
-                                     list(rep.reasons), qk,
-                                     {"body_height": rep.body_height, "body_margin": rep.body_margin,
-                                      "com_margin": rep.com_margin}, twins,
-                                     jac[k].copy() if jacobians else None, mask))
+        for r in range(lo, hi):
+            st = bool(arrays["stable"][r])
+            h, b, c = float(height[r]), float(body_margin[r]), float(com_margin[r])
+            sols.append(Solution(arrays["angles"][r].copy(), BodyPose._trusted(arrays["rotations"][r], arrays["translations"][r]),
+                                 float(arrays["residual"][r]), float(arrays["min_singular_value"][r]), st,
+                                 [] if st else list(stability_reasons(h, b, c)), q[r].copy(),
+                                 {"body_height": h, "body_margin": b, "com_margin": c}, twins_of.get(r, []),
+                                 None if J is None else J[r].copy(), mask))
         reason = None
-        if not sols and explain_empty:
+        if not sols and explain_empty is not None:
+            mine = np.flatnonzero(owner == i)
             best = float(res[mine].min()) if mine.size else None
-            reason = explain(robot, patterns[i], np.asarray(feet[i]),
-                             None if best is None else Rejected(best, best, float("nan")), n_total[i],
-                             thorough=n == 1, **settings)
-        results.append(ForwardResult(pattern.case, pattern.subcase, sols, n_total[i], "analytic", patterns[i],
-                                     reason))
-    return results
+            reason = explain_empty(i, None if best is None else Rejected(best, best, float("nan")))
+        return ForwardResult(pattern.case, pattern.subcase, sols, n_total[i], "analytic", patterns_of(i), reason)
+
+    return ForwardBatch(n, build, offsets=offsets, arrays=arrays,
+                        n_total=np.array([-1 if t is None else t for t in n_total]))
