@@ -23,8 +23,7 @@ from stridyn.strider.pose import BodyPose
 from stridyn.strider.sensing import classify
 from stridyn.strider.solution import RESIDUAL_TOL, Solution
 from stridyn.strider.tripod import Tripod
-from stridyn.strider.verify import (NOISE_TOL, is_redundant, jacobian_columns, least_squares_step, sensed_mask,
-                                    unknown_v, verified_solution)
+from stridyn.strider.verify import NOISE_TOL, is_redundant, least_squares_step, pattern_constants, verified_solution
 
 #: Below this smallest singular value of the constraint Jacobian (over the unknowns) the tracker
 #: double-checks its Newton step against the full solution set ([m], [m/rad]; 5 x SINGULAR_TOL).
@@ -144,13 +143,13 @@ class PoseTracker:
         if not np.all(np.isfinite(pred)):
             classify(sensed)                                   # raises with the offending reading
         measured = pred[idx_q].copy()
-        q, e, J, res = self._newton(pred, unknown_v(self.robot, pattern))
+        _, unk_v, cols, mask, _ = pattern_constants(self.robot, pattern)
+        q, e, J, res = self._newton(pred, unk_v)
         misfit = 0.0
         evaluated = (e, J)
         if is_redundant(pattern) and res > self.residual_tol:
             misfit = res                                       # noisy redundant readings: least squares
-            q = least_squares_step(self.robot, self.tripod, q, measured, sensed_mask(pattern),
-                                   jacobian_columns(self.robot))
+            q = least_squares_step(self.robot, self.tripod, q, measured, mask, cols)
             evaluated = None
         q[idx_q] = wrap_angle(q[idx_q])
         sol = verified_solution(self.robot, self.tripod, q, pattern, measured, residual_tol=self.residual_tol,

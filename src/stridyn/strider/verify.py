@@ -27,8 +27,8 @@ from stridyn.strider.geometry_jit import candidate_poses, min_singular_values, q
 from stridyn.strider.pose import CONGRUENCE_TOL, BodyPose, rigid_fit, triangle_frame
 from stridyn.strider.sensing import SensingPattern
 from stridyn.strider.solution import DUPLICATE_TOL, RESIDUAL_TOL, Solution, select
-from stridyn.strider.stability import margins_each, reasons as stability_reasons
-from stridyn.strider.stability import reports as stability_reports
+from stridyn.strider.stability import margins, margins_each
+from stridyn.strider.stability import reasons as stability_reasons
 from stridyn.strider.tripod import Tripod
 from stridyn.strider.twins import find_twins
 
@@ -85,7 +85,7 @@ def is_redundant(pattern: SensingPattern) -> bool:
     return len(pattern.sensed) > 6
 
 
-def _pattern_constants(robot, pattern: SensingPattern) -> tuple:
+def pattern_constants(robot, pattern: SensingPattern) -> tuple:
     """Per robot and set of sensed joints (kept on the robot): the unknowns, their velocity columns,
     :func:`jacobian_columns`, :func:`sensed_mask` and the unknowns' columns of :attr:`Solution.jacobian`."""
     cache = robot.__dict__.setdefault("_stridyn_pattern_constants", {})
@@ -251,7 +251,7 @@ def verify_batch(robot, pattern: SensingPattern, feet, candidate_angles, owner, 
             cands[:, leg - 1, j - 2] = val                                 # sensed joints are locked
     model = robot.model
     tr = tripod if tripod is not None else tripod_for(robot, feet[0])
-    unknown, unk_v, cols, mask, uc = _pattern_constants(robot, pattern)
+    unknown, unk_v, cols, mask, uc = pattern_constants(robot, pattern)
     identity_cols = _identity_columns(robot)
     chains = leg_chains(robot)                                            # Pinocchio model's leg chains
     cands = wrap_angle(cands)
@@ -383,27 +383,27 @@ def verified_solution(robot, tr: Tripod, q: np.ndarray, pattern: SensingPattern,
         the solution, or ``None`` when the Pinocchio residual or the sensed-angle correction is too large.
     """
     e, J = tr.errors_and_jacobian(q) if evaluated is None else evaluated
-    residual = float(np.sqrt((e.reshape(3, 3) ** 2).sum(axis=1).max()))
-    mask = sensed_mask(pattern)
+    residual = math.sqrt(max(e[0] * e[0] + e[1] * e[1] + e[2] * e[2], e[3] * e[3] + e[4] * e[4] + e[5] * e[5],
+                             e[6] * e[6] + e[7] * e[7] + e[8] * e[8]))
+    unknown, _, cols, mask, uc = pattern_constants(robot, pattern)
     angles = q[robot.idx_q]
     correction = np.where(mask, wrap_angle(angles - measured), 0.0)
     if residual > residual_tol or np.abs(correction).max() > noise_tol:
         return None
-    Jf = J[:, jacobian_columns(robot)]
-    uc = np.concatenate([np.arange(6), 6 + np.flatnonzero(~mask.reshape(-1))])
+    Jf = J.copy() if _identity_columns(robot) else J[:, cols]
     smin = float(min_singular_values(Jf[None], uc)[0])
     com = pin.centerOfMass(robot.model, tr.data, pin.KinematicLevel.POSITION, False)
     quat = q[3:7] / np.linalg.norm(q[3:7])
     R = pin.Quaternion(quat[3], *quat[:3]).toRotationMatrix()
     twins: list = []
-    if any(len(pattern.unsensed[leg]) == 2 for leg in (1, 2, 3)):
+    if len(unknown) > len(set(leg for leg, _ in unknown)):          # a leg with two unsensed joints
         extra, _ = find_twins(robot, pattern, angles[None])
         twins = [wrap_angle(t) for t in extra]
-    rep = stability_reports(q[None, :3], com[None], tr.feet)[0]
-    return Solution(angles.copy(), BodyPose._trusted(R, q[:3].copy()), residual, smin, rep.stable,
-                    list(rep.reasons), q.copy(), {"body_height": rep.body_height, "body_margin": rep.body_margin,
-                                                  "com_margin": rep.com_margin}, twins, Jf.copy(), mask,
-                    float(misfit), correction)
+    h, b, c = (float(x[0]) for x in margins(q[None, :3], com[None], tr.feet))
+    stable = h > 0 and b > 0 and c > 0
+    return Solution(angles.copy(), BodyPose._trusted(R, q[:3]), residual, smin, stable,
+                    [] if stable else list(stability_reasons(h, b, c)), q.copy(),
+                    {"body_height": h, "body_margin": b, "com_margin": c}, twins, Jf, mask, float(misfit), correction)
 
 
 def reach_limits(robot) -> np.ndarray:
@@ -472,6 +472,6 @@ def empty_reason(robot, pattern: SensingPattern, feet: np.ndarray, rejected: Rej
 
 
 __all__ = ["finalize", "finalize_batch", "verify_batch", "verified_solution", "least_squares_step", "tripod_for",
-           "unknown_v",
+           "unknown_v", "pattern_constants",
            "jacobian_columns", "sensed_mask", "is_redundant", "reach_limits", "out_of_reach", "empty_reason",
            "Rejected", "NOISE_TOL", "LS_CANDIDATE_TOL"]
