@@ -9,6 +9,7 @@ unsensed ones, and their axes decide the locus of its foot: Θ2 & Θ3 unsensed i
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
@@ -72,6 +73,30 @@ def _check_key(key) -> tuple[int, int]:
     return int(leg), int(joint)
 
 
+_VALID_KEYS = frozenset((leg, joint) for leg in LEGS for joint in JOINTS)
+
+
+@functools.lru_cache(maxsize=512)
+def _shape(keys: frozenset) -> tuple:
+    """What a set of sensed joints determines: (sorted keys, counts per leg, unsensed joints per leg,
+    case, subcase); raises for fewer than six joints or a leg without any."""
+    counts = tuple(sum((leg, j) in keys for j in JOINTS) for leg in LEGS)
+    if len(keys) < 6:
+        raise SensingError(f"at least 6 sensed joints are needed for the 6-dof body, got {len(keys)}: "
+                           f"{sorted(keys)}", sorted(keys))
+    for leg, n in zip(LEGS, counts):
+        if n == 0:
+            raise SensingError(f"leg {leg} has no sensed joint (each leg needs at least one); sensed: "
+                               f"{sorted(keys)}", leg)
+    unsensed = {leg: tuple(j for j in JOINTS if (leg, j) not in keys) for leg in LEGS}
+    case = "-".join(str(n) for n in sorted(counts, reverse=True))
+    subcase = None
+    if case in ("3-3-1", "3-2-1"):
+        leg1 = next(leg for leg, n in zip(LEGS, counts) if n == 1)
+        subcase = SUBCASES[unsensed[leg1]]
+    return tuple(sorted(keys)), counts, unsensed, case, subcase
+
+
 def classify(sensed: Mapping) -> SensingPattern:
     """Validate a sensing map and name its case.
 
@@ -90,31 +115,26 @@ def classify(sensed: Mapping) -> SensingPattern:
                            f"{sensed!r}", sensed)
     norm = {}
     for key, value in sensed.items():
-        leg, joint = _check_key(key)
-        try:
-            angle = float(value)
-        except (TypeError, ValueError):
-            raise SensingError(f"sensed angle for {key!r} must be a number [rad], got {value!r}", value) from None
-        if isinstance(value, bool) or not math.isfinite(angle):
-            raise SensingError(f"sensed angle for {key!r} must be a finite number [rad], got {value!r}", value)
+        if type(key) is tuple and key in _VALID_KEYS and type(key[0]) is int and type(key[1]) is int:
+            leg, joint = key                                   # the common case, checked cheaply
+        else:
+            leg, joint = _check_key(key)
+        if type(value) is float and math.isfinite(value):
+            angle = value
+        else:
+            try:
+                angle = float(value)
+            except (TypeError, ValueError):
+                raise SensingError(f"sensed angle for {key!r} must be a number [rad], got {value!r}", value) from None
+            if isinstance(value, bool) or not math.isfinite(angle):
+                raise SensingError(f"sensed angle for {key!r} must be a finite number [rad], got {value!r}", value)
         if (leg, joint) in norm:
             raise SensingError(f"sensed key {key!r} given twice", key)
         norm[(leg, joint)] = angle
-    counts = tuple(sum((leg, j) in norm for j in JOINTS) for leg in LEGS)
-    if len(norm) < 6:
-        raise SensingError(f"at least 6 sensed joints are needed for the 6-dof body, got {len(norm)}: "
-                           f"{sorted(norm)}", sorted(norm))
-    for leg, n in zip(LEGS, counts):
-        if n == 0:
-            raise SensingError(f"leg {leg} has no sensed joint (each leg needs at least one); sensed: "
-                               f"{sorted(norm)}", leg)
-    ordered = {k: norm[k] for k in sorted(norm)}
-    unsensed = {leg: tuple(j for j in JOINTS if (leg, j) not in norm) for leg in LEGS}
-    case = "-".join(str(n) for n in sorted(counts, reverse=True))
-    subcase = None
-    if case in ("3-3-1", "3-2-1"):
-        leg1 = next(leg for leg, n in zip(LEGS, counts) if n == 1)
-        subcase = SUBCASES[unsensed[leg1]]
+    shape = _shape(frozenset(norm))
+    ordered = {k: norm[k] for k in shape[0]}
+    counts, unsensed, case, subcase = shape[1:]
+    unsensed = dict(unsensed)                               # the pattern's own (the cache's stays intact)
     return SensingPattern(case, counts, ordered, unsensed, subcase)
 
 
