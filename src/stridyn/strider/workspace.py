@@ -24,7 +24,7 @@ from stridyn._validation import as_float_array, as_positive, check_option
 from stridyn.errors import InputError, SingularityError
 from stridyn.strider.inverse import inverse_displacement_all
 from stridyn.strider.paper import TABLE3
-from stridyn.strider.pose import BodyPose, check_rotation
+from stridyn.strider.pose import BodyPose, check_rotation, rotation_angle
 from stridyn.strider.sensing import sensed_from_angles
 from stridyn.strider.singularity import check_unsensed, leg_margins, self_motion, tripod_jacobian
 from stridyn.strider.stability import reports
@@ -229,11 +229,13 @@ def map_arrays(robot, feet, R: np.ndarray, p: np.ndarray, *, unsensed=PAPER_UNSE
             solve(part[:part.size // 2])
             solve(part[part.size // 2:])
             return
-        for i, res in zip(part, results):
-            out["n_real"][i] = len(res.solutions)
-            out["n_stable"][i] = sum(sol.stable for sol in res.solutions)
-            truth = BodyPose._trusted(R[i], p[i])
-            out["truth_found"][i] = any(sol.pose.distance(truth) < SAME_POSE_TOL for sol in res.solutions)
+        # read from the batch's arrays (no Solution objects): counts, stable ones, the true pose among them
+        stance = results.stance
+        out["n_real"][part] = results.counts
+        out["n_stable"][part] = np.bincount(stance, weights=results.stable, minlength=part.size).astype(int)
+        dist = (np.linalg.norm(results.translations - p[part][stance], axis=-1)
+                + rotation_angle(R[part][stance], results.rotations))
+        out["truth_found"][part] = np.bincount(stance[dist < SAME_POSE_TOL], minlength=part.size) > 0
 
     for s in range(0, idx.size, FORWARD_BATCH):
         solve(idx[s:s + FORWARD_BATCH])
