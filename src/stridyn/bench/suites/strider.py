@@ -11,6 +11,12 @@ that misses roots, or an analytic branch that loses one, shows up here, not only
 from __future__ import annotations
 
 import functools
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import textwrap
 
 import numpy as np
 
@@ -282,13 +288,62 @@ def track_case() -> Case:
                 collect=_track_collect, quick=True)
 
 
+# --- cold start of the compiled kernels ----------------------------------------------------------------
+
+_COLD = textwrap.dedent("""
+    import json, time
+    t0 = time.perf_counter()
+    import numpy as np
+    from stridyn.strider import PAPER_FEET, PAPER_POSE, Strider, forward_displacement, forward_displacement_batch
+    from stridyn.strider import inverse_displacement, sensed_from_angles
+    robot = Strider()
+    th = inverse_displacement(robot, PAPER_POSE, PAPER_FEET)
+    t1 = time.perf_counter()
+    for unsensed in (((1, 2), (2, 3), (3, 4)), ((2, 4), (3, 2), (3, 4)), ((3, 2), (3, 3)), ((2, 4), (3, 4)), ()):
+        forward_displacement(robot, sensed_from_angles(th, unsensed), PAPER_FEET)
+    keep = {k: np.array([v]) for k, v in sensed_from_angles(th, ((1, 2), (2, 3), (3, 4))).items()}
+    forward_displacement_batch(robot, keep, PAPER_FEET)
+    print(json.dumps({"import_s": t1 - t0, "first_calls_s": time.perf_counter() - t1}))
+""")
+
+
+def _cold_setup():
+    return {"runs": []}
+
+
+def _cold_run(state):
+    with tempfile.TemporaryDirectory() as tmp:
+        env = {**os.environ, "NUMBA_CACHE_DIR": tmp}
+        runs = []
+        for _ in range(2):  # 1: every kernel compiled; 2: a new process loading them from the disk cache
+            proc = subprocess.run([sys.executable, "-c", _COLD], capture_output=True, text=True, env=env, timeout=1800)
+            if proc.returncode != 0:
+                raise RuntimeError(proc.stderr.strip().splitlines()[-1] if proc.stderr.strip() else "cold start failed")
+            runs.append(json.loads(proc.stdout))
+    state["runs"] = runs
+
+
+def _cold_collect(state) -> dict:
+    first, again = state["runs"]
+    return {"first_calls_compile_s": first["first_calls_s"], "first_calls_from_disk_cache_s": again["first_calls_s"],
+            "import_s": again["import_s"]}
+
+
+def cold_case() -> Case:
+    """The first forward-displacement calls of a fresh environment (every numba kernel compiled, then
+    a second process loading them from the on-disk cache)."""
+    return Case("strider.fd.cold_start", "first forward_displacement calls (2-2-2, 3-2-1, 3-3-1, 3-2-2, 3-3-3, "
+                "batch): numba compile, then from the disk cache", _cold_setup, _cold_run, unit="run",
+                calls_per_sample=1, repeats=1, collect=_cold_collect, quick=False)
+
+
 def cases() -> list[Case]:
     """Inverse displacement (per pose, N=100, N=10^4), forward per case and method, batched 2-2-2
-    (N = 100, 1000), the tracker's update."""
+    (N = 100, 1000), the tracker's update, the kernels' cold start."""
     out = [inverse_case(None), inverse_case(100), inverse_case(10_000)]
     for pattern in PATTERNS:
         out += [fd_case(pattern, "analytic"), fd_case(pattern, "numeric")]
-    out += [fd_batch_case(100), fd_batch_case(1000), track_case()]
+    out += [fd_batch_case(100), fd_batch_case(1000), track_case(), cold_case()]
     return out
 
 

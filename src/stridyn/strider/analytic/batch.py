@@ -4,10 +4,12 @@ The expensive case, 2-2-2, runs its loop coefficients vectorised and its degree-
 compiled loop over the poses (:mod:`.degree16_jit`: polynomial, companion eigenvalues,
 back-substitution and Newton polish per pose). The other cases are closed form and run per pose.
 Verification is either Pinocchio's (:func:`stridyn.strider.verify.finalize_batch`, the pipeline of
-``forward_displacement``, which is this function with N = 1) or ``"kinematic"``: poses from eqs 9-10
-for all candidates in one call, the foot residual from the forward kinematics, and the constraint
-Jacobian's smallest singular value from the joint axes, all batched; both keep the per-pose path's
-solutions, order and joint-space twins. Empty results say why (:attr:`ForwardResult.reason`).
+``forward_displacement``, which is this function with N = 1) or ``"kinematic"``: the Pinocchio model's
+leg chains, poses from eqs 9-10, foot residuals, constraint Jacobians and their smallest singular
+values, the selection and the stability margins, all compiled (:mod:`stridyn.strider.geometry_jit`)
+and batched over every candidate of every pose; both keep the per-pose path's solutions, order and
+joint-space twins. The result is a :class:`~stridyn.strider.solution.ForwardBatch` (arrays, with
+``Solution`` objects built when a pose is read). Empty results say why (:attr:`ForwardResult.reason`).
 """
 
 from __future__ import annotations
@@ -154,7 +156,11 @@ def forward_displacement_batch(robot, sensed, feet, *, verify: str = "kinematic"
             Pinocchio verification always keeps it.
 
     Returns:
-        list of N :class:`~stridyn.strider.forward.ForwardResult` (method ``"analytic"``), in input order;
+        a :class:`~stridyn.strider.solution.ForwardBatch`: a sequence of N
+        :class:`~stridyn.strider.solution.ForwardResult` (method ``"analytic"``) in input order, which
+        also holds every solution as arrays (``offsets``, ``angles`` [rad], ``rotations``,
+        ``translations`` [m] in the ground frame, ``residual`` [m], ``min_singular_value``, ``stable``,
+        margins [m]); a pose's ``Solution`` objects are built when its result is read;
         pose i's solutions are those of ``forward_displacement(robot, sensed_i, feet_i, method="analytic",
         residual_tol=residual_tol)`` (same order, angles and twins).
 
