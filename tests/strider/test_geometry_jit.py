@@ -239,3 +239,14 @@ def test_forward_batch_arrays_are_its_solutions(robot):
     pose, f, th = stances[0]
     single = forward_displacement(robot, sensed_from_angles(th, uns), f)
     assert np.abs(out.angles[:out.counts[0]] - np.array([s.angles for s in single.solutions])).max() < 1e-9
+
+
+def test_centers_of_mass_are_pinocchio(robot):
+    rng = np.random.default_rng(13)
+    angles = rng.uniform(-np.pi, np.pi, (8, 3, 3))
+    com = leg_chains(robot).centers_of_mass(angles)
+    data = robot.model.createData()
+    for k in range(8):
+        q = pin.neutral(robot.model)
+        q[robot.idx_q] = angles[k]
+        assert np.abs(pin.centerOfMass(robot.model, data, q) - com[k]).max() < 1e-15

@@ -13,7 +13,7 @@ import numpy as np
 import pinocchio as pin
 
 from stridyn.errors import DescriptionError
-from stridyn.strider.geometry_jit import leg_kinematics
+from stridyn.strider.geometry_jit import body_coms, leg_kinematics
 
 _AXES = {"JointModelRX": (1.0, 0.0, 0.0), "JointModelRY": (0.0, 1.0, 0.0), "JointModelRZ": (0.0, 0.0, 1.0)}
 
@@ -60,6 +60,17 @@ class LegChains:
             if foot.parentJoint != parent:
                 raise DescriptionError(f"leg{leg + 1}_foot does not hang off leg{leg + 1}_J4", foot.name)
             self.placements[leg, 3] = foot.placement.homogeneous
+        # inertias: each leg link's mass and centre of mass (in its joint's frame), the body's (body frame)
+        self.masses = np.array([[model.inertias[model.getJointId(f"leg{leg + 1}_J{j}")].mass for j in (2, 3, 4)]
+                                for leg in range(3)])
+        self.levers = np.array([[model.inertias[model.getJointId(f"leg{leg + 1}_J{j}")].lever for j in (2, 3, 4)]
+                                for leg in range(3)])
+        root = model.inertias[body.parentJoint]
+        self.root_mass = float(root.mass)
+        self.root_com = root_in_body[:3, :3] @ root.lever + root_in_body[:3, 3]
+        others = [model.names[j] for j in range(1, model.njoints)
+                  if j != body.parentJoint and not model.names[j].startswith(("leg1_J", "leg2_J", "leg3_J"))]
+        self._complete = not others                                   # every body of the model counted
         # Rodrigues: R(a, t) = I + sin t K + (1 - cos t) K^2, K = [a]x
         K = np.zeros((3, 3, 3, 3))
         a = self.axes
@@ -67,7 +78,7 @@ class LegChains:
         K[..., 1, 0], K[..., 2, 0], K[..., 2, 1] = a[..., 2], -a[..., 1], a[..., 0]
         self._K, self._K2 = K, K @ K
         self._all_z = bool(np.all(self.axes == (0.0, 0.0, 1.0)))    # URDF revolute about z: fast path
-        for arr in (self.placements, self.axes, self._K, self._K2):
+        for arr in (self.placements, self.axes, self._K, self._K2, self.masses, self.levers, self.root_com):
             arr.flags.writeable = False
 
     def kinematics(self, angles: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -120,6 +131,20 @@ class LegChains:
                 R = R @ Rk
         feet = p + np.einsum("slij,lj->sli", R, P[:, 3, :3, 3])
         return feet, points, dirs
+
+    def centers_of_mass(self, angles: np.ndarray) -> np.ndarray:
+        """(S, 3) whole-robot centres of mass in the body frame [m] for (S, 3, 3) angles [rad]
+        (:func:`stridyn.strider.geometry_jit.body_coms` on the model's inertias; in the ground frame:
+        ``R @ c + p`` for the body pose (R, p)); equals Pinocchio's ``centerOfMass``.
+
+        Raises:
+            DescriptionError: the model has bodies outside the body and the three leg chains.
+        """
+        if not self._complete:
+            raise DescriptionError("the model has joints outside the body and the three leg chains; use "
+                                   "pinocchio.centerOfMass", None)
+        return body_coms(self.placements, self.axes, self._all_z, np.ascontiguousarray(angles, dtype=float),
+                         self.masses, self.levers, self.root_mass, self.root_com)
 
     def feet(self, angles: np.ndarray) -> np.ndarray:
         """(S, 3, 3) feet in the body frame [m] for (S, 3, 3) angles [rad]."""

@@ -38,6 +38,45 @@ _JIT = dict(cache=True, nogil=True, error_model="numpy")
 
 
 @njit(**_JIT)
+def _leg_chain(placements, axes, all_z, leg, th, Rs, ps):
+    """One leg's frames in the body frame: joint J(k+2)'s frame after its rotation ``th[k]`` [rad]
+    (``Rs[k]``, ``ps[k]`` [m]) for k = 0, 1, 2, and the foot frame (``Rs[3]``, ``ps[3]``)."""
+    R = placements[leg, 0, :3, :3].copy()
+    p = placements[leg, 0, :3, 3].copy()
+    Rn = np.empty((3, 3))
+    for k in range(3):
+        if k:
+            M = placements[leg, k]
+            for i in range(3):
+                p[i] += R[i, 0] * M[0, 3] + R[i, 1] * M[1, 3] + R[i, 2] * M[2, 3]
+            for i in range(3):
+                for j in range(3):
+                    Rn[i, j] = R[i, 0] * M[0, j] + R[i, 1] * M[1, j] + R[i, 2] * M[2, j]
+            R[:, :] = Rn
+        c, sn = math.cos(th[k]), math.sin(th[k])
+        if all_z:                               # R Rz(t): columns x, y turn in their plane, z stays
+            for i in range(3):
+                x, y = R[i, 0], R[i, 1]
+                R[i, 0] = c * x + sn * y
+                R[i, 1] = c * y - sn * x
+        else:                                   # Rodrigues: I + sin t K + (1 - cos t) K^2, K = [a]x
+            a0, a1, a2 = axes[leg, k, 0], axes[leg, k, 1], axes[leg, k, 2]
+            K = np.array([[0.0, -a2, a1], [a2, 0.0, -a0], [-a1, a0, 0.0]])
+            Rk = np.eye(3) + sn * K + (1.0 - c) * (K @ K)
+            for i in range(3):
+                for j in range(3):
+                    Rn[i, j] = R[i, 0] * Rk[0, j] + R[i, 1] * Rk[1, j] + R[i, 2] * Rk[2, j]
+            R[:, :] = Rn
+        Rs[k] = R
+        ps[k] = p
+    F = placements[leg, 3]
+    for i in range(3):
+        ps[3, i] = p[i] + (R[i, 0] * F[0, 3] + R[i, 1] * F[1, 3] + R[i, 2] * F[2, 3])
+        for j in range(3):
+            Rs[3, i, j] = R[i, 0] * F[0, j] + R[i, 1] * F[1, j] + R[i, 2] * F[2, j]
+
+
+@njit(**_JIT)
 def leg_kinematics(placements, axes, all_z, angles):
     """Feet (S, 3, 3), axis points (S, 3, 3, 3) and unit axis directions (S, 3, 3, 3) in the body
     frame [m] for (S, 3, 3) joint angles [rad] (rows legs, columns Θ2, Θ3, Θ4).
@@ -49,56 +88,48 @@ def leg_kinematics(placements, axes, all_z, angles):
     feet = np.empty((S, 3, 3))
     points = np.empty((S, 3, 3, 3))
     dirs = np.empty((S, 3, 3, 3))
-    R = np.empty((3, 3))
-    Rn = np.empty((3, 3))
-    Rk = np.empty((3, 3))
-    p = np.empty(3)
-    t = np.empty(3)
+    Rs = np.empty((4, 3, 3))
+    ps = np.empty((4, 3))
     for s in range(S):
         for leg in range(3):
-            for i in range(3):
-                p[i] = placements[leg, 0, i, 3]
-                for j in range(3):
-                    R[i, j] = placements[leg, 0, i, j]
+            _leg_chain(placements, axes, all_z, leg, angles[s, leg], Rs, ps)
             for k in range(3):
-                if k:
-                    M = placements[leg, k]
-                    for i in range(3):
-                        t[i] = R[i, 0] * M[0, 3] + R[i, 1] * M[1, 3] + R[i, 2] * M[2, 3]
-                    for i in range(3):
-                        p[i] = p[i] + t[i]
-                    for i in range(3):
-                        for j in range(3):
-                            Rn[i, j] = R[i, 0] * M[0, j] + R[i, 1] * M[1, j] + R[i, 2] * M[2, j]
-                    R[:, :] = Rn
+                a0, a1, a2 = axes[leg, k, 0], axes[leg, k, 1], axes[leg, k, 2]
                 for i in range(3):
-                    points[s, leg, k, i] = p[i]
-                th = angles[s, leg, k]
-                c, sn = math.cos(th), math.sin(th)
-                if all_z:
-                    for i in range(3):
-                        dirs[s, leg, k, i] = R[i, 2]
-                        x, y = R[i, 0], R[i, 1]
-                        R[i, 0] = c * x + sn * y
-                        R[i, 1] = c * y - sn * x
-                else:
-                    a0, a1, a2 = axes[leg, k, 0], axes[leg, k, 1], axes[leg, k, 2]
-                    for i in range(3):
-                        dirs[s, leg, k, i] = R[i, 0] * a0 + R[i, 1] * a1 + R[i, 2] * a2
-                    # Rodrigues: I + sin t K + (1 - cos t) K^2, K = [a]x
-                    K = np.array([[0.0, -a2, a1], [a2, 0.0, -a0], [-a1, a0, 0.0]])
-                    K2 = K @ K
-                    for i in range(3):
-                        for j in range(3):
-                            Rk[i, j] = (1.0 if i == j else 0.0) + sn * K[i, j] + (1.0 - c) * K2[i, j]
-                    for i in range(3):
-                        for j in range(3):
-                            Rn[i, j] = R[i, 0] * Rk[0, j] + R[i, 1] * Rk[1, j] + R[i, 2] * Rk[2, j]
-                    R[:, :] = Rn
-            F = placements[leg, 3]
+                    points[s, leg, k, i] = ps[k, i]
+                    dirs[s, leg, k, i] = Rs[k, i, 2] if all_z else Rs[k, i, 0] * a0 + Rs[k, i, 1] * a1 + Rs[k, i, 2] * a2
             for i in range(3):
-                feet[s, leg, i] = p[i] + (R[i, 0] * F[0, 3] + R[i, 1] * F[1, 3] + R[i, 2] * F[2, 3])
+                feet[s, leg, i] = ps[3, i]
     return feet, points, dirs
+
+
+@njit(**_JIT)
+def body_coms(placements, axes, all_z, angles, masses, levers, root_mass, root_com):
+    """Whole-robot centres of mass (S, 3) in the body frame [m] for (S, 3, 3) joint angles [rad]:
+    the body's mass ``root_mass`` [kg] at ``root_com`` (body frame) and each leg link's mass
+    ``masses[leg, k]`` at ``levers[leg, k]`` in its joint's frame (Pinocchio's inertias)."""
+    S = angles.shape[0]
+    out = np.empty((S, 3))
+    Rs = np.empty((4, 3, 3))
+    ps = np.empty((4, 3))
+    total = root_mass
+    for leg in range(3):
+        for k in range(3):
+            total += masses[leg, k]
+    for s in range(S):
+        acc = np.empty(3)
+        for i in range(3):
+            acc[i] = root_mass * root_com[i]
+        for leg in range(3):
+            _leg_chain(placements, axes, all_z, leg, angles[s, leg], Rs, ps)
+            for k in range(3):
+                m = masses[leg, k]
+                c0, c1, c2 = levers[leg, k, 0], levers[leg, k, 1], levers[leg, k, 2]
+                for i in range(3):
+                    acc[i] += m * (ps[k, i] + Rs[k, i, 0] * c0 + Rs[k, i, 1] * c1 + Rs[k, i, 2] * c2)
+        for i in range(3):
+            out[s, i] = acc[i] / total
+    return out
 
 
 @njit(**_JIT)
@@ -587,5 +618,5 @@ def min_singular_values(J, cols):
     return out
 
 
-__all__ = ["leg_kinematics", "triangle_frames", "fit_frames", "quaternions", "rotation_angles", "candidate_poses",
+__all__ = ["leg_kinematics", "body_coms", "triangle_frames", "fit_frames", "quaternions", "rotation_angles", "candidate_poses",
            "select_candidates", "foot_jacobians", "support_margins", "support_margins_each", "min_singular_values"]

@@ -17,7 +17,6 @@ from __future__ import annotations
 from collections.abc import Mapping
 
 import numpy as np
-import pinocchio as pin
 
 from stridyn._validation import as_float_array, as_positive, check_option
 from stridyn.errors import InputError, SensingError
@@ -298,8 +297,9 @@ def _kinematic_results(robot, pattern: SensingPattern, patterns_of, flat: np.nda
     reps, offsets, twins = select(flat, R, p, owner, np.flatnonzero(ok), n, max(DUPLICATE_TOL, 10 * residual_tol))
     q = np.zeros((len(reps), model.nq))
     q[:, :3], q[:, 3:7], q[:, robot.idx_q] = p[reps], quat[reps], flat[reps]
-    data = robot.model.createData()
-    com = np.array([pin.centerOfMass(model, data, qk) for qk in q]).reshape(-1, 3)
+    # the centres of mass from the model's inertias along the leg chains (= pin.centerOfMass, tested)
+    com_body = leg_chains(robot).centers_of_mass(flat[reps])
+    com = np.einsum("kij,kj->ki", R[reps], com_body) + p[reps]
     height, body_margin, com_margin = margins_each(p[reps], com, feet, owner[reps])
     arrays = {"angles": flat[reps], "rotations": R[reps], "translations": p[reps], "residual": res[reps],
               "min_singular_value": smin[reps], "stable": (height > 0) & (body_margin > 0) & (com_margin > 0),
