@@ -184,15 +184,6 @@ def as_pose(value, name: str = "pose") -> BodyPose:
                      f"{type(value).__name__} ({what})", value)
 
 
-def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Cross product over the last axis (np.cross without its per-call axis bookkeeping)."""
-    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
-    out[..., 0] = a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1]
-    out[..., 1] = a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2]
-    out[..., 2] = a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
-    return out
-
-
 def triangle_frame(points) -> np.ndarray:
     """Frame of a foot triangle, paper eqs 9-10 (normalised), batched.
 
