@@ -97,17 +97,8 @@ class LegChains:
         return leg_kinematics(self.placements, self.axes, self._all_z, np.ascontiguousarray(angles, dtype=float))
 
     def kinematics_reference(self, angles: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Feet and joint axes for a batch of angle sets, composed with numpy (the readable reference
-        of :meth:`kinematics`).
-
-        Args:
-            angles: (S, 3, 3) rows legs 1-3, columns Θ2, Θ3, Θ4 [rad] (not validated: hot path).
-
-        Returns:
-            ``(feet (S, 3, 3), axis_points (S, 3, 3, 3), axis_dirs (S, 3, 3, 3))`` in the body frame [m]:
-            ``feet[s, leg]``; ``axis_points[s, leg, k]`` / ``axis_dirs[s, leg, k]`` a point on and the
-            unit direction of joint J(k+2) of that leg.
-        """
+        """:meth:`kinematics` composed with numpy, its readable reference: the same arguments [rad] and
+        results (body frame [m])."""
         S = angles.shape[0]
         s, c = np.sin(angles), np.cos(angles)
         P = self.placements

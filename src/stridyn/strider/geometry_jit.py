@@ -279,13 +279,8 @@ def candidate_poses(body, feet, owner):
         bad_candidate)``: ``mismatch`` the largest foot-triangle side-length difference (the
         loop-closure error), ``bad_*`` the first degenerate foothold / body triangle (-1 if none).
     """
-    N, M = feet.shape[0], body.shape[0]
-    Rg = np.zeros((N, 3, 3))
-    cg = np.zeros((N, 3))
-    bad_stance = -1
-    for n in range(N):
-        if not _frame(feet[n], Rg[n], cg[n]) and bad_stance < 0:
-            bad_stance = n
+    M = body.shape[0]
+    Rg, cg, bad_stance = triangle_frames(feet)
     G = np.empty((M, 3, 3))
     Rm = np.empty((M, 3, 3))
     cm = np.empty((M, 3))
