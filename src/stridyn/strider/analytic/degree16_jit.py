@@ -70,28 +70,35 @@ def _resultant_z3(B, C):
 
 
 @njit(**_JIT)
-def _det(S):
-    """Determinant of a small complex matrix by LU with partial pivoting (in place on a copy)."""
-    a = S.copy()
+def _cabs1(x):
+    return abs(x.real) + abs(x.imag)
+
+
+@njit(**_JIT)
+def _det_in_place(a):
+    """Determinant of a small complex matrix by LU with partial pivoting, overwriting ``a``; the pivot
+    is the largest |Re| + |Im|, as in LAPACK's getrf (numpy's det), and costs no square root."""
     n = a.shape[0]
     det = 1.0 + 0j
     for k in range(n):
         p = k
-        big = abs(a[k, k])
+        big = _cabs1(a[k, k])
         for i in range(k + 1, n):
-            if abs(a[i, k]) > big:
-                p, big = i, abs(a[i, k])
+            if _cabs1(a[i, k]) > big:
+                p, big = i, _cabs1(a[i, k])
         if big == 0.0:
             return 0j
         if p != k:
-            for j in range(n):
+            for j in range(k, n):
                 a[k, j], a[p, j] = a[p, j], a[k, j]
             det = -det
         det *= a[k, k]
+        inv = 1.0 / a[k, k]
         for i in range(k + 1, n):
-            f = a[i, k] / a[k, k]
-            for j in range(k + 1, n):
-                a[i, j] -= f * a[k, j]
+            f = a[i, k] * inv
+            if f != 0:
+                for j in range(k + 1, n):
+                    a[i, j] -= f * a[k, j]
     return det
 
 
@@ -102,10 +109,12 @@ def _univariate(G12, G23, G31, T, W, DFT):
     R = _normalised(R)
     det = np.zeros(W.size, np.complex128)
     S = np.zeros((6, 6), np.complex128)
+    e = np.zeros(3, np.complex128)
+    r = np.zeros(5, np.complex128)
     for k in range(W.size):
         z = W[k]
-        e = np.zeros(3, np.complex128)
-        r = np.zeros(5, np.complex128)
+        e[:] = 0
+        r[:] = 0
         zp = 1.0 + 0j
         for m in range(5):
             if m < 3:
@@ -119,7 +128,7 @@ def _univariate(G12, G23, G31, T, W, DFT):
             S[i, i:i + 3] = e
         for i in range(2):
             S[4 + i, i:i + 5] = r
-        det[k] = _det(S)
+        det[k] = _det_in_place(S)
     coeffs = np.zeros(W.size, np.complex128)            # the DFT as a plain loop (no BLAS to compile)
     for j in range(W.size):
         acc = 0j
@@ -130,7 +139,232 @@ def _univariate(G12, G23, G31, T, W, DFT):
     if scale <= 0:
         scale = 1.0
     alias = np.abs(coeffs[17:]).max() / scale
-    return coeffs[:17] / scale, alias
+    return coeffs[:17] / scale, alias, W[np.argmax(np.abs(det))]
+
+
+def _tan_transform() -> np.ndarray:
+    """(17, 17): row k holds the coefficients of ``(1 + i t)^k (1 - i t)^(16 - k)`` in t (ascending)."""
+    P = np.zeros((17, 17), complex)
+    for k in range(17):
+        row = np.array([1.0 + 0j])
+        for _ in range(k):
+            row = np.convolve(row, [1.0, 1j])
+        for _ in range(16 - k):
+            row = np.convolve(row, [1.0, -1j])
+        P[k] = row
+    return P
+
+
+_TAN = _tan_transform()
+
+
+@njit(**_JIT)
+def _real_polynomial_in_tan(coeffs, pole, P):
+    """The degree-16 polynomial in z1 rewritten in ``t = tan((θ1 - φ)/2)``, ``z1 = -pole (1 + i t)/(1 - i t)``
+    with ``pole = -e^{iφ}`` (where t = ∞): ``q(t) = (1 - i t)^16 p(z1)``, made real.
+
+    The loops are real for real angles, so ``z1^-8 p(z1)`` is real (times a constant phase) on the unit
+    circle and q has real coefficients up to that phase: dividing by the phase of its largest coefficient
+    and dropping the imaginary rounding (~1e-15 relative) gives a real polynomial with the same roots,
+    whose companion eigenproblem is real (about four times cheaper than the complex one). Its leading
+    coefficient is ``p(pole)``: the caller puts the pole where |p| is largest on the circle.
+    """
+    q = np.zeros(17, np.complex128)
+    wk = 1.0 + 0j
+    w = -pole
+    for k in range(17):
+        a = coeffs[k] * wk
+        for j in range(17):
+            q[j] += a * P[k, j]
+        wk *= w
+    big = 0
+    for j in range(17):
+        if abs(q[j]) > abs(q[big]):
+            big = j
+    phase = q[big] / abs(q[big])
+    out = np.zeros(17)
+    for j in range(17):
+        out[j] = (q[j] / phase).real
+    return out
+
+
+@njit(**_JIT)
+def _balance(a):
+    """Diagonal similarity by powers of two (Parlett-Reinsch, as LAPACK's gebal 'S'), in place: same
+    eigenvalues exactly, rows and columns of comparable norm (companion matrices need it)."""
+    n = a.shape[0]
+    done = False
+    while not done:
+        done = True
+        for i in range(n):
+            c = 0.0
+            r = 0.0
+            for j in range(n):
+                if j != i:
+                    c += abs(a[j, i])
+                    r += abs(a[i, j])
+            if c == 0.0 or r == 0.0:
+                continue
+            g = r / 2.0
+            f = 1.0
+            s = c + r
+            while c < g:
+                f *= 2.0
+                c *= 4.0
+            g = r * 2.0
+            while c > g:
+                f /= 2.0
+                c /= 4.0
+            if (c + r) / f < 0.95 * s:
+                done = False
+                for j in range(n):
+                    a[i, j] /= f
+                for j in range(n):
+                    a[j, i] *= f
+
+
+@njit(**_JIT)
+def _hessenberg_eigvals(a):
+    """Eigenvalues of a real upper Hessenberg matrix (destroyed) by Francis double-shift QR with
+    exceptional shifts at iterations 10 and 20 (the classic ``hqr``: EISPACK, Numerical Recipes §11.6;
+    eigenvalues only, like LAPACK's dlahqr without the Schur form).
+
+    Returns:
+        ``(eigenvalues (n,) complex, converged)``; not converged after 30 iterations on one eigenvalue
+        (never seen on companion matrices) lets the caller fall back to the reference.
+    """
+    n = a.shape[0]
+    wr = np.zeros(n)
+    wi = np.zeros(n)
+    anorm = 0.0
+    for i in range(n):
+        for j in range(max(i - 1, 0), n):
+            anorm += abs(a[i, j])
+    nn = n - 1
+    t = 0.0
+    x = y = z = w = p = q = r = 0.0
+    while nn >= 0:
+        its = 0
+        while True:
+            # l: top of the active block (a negligible subdiagonal entry splits the matrix)
+            l = 0
+            for ll in range(nn, 0, -1):
+                s = abs(a[ll - 1, ll - 1]) + abs(a[ll, ll])
+                if s == 0.0:
+                    s = anorm
+                if abs(a[ll, ll - 1]) + s == s:
+                    a[ll, ll - 1] = 0.0
+                    l = ll
+                    break
+            x = a[nn, nn]
+            if l == nn:                                    # one real root
+                wr[nn] = x + t
+                wi[nn] = 0.0
+                nn -= 1
+                break
+            y = a[nn - 1, nn - 1]
+            w = a[nn, nn - 1] * a[nn - 1, nn]
+            if l == nn - 1:                                # a 2×2 block: two real roots or a complex pair
+                p = 0.5 * (y - x)
+                q = p * p + w
+                z = np.sqrt(abs(q))
+                x += t
+                if q >= 0.0:
+                    z = p + (z if p >= 0.0 else -z)
+                    wr[nn - 1] = wr[nn] = x + z
+                    if z != 0.0:
+                        wr[nn] = x - w / z
+                    wi[nn - 1] = wi[nn] = 0.0
+                else:
+                    wr[nn - 1] = wr[nn] = x + p
+                    wi[nn - 1] = -z
+                    wi[nn] = z
+                nn -= 2
+                break
+            if its == 30:
+                out = np.zeros(n, np.complex128)
+                return out, False
+            if its == 10 or its == 20:                     # exceptional shift
+                t += x
+                for i in range(nn + 1):
+                    a[i, i] -= x
+                s = abs(a[nn, nn - 1]) + abs(a[nn - 1, nn - 2])
+                x = y = 0.75 * s
+                w = -0.4375 * s * s
+            its += 1
+            # look for two consecutive small subdiagonal elements
+            m = nn - 2
+            while m >= l:
+                z = a[m, m]
+                r = x - z
+                s = y - z
+                p = (r * s - w) / a[m + 1, m] + a[m, m + 1]
+                q = a[m + 1, m + 1] - z - r - s
+                r = a[m + 2, m + 1]
+                s = abs(p) + abs(q) + abs(r)
+                p /= s
+                q /= s
+                r /= s
+                if m == l:
+                    break
+                u = abs(a[m, m - 1]) * (abs(q) + abs(r))
+                v = abs(p) * (abs(a[m - 1, m - 1]) + abs(z) + abs(a[m + 1, m + 1]))
+                if u + v == v:
+                    break
+                m -= 1
+            for i in range(m + 2, nn + 1):
+                a[i, i - 2] = 0.0
+                if i != m + 2:
+                    a[i, i - 3] = 0.0
+            # the double QR step on rows l..nn and columns m..nn
+            for k in range(m, nn):
+                if k != m:
+                    p = a[k, k - 1]
+                    q = a[k + 1, k - 1]
+                    r = 0.0
+                    if k != nn - 1:
+                        r = a[k + 2, k - 1]
+                    x = abs(p) + abs(q) + abs(r)
+                    if x != 0.0:
+                        p /= x
+                        q /= x
+                        r /= x
+                s = np.sqrt(p * p + q * q + r * r)
+                if p < 0.0:
+                    s = -s
+                if s != 0.0:
+                    if k == m:
+                        if l != m:
+                            a[k, k - 1] = -a[k, k - 1]
+                    else:
+                        a[k, k - 1] = -s * x
+                    p += s
+                    x = p / s
+                    y = q / s
+                    z = r / s
+                    q /= p
+                    r /= p
+                    for j in range(k, nn + 1):
+                        p = a[k, j] + q * a[k + 1, j]
+                        if k != nn - 1:
+                            p += r * a[k + 2, j]
+                            a[k + 2, j] -= p * z
+                        a[k + 1, j] -= p * y
+                        a[k, j] -= p * x
+                    mmin = nn if nn < k + 3 else k + 3
+                    for i in range(l, mmin + 1):
+                        p = x * a[i, k] + y * a[i, k + 1]
+                        if k != nn - 1:
+                            p += z * a[i, k + 2]
+                            a[i, k + 2] -= p * r
+                        a[i, k + 1] -= p * q
+                        a[i, k] -= p
+            if l >= nn - 1:
+                break
+    out = np.zeros(n, np.complex128)
+    for i in range(n):
+        out[i] = complex(wr[i], wi[i])
+    return out, True
 
 
 @njit(**_JIT)
@@ -144,18 +378,12 @@ def _quadratic_roots(c0, c1, c2):
 
 
 @njit(**_JIT)
-def _rel_residual(G, th):
-    """relative_loop_residuals of one start th (3,) against G (3 loops, 3, 3)."""
+def _rel_residual_cs(G, cs):
+    """relative_loop_residuals of one start from its cos, sin: cs (3 angles, 2) against G (3 loops, 3, 3)."""
     out = 0.0
-    c0, c1, c2 = np.cos(th[0]), np.cos(th[1]), np.cos(th[2])
-    s0, s1, s2 = np.sin(th[0]), np.sin(th[1]), np.sin(th[2])
     for e in range(3):
-        if e == 0:
-            c, s, cn, sn = c0, s0, c1, s1
-        elif e == 1:
-            c, s, cn, sn = c1, s1, c2, s2
-        else:
-            c, s, cn, sn = c2, s2, c0, s0
+        e1 = (e + 1) % 3
+        c, s, cn, sn = cs[e, 0], cs[e, 1], cs[e1, 0], cs[e1, 1]
         g = G[e]
         gb0 = g[0, 0] + g[0, 1] * cn + g[0, 2] * sn
         gb1 = g[1, 0] + g[1, 1] * cn + g[1, 2] * sn
@@ -170,6 +398,27 @@ def _rel_residual(G, th):
         if r > out or r != r:
             out = r
     return out
+
+
+@njit(**_JIT)
+def _rel_residual(G, th):
+    """relative_loop_residuals of one start th (3,) (real or complex) against G (3 loops, 3, 3)."""
+    cs = np.zeros((3, 2), th.dtype)
+    for e in range(3):
+        cs[e, 0], cs[e, 1] = np.cos(th[e]), np.sin(th[e])
+    return _rel_residual_cs(G, cs)
+
+
+@njit(**_JIT)
+def _rel_residual_z(G, z):
+    """:func:`_rel_residual` at θ = -i log z from z (3,) itself: cos θ = (z + 1/z)/2 and
+    sin θ = (z - 1/z)/(2i) cost a division instead of complex trigonometry."""
+    cs = np.zeros((3, 2), np.complex128)
+    for e in range(3):
+        inv = 1.0 / z[e]
+        cs[e, 0] = 0.5 * (z[e] + inv)
+        cs[e, 1] = -0.5j * (z[e] - inv)
+    return _rel_residual_cs(G, cs)
 
 
 @njit(**_JIT)
@@ -243,29 +492,42 @@ def loop_miss(G, real_theta):
 
 
 @njit(**_JIT)
-def solve_loops_one(G, T, W, DFT, real_tol):
+def solve_loops_one(G, T, W, DFT, P, real_tol):
     """degree16.solve_loops for one pose: G (3 loops, 3, 3) -> (theta (64, 3) complex, real (64,),
     real_theta (64, 3), coeffs (17,), n_roots, alias, ok, miss (64,) [m]) with ok False when the
     polynomial's leading coefficient vanishes (the caller then uses the reference path)."""
-    coeffs, alias = _univariate(G[0], G[1], G[2], T, W, DFT)
+    coeffs, alias, pole = _univariate(G[0], G[1], G[2], T, W, DFT)
     theta = np.zeros((64, 3), np.complex128)
     real = np.zeros(64, np.bool_)
     real_theta = np.zeros((64, 3))
     if abs(coeffs[16]) <= 1e-12:
         return theta, real, real_theta, coeffs, 0, alias, False, np.zeros(64)
-    M = np.zeros((16, 16), np.complex128)
+    q = _real_polynomial_in_tan(coeffs, pole, P)
+    if q[16] == 0.0:
+        return theta, real, real_theta, coeffs, 0, alias, False, np.zeros(64)
+    M = np.zeros((16, 16))
     for i in range(15):
         M[i + 1, i] = 1.0
     for i in range(16):
-        M[i, 15] = -coeffs[i] / coeffs[16]
-    z1 = np.linalg.eigvals(M)
+        M[i, 15] = -q[i] / q[16]
+    _balance(M)
+    t, converged = _hessenberg_eigvals(M)
+    if not converged:
+        return theta, real, real_theta, coeffs, 0, alias, False, np.zeros(64)
+    z1 = np.zeros(16, np.complex128)
+    for i in range(16):
+        z1[i] = -pole * (1.0 + 1j * t[i]) / (1.0 - 1j * t[i])
     A = _to_exp(G[0], T)
     C = _to_exp(G[2], T)
     ok = np.zeros(64, np.bool_)
+    rel0 = np.full(64, np.inf)
+    e = np.zeros(3, np.complex128)                           # E_12 in z2
+    f = np.zeros(3, np.complex128)                           # E_31 in z3
+    zr = np.zeros(3, np.complex128)
     for i in range(16):
         z = z1[i]
-        e = np.zeros(3, np.complex128)                       # E_12 in z2
-        f = np.zeros(3, np.complex128)                       # E_31 in z3
+        e[:] = 0
+        f[:] = 0
         zp = 1.0 + 0j
         for m in range(3):
             for n in range(3):
@@ -274,19 +536,18 @@ def solve_loops_one(G, T, W, DFT, real_tol):
             zp *= z
         a0, a1 = _quadratic_roots(e[0], e[1], e[2])
         b0, b1 = _quadratic_roots(f[0], f[1], f[2])
-        zs = ((a0, b0), (a0, b1), (a1, b0), (a1, b1))
+        t1 = -1j * np.log(z)
+        ta = (-1j * np.log(a0), -1j * np.log(a1))
+        tb = (-1j * np.log(b0), -1j * np.log(b1))
+        za, zb = (a0, a1), (b0, b1)
         for k in range(4):
             row = 4 * i + k
-            t1 = -1j * np.log(z)
-            t2 = -1j * np.log(zs[k][0])
-            t3 = -1j * np.log(zs[k][1])
+            t2, t3 = ta[k // 2], tb[k % 2]
             if np.isfinite(t1) and np.isfinite(t2) and np.isfinite(t3):
                 theta[row, 0], theta[row, 1], theta[row, 2] = t1, t2, t3
                 ok[row] = True
-    rel0 = np.full(64, np.inf)
-    for r in range(64):
-        if ok[r]:
-            rel0[r] = _rel_residual(G, theta[r])
+                zr[0], zr[1], zr[2] = z, za[k // 2], zb[k % 2]
+                rel0[row] = _rel_residual_z(G, zr)
     for i in range(16):
         lo = rel0[4 * i:4 * i + 4].min()
         for k in range(4):
@@ -363,7 +624,7 @@ def solve_loops(G12: np.ndarray, G23: np.ndarray, G31: np.ndarray, *, real_tol: 
     # cost as much compilation again (numba links and optimises every callee into each entry point)
     for i in range(n):
         (theta[i], real[i], real_theta[i], coeffs[i], n_roots[i], alias[i], ok[i],
-         miss[i]) = solve_loops_one(flat[i], _T, _W, _DFT, float(real_tol))
+         miss[i]) = solve_loops_one(flat[i], _T, _W, _DFT, _TAN, float(real_tol))
     finite = np.repeat(ok, 64).reshape(-1, 64)
     for i in np.flatnonzero(~ok):
         from stridyn.strider.analytic import degree16
