@@ -378,9 +378,13 @@ def _quadratic_roots(c0, c1, c2):
 
 
 @njit(**_JIT)
-def _rel_residual_cs(G, cs):
-    """relative_loop_residuals of one start from its cos, sin: cs (3 angles, 2) against G (3 loops, 3, 3)."""
+def _rel_residual_cs(G, aG, cs):
+    """relative_loop_residuals of one start from its cos, sin: cs (3 angles, 2) against G (3 loops, 3, 3)
+    and aG = |G|."""
     out = 0.0
+    ac = np.empty((3, 2))
+    for e in range(3):
+        ac[e, 0], ac[e, 1] = abs(cs[e, 0]), abs(cs[e, 1])
     for e in range(3):
         e1 = (e + 1) % 3
         c, s, cn, sn = cs[e, 0], cs[e, 1], cs[e1, 0], cs[e1, 1]
@@ -389,11 +393,12 @@ def _rel_residual_cs(G, cs):
         gb1 = g[1, 0] + g[1, 1] * cn + g[1, 2] * sn
         gb2 = g[2, 0] + g[2, 1] * cn + g[2, 2] * sn
         num = abs(gb0 + c * gb1 + s * gb2)
-        acn, asn = abs(cn), abs(sn)
-        a0 = abs(g[0, 0]) + abs(g[0, 1]) * acn + abs(g[0, 2]) * asn
-        a1 = abs(g[1, 0]) + abs(g[1, 1]) * acn + abs(g[1, 2]) * asn
-        a2 = abs(g[2, 0]) + abs(g[2, 1]) * acn + abs(g[2, 2]) * asn
-        den = a0 + abs(c) * a1 + abs(s) * a2
+        acn, asn = ac[e1, 0], ac[e1, 1]
+        a = aG[e]
+        a0 = a[0, 0] + a[0, 1] * acn + a[0, 2] * asn
+        a1 = a[1, 0] + a[1, 1] * acn + a[1, 2] * asn
+        a2 = a[2, 0] + a[2, 1] * acn + a[2, 2] * asn
+        den = a0 + ac[e, 0] * a1 + ac[e, 1] * a2
         r = num / (den if den > 0 else 1.0)
         if r > out or r != r:
             out = r
@@ -401,16 +406,16 @@ def _rel_residual_cs(G, cs):
 
 
 @njit(**_JIT)
-def _rel_residual(G, th):
-    """relative_loop_residuals of one start th (3,) (real or complex) against G (3 loops, 3, 3)."""
+def _rel_residual(G, aG, th):
+    """relative_loop_residuals of one start th (3,) (real or complex) against G (3 loops, 3, 3), aG = |G|."""
     cs = np.zeros((3, 2), th.dtype)
     for e in range(3):
         cs[e, 0], cs[e, 1] = np.cos(th[e]), np.sin(th[e])
-    return _rel_residual_cs(G, cs)
+    return _rel_residual_cs(G, aG, cs)
 
 
 @njit(**_JIT)
-def _rel_residual_z(G, z):
+def _rel_residual_z(G, aG, z):
     """:func:`_rel_residual` at θ = -i log z from z (3,) itself: cos θ = (z + 1/z)/2 and
     sin θ = (z - 1/z)/(2i) cost a division instead of complex trigonometry."""
     cs = np.zeros((3, 2), np.complex128)
@@ -418,60 +423,62 @@ def _rel_residual_z(G, z):
         inv = 1.0 / z[e]
         cs[e, 0] = 0.5 * (z[e] + inv)
         cs[e, 1] = -0.5j * (z[e] - inv)
-    return _rel_residual_cs(G, cs)
+    return _rel_residual_cs(G, aG, cs)
+
+
+@njit(**_JIT)
+def _loop_terms(g, c, s, cn, sn):
+    """Loop e's value E = b(θ_e)ᵀ g b(θ_(e+1)) and its derivatives in θ_e and θ_(e+1), from the cos and
+    sin of both angles."""
+    gb0 = g[0, 0] + g[0, 1] * cn + g[0, 2] * sn
+    gb1 = g[1, 0] + g[1, 1] * cn + g[1, 2] * sn
+    gb2 = g[2, 0] + g[2, 1] * cn + g[2, 2] * sn
+    gd0 = g[0, 2] * cn - g[0, 1] * sn
+    gd1 = g[1, 2] * cn - g[1, 1] * sn
+    gd2 = g[2, 2] * cn - g[2, 1] * sn
+    return gb0 + c * gb1 + s * gb2, c * gb2 - s * gb1, gd0 + c * gd1 + s * gd2
 
 
 @njit(**_JIT)
 def _newton(G, th0, iterations, max_move, tol):
-    """degree16.newton for one start th0 (3,) complex; returns the best iterate."""
-    th = th0.copy()
-    best = th0.copy()
+    """degree16.newton for one start th0 (3,), complex or real (compiled once for each: real
+    trigonometry is several times cheaper); returns the best iterate. Scalars only, no scratch arrays."""
+    x0, x1, x2 = th0[0], th0[1], th0[2]
+    b0, b1, b2 = x0, x1, x2
     best_res = np.inf
-    F = np.zeros(3, th0.dtype)
-    da = np.zeros(3, th0.dtype)
-    dn = np.zeros(3, th0.dtype)
-    c = np.zeros(3, th0.dtype)
-    s = np.zeros(3, th0.dtype)
-    new = th0.copy()
     for it in range(iterations + 1):
-        for e in range(3):
-            c[e], s[e] = np.cos(th[e]), np.sin(th[e])
+        c0, s0 = np.cos(x0), np.sin(x0)
+        c1, s1 = np.cos(x1), np.sin(x1)
+        c2, s2 = np.cos(x2), np.sin(x2)
+        F0, da0, dn0 = _loop_terms(G[0], c0, s0, c1, s1)
+        F1, da1, dn1 = _loop_terms(G[1], c1, s1, c2, s2)
+        F2, da2, dn2 = _loop_terms(G[2], c2, s2, c0, s0)
         res = 0.0
-        for e in range(3):
-            e1 = (e + 1) % 3
-            cn, sn = c[e1], s[e1]
-            g = G[e]
-            gb0 = g[0, 0] + g[0, 1] * cn + g[0, 2] * sn
-            gb1 = g[1, 0] + g[1, 1] * cn + g[1, 2] * sn
-            gb2 = g[2, 0] + g[2, 1] * cn + g[2, 2] * sn
-            F[e] = gb0 + c[e] * gb1 + s[e] * gb2
-            da[e] = c[e] * gb2 - s[e] * gb1
-            gd0 = g[0, 2] * cn - g[0, 1] * sn
-            gd1 = g[1, 2] * cn - g[1, 1] * sn
-            gd2 = g[2, 2] * cn - g[2, 1] * sn
-            dn[e] = gd0 + c[e] * gd1 + s[e] * gd2
-            a = abs(F[e])
+        for a in (abs(F0), abs(F1), abs(F2)):
             if a > res or a != a:
                 res = a
         if not np.isfinite(res):
             res = np.inf
         if it == 0 or res < best_res:
-            best[:] = th
+            b0, b1, b2 = x0, x1, x2
             best_res = res
         if it == iterations or (tol > 0 and best_res <= tol):
             break
-        det = da[0] * da[1] * da[2] + dn[0] * dn[1] * dn[2]
+        det = da0 * da1 * da2 + dn0 * dn1 * dn2
         if det == 0:                # a singular Jacobian: no step (numba raises on complex x / 0)
             continue
+        # the cyclic bidiagonal Jacobian solved in closed form (degree16._solve_cyclic)
+        n0 = x0 - (F0 * da1 * da2 - dn0 * (F1 * da2 - dn1 * F2)) / det
+        n1 = x1 - (F1 * da2 * da0 - dn1 * (F2 * da0 - dn2 * F0)) / det
+        n2 = x2 - (F2 * da0 * da1 - dn2 * (F0 * da1 - dn0 * F1)) / det
         sane = True
-        for e in range(3):
-            e1, e2 = (e + 1) % 3, (e + 2) % 3
-            x = (F[e] * da[e1] * da[e2] - dn[e] * (F[e1] * da[e2] - dn[e1] * F[e2])) / det
-            new[e] = th[e] - x
-            if not (abs(new[e] - th0[e]) <= max_move) or not (abs(new[e].imag) < 40):
+        for nw, st in ((n0, th0[0]), (n1, th0[1]), (n2, th0[2])):
+            if not (abs(nw - st) <= max_move) or not (abs(nw.imag) < 40):
                 sane = False
         if sane:
-            th[:] = new
+            x0, x1, x2 = n0, n1, n2
+    best = np.empty(3, th0.dtype)
+    best[0], best[1], best[2] = b0, b1, b2
     return best
 
 
@@ -521,6 +528,7 @@ def solve_loops_one(G, T, W, DFT, P, real_tol):
     C = _to_exp(G[2], T)
     ok = np.zeros(64, np.bool_)
     rel0 = np.full(64, np.inf)
+    aG = np.abs(G)
     e = np.zeros(3, np.complex128)                           # E_12 in z2
     f = np.zeros(3, np.complex128)                           # E_31 in z3
     zr = np.zeros(3, np.complex128)
@@ -540,14 +548,18 @@ def solve_loops_one(G, T, W, DFT, P, real_tol):
         ta = (-1j * np.log(a0), -1j * np.log(a1))
         tb = (-1j * np.log(b0), -1j * np.log(b1))
         za, zb = (a0, a1), (b0, b1)
+        # a θ1 this far off the real axis is neither polished nor a real candidate below, whatever the
+        # residuals of its four starts: they need not be computed
+        far = abs(t1.imag) >= max(0.5, real_tol)
         for k in range(4):
             row = 4 * i + k
             t2, t3 = ta[k // 2], tb[k % 2]
             if np.isfinite(t1) and np.isfinite(t2) and np.isfinite(t3):
                 theta[row, 0], theta[row, 1], theta[row, 2] = t1, t2, t3
                 ok[row] = True
-                zr[0], zr[1], zr[2] = z, za[k // 2], zb[k % 2]
-                rel0[row] = _rel_residual_z(G, zr)
+                if not far:
+                    zr[0], zr[1], zr[2] = z, za[k // 2], zb[k % 2]
+                    rel0[row] = _rel_residual_z(G, aG, zr)
     for i in range(16):
         lo = rel0[4 * i:4 * i + 4].min()
         for k in range(4):
@@ -564,30 +576,31 @@ def solve_loops_one(G, T, W, DFT, P, real_tol):
     for r in range(64):
         if rel0[r] == -1.0:
             continue
-        if np.abs(theta[r].imag).max() < 30:
-            rel[r] = _rel_residual(G, theta[r])
-        cand[r] = rel[r] <= 1e-4 and np.abs(theta[r].imag).max() <= real_tol
+        # (the reference also evaluates the residual of the complex starts, which only its reporting
+        # mode uses)
+        im = np.abs(theta[r].imag).max()
+        if im < 30 and im <= real_tol:
+            rel[r] = _rel_residual(G, aG, theta[r])
+            cand[r] = rel[r] <= 1e-4
     res_real = np.zeros(64)
     for r in range(64):
         if cand[r]:
             move = 10 * max(np.abs(theta[r].imag).max(), np.sqrt(min(rel[r], 1.0))) + 1e-7
-            # the real start as complex with zero imaginary part: one compiled Newton for both (the
-            # arithmetic stays exactly real: cos(x + 0j) = cos x, products and quotients keep Im = 0)
-            real_theta[r] = _newton(G, theta[r].real + 0j, 10, move, 1e-15 * scale).real
-            res_real[r] = _rel_residual(G, real_theta[r])
+            real_theta[r] = _newton(G, theta[r].real.copy(), 10, move, 1e-15 * scale)
+            res_real[r] = _rel_residual(G, aG, real_theta[r])
     # de-duplication: a candidate within 1e-6 rad of a better one (lower residual, then earlier) goes
-    for i in range(64):
-        if not cand[i]:
-            continue
+    idx = np.flatnonzero(cand)
+    for i in idx:
         keep = True
-        for j in range(64):
-            if j == i or not cand[j]:
+        for j in idx:
+            if j == i:
                 continue
             close = True
             for e in range(3):
                 d = real_theta[i, e] - real_theta[j, e]
                 if abs((d + np.pi) % (2 * np.pi) - np.pi) > 1e-6:
                     close = False
+                    break
             if close and (res_real[j] < res_real[i] or (res_real[j] == res_real[i] and j < i)):
                 keep = False
                 break
