@@ -483,18 +483,25 @@ def _newton(G, th0, iterations, max_move, tol):
 
 
 @njit(**_JIT)
+def _miss(G, th):
+    """The largest |loop equation| [m] at one real start th (3,)."""
+    out = 0.0
+    for e in range(3):
+        c, s = np.cos(th[e]), np.sin(th[e])
+        cn, sn = np.cos(th[(e + 1) % 3]), np.sin(th[(e + 1) % 3])
+        g = G[e]
+        v = (g[0, 0] + g[0, 1] * cn + g[0, 2] * sn) + c * (g[1, 0] + g[1, 1] * cn + g[1, 2] * sn) \
+            + s * (g[2, 0] + g[2, 1] * cn + g[2, 2] * sn)
+        out = max(out, abs(v))
+    return out
+
+
+@njit(**_JIT)
 def loop_miss(G, real_theta):
     """degree16.loop_residuals' largest |loop equation| per start: (64, 3) real angles -> (64,) [m]."""
     out = np.zeros(real_theta.shape[0])
     for r in range(real_theta.shape[0]):
-        th = real_theta[r]
-        for e in range(3):
-            c, s = np.cos(th[e]), np.sin(th[e])
-            cn, sn = np.cos(th[(e + 1) % 3]), np.sin(th[(e + 1) % 3])
-            g = G[e]
-            v = (g[0, 0] + g[0, 1] * cn + g[0, 2] * sn) + c * (g[1, 0] + g[1, 1] * cn + g[1, 2] * sn) \
-                + s * (g[2, 0] + g[2, 1] * cn + g[2, 2] * sn)
-            out[r] = max(out[r], abs(v))
+        out[r] = _miss(G, real_theta[r])
     return out
 
 
@@ -605,24 +612,24 @@ def solve_loops_one(G, T, W, DFT, P, real_tol):
                 keep = False
                 break
         real[i] = keep
-    return theta, real, real_theta, coeffs, 16, alias, True, loop_miss(G, real_theta)
+    # the other starts keep real_theta = 0: one evaluation serves them all
+    miss = np.full(64, _miss(G, np.zeros(3)))
+    for r in idx:
+        miss[r] = _miss(G, real_theta[r])
+    return theta, real, real_theta, coeffs, 16, alias, True, miss
 
 
-def solve_loops(G12: np.ndarray, G23: np.ndarray, G31: np.ndarray, *, real_tol: float = 1e-3) -> dict:
-    """:func:`.degree16.solve_loops` (without ``polish_complex``), compiled, batched over leading axes.
+@njit(**_JIT)
+def _solve_loops_many(flat, T, W, DFT, P, real_tol, theta, real, real_theta, coeffs, n_roots, alias, ok, miss):
+    """:func:`solve_loops_one` for each pose of flat (n, 3 loops, 3, 3), into the output arrays."""
+    for i in range(flat.shape[0]):
+        (theta[i], real[i], real_theta[i], coeffs[i], n_roots[i], alias[i], ok[i],
+         miss[i]) = solve_loops_one(flat[i], T, W, DFT, P, real_tol)
 
-    Args:
-        G12, G23, G31: (..., 3, 3) loop coefficients (eq 15, corrected).
-        real_tol: as the reference.
 
-    Returns:
-        the reference's dict (``theta``, ``real``, ``real_theta``, ``coeffs``, ``n_roots``, ``alias``;
-        ``finite`` marks the starts of finite roots) plus ``miss`` (..., 64): the largest |loop
-        equation| [m] of each real start. Poses whose polynomial's leading coefficient vanishes (a root
-        at z = ∞) are solved by the reference, which trims it.
-    """
-    lead = np.broadcast_shapes(G12.shape[:-2], G23.shape[:-2], G31.shape[:-2])
-    G = np.stack([np.broadcast_to(g, lead + (3, 3)) for g in (G12, G23, G31)], axis=-3)
+def solve_stacked(G: np.ndarray, *, real_tol: float = 1e-3) -> dict:
+    """:func:`solve_loops` with the loops stacked: G (..., 3 loops, 3, 3) (G12, G23, G31)."""
+    lead = G.shape[:-3]
     flat = np.ascontiguousarray(G.reshape(-1, 3, 3, 3), dtype=np.float64)
     n = flat.shape[0]
     theta = np.zeros((n, 64, 3), complex)
@@ -633,11 +640,9 @@ def solve_loops(G12: np.ndarray, G23: np.ndarray, G31: np.ndarray, *, real_tol: 
     alias = np.zeros(n)
     ok = np.zeros(n, bool)
     miss = np.zeros((n, 64))
-    # one compiled kernel per pose, looped here: a second compiled entry point for the loop would
-    # cost as much compilation again (numba links and optimises every callee into each entry point)
-    for i in range(n):
-        (theta[i], real[i], real_theta[i], coeffs[i], n_roots[i], alias[i], ok[i],
-         miss[i]) = solve_loops_one(flat[i], _T, _W, _DFT, _TAN, float(real_tol))
+    # one compiled loop over the poses (one entry point: numba optimises every callee into each)
+    _solve_loops_many(flat, _T, _W, _DFT, _TAN, float(real_tol), theta, real, real_theta, coeffs, n_roots,
+                      alias, ok, miss)
     finite = np.repeat(ok, 64).reshape(-1, 64)
     for i in np.flatnonzero(~ok):
         from stridyn.strider.analytic import degree16
@@ -651,4 +656,23 @@ def solve_loops(G12: np.ndarray, G23: np.ndarray, G31: np.ndarray, *, real_tol: 
     return {k: v.reshape(lead + v.shape[1:]) for k, v in out.items()}
 
 
-__all__ = ["solve_loops", "solve_loops_one", "loop_miss"]
+def solve_loops(G12: np.ndarray, G23: np.ndarray, G31: np.ndarray, *, real_tol: float = 1e-3) -> dict:
+    """:func:`.degree16.solve_loops` (without ``polish_complex``), compiled, batched over leading axes.
+
+    Args:
+        G12, G23, G31: (..., 3, 3) loop coefficients (eq 15, corrected).
+        real_tol: as the reference.
+
+    Returns:
+        the reference's dict (``theta``, ``real``, ``real_theta``, ``coeffs``, ``n_roots``, ``alias``;
+        ``finite`` marks the starts of finite roots) plus ``miss`` (..., 64): the largest |loop
+        equation| [m] of each real start. Poses whose polynomial's leading coefficient vanishes (a root
+        at z = ∞), or whose QR iteration does not converge, are solved by the reference, which trims
+        the root at infinity.
+    """
+    lead = np.broadcast_shapes(G12.shape[:-2], G23.shape[:-2], G31.shape[:-2])
+    return solve_stacked(np.stack([np.broadcast_to(g, lead + (3, 3)) for g in (G12, G23, G31)], axis=-3),
+                         real_tol=real_tol)
+
+
+__all__ = ["solve_loops", "solve_stacked", "solve_loops_one", "loop_miss"]
