@@ -94,3 +94,99 @@ def test_compiled_pair_newton_equals_the_reference():
             b = trig._newton_pair(G1, G2, start, 7, max_move=move, compiled=False)
             assert np.iscomplexobj(a) == np.iscomplexobj(b)
             np.testing.assert_allclose(a, b, atol=1e-9)
+
+
+def test_compiled_loop_matrices_equal_the_numpy_reference(robot):
+    """loops_jit (per-pose kernel) against loci.circles + loops.eq15_matrix, batched and single, for
+    every unsensed joint of each leg."""
+    rng = np.random.default_rng(1304)
+    A = rng.uniform(-np.pi, np.pi, (20, 3, 3))
+    feet = rng.normal(0, 0.8, (20, 3, 3))
+    for joints in ((2, 3, 4), (4, 4, 4), (3, 2, 2)):
+        ref_c, ref_G = loop_matrices(robot.geometry, A, joints, feet)
+        jit_c, jit_G = loop_matrices(robot.geometry, A, joints, feet, compiled=True)
+        for a, b in zip(ref_G, jit_G):
+            np.testing.assert_allclose(b, a, rtol=0, atol=1e-14 * np.abs(a).max())
+        for a, b in zip(ref_c, jit_c):
+            for x, y in zip(a, b):
+                np.testing.assert_allclose(y, x, rtol=0, atol=1e-14)
+        one_c, one_G = loop_matrices(robot.geometry, A[3], joints, feet[3], compiled=True)
+        for a, b in zip(jit_G, one_G):
+            np.testing.assert_array_equal(b, a[3])
+        assert one_c[0][0].shape == (3,)
+
+
+def test_compiled_hessenberg_qr_finds_the_lapack_eigenvalues():
+    """The compiled Francis QR against numpy's eigvals (LAPACK) on companion matrices of random real
+    polynomials, with double and clustered roots, and on random Hessenberg matrices."""
+    rng = np.random.default_rng(1305)
+    mats = []
+    for _ in range(30):
+        roots = rng.normal(size=8) + 1j * rng.normal(size=8)
+        roots = np.concatenate([roots, roots.conj()])          # a real polynomial of degree 16
+        mats.append(roots)
+    mats.append(np.repeat([0.3, -1.2, 2.0 + 0.5j, 2.0 - 0.5j], 4))      # four quadruple roots
+    mats.append(np.array([1.0, 1.0 + 1e-7] * 8))                         # a tight cluster
+    for roots in mats:
+        c = np.real(np.poly(roots))[::-1]                                # ascending
+        M = np.zeros((16, 16))
+        M[1:, :-1] = np.eye(15)
+        M[:, -1] = -c[:16] / c[16]
+        ref = np.linalg.eigvals(M)
+        B = M.copy()
+        degree16_jit._balance(B)
+        got, converged = degree16_jit._hessenberg_eigvals(B)
+        assert converged
+        # every eigenvalue near a true root, about as near as LAPACK's (multiple roots are only
+        # eps^(1/multiplicity) accurate), and every true root found
+        def off(w, r):
+            return np.abs(w[:, None] - r[None, :]).min(axis=1).max()
+        assert off(got, roots) <= 10 * off(ref, roots) + 1e-10
+        assert off(roots, got) <= 10 * off(roots, ref) + 1e-10
+    for _ in range(20):
+        H = np.triu(rng.normal(size=(16, 16)), -1)
+        H[rng.integers(1, 16), :] *= 0.0 if rng.uniform() < 0.3 else 1.0     # sometimes a split
+        ref = np.linalg.eigvals(H)
+        got, converged = degree16_jit._hessenberg_eigvals(H.copy())
+        assert converged
+        np.testing.assert_allclose(np.sort_complex(got), np.sort_complex(ref), atol=1e-8)
+
+
+def test_real_polynomial_in_tan_has_the_roots_in_z(robot):
+    """The real polynomial in t = tan((θ1 - φ)/2) that the kernel roots: its roots mapped back to
+    z1 = -pole (1 + i t)/(1 - i t) are the roots of the reference's degree-16 polynomial in z1."""
+    for G in _loops(robot, 20, 1306):
+        c, _ = degree16.univariate(*G)
+        pole = np.exp(2j * np.pi * np.argmax(np.abs(np.polyval(c[::-1], degree16._W))) / degree16.N_EVAL)
+        q = degree16_jit._real_polynomial_in_tan(c, pole, degree16_jit._TAN)
+        t = np.roots(q[::-1])
+        z = -pole * (1 + 1j * t) / (1 - 1j * t)
+        ref, _ = degree16.companion_roots(c)
+        near = ref[np.abs(np.abs(ref) - 1) < 0.5]                            # the roots that matter
+        assert np.all(np.abs(near[:, None] - z[None, :]).min(axis=1) <= 1e-6)
+
+
+@pytest.mark.parametrize("theta1", [np.pi, 0.0, -np.pi / 2, 2.5])
+def test_compiled_2_2_2_finds_the_true_solution_anywhere_on_the_circle(robot, theta1):
+    """Feet placed by forward kinematics at known angles (θ1 of leg 1 at ±π, 0, ... : t = tan(θ/2) of a
+    fixed half-angle substitution would be infinite at π): the compiled solve accepts the true
+    unsensed angles, and the same solutions as the reference."""
+    from stridyn.strider import kinematics as kin
+
+    rng = np.random.default_rng(1307)
+    joints = (2, 3, 4)
+    for _ in range(4):
+        th = rng.uniform(-2.5, 2.5, (3, 3))
+        th[0, joints[0] - 2] = theta1
+        feet = kin.feet_in_body(robot.geometry, th)
+        a = two_two_two(robot.geometry, th, joints, feet, 1e-10, compiled=True)
+        b = two_two_two(robot.geometry, th, joints, feet, 1e-10, compiled=False)
+        truth = np.array([th[leg, joints[leg] - 2] for leg in range(3)])
+        got = a["real_theta"][a["accept"]]
+        d = np.abs((got - truth + np.pi) % (2 * np.pi) - np.pi).max(axis=1)
+        assert d.min() <= 1e-8
+        ref = b["real_theta"][b["accept"]]
+        assert got.shape == ref.shape
+        # the same angle sets (mod 2π: a solution at θ = π may come out as -π)
+        diff = np.abs((got[:, None, :] - ref[None, :, :] + np.pi) % (2 * np.pi) - np.pi).max(axis=-1)
+        assert np.all(diff.min(axis=1) <= 1e-9) and np.all(diff.min(axis=0) <= 1e-9)
