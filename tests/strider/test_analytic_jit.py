@@ -97,23 +97,24 @@ def test_compiled_pair_newton_equals_the_reference():
 
 
 def test_compiled_loop_matrices_equal_the_numpy_reference(robot):
-    """loops_jit (per-pose kernel) against loci.circles + loops.eq15_matrix, batched and single, for
-    every unsensed joint of each leg."""
+    """loops_jit (per-pose kernel) against cases.loop_matrices (loci.circles + loops.eq15_matrix),
+    batched and single, for several unsensed joints; the radii are those of the circles."""
+    from stridyn.strider.analytic import loops_jit
+
     rng = np.random.default_rng(1304)
     A = rng.uniform(-np.pi, np.pi, (20, 3, 3))
     feet = rng.normal(0, 0.8, (20, 3, 3))
     for joints in ((2, 3, 4), (4, 4, 4), (3, 2, 2)):
         ref_c, ref_G = loop_matrices(robot.geometry, A, joints, feet)
-        jit_c, jit_G = loop_matrices(robot.geometry, A, joints, feet, compiled=True)
-        for a, b in zip(ref_G, jit_G):
-            np.testing.assert_allclose(b, a, rtol=0, atol=1e-14 * np.abs(a).max())
-        for a, b in zip(ref_c, jit_c):
-            for x, y in zip(a, b):
-                np.testing.assert_allclose(y, x, rtol=0, atol=1e-14)
-        one_c, one_G = loop_matrices(robot.geometry, A[3], joints, feet[3], compiled=True)
-        for a, b in zip(jit_G, one_G):
+        Q, U, V, G, radius = loops_jit.loop_matrices(robot.geometry, A, joints, feet)
+        for k in range(3):
+            np.testing.assert_allclose(G[:, k], ref_G[k], rtol=0, atol=1e-14 * np.abs(ref_G[k]).max())
+            for got, ref in zip((Q[:, k], U[:, k], V[:, k]), ref_c[k]):
+                np.testing.assert_allclose(got, ref, rtol=0, atol=1e-14)
+            np.testing.assert_allclose(radius[:, k], np.linalg.norm(ref_c[k][1], axis=-1), rtol=1e-13)
+        one = loops_jit.loop_matrices(robot.geometry, A[3], joints, feet[3])
+        for a, b in zip((Q, U, V, G, radius), one):
             np.testing.assert_array_equal(b, a[3])
-        assert one_c[0][0].shape == (3,)
 
 
 def test_compiled_hessenberg_qr_finds_the_lapack_eigenvalues():

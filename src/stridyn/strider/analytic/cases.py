@@ -119,7 +119,7 @@ def _first_loop(geom, A, full_leg, leg, joint, d) -> list:
     return list(univariate_real_roots(g))
 
 
-def loop_matrices(geom, A: np.ndarray, joints: tuple[int, int, int], feet: np.ndarray, *, compiled: bool = False):
+def loop_matrices(geom, A: np.ndarray, joints: tuple[int, int, int], feet: np.ndarray):
     """Circles and corrected eq-15 coefficients of the 2-2-2 case, batched.
 
     Args:
@@ -127,24 +127,17 @@ def loop_matrices(geom, A: np.ndarray, joints: tuple[int, int, int], feet: np.nd
         A: (..., 3, 3) angles [rad] (unsensed entries ignored).
         joints: the unsensed joint of legs 1, 2, 3.
         feet: (..., 3, 3) footholds [m].
-        compiled: the numba kernel of :mod:`.loops_jit` (same steps, no per-call numpy overhead: what
-            the per-pose solve uses) instead of this readable numpy reference.
 
     Returns:
         ``(circles, (G12, G23, G31))``: circles a list of (Q, U, V) per leg; G (..., 3, 3).
     """
-    if compiled:
-        from stridyn.strider.analytic import loops_jit     # (here: the file's imports belong to all cases)
-
-        Q, U, V, G = loops_jit.loop_matrices(geom, A, joints, feet)
-    else:
-        Q, U, V = loci.circles(geom, A, joints)                               # (..., 3 legs, 3)
-        nxt = [1, 2, 0]
-        d = np.linalg.norm(feet[..., nxt, :] - feet, axis=-1)                  # d_12, d_23, d_31
-        # the three loops (i, i+1) in one batched call of eq 15
-        G = loops.eq15_matrix(loops.q_coefficients(Q, U, V, Q[..., nxt, :], U[..., nxt, :], V[..., nxt, :], d))
-        G = G / (2 * d[..., None, None])
+    Q, U, V = loci.circles(geom, A, joints)                                   # (..., 3 legs, 3)
     circles = [(Q[..., k, :], U[..., k, :], V[..., k, :]) for k in range(3)]
+    nxt = [1, 2, 0]
+    d = np.linalg.norm(feet[..., nxt, :] - feet, axis=-1)                      # d_12, d_23, d_31
+    # the three loops (i, i+1) in one batched call of eq 15
+    G = loops.eq15_matrix(loops.q_coefficients(Q, U, V, Q[..., nxt, :], U[..., nxt, :], V[..., nxt, :], d))
+    G = G / (2 * d[..., None, None])
     return circles, (G[..., 0, :, :], G[..., 1, :, :], G[..., 2, :, :])
 
 
@@ -152,26 +145,31 @@ def two_two_two(geom, A: np.ndarray, joints, feet: np.ndarray, tol: float = ROOT
     """The 2-2-2 solve, batched over the leading axes of ``A`` (..., 3, 3) and ``feet`` (..., 3, 3).
 
     ``compiled`` runs the loop coefficients and the degree-16 stage in the numba kernels of
-    :mod:`.loops_jit` and :mod:`.degree16_jit` (the same algorithm); ``False`` runs the readable numpy
-    references :func:`loop_matrices` and :func:`.degree16.solve_loops`.
+    :mod:`.loops_jit` and :mod:`.degree16_jit` (the same algorithm, no per-call numpy overhead);
+    ``False`` runs the readable numpy references :func:`loop_matrices` and :func:`.degree16.solve_loops`.
 
     Returns:
         the dict of :func:`degree16.solve_loops` plus ``accept`` (..., 64) (real and loops closed to
         ``tol`` [m]) and ``circles``.
     """
-    circles, (G12, G23, G31) = loop_matrices(geom, A, joints, feet, compiled=compiled)
     scale = geom.L3 + geom.L4
-    U = np.stack([c[1] for c in circles], axis=-2)
-    V = np.stack([c[2] for c in circles], axis=-2)
-    radius = np.sqrt(0.5 * (np.sum(U * U, -1) + np.sum(V * V, -1)))             # (..., 3 legs)
+    if compiled:
+        from stridyn.strider.analytic import loops_jit     # (here: the file's imports belong to all cases)
+
+        Q, U, V, G, radius = loops_jit.loop_matrices(geom, A, joints, feet)
+        circles = [(Q[..., k, :], U[..., k, :], V[..., k, :]) for k in range(3)]
+        G12, G23, G31 = G[..., 0, :, :], G[..., 1, :, :], G[..., 2, :, :]
+    else:
+        circles, (G12, G23, G31) = loop_matrices(geom, A, joints, feet)
+        radius = np.stack([np.sqrt(0.5 * (np.sum(U * U, -1) + np.sum(V * V, -1))) for _, U, V in circles], -1)
     if np.any(radius <= 1e-9 * scale):
         for leg, (Q, U, V) in enumerate(circles, start=1):
-            r = np.sqrt(0.5 * (np.sum(U * U, -1) + np.sum(V * V, -1)))
+            r = radius[..., leg - 1]
             if np.any(r <= 1e-9 * scale):
                 _check_circle(U.reshape(-1, 3)[np.argmin(r)], V.reshape(-1, 3)[np.argmin(r)], leg, joints[leg - 1],
                               scale)
     if compiled:
-        out = degree16_jit.solve_stacked(np.stack([G12, G23, G31], axis=-3))
+        out = degree16_jit.solve_stacked(G)
         miss = out.pop("miss")
     else:
         out = degree16.solve_loops(G12, G23, G31)

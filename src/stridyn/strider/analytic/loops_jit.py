@@ -58,14 +58,16 @@ def loop_matrices_flat(H1, dh, A, joints, feet, samples, dfit):
         samples, dfit: :data:`.trig.SAMPLE_ANGLES` and :data:`.trig.D_FIT`.
 
     Returns:
-        ``(Q, U, V, G)``: (n, 3 legs, 3) circles in the body frame [m] and (n, 3 loops, 3, 3) the
-        corrected eq-15 matrices divided by 2 d_i(i+1) (loops 12, 23, 31).
+        ``(Q, U, V, G, radius)``: (n, 3 legs, 3) circles in the body frame [m], (n, 3 loops, 3, 3) the
+        corrected eq-15 matrices divided by 2 d_i(i+1) (loops 12, 23, 31) and (n, 3 legs) the radii
+        ``sqrt((|U|² + |V|²)/2)`` [m].
     """
     n = A.shape[0]
     Q = np.zeros((n, 3, 3))
     U = np.zeros((n, 3, 3))
     V = np.zeros((n, 3, 3))
     G = np.zeros((n, 3, 3, 3))
+    radius = np.zeros((n, 3))
     ang = np.zeros(3)
     f = np.zeros((3, 3))
     for p in range(n):
@@ -78,6 +80,7 @@ def loop_matrices_flat(H1, dh, A, joints, feet, samples, dfit):
                 Q[p, leg, x] = dfit[0, 0] * f[0, x] + dfit[0, 1] * f[1, x] + dfit[0, 2] * f[2, x]
                 U[p, leg, x] = dfit[1, 0] * f[0, x] + dfit[1, 1] * f[1, x] + dfit[1, 2] * f[2, x]
                 V[p, leg, x] = dfit[2, 0] * f[0, x] + dfit[2, 1] * f[1, x] + dfit[2, 2] * f[2, x]
+            radius[p, leg] = np.sqrt(0.5 * (np.dot(U[p, leg], U[p, leg]) + np.dot(V[p, leg], V[p, leg])))
         for i in range(3):
             j = (i + 1) % 3
             dQ = Q[p, j] - Q[p, i]
@@ -101,7 +104,7 @@ def loop_matrices_flat(H1, dh, A, joints, feet, samples, dfit):
             for a in range(3):
                 for b in range(3):
                     g[a, b] /= scale
-    return Q, U, V, G
+    return Q, U, V, G, radius
 
 
 @functools.lru_cache(maxsize=64)
@@ -114,6 +117,13 @@ def _chain_constants(geom: kin.StriderGeometry) -> tuple[np.ndarray, np.ndarray]
     return H1, rows
 
 
+@functools.lru_cache(maxsize=64)
+def _joint_array(joints: tuple) -> np.ndarray:
+    out = np.array(joints, dtype=np.int64)
+    out.flags.writeable = False
+    return out
+
+
 def loop_matrices(geom: kin.StriderGeometry, A: np.ndarray, joints, feet: np.ndarray):
     """:func:`.cases.loop_matrices` compiled, batched over the leading axes of ``A`` and ``feet``.
 
@@ -124,18 +134,21 @@ def loop_matrices(geom: kin.StriderGeometry, A: np.ndarray, joints, feet: np.nda
         feet: (..., 3, 3) footholds [m].
 
     Returns:
-        ``(Q, U, V, G)``: (..., 3 legs, 3) circles [m] in the body frame and (..., 3 loops, 3, 3) the
-        loop matrices G12, G23, G31.
+        ``(Q, U, V, G, radius)``: (..., 3 legs, 3) circles [m] in the body frame, (..., 3 loops, 3, 3)
+        the loop matrices G12, G23, G31 and (..., 3 legs) the circles' radii [m].
     """
     H1, rows = _chain_constants(geom)
     A, feet = np.asarray(A, dtype=float), np.asarray(feet, dtype=float)
-    lead = np.broadcast_shapes(A.shape[:-2], feet.shape[:-2])
-    flat_A = np.ascontiguousarray(np.broadcast_to(A, lead + (3, 3)).reshape(-1, 3, 3))
-    flat_f = np.ascontiguousarray(np.broadcast_to(feet, lead + (3, 3)).reshape(-1, 3, 3))
-    Q, U, V, G = loop_matrices_flat(H1, rows, flat_A, np.asarray(joints, dtype=np.int64), flat_f,
-                                    SAMPLE_ANGLES, D_FIT)
+    if A.shape != feet.shape:
+        lead = np.broadcast_shapes(A.shape[:-2], feet.shape[:-2])
+        A, feet = np.broadcast_to(A, lead + (3, 3)), np.broadcast_to(feet, lead + (3, 3))
+    lead = A.shape[:-2]
+    flat_A = np.ascontiguousarray(A.reshape(-1, 3, 3))
+    flat_f = np.ascontiguousarray(feet.reshape(-1, 3, 3))
+    Q, U, V, G, radius = loop_matrices_flat(H1, rows, flat_A, _joint_array(tuple(joints)), flat_f, SAMPLE_ANGLES,
+                                            D_FIT)
     return (Q.reshape(lead + (3, 3)), U.reshape(lead + (3, 3)), V.reshape(lead + (3, 3)),
-            G.reshape(lead + (3, 3, 3)))
+            G.reshape(lead + (3, 3, 3)), radius.reshape(lead + (3,)))
 
 
 __all__ = ["loop_matrices", "loop_matrices_flat"]
