@@ -4,10 +4,19 @@ a numba kernel instead of ~100 numpy calls on arrays of 16-64 elements.
 Same algorithm, step for step: exponential coefficients, the resultant in z3, the 6×6 Sylvester
 determinant at the 32 points of the unit circle and its DFT, the companion eigenvalues, four
 back-substitution starts per root, complex Newton on the plausible starts, real Newton (moves limited
-to ten times the distance from the real axis) and de-duplication at 1e-6 rad. :mod:`.degree16` stays
-the readable reference; ``tests/strider/test_analytic_jit.py`` compares the two. The kernels are cached
-on disk (``cache=True``); the first call in a fresh environment compiles them (a few seconds, reported
-by ``stridyn bench``), later processes load them.
+to ten times the distance from the real axis) and de-duplication at 1e-6 rad. One step is computed
+differently, with the same roots: the complex 16×16 companion eigenproblem (LAPACK zgeev, ~0.1 ms,
+most of the solve) becomes a real one. The loops are real for real angles, so the polynomial in z1
+rewritten in t = tan((θ1 - φ)/2) has real coefficients (the pole t = ∞ is put at the circle point
+where |p| is largest, never near a root), and the real companion matrix, balanced, goes through a
+compiled Francis double-shift QR (eigenvalues only, like LAPACK's dlahqr; a pose where it does not
+converge falls back to the reference). The roots come out in another order than zgeev's, so the
+64 starts do too; the accepted solutions are the same. Residuals of the starts are evaluated from
+z = e^{iθ} (no complex trigonometry) and only where they decide something (see the comments).
+:mod:`.degree16` stays the readable reference; ``tests/strider/test_analytic_jit.py`` compares the
+two. The kernels are cached on disk (``cache=True``); the first call in a fresh environment compiles
+them (~30 s on the shared 2-core machine, ~0.4 s to load; reported by ``stridyn bench``), later
+processes load them.
 """
 
 from __future__ import annotations
@@ -378,28 +387,27 @@ def _quadratic_roots(c0, c1, c2):
 
 
 @njit(**_JIT)
-def _rel_residual_cs(G, aG, cs):
-    """relative_loop_residuals of one start from its cos, sin: cs (3 angles, 2) against G (3 loops, 3, 3)
-    and aG = |G|."""
+def _rel_loop(g, ag, c, s, cn, sn):
+    """|loop| / its evaluation bound Σ |g| |b| |b| for one loop, from the cos and sin of its angles."""
+    gb0 = g[0, 0] + g[0, 1] * cn + g[0, 2] * sn
+    gb1 = g[1, 0] + g[1, 1] * cn + g[1, 2] * sn
+    gb2 = g[2, 0] + g[2, 1] * cn + g[2, 2] * sn
+    num = abs(gb0 + c * gb1 + s * gb2)
+    acn, asn = abs(cn), abs(sn)
+    a0 = ag[0, 0] + ag[0, 1] * acn + ag[0, 2] * asn
+    a1 = ag[1, 0] + ag[1, 1] * acn + ag[1, 2] * asn
+    a2 = ag[2, 0] + ag[2, 1] * acn + ag[2, 2] * asn
+    den = a0 + abs(c) * a1 + abs(s) * a2
+    return num / (den if den > 0 else 1.0)
+
+
+@njit(**_JIT)
+def _rel_residual_cs(G, aG, c0, s0, c1, s1, c2, s2):
+    """relative_loop_residuals of one start from the cos, sin of its angles, against G (3 loops, 3, 3)
+    and aG = |G| (scalars only: this runs for every start)."""
     out = 0.0
-    ac = np.empty((3, 2))
-    for e in range(3):
-        ac[e, 0], ac[e, 1] = abs(cs[e, 0]), abs(cs[e, 1])
-    for e in range(3):
-        e1 = (e + 1) % 3
-        c, s, cn, sn = cs[e, 0], cs[e, 1], cs[e1, 0], cs[e1, 1]
-        g = G[e]
-        gb0 = g[0, 0] + g[0, 1] * cn + g[0, 2] * sn
-        gb1 = g[1, 0] + g[1, 1] * cn + g[1, 2] * sn
-        gb2 = g[2, 0] + g[2, 1] * cn + g[2, 2] * sn
-        num = abs(gb0 + c * gb1 + s * gb2)
-        acn, asn = ac[e1, 0], ac[e1, 1]
-        a = aG[e]
-        a0 = a[0, 0] + a[0, 1] * acn + a[0, 2] * asn
-        a1 = a[1, 0] + a[1, 1] * acn + a[1, 2] * asn
-        a2 = a[2, 0] + a[2, 1] * acn + a[2, 2] * asn
-        den = a0 + ac[e, 0] * a1 + ac[e, 1] * a2
-        r = num / (den if den > 0 else 1.0)
+    for r in (_rel_loop(G[0], aG[0], c0, s0, c1, s1), _rel_loop(G[1], aG[1], c1, s1, c2, s2),
+              _rel_loop(G[2], aG[2], c2, s2, c0, s0)):
         if r > out or r != r:
             out = r
     return out
@@ -408,22 +416,16 @@ def _rel_residual_cs(G, aG, cs):
 @njit(**_JIT)
 def _rel_residual(G, aG, th):
     """relative_loop_residuals of one start th (3,) (real or complex) against G (3 loops, 3, 3), aG = |G|."""
-    cs = np.zeros((3, 2), th.dtype)
-    for e in range(3):
-        cs[e, 0], cs[e, 1] = np.cos(th[e]), np.sin(th[e])
-    return _rel_residual_cs(G, aG, cs)
+    return _rel_residual_cs(G, aG, np.cos(th[0]), np.sin(th[0]), np.cos(th[1]), np.sin(th[1]), np.cos(th[2]),
+                            np.sin(th[2]))
 
 
 @njit(**_JIT)
-def _rel_residual_z(G, aG, z):
-    """:func:`_rel_residual` at θ = -i log z from z (3,) itself: cos θ = (z + 1/z)/2 and
-    sin θ = (z - 1/z)/(2i) cost a division instead of complex trigonometry."""
-    cs = np.zeros((3, 2), np.complex128)
-    for e in range(3):
-        inv = 1.0 / z[e]
-        cs[e, 0] = 0.5 * (z[e] + inv)
-        cs[e, 1] = -0.5j * (z[e] - inv)
-    return _rel_residual_cs(G, aG, cs)
+def _cos_sin_of_log(z):
+    """cos θ, sin θ at θ = -i log z, from z itself: (z + 1/z)/2 and (z - 1/z)/(2i), a division instead
+    of complex trigonometry."""
+    inv = 1.0 / z
+    return 0.5 * (z + inv), -0.5j * (z - inv)
 
 
 @njit(**_JIT)
@@ -538,7 +540,6 @@ def solve_loops_one(G, T, W, DFT, P, real_tol):
     aG = np.abs(G)
     e = np.zeros(3, np.complex128)                           # E_12 in z2
     f = np.zeros(3, np.complex128)                           # E_31 in z3
-    zr = np.zeros(3, np.complex128)
     for i in range(16):
         z = z1[i]
         e[:] = 0
@@ -565,8 +566,10 @@ def solve_loops_one(G, T, W, DFT, P, real_tol):
                 theta[row, 0], theta[row, 1], theta[row, 2] = t1, t2, t3
                 ok[row] = True
                 if not far:
-                    zr[0], zr[1], zr[2] = z, za[k // 2], zb[k % 2]
-                    rel0[row] = _rel_residual_z(G, aG, zr)
+                    c0, s0 = _cos_sin_of_log(z)
+                    c1, s1 = _cos_sin_of_log(za[k // 2])
+                    c2, s2 = _cos_sin_of_log(zb[k % 2])
+                    rel0[row] = _rel_residual_cs(G, aG, c0, s0, c1, s1, c2, s2)
     for i in range(16):
         lo = rel0[4 * i:4 * i + 4].min()
         for k in range(4):
