@@ -25,6 +25,7 @@ import numpy as np
 from numba import njit
 
 from stridyn.strider.analytic.trig import T_EXP
+from stridyn.strider.analytic.trig_jit import _bil as _loop_terms   # loop e's value and its two derivatives
 
 N_EVAL = 32
 _W = np.exp(2j * np.pi * np.arange(N_EVAL) / N_EVAL)
@@ -426,19 +427,6 @@ def _cos_sin_of_log(z):
     of complex trigonometry."""
     inv = 1.0 / z
     return 0.5 * (z + inv), -0.5j * (z - inv)
-
-
-@njit(**_JIT)
-def _loop_terms(g, c, s, cn, sn):
-    """Loop e's value E = b(θ_e)ᵀ g b(θ_(e+1)) and its derivatives in θ_e and θ_(e+1), from the cos and
-    sin of both angles."""
-    gb0 = g[0, 0] + g[0, 1] * cn + g[0, 2] * sn
-    gb1 = g[1, 0] + g[1, 1] * cn + g[1, 2] * sn
-    gb2 = g[2, 0] + g[2, 1] * cn + g[2, 2] * sn
-    gd0 = g[0, 2] * cn - g[0, 1] * sn
-    gd1 = g[1, 2] * cn - g[1, 1] * sn
-    gd2 = g[2, 2] * cn - g[2, 1] * sn
-    return gb0 + c * gb1 + s * gb2, c * gb2 - s * gb1, gd0 + c * gd1 + s * gd2
 
 
 @njit(**_JIT)
