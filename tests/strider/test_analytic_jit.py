@@ -191,3 +191,15 @@ def test_compiled_2_2_2_finds_the_true_solution_anywhere_on_the_circle(robot, th
         # the same angle sets (mod 2π: a solution at θ = π may come out as -π)
         diff = np.abs((got[:, None, :] - ref[None, :, :] + np.pi) % (2 * np.pi) - np.pi).max(axis=-1)
         assert np.all(diff.min(axis=1) <= 1e-9) and np.all(diff.min(axis=0) <= 1e-9)
+
+
+def test_compiled_degree16_follows_a_loose_real_tol(robot):
+    """With real_tol above the 0.5 rad polishing bound, starts far off the real axis become real
+    candidates: the kernel skips none of them (same real starts as the reference)."""
+    for G in _loops(robot, 12, 1308):
+        ref = degree16.solve_loops(*G, real_tol=0.7)
+        jit = degree16_jit.solve_loops(*G, real_tol=0.7)
+        a = np.sort(ref["real_theta"][ref["real"]], axis=0)
+        b = np.sort(jit["real_theta"][jit["real"]], axis=0)
+        assert a.shape == b.shape
+        np.testing.assert_allclose(b, a, atol=1e-8)

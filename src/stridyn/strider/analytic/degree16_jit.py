@@ -546,7 +546,7 @@ def solve_loops_one(G, T, W, DFT, P, real_tol):
         za, zb = (a0, a1), (b0, b1)
         # a θ1 this far off the real axis is neither polished nor a real candidate below, whatever the
         # residuals of its four starts: they need not be computed
-        far = abs(t1.imag) >= max(0.5, real_tol)
+        far = abs(t1.imag) >= 0.5 and abs(t1.imag) > real_tol
         for k in range(4):
             row = 4 * i + k
             t2, t3 = ta[k // 2], tb[k % 2]
