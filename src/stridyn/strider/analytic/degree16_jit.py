@@ -388,17 +388,24 @@ def _quadratic_roots(c0, c1, c2):
 
 
 @njit(**_JIT)
+def _mag(x):
+    """|x| of a real or complex number without hypot's overflow guard (values here are ~1; hypot costs
+    most of a residual evaluation); exact for real x (sqrt(x²) = |x| in binary floating point)."""
+    return np.sqrt(x.real * x.real + x.imag * x.imag)
+
+
+@njit(**_JIT)
 def _rel_loop(g, ag, c, s, cn, sn):
     """|loop| / its evaluation bound Σ |g| |b| |b| for one loop, from the cos and sin of its angles."""
     gb0 = g[0, 0] + g[0, 1] * cn + g[0, 2] * sn
     gb1 = g[1, 0] + g[1, 1] * cn + g[1, 2] * sn
     gb2 = g[2, 0] + g[2, 1] * cn + g[2, 2] * sn
-    num = abs(gb0 + c * gb1 + s * gb2)
-    acn, asn = abs(cn), abs(sn)
+    num = _mag(gb0 + c * gb1 + s * gb2)
+    acn, asn = _mag(cn), _mag(sn)
     a0 = ag[0, 0] + ag[0, 1] * acn + ag[0, 2] * asn
     a1 = ag[1, 0] + ag[1, 1] * acn + ag[1, 2] * asn
     a2 = ag[2, 0] + ag[2, 1] * acn + ag[2, 2] * asn
-    den = a0 + abs(c) * a1 + abs(s) * a2
+    den = a0 + _mag(c) * a1 + _mag(s) * a2
     return num / (den if den > 0 else 1.0)
 
 
