@@ -388,6 +388,12 @@ def _quadratic_roots(c0, c1, c2):
 
 
 @njit(**_JIT)
+def _max_abs_imag(th):
+    """max |Im θ_i| of one start (3,) (np.abs(th.imag).max() without a temporary array)."""
+    return max(abs(th[0].imag), abs(th[1].imag), abs(th[2].imag))
+
+
+@njit(**_JIT)
 def _mag(x):
     """|x| of a real or complex number without hypot's overflow guard (values here are ~1; hypot costs
     most of a residual evaluation); exact for real x (sqrt(x²) = |x| in binary floating point)."""
@@ -573,7 +579,7 @@ def solve_loops_one(G, T, W, DFT, P, real_tol):
             if not active:
                 rel0[r] = -1.0                               # marks inactive below
                 continue
-            if np.abs(theta[r].imag).max() < 0.5:
+            if _max_abs_imag(theta[r]) < 0.5:
                 theta[r] = _newton(G, theta[r], 3, np.inf, 0.0)
     scale = np.abs(G).max()
     rel = np.full(64, np.inf)
@@ -583,14 +589,14 @@ def solve_loops_one(G, T, W, DFT, P, real_tol):
             continue
         # (the reference also evaluates the residual of the complex starts, which only its reporting
         # mode uses)
-        im = np.abs(theta[r].imag).max()
+        im = _max_abs_imag(theta[r])
         if im < 30 and im <= real_tol:
             rel[r] = _rel_residual(G, aG, theta[r])
             cand[r] = rel[r] <= 1e-4
     res_real = np.zeros(64)
     for r in range(64):
         if cand[r]:
-            move = 10 * max(np.abs(theta[r].imag).max(), np.sqrt(min(rel[r], 1.0))) + 1e-7
+            move = 10 * max(_max_abs_imag(theta[r]), np.sqrt(min(rel[r], 1.0))) + 1e-7
             real_theta[r] = _newton(G, theta[r].real.copy(), 10, move, 1e-15 * scale)
             res_real[r] = _rel_residual(G, aG, real_theta[r])
     # de-duplication: a candidate within 1e-6 rad of a better one (lower residual, then earlier) goes
