@@ -23,6 +23,12 @@ _JIT = dict(cache=True, nogil=True, error_model="numpy")
 
 
 @njit(**_JIT)
+def _dot3(a, b):
+    """a · b of two 3-vectors (no BLAS call to link and compile)."""
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+
+
+@njit(**_JIT)
 def _foot(H1, dh, angles):
     """Foot of one leg in the body frame (3,) [m]: ``H1 A2(Θ2) A3(Θ3) A4(Θ4) (0, 0, 0, 1)``, with the
     DH rows dh (3, 4) = (a, alpha, d, theta_offset) of joints 2-4 and angles (3,) [rad]."""
@@ -80,26 +86,26 @@ def loop_matrices_flat(H1, dh, A, joints, feet, samples, dfit):
                 Q[p, leg, x] = dfit[0, 0] * f[0, x] + dfit[0, 1] * f[1, x] + dfit[0, 2] * f[2, x]
                 U[p, leg, x] = dfit[1, 0] * f[0, x] + dfit[1, 1] * f[1, x] + dfit[1, 2] * f[2, x]
                 V[p, leg, x] = dfit[2, 0] * f[0, x] + dfit[2, 1] * f[1, x] + dfit[2, 2] * f[2, x]
-            radius[p, leg] = np.sqrt(0.5 * (np.dot(U[p, leg], U[p, leg]) + np.dot(V[p, leg], V[p, leg])))
+            radius[p, leg] = np.sqrt(0.5 * (_dot3(U[p, leg], U[p, leg]) + _dot3(V[p, leg], V[p, leg])))
         for i in range(3):
             j = (i + 1) % 3
             dQ = Q[p, j] - Q[p, i]
             dd = feet[p, j] - feet[p, i]
             d2 = dd[0] * dd[0] + dd[1] * dd[1] + dd[2] * dd[2]
             Ui, Vi, Uj, Vj = U[p, i], V[p, i], U[p, j], V[p, j]
-            ri2 = 0.5 * (np.dot(Ui, Ui) + np.dot(Vi, Vi))
-            rj2 = 0.5 * (np.dot(Uj, Uj) + np.dot(Vj, Vj))
+            ri2 = 0.5 * (_dot3(Ui, Ui) + _dot3(Vi, Vi))
+            rj2 = 0.5 * (_dot3(Uj, Uj) + _dot3(Vj, Vj))
             g = G[p, i]
             # eqs 15.1-15.9 (corrected 15.4) in the places of loops.eq15_matrix
-            g[1, 1] = 2 * np.dot(Ui, Uj)
-            g[1, 2] = 2 * np.dot(Ui, Vj)
-            g[2, 1] = 2 * np.dot(Vi, Uj)
-            g[2, 2] = 2 * np.dot(Vi, Vj)
-            g[1, 0] = 2 * np.dot(dQ, Ui)
-            g[2, 0] = 2 * np.dot(dQ, Vi)
-            g[0, 1] = -2 * np.dot(dQ, Uj)
-            g[0, 2] = -2 * np.dot(dQ, Vj)
-            g[0, 0] = d2 - ri2 - rj2 - np.dot(dQ, dQ)
+            g[1, 1] = 2 * _dot3(Ui, Uj)
+            g[1, 2] = 2 * _dot3(Ui, Vj)
+            g[2, 1] = 2 * _dot3(Vi, Uj)
+            g[2, 2] = 2 * _dot3(Vi, Vj)
+            g[1, 0] = 2 * _dot3(dQ, Ui)
+            g[2, 0] = 2 * _dot3(dQ, Vi)
+            g[0, 1] = -2 * _dot3(dQ, Uj)
+            g[0, 2] = -2 * _dot3(dQ, Vj)
+            g[0, 0] = d2 - ri2 - rj2 - _dot3(dQ, dQ)
             scale = 2 * np.sqrt(d2)
             for a in range(3):
                 for b in range(3):
