@@ -15,7 +15,7 @@ converge falls back to the reference). The roots come out in another order than 
 z = e^{iθ} (no complex trigonometry) and only where they decide something (see the comments).
 :mod:`.degree16` stays the readable reference; ``tests/strider/test_analytic_jit.py`` compares the
 two. The kernels are cached on disk (``cache=True``); the first call in a fresh environment compiles
-them (~30 s on the shared 2-core machine, ~0.4 s to load; reported by ``stridyn bench``), later
+them (~20-25 s on the shared 2-core machine, ~0.5 s to load; reported by ``stridyn bench``), later
 processes load them.
 """
 
