@@ -144,21 +144,32 @@ def loop_matrices(geom, A: np.ndarray, joints: tuple[int, int, int], feet: np.nd
 def two_two_two(geom, A: np.ndarray, joints, feet: np.ndarray, tol: float = ROOT_TOL, *, compiled: bool = True) -> dict:
     """The 2-2-2 solve, batched over the leading axes of ``A`` (..., 3, 3) and ``feet`` (..., 3, 3).
 
-    ``compiled`` runs the degree-16 stage in the numba kernels of :mod:`.degree16_jit` (the same
-    algorithm); ``False`` runs the readable numpy reference :func:`.degree16.solve_loops`.
+    ``compiled`` runs the loop coefficients and the degree-16 stage in the numba kernels of
+    :mod:`.loops_jit` and :mod:`.degree16_jit` (the same algorithm, no per-call numpy overhead);
+    ``False`` runs the readable numpy references :func:`loop_matrices` and :func:`.degree16.solve_loops`.
 
     Returns:
         the dict of :func:`degree16.solve_loops` plus ``accept`` (..., 64) (real and loops closed to
         ``tol`` [m]) and ``circles``.
     """
-    circles, (G12, G23, G31) = loop_matrices(geom, A, joints, feet)
     scale = geom.L3 + geom.L4
-    for leg, (Q, U, V) in enumerate(circles, start=1):
-        r = np.sqrt(0.5 * (np.sum(U * U, -1) + np.sum(V * V, -1)))
-        if np.any(r <= 1e-9 * scale):
-            _check_circle(U.reshape(-1, 3)[np.argmin(r)], V.reshape(-1, 3)[np.argmin(r)], leg, joints[leg - 1], scale)
     if compiled:
-        out = degree16_jit.solve_loops(G12, G23, G31)
+        from stridyn.strider.analytic import loops_jit     # (here: the file's imports belong to all cases)
+
+        Q, U, V, G, radius = loops_jit.loop_matrices(geom, A, joints, feet)
+        circles = [(Q[..., k, :], U[..., k, :], V[..., k, :]) for k in range(3)]
+        G12, G23, G31 = G[..., 0, :, :], G[..., 1, :, :], G[..., 2, :, :]
+    else:
+        circles, (G12, G23, G31) = loop_matrices(geom, A, joints, feet)
+        radius = np.stack([np.sqrt(0.5 * (np.sum(U * U, -1) + np.sum(V * V, -1))) for _, U, V in circles], -1)
+    if np.any(radius <= 1e-9 * scale):
+        for leg, (Q, U, V) in enumerate(circles, start=1):
+            r = radius[..., leg - 1]
+            if np.any(r <= 1e-9 * scale):
+                _check_circle(U.reshape(-1, 3)[np.argmin(r)], V.reshape(-1, 3)[np.argmin(r)], leg, joints[leg - 1],
+                              scale)
+    if compiled:
+        out = degree16_jit.solve_stacked(G)
         miss = out.pop("miss")
     else:
         out = degree16.solve_loops(G12, G23, G31)
