@@ -12,6 +12,8 @@ degree-16 elimination of :mod:`.degree16`. The caller turns each angle set into 
 
 from __future__ import annotations
 
+import functools
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -21,9 +23,9 @@ from stridyn.errors import SensingError, SingularityError
 from stridyn.strider import kinematics as kin
 from stridyn.strider.inverse import wrap_angle as wrap
 from stridyn.strider.sensing import SensingPattern
-from stridyn.strider.analytic import degree16, degree16_jit, loci, loops
+from stridyn.strider.analytic import cases_jit, degree16, degree16_jit, loci, loops
 from stridyn.strider.analytic.trig import (
-    bilinear_eval, solve_bilinear_pair, stationary_angles, univariate_real_roots)
+    SINGULAR_PAIR_MESSAGE, bilinear_eval, solve_bilinear_pair, stationary_angles, univariate_real_roots)
 
 #: Candidate angle sets whose feet miss the foothold distances by more than this [m] after the final
 #: polish are not solutions (a complex pair a hair off the real axis lands here, a real root does not).
@@ -217,7 +219,43 @@ def polish(geom, angles: np.ndarray, unsensed: list, d: np.ndarray, iterations: 
     return best, best_miss
 
 
-def solve(geometry: kin.StriderGeometry, pattern, feet, *, tol: float = CANDIDATE_TOL) -> Candidates:
+@functools.lru_cache(maxsize=64)
+def _chain_constants(geom: kin.StriderGeometry) -> tuple[np.ndarray, np.ndarray]:
+    """The kernels' view of the corrected DH table: rotator frames (3, 4, 4) and rows 2-4 as
+    (a [m], cos α, sin α, d [m], θ offset [rad]) (3, 5); constant per geometry."""
+    dh = kin.dh_corrected(geom)
+    rows = np.array([(r.a, math.cos(r.alpha), math.sin(r.alpha), r.d, r.theta_offset) for r in dh[1:]])
+    return np.ascontiguousarray(kin._rotator_frames(geom, dh)), rows
+
+
+_CASE_CODES = {"3-3-2": cases_jit.CASE_332, "3-3-1": cases_jit.CASE_331,
+               "3-2-2": cases_jit.CASE_322, "3-2-1": cases_jit.CASE_321}
+
+
+def _solve_compiled(geom, pattern, A, d, root_tol, tol) -> list:
+    """The per-pose cases in :func:`.cases_jit.solve_case` (the same algorithm as the numpy functions
+    above, polish and ``tol`` filter included); degenerate loci raise as the reference does."""
+    uns, counts = pattern.unsensed, pattern.counts
+    by_count = {n: [leg for leg in (1, 2, 3) if counts[leg - 1] == n] for n in (1, 2, 3)}
+    i = by_count[3][0]
+    j = (by_count[3] + by_count[2])[1]
+    k = by_count[1][0] if by_count[1] else by_count[2][-1]
+    cols = [c - 2 for leg in (j, k) for c in uns[leg]] + [0, 0]
+    unknown = np.array([(leg - 1, c - 2) for leg in (1, 2, 3) for c in uns[leg]], dtype=np.int64)
+    H, dh = _chain_constants(geom)
+    out, status, leg, col, value = cases_jit.solve_case(
+        _CASE_CODES[pattern.case], H, dh, geom.L3 + geom.L4, A, np.array([i - 1, j - 1, k - 1], dtype=np.int64),
+        np.array(cols[:3], dtype=np.int64), d, root_tol, tol, unknown)
+    if status == cases_jit.DEGENERATE_CIRCLE:
+        raise SingularityError(f"leg {leg + 1}: the foot lies on the axis of its unsensed joint J{col + 2} "
+                               f"(circle radius {value:.3g} m), so Θ{col + 2}{leg + 1} is undetermined", value)
+    if status == cases_jit.SINGULAR_PAIR:
+        raise SingularityError(SINGULAR_PAIR_MESSAGE, value)
+    return list(wrap(out))
+
+
+def solve(geometry: kin.StriderGeometry, pattern, feet, *, tol: float = CANDIDATE_TOL,
+          compiled: bool = True) -> Candidates:
     """All real analytic forward-displacement candidates for a sensing pattern.
 
     Args:
@@ -226,6 +264,8 @@ def solve(geometry: kin.StriderGeometry, pattern, feet, *, tol: float = CANDIDAT
         feet: (3, 3) footholds P_1, P_2, P_3 in the ground frame [m] (only their distances matter here).
         tol: foot-distance mismatch [m], after the final polish, above which a root is not a solution
             (raise it for noisy redundant sensing, where no exact solution exists).
+        compiled: run 3-3-2, 3-3-1, 3-2-2 and 3-2-1 in the numba kernels of :mod:`.cases_jit` (and 2-2-2
+            in :mod:`.degree16_jit`); ``False`` runs the numpy reference (the same algorithm).
 
     Returns:
         :class:`Candidates` (angles [rad] in (-π, π]; the caller recovers poses and verifies).
@@ -247,6 +287,8 @@ def solve(geometry: kin.StriderGeometry, pattern, feet, *, tol: float = CANDIDAT
     full = [leg for leg in legs if counts[leg - 1] == 3]
     info: dict = {}
     n_total = None
+    if compiled and pattern.case in _CASE_CODES:
+        return Candidates(_solve_compiled(geometry, pattern, A, d, root_tol, tol), n_total, info)
     if pattern.case == "3-3-3":
         cands, n_total = [A], 1
     elif pattern.case == "3-3-2":
@@ -270,7 +312,7 @@ def solve(geometry: kin.StriderGeometry, pattern, feet, *, tol: float = CANDIDAT
             cands += _three_three_one(geometry, _with_angle(A, j, uns[j][0], th), (i, j), k, uns[k], d, root_tol)
     elif pattern.case == "2-2-2":
         joints = tuple(uns[leg][0] for leg in legs)
-        out = two_two_two(geometry, A, joints, feet, tol)
+        out = two_two_two(geometry, A, joints, feet, tol, compiled=compiled)
         cands = []
         for th in out["real_theta"][out["accept"]]:
             B = A.copy()

@@ -24,6 +24,10 @@ T_TAN = np.array([[1.0, 0.0, 1.0], [1.0, 0.0, -1.0], [0.0, 2.0, 0.0]])
 SAMPLE_ANGLES = np.array([0.0, 2.0 * np.pi / 3.0, 4.0 * np.pi / 3.0])
 D_FIT = np.array([np.full(3, 1.0 / 3.0), 2.0 / 3.0 * np.cos(SAMPLE_ANGLES), 2.0 / 3.0 * np.sin(SAMPLE_ANGLES)])
 
+#: The error of a resultant that vanishes identically (also raised for the compiled solvers).
+SINGULAR_PAIR_MESSAGE = ("the two loop equations have infinitely many common solutions (the circle lies on the "
+                         "foot's locus surface): a singular configuration")
+
 
 def basis(theta) -> np.ndarray:
     """``(1, cos θ, sin θ)`` stacked on a new last axis; θ [rad] real or complex, any shape."""
@@ -227,8 +231,7 @@ def _pair_candidates(A1: np.ndarray, A2: np.ndarray) -> np.ndarray:
     size = (np.abs(np.stack([u, v, w])).max()) ** 2
     if np.abs(res).max() <= 1e-11 * max(size, 1e-300):
         from stridyn.errors import SingularityError
-        raise SingularityError("the two loop equations have infinitely many common solutions (the circle "
-                               "lies on the foot's locus surface): a singular configuration", float(np.abs(res).max()))
+        raise SingularityError(SINGULAR_PAIR_MESSAGE, float(np.abs(res).max()))
     zb = roots(res, rel_tol=1e-10)
     zb = zb[np.isfinite(zb) & (np.abs(zb) > 1e-8) & (np.abs(zb) < 1e8)]
     pz = np.stack([np.polyval(pm[::-1], zb) for pm in p], axis=-1)
