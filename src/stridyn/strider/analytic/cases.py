@@ -232,26 +232,33 @@ _CASE_CODES = {"3-3-2": cases_jit.CASE_332, "3-3-1": cases_jit.CASE_331,
                "3-2-2": cases_jit.CASE_322, "3-2-1": cases_jit.CASE_321}
 
 
-def _solve_compiled(geom, pattern, A, d, root_tol, tol) -> list:
-    """The per-pose cases in :func:`.cases_jit.solve_case` (the same algorithm as the numpy functions
-    above, polish and ``tol`` filter included); degenerate loci raise as the reference does."""
-    uns, counts = pattern.unsensed, pattern.counts
-    by_count = {n: [leg for leg in (1, 2, 3) if counts[leg - 1] == n] for n in (1, 2, 3)}
+@functools.lru_cache(maxsize=256)
+def _case_spec(case: str, unsensed: tuple) -> np.ndarray:
+    """The ``spec`` of :func:`.cases_jit.solve_case` for a case and the unsensed joints of legs 1-3:
+    the legs in the roles of :func:`solve` (i, j, k), their unsensed columns, the unknowns."""
+    by_count = {n: [leg for leg in (1, 2, 3) if len(unsensed[leg - 1]) == 3 - n] for n in (1, 2, 3)}
     i = by_count[3][0]
     j = (by_count[3] + by_count[2])[1]
     k = by_count[1][0] if by_count[1] else by_count[2][-1]
-    cols = [c - 2 for leg in (j, k) for c in uns[leg]] + [0, 0]
-    unknown = np.array([(leg - 1, c - 2) for leg in (1, 2, 3) for c in uns[leg]], dtype=np.int64)
+    cols = ([c - 2 for leg in (j, k) for c in unsensed[leg - 1]] + [0, 0])[:3]
+    unknown = [x for leg in (1, 2, 3) for c in unsensed[leg - 1] for x in (leg - 1, c - 2)]
+    spec = np.array([_CASE_CODES[case], i - 1, j - 1, k - 1, *cols, *unknown], dtype=np.int64)
+    spec.flags.writeable = False
+    return spec
+
+
+def _solve_compiled(geom, pattern, A, feet, root_tol, tol) -> list:
+    """The per-pose cases in :func:`.cases_jit.solve_case` (the same algorithm as the numpy functions
+    above, polish, ``tol`` filter and wrap included); degenerate loci raise as the reference does."""
+    spec = _case_spec(pattern.case, tuple(pattern.unsensed[leg] for leg in (1, 2, 3)))
     H, dh = _chain_constants(geom)
-    out, status, leg, col, value = cases_jit.solve_case(
-        _CASE_CODES[pattern.case], H, dh, geom.L3 + geom.L4, A, np.array([i - 1, j - 1, k - 1], dtype=np.int64),
-        np.array(cols[:3], dtype=np.int64), d, root_tol, tol, unknown)
+    out, status, leg, col, value = cases_jit.solve_case(spec, H, dh, A, feet, geom.L3 + geom.L4, root_tol, tol)
     if status == cases_jit.DEGENERATE_CIRCLE:
         raise SingularityError(f"leg {leg + 1}: the foot lies on the axis of its unsensed joint J{col + 2} "
                                f"(circle radius {value:.3g} m), so Θ{col + 2}{leg + 1} is undetermined", value)
     if status == cases_jit.SINGULAR_PAIR:
         raise SingularityError(SINGULAR_PAIR_MESSAGE, value)
-    return list(wrap(out))
+    return list(out)
 
 
 def solve(geometry: kin.StriderGeometry, pattern, feet, *, tol: float = CANDIDATE_TOL,
@@ -278,17 +285,17 @@ def solve(geometry: kin.StriderGeometry, pattern, feet, *, tol: float = CANDIDAT
     if not isinstance(pattern, SensingPattern):
         raise SensingError(f"pattern must be a SensingPattern (from sensing.classify), got {pattern!r}", pattern)
     feet = as_float_array(feet, "feet", (3, 3))
-    d = _distances(feet)
     A = base_angles(pattern)
     root_tol = max(ROOT_TOL, tol)       # noisy redundant data: keep the least-squares roots too
+    if compiled and pattern.case in _CASE_CODES:
+        return Candidates(_solve_compiled(geometry, pattern, A, feet, root_tol, tol))
+    d = _distances(feet)
     uns = pattern.unsensed
     counts = pattern.counts
     legs = (1, 2, 3)
     full = [leg for leg in legs if counts[leg - 1] == 3]
     info: dict = {}
     n_total = None
-    if compiled and pattern.case in _CASE_CODES:
-        return Candidates(_solve_compiled(geometry, pattern, A, d, root_tol, tol), n_total, info)
     if pattern.case == "3-3-3":
         cands, n_total = [A], 1
     elif pattern.case == "3-3-2":

@@ -39,6 +39,12 @@ CASE_332, CASE_331, CASE_322, CASE_321 = 0, 1, 2, 3
 # ---------------------------------------------------------------- kinematics (kinematics._chain per leg)
 
 @njit(**_JIT)
+def _dot(u, v):
+    """u · v of two 3-vectors (no BLAS call for three products)."""
+    return u[0] * v[0] + u[1] * v[1] + u[2] * v[2]
+
+
+@njit(**_JIT)
 def leg_frames(H, dh, th, F):
     """Frames 1..4 of one leg (top 3 rows, F (4, 3, 4)) from its rotator frame H (4, 4) and the DH
     rows 2-4 ``dh`` (3, 5) = (a, cos α, sin α, d, θ offset), angles th (3,) [rad]."""
@@ -91,18 +97,18 @@ def circle(H, dh, th, col):
 
 @njit(**_JIT)
 def circle_radius(c):
-    return np.sqrt(0.5 * (c[1] @ c[1] + c[2] @ c[2]))
+    return np.sqrt(0.5 * (_dot(c[1], c[1]) + _dot(c[2], c[2])))
 
 
 @njit(**_JIT)
 def point_circle(X, c, d):
     """``(|P(θ) - X|² - d²) / (2 d)`` as (1, cos, sin) coefficients (3,) (:func:`.loci.point_circle`)."""
     w = c[0] - X
-    r2 = 0.5 * (c[1] @ c[1] + c[2] @ c[2])
+    r2 = 0.5 * (_dot(c[1], c[1]) + _dot(c[2], c[2]))
     g = np.empty(3)
-    g[0] = (w @ w + r2 - d * d) / (2 * d)
-    g[1] = 2 * (w @ c[1]) / (2 * d)
-    g[2] = 2 * (w @ c[2]) / (2 * d)
+    g[0] = (_dot(w, w) + r2 - d * d) / (2 * d)
+    g[1] = 2 * _dot(w, c[1]) / (2 * d)
+    g[2] = 2 * _dot(w, c[2]) / (2 * d)
     return g
 
 
@@ -125,7 +131,7 @@ def point_surface(X, samples, d):
     for k in range(3):
         for m in range(3):
             w = samples[k, m] - X
-            e[k, m] = w @ w - d * d
+            e[k, m] = _dot(w, w) - d * d
     G = np.empty((3, 3))
     for p in range(3):
         for q in range(3):
@@ -413,7 +419,7 @@ def polish(H, dh, cands, unk, d, iterations):
                 i, j = pi[k], pj[k]
                 for x in range(3):
                     diff[m, k, x] = F[m, j, 3, x, 3] - F[m, i, 3, x, 3]
-                dist[m, k] = np.sqrt(diff[m, k] @ diff[m, k])
+                dist[m, k] = np.sqrt(_dot(diff[m, k], diff[m, k]))
                 r[m, k] = dist[m, k] - d[i, j]
                 miss = max(miss, abs(r[m, k]))
             if miss < best_miss[m]:
@@ -431,7 +437,7 @@ def polish(H, dh, cands, unk, d, iterations):
                                ax[0] * w[1] - ax[1] * w[0]])                   # dP_leg/dΘ
                 for k in range(3):
                     sign = int(leg == pj[k]) - int(leg == pi[k])
-                    J[k, c] = sign * ((diff[m, k] / dist[m, k]) @ dP) if sign != 0 else 0.0
+                    J[k, c] = sign * _dot(diff[m, k] / dist[m, k], dP) if sign != 0 else 0.0
             step = np.linalg.pinv(J, rcond=1e-15) @ r[m]
             for c in range(nu):
                 A[m, unk[c, 0], unk[c, 1]] -= step[c]
@@ -439,26 +445,39 @@ def polish(H, dh, cands, unk, d, iterations):
 
 
 @njit(**_JIT)
-def solve_case(case, H, dh, scale, A, legs, cols, d, root_tol, tol, unk):
-    """One pose of a per-pose case, polished and filtered as :func:`.cases.solve` does.
+def _wrap(x):
+    """:func:`stridyn.strider.inverse.wrap_angle` of one angle [rad] into (-π, π]."""
+    a = (x + np.pi) % (2 * np.pi) - np.pi
+    return a + 2 * np.pi if a <= -np.pi else a
+
+
+@njit(**_JIT)
+def solve_case(spec, H, dh, A, feet, scale, root_tol, tol):
+    """One pose of a per-pose case: candidates, polish, ``tol`` filter and wrap, as :func:`.cases.solve`.
 
     Args:
-        case: CASE_332, CASE_331, CASE_322 or CASE_321.
-        H: (3, 4, 4) rotator frames; dh: (3, 5) DH rows 2-4 (see :func:`leg_frames`); scale: L3 + L4 [m].
-        A: (3, 3) sensed angles [rad] (0 where unsensed).
-        legs: (3,) 0-based legs (i, j, k) in the roles of :func:`.cases.solve` (332 / 331: i, j fully
-            sensed, k the unknown leg; 322: i full, j and k two-sensed; 321: i full, j two, k one).
-        cols: (3,) unsensed joint columns (0-2): 332 k's; 331 k's two; 322 j's, k's; 321 j's, k's two.
-        d: (3, 3) foothold distances [m]; root_tol, tol [m]: the two acceptance tolerances.
-        unk: (u, 2) unknown (leg, column) pairs, 0-based, for the polish.
+        spec: int64 (7 + 2u,): the case (CASE_332 ...), 0-based legs (i, j, k) in the roles of
+            :func:`.cases.solve` (332 / 331: i, j fully sensed, k the unknown leg; 322: i full, j and k
+            two-sensed; 321: i full, j two, k one), three unsensed joint columns (0-2; 332: k's; 331: k's
+            two; 322: j's, k's; 321: j's, k's two; unused ones 0), then the u unknown (leg, column) pairs.
+        H: (3, 4, 4) rotator frames; dh: (3, 5) DH rows 2-4 (see :func:`leg_frames`).
+        A: (3, 3) sensed angles [rad] (0 where unsensed); feet: (3, 3) footholds [m].
+        scale: L3 + L4 [m]; root_tol, tol: the acceptance tolerances [m] before and after the polish.
 
     Returns:
-        ``(angles (n, 3, 3), status, leg, column, value)``: status OK, or DEGENERATE_CIRCLE of that leg /
-        column with its radius, or SINGULAR_PAIR with the resultant's size.
+        ``(angles (n, 3, 3) in (-π, π], status, leg, column, value)``: status OK, DEGENERATE_CIRCLE (of
+        that 0-based leg and column, value its radius [m]) or SINGULAR_PAIR (value the resultant's size).
     """
+    case, i, j, k = spec[0], spec[1], spec[2], spec[3]
+    cols = spec[4:7]
+    unk = spec[7:].reshape(-1, 2)
+    d = np.empty((3, 3))
+    for a in range(3):
+        for b in range(3):
+            w = feet[a] - feet[b]
+            d[a, b] = np.sqrt(_dot(w, w))
     out = np.empty((MAX_CANDIDATES, 3, 3))
     n = 0
-    i, j, k = legs[0], legs[1], legs[2]
     status, value, bad_leg, bad_col = OK, 0.0, -1, -1
     if case == CASE_332:
         n, status, value = _three_three_two(H, dh, scale, A, i, j, k, cols[0], d, root_tol, out, n)
@@ -481,7 +500,12 @@ def solve_case(case, H, dh, scale, A, legs, cols, d, root_tol, tol, unk):
     if status != OK or n == 0:
         return out[:0].copy(), status, bad_leg, bad_col, value
     best, miss = polish(H, dh, out[:n], unk, d, 4)
-    return best[miss <= tol], OK, bad_leg, bad_col, 0.0
+    best = best[miss <= tol]
+    for m in range(best.shape[0]):
+        for a in range(3):
+            for b in range(3):
+                best[m, a, b] = _wrap(best[m, a, b])
+    return best, OK, bad_leg, bad_col, 0.0
 
 
 __all__ = ["solve_case", "polish", "solve_bilinear_pair", "leg_frames", "foot", "CASE_332", "CASE_331",

@@ -162,12 +162,13 @@ def keep_best(theta: np.ndarray, F: np.ndarray, best: np.ndarray, best_res):
 def _newton_pair(G1: np.ndarray, G2: np.ndarray, th: np.ndarray, iterations: int,
                  max_move=np.inf, *, compiled: bool = True) -> np.ndarray:
     """Newton steps on ``b(θa)ᵀ G_k b(θb) = 0``, k = 1, 2, for θ (k, 2) (real or complex); keeps the
-    iterate of smallest residual, never one farther than ``max_move`` [rad] from the start.
+    iterate of smallest residual, never one farther than ``max_move`` [rad] from the start; a start whose
+    step falls below :data:`.trig_jit.NEWTON_STEP_TOL` has converged and stays where it is.
     ``compiled`` runs the same iteration in :func:`.trig_jit.newton_pair`; this numpy code is the
     reference."""
-    if compiled:
-        from stridyn.strider.analytic.trig_jit import newton_pair
+    from stridyn.strider.analytic.trig_jit import NEWTON_STEP_TOL, newton_pair
 
+    if compiled:
         th = np.asarray(th)
         z = np.ascontiguousarray(th, dtype=complex).reshape(-1, 2)
         mv = np.broadcast_to(np.asarray(max_move, dtype=float), (z.shape[0],)).copy()
@@ -177,6 +178,7 @@ def _newton_pair(G1: np.ndarray, G2: np.ndarray, th: np.ndarray, iterations: int
     th = np.array(th)
     start = th
     best, best_res = th, None
+    done = np.zeros(th.shape[0], dtype=bool)     # converged: frozen (its residual no longer changes)
     with np.errstate(all="ignore"):
         for it in range(iterations + 1):
             ba, bb, da, db = basis(th[:, 0]), basis(th[:, 1]), dbasis(th[:, 0]), dbasis(th[:, 1])
@@ -191,7 +193,8 @@ def _newton_pair(G1: np.ndarray, G2: np.ndarray, th: np.ndarray, iterations: int
                              (J[:, 0, 0] * F[:, 1] - J[:, 1, 0] * F[:, 0]) / det], axis=-1)
             new = th - step
             sane = np.all(np.isfinite(new) & (np.abs(np.imag(new)) < 40), axis=-1)
-            sane &= np.abs(new - start).max(axis=-1) <= max_move
+            sane &= (np.abs(new - start).max(axis=-1) <= max_move) & ~done
+            done |= sane & (np.abs(step).max(axis=-1) <= NEWTON_STEP_TOL)
             th = np.where(sane[:, None], new, th)
     return best
 

@@ -3,14 +3,18 @@
 The 3-3-1 and 3-2-1 cases polish up to ~64 starts of ``b(θa)ᵀ G_k b(θb) = 0``, k = 1, 2, per pose; in
 numpy each of the eight iterations is a dozen small einsum calls. This is the same iteration per start
 in numba (``cache=True``): keep the iterate of smallest residual, take a step only if it stays finite,
-within ``|Im θ| < 40`` and within ``max_move`` of the start. :func:`.trig._newton_pair` stays the
-reference (``tests/strider/test_analytic_jit.py`` compares them).
+within ``|Im θ| < 40`` and within ``max_move`` of the start, stop a start after a step below
+:data:`NEWTON_STEP_TOL` (converged: further steps only move it by rounding; most starts from the
+eliminations are roots already). :func:`.trig._newton_pair` stays the reference (``tests/strider/test_analytic_jit.py`` compares them).
 """
 
 from __future__ import annotations
 
 import numpy as np
 from numba import njit
+
+#: Newton step [rad] below which a root has converged (the next one only moves it by rounding).
+NEWTON_STEP_TOL = 1e-13
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
@@ -47,15 +51,23 @@ def newton_pair(G1, G2, th0, iterations, max_move):
             det = f1a * f2b - f1b * f2a
             if det == 0:            # a singular Jacobian: no step (numba raises on complex x / 0)
                 continue
-            na = a - (f2b * f1 - f1b * f2) / det
-            nb = b - (f1a * f2 - f2a * f1) / det
+            step_a = (f2b * f1 - f1b * f2) / det
+            step_b = (f1a * f2 - f2a * f1) / det
+            na, nb = a - step_a, b - step_b
             sane = (np.isfinite(na.real) and np.isfinite(na.imag) and np.isfinite(nb.real)
                     and np.isfinite(nb.imag) and abs(na.imag) < 40 and abs(nb.imag) < 40
                     and max(abs(na - th0[i, 0]), abs(nb - th0[i, 1])) <= max_move[i])
             if sane:
                 a, b = na, nb
+                if max(abs(step_a), abs(step_b)) <= NEWTON_STEP_TOL:
+                    # converged: the reference freezes it, so its residual is the last one to compare
+                    ca, sa, cb, sb = np.cos(a), np.sin(a), np.cos(b), np.sin(b)
+                    res = max(abs(_bil(G1, ca, sa, cb, sb)[0]), abs(_bil(G2, ca, sa, cb, sb)[0]))
+                    if np.isfinite(res) and res < best_res:
+                        best_a, best_b = a, b
+                    break
         out[i, 0], out[i, 1] = best_a, best_b
     return out
 
 
-__all__ = ["newton_pair"]
+__all__ = ["newton_pair", "NEWTON_STEP_TOL"]
