@@ -179,3 +179,17 @@ def test_degenerate_circle_raises_the_reference_error():
         assert str(got.value).split("(")[0] == str(ref.value).split("(")[0]
         assert "leg 1" in str(got.value) and "J2" in str(got.value)
         assert got.value.value == pytest.approx(ref.value.value, abs=1e-15)
+
+
+def test_gauss_newton_step_equals_the_pseudo_inverse():
+    """The polish's QR least-squares step is pinv(J) @ r, for 1-3 unknowns, badly scaled columns and a
+    rank-deficient J (where it hands over to the pseudo-inverse)."""
+    rng = np.random.default_rng(1407)
+    for _ in range(300):
+        nu = int(rng.integers(1, 4))
+        J = rng.normal(size=(3, nu)) * 10.0 ** rng.uniform(-3, 3, nu)
+        r = rng.normal(size=3)
+        ref = np.linalg.pinv(J) @ r
+        np.testing.assert_allclose(cases_jit._least_squares(J, r), ref, rtol=1e-8, atol=1e-10 * np.abs(ref).max())
+    J = np.array([[1.0, 2.0, 3.0], [2.0, 4.0, 6.0], [0.0, 1.0, 1.0]])       # rank 2
+    np.testing.assert_allclose(cases_jit._least_squares(J, np.ones(3)), np.linalg.pinv(J) @ np.ones(3), atol=1e-12)

@@ -395,6 +395,40 @@ def _first_loop(H, dh, scale, A, full, leg, col, d):
 
 
 @njit(**_JIT)
+def _least_squares(J, r):
+    """``pinv(J) @ r`` for J (3, u), u <= 3: Givens QR and back substitution (a 3×3 SVD costs ~3 µs);
+    the pseudo-inverse itself where R has a relative pivot below 1e-12 (near rank deficiency, where
+    pinv's minimum-norm step is the right one)."""
+    m, nu = J.shape
+    R = J.copy()
+    y = r.copy()
+    for c in range(nu):
+        for i in range(m - 1, c, -1):
+            a, b = R[c, c], R[i, c]
+            if b == 0.0:
+                continue
+            h = np.hypot(a, b)
+            co, si = a / h, b / h
+            for k in range(c, nu):
+                x1, x2 = R[c, k], R[i, k]
+                R[c, k], R[i, k] = co * x1 + si * x2, -si * x1 + co * x2
+            y[c], y[i] = co * y[c] + si * y[i], -si * y[c] + co * y[i]
+    big = 0.0
+    for c in range(nu):
+        big = max(big, abs(R[c, c]))
+    for c in range(nu):
+        if not abs(R[c, c]) > 1e-12 * big:
+            return np.linalg.pinv(J, rcond=1e-15) @ r
+    x = np.empty(nu)
+    for c in range(nu - 1, -1, -1):
+        acc = y[c]
+        for k in range(c + 1, nu):
+            acc -= R[c, k] * x[k]
+        x[c] = acc / R[c, c]
+    return x
+
+
+@njit(**_JIT)
 def polish(H, dh, cands, unk, d, iterations):
     """:func:`.cases.polish`: Gauss-Newton on the three foot distances over the unknown (leg, column)
     pairs ``unk`` (u, 2) (0-based), all candidates (M, 3, 3) together -> (angles, miss (M,))."""
@@ -438,7 +472,7 @@ def polish(H, dh, cands, unk, d, iterations):
                 for k in range(3):
                     sign = int(leg == pj[k]) - int(leg == pi[k])
                     J[k, c] = sign * _dot(diff[m, k] / dist[m, k], dP) if sign != 0 else 0.0
-            step = np.linalg.pinv(J, rcond=1e-15) @ r[m]
+            step = _least_squares(J, r[m])
             for c in range(nu):
                 A[m, unk[c, 0], unk[c, 1]] -= step[c]
     return best, best_miss
