@@ -21,6 +21,7 @@ from numba import njit
 
 from stridyn.strider.analytic.trig import D_FIT, SAMPLE_ANGLES, T_EXP
 from stridyn.strider.analytic.degree16_jit import _quadratic_roots, _to_exp
+from stridyn.strider.analytic.hessenberg_jit import hessenberg_eigvals
 from stridyn.strider.analytic.trig_jit import newton_pair
 
 _JIT = dict(cache=True, nogil=True, error_model="numpy")
@@ -156,7 +157,8 @@ def pmul(a, b):
 
 @njit(**_JIT)
 def roots(c, rel_tol):
-    """:func:`.trig.roots`: finite roots of ascending coefficients, trimmed at ``rel_tol`` × the largest."""
+    """:func:`.trig.roots`: finite roots of ascending coefficients, trimmed at ``rel_tol`` × the largest
+    (companion eigenvalues by :func:`.hessenberg_jit.hessenberg_eigvals`, not LAPACK's general driver)."""
     scale = 0.0
     for x in c:
         scale = max(scale, abs(x))
@@ -176,7 +178,7 @@ def roots(c, rel_tol):
         C[r, r - 1] = 1.0
     for r in range(n):
         C[r, n - 1] = -c[lo + r] / c[hi]
-    return np.linalg.eigvals(C)
+    return hessenberg_eigvals(C)
 
 
 @njit(**_JIT)
