@@ -30,6 +30,20 @@ def _bil(G, ca, sa, cb, sb):
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
+def _cos_sin(t):
+    """cos t, sin t of a complex angle from one real sin / cos pair and cosh / sinh of Im t (less than
+    half the work of the two complex functions)."""
+    x, y = t.real, t.imag
+    cx, sx = np.cos(x), np.sin(x)
+    if abs(y) < 0.5:
+        ch, sh = np.cosh(y), np.sinh(y)
+    else:                                  # no cancellation in (e^y - e^-y) / 2 here
+        e = np.exp(y)
+        ch, sh = 0.5 * (e + 1.0 / e), 0.5 * (e - 1.0 / e)
+    return complex(cx * ch, -sx * sh), complex(sx * ch, cx * sh)
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
 def newton_pair(G1, G2, th0, iterations, max_move):
     """Newton on both equations for each start th0 (k, 2) complex; max_move (k,) [rad]."""
     k = th0.shape[0]
@@ -38,7 +52,7 @@ def newton_pair(G1, G2, th0, iterations, max_move):
         a, b = th0[i, 0], th0[i, 1]
         best_a, best_b, best_res = a, b, np.inf
         for it in range(iterations + 1):
-            ca, sa, cb, sb = np.cos(a), np.sin(a), np.cos(b), np.sin(b)
+            (ca, sa), (cb, sb) = _cos_sin(a), _cos_sin(b)
             f1, f1a, f1b = _bil(G1, ca, sa, cb, sb)
             f2, f2a, f2b = _bil(G2, ca, sa, cb, sb)
             res = max(abs(f1), abs(f2))
@@ -61,7 +75,7 @@ def newton_pair(G1, G2, th0, iterations, max_move):
                 a, b = na, nb
                 if max(abs(step_a), abs(step_b)) <= NEWTON_STEP_TOL:
                     # converged: the reference freezes it, so its residual is the last one to compare
-                    ca, sa, cb, sb = np.cos(a), np.sin(a), np.cos(b), np.sin(b)
+                    (ca, sa), (cb, sb) = _cos_sin(a), _cos_sin(b)
                     res = max(abs(_bil(G1, ca, sa, cb, sb)[0]), abs(_bil(G2, ca, sa, cb, sb)[0]))
                     if np.isfinite(res) and res < best_res:
                         best_a, best_b = a, b
