@@ -123,16 +123,19 @@ def _check_leg(leg) -> int:
 def dh_matrix(a: float, alpha: float, d: float, theta: np.ndarray) -> np.ndarray:
     """Standard DH transform ``Rz(theta) Tz(d) Tx(a) Rx(alpha)``, batched over ``theta`` [rad] -> (..., 4, 4)."""
     theta = np.asarray(theta, dtype=float)
-    ct, st = np.cos(theta), np.sin(theta)
-    ca, sa = math.cos(alpha), math.sin(alpha)
-    A = np.zeros(theta.shape + (16,))
+    return _dh(a, math.cos(alpha), math.sin(alpha), d, np.cos(theta), np.sin(theta))
+
+
+def _dh(a, ca, sa, d, ct, st) -> np.ndarray:
+    """:func:`dh_matrix` from cos / sin of theta and alpha (scalars, or arrays broadcast with ct)."""
+    A = np.zeros(np.shape(ct) + (16,))
     # row-major entries of [[ct, -st ca, st sa, a ct], [st, ct ca, -ct sa, a st], [0, sa, ca, d], [0, 0, 0, 1]]
     A[..., 0], A[..., 4] = ct, st
     A[..., 1], A[..., 5] = -ca * st, ca * ct
     A[..., 2], A[..., 6] = sa * st, -sa * ct
     A[..., 3], A[..., 7] = a * ct, a * st
     A[..., 9], A[..., 10], A[..., 11], A[..., 15] = sa, ca, d, 1.0
-    return A.reshape(theta.shape + (4, 4))
+    return A.reshape(np.shape(ct) + (4, 4))
 
 
 def hip_frame(geom: StriderGeometry, leg: int) -> np.ndarray:
@@ -186,14 +189,31 @@ def leg_frames(geom: StriderGeometry, leg: int, angles, dh: tuple[DHRow, ...] | 
     return _chain(rotator_frame(geom, leg, dh), angles, dh)
 
 
+@functools.lru_cache(maxsize=64)
+def _joint_rows(dh: tuple[DHRow, ...]) -> tuple[np.ndarray, ...]:
+    """DH rows 2-4 as arrays over the three joints: a, cos α, sin α, d, θ offset (each (3,))."""
+    rows = dh[1:]
+    out = tuple(np.array(v) for v in ([r.a for r in rows], [math.cos(r.alpha) for r in rows],
+                                      [math.sin(r.alpha) for r in rows], [r.d for r in rows],
+                                      [r.theta_offset for r in rows]))
+    for v in out:
+        v.flags.writeable = False
+    return out
+
+
 def _chain(H1: np.ndarray, angles: np.ndarray, dh: tuple[DHRow, ...]) -> np.ndarray:
-    """Frames 1..4 from frame 1 (broadcastable to (..., 4, 4)) and (..., 3) angles -> (..., 4, 4, 4)."""
+    """Frames 1..4 from frame 1 (broadcastable to (..., 4, 4)) and (..., 3) angles -> (..., 4, 4, 4).
+
+    The three link transforms are :func:`dh_matrix` entries computed for all joints at once (one cos /
+    sin call, the same numbers), then chained."""
+    a, ca, sa, d, offset = _joint_rows(dh)
+    theta = angles + offset
+    A = _dh(a, ca, sa, d, np.cos(theta), np.sin(theta))                 # (..., 3 joints, 4, 4)
     frames = np.empty(angles.shape[:-1] + (4, 4, 4))
     H = np.broadcast_to(H1, angles.shape[:-1] + (4, 4))
     frames[..., 0, :, :] = H
     for k in range(3):
-        row = dh[k + 1]
-        H = H @ dh_matrix(row.a, row.alpha, row.d, angles[..., k] + row.theta_offset)
+        H = H @ A[..., k, :, :]
         frames[..., k + 1, :, :] = H
     return frames
 
