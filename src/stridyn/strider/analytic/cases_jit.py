@@ -239,11 +239,12 @@ def _horner(p, x):
 
 
 @njit(**_JIT)
-def _pair_candidates(A1, A2, swap, out, k):
-    """:func:`.trig._pair_candidates` appended to ``out`` from row ``k`` (columns swapped if ``swap``).
+def _pair_candidates(A1, A2, out):
+    """:func:`.trig._pair_candidates` written to the first rows of ``out``.
 
-    Returns ``(k, status, value)``: the new row count, SINGULAR_PAIR and max |resultant| when the
+    Returns ``(k, status, value)``: the number of rows, SINGULAR_PAIR and max |resultant| when the
     resultant vanishes identically."""
+    k = 0
     p0, p1, p2 = A1[0], A1[1], A1[2]
     q0, q1, q2 = A2[0], A2[1], A2[2]
     u = pmul(p2, q0) - pmul(p0, q2)
@@ -263,11 +264,8 @@ def _pair_candidates(A1, A2, swap, out, k):
             # θ = -i log z = arg z - i ln|z|; z = 0 or ∞ is no angle
             if za == 0 or not (np.isfinite(za.real) and np.isfinite(za.imag)):
                 continue
-            ta = np.angle(za) - 1j * np.log(abs(za))
-            tb = np.angle(zb) - 1j * np.log(abs(zb))
-            if swap:
-                ta, tb = tb, ta
-            out[k, 0], out[k, 1] = ta, tb
+            out[k, 0] = np.angle(za) - 1j * np.log(abs(za))
+            out[k, 1] = np.angle(zb) - 1j * np.log(abs(zb))
             k += 1
     return k, 0, 0.0
 
@@ -310,12 +308,15 @@ def solve_bilinear_pair(G1, G2, real_tol):
     """:func:`.trig.solve_bilinear_pair` -> ``(real (n, 2) [rad], status, value)``."""
     A1, A2 = _to_exp(G1 / np.abs(G1).max(), _T), _to_exp(G2 / np.abs(G2).max(), _T)
     th = np.empty((MAX_CANDIDATES, 2), np.complex128)
-    k, status, value = _pair_candidates(A1, A2, False, th, 0)
+    k, status, value = _pair_candidates(A1, A2, th[0:])
     if status != OK:
         return np.zeros((0, 2)), status, value
-    k, status, value = _pair_candidates(A1.T.copy(), A2.T.copy(), True, th, k)
+    m, status, value = _pair_candidates(A1.T.copy(), A2.T.copy(), th[k:])      # za, zb swapped
     if status != OK:
         return np.zeros((0, 2)), status, value
+    for r in range(k, k + m):
+        th[r, 0], th[r, 1] = th[r, 1], th[r, 0]
+    k += m
     if k == 0:
         return np.zeros((0, 2)), OK, 0.0
     Gc1, Gc2 = G1.astype(np.complex128), G2.astype(np.complex128)
@@ -349,13 +350,15 @@ def solve_bilinear_pair(G1, G2, real_tol):
 # ---------------------------------------------------------------- the cases (cases._three_three_two, ...)
 
 @njit(**_JIT)
-def _three_three_two(H, dh, scale, A, i, j, leg, col, d, tol, out, n):
-    """Candidates of :func:`.cases._three_three_two` appended to ``out`` from row n (0-based legs)."""
+def _three_three_two(H, dh, scale, A, i, j, leg, col, d, tol, out):
+    """Candidates of :func:`.cases._three_three_two` (0-based legs) written to the first rows of ``out``
+    -> (their number, status, value)."""
+    n = 0
     Pi, Pj = foot(H[i], dh, A[i]), foot(H[j], dh, A[j])
     c = circle(H[leg], dh, A[leg], col)
     r = circle_radius(c)
     if r <= 1e-9 * scale:
-        return n, DEGENERATE_CIRCLE, r
+        return 0, DEGENERATE_CIRCLE, r
     g1, g2 = point_circle(Pi, c, d[i, leg]), point_circle(Pj, c, d[j, leg])
     for th in stationary_angles(g1, g2):
         ct, st = np.cos(th), np.sin(th)
@@ -368,14 +371,16 @@ def _three_three_two(H, dh, scale, A, i, j, leg, col, d, tol, out, n):
 
 
 @njit(**_JIT)
-def _three_three_one(H, dh, A, i, j, leg, ca, cb, d, tol, out, n):
-    """Candidates of :func:`.cases._three_three_one` appended to ``out`` from row n."""
+def _three_three_one(H, dh, A, i, j, leg, ca, cb, d, tol, out):
+    """Candidates of :func:`.cases._three_three_one` written to the first rows of ``out`` -> (their
+    number, status, value)."""
+    n = 0
     Pi, Pj = foot(H[i], dh, A[i]), foot(H[j], dh, A[j])
     samples = surface_samples(H[leg], dh, A[leg], ca, cb)
     G1, G2 = point_surface(Pi, samples, d[i, leg]), point_surface(Pj, samples, d[j, leg])
     real, status, value = solve_bilinear_pair(G1, G2, 1e-4)
     if status != OK:
-        return n, status, value
+        return 0, status, value
     for s in range(real.shape[0]):
         ta, tb = real[s, 0], real[s, 1]
         if max(abs(_bilinear(G1, ta, tb)), abs(_bilinear(G2, ta, tb))) <= tol:
@@ -516,10 +521,10 @@ def solve_case(spec, H, dh, A, feet, scale, root_tol, tol):
     n = 0
     status, value, bad_leg, bad_col = OK, 0.0, -1, -1
     if case == CASE_332:
-        n, status, value = _three_three_two(H, dh, scale, A, i, j, k, cols[0], d, root_tol, out, n)
+        n, status, value = _three_three_two(H, dh, scale, A, i, j, k, cols[0], d, root_tol, out[0:])
         bad_leg, bad_col = k, cols[0]
     elif case == CASE_331:
-        n, status, value = _three_three_one(H, dh, A, i, j, k, cols[0], cols[1], d, root_tol, out, n)
+        n, status, value = _three_three_one(H, dh, A, i, j, k, cols[0], cols[1], d, root_tol, out[0:])
     else:
         roots1, status, value = _first_loop(H, dh, scale, A, i, j, cols[0], d)
         bad_leg, bad_col = j, cols[0]
@@ -529,10 +534,12 @@ def solve_case(spec, H, dh, A, feet, scale, root_tol, tol):
                 break
             B[j, cols[0]] = th
             if case == CASE_322:
-                n, status, value = _three_three_two(H, dh, scale, B, i, j, k, cols[1], d, root_tol, out, n)
+                m, status, value = _three_three_two(H, dh, scale, B, i, j, k, cols[1], d, root_tol, out[n:])
+                n += m
                 bad_leg, bad_col = k, cols[1]
             else:
-                n, status, value = _three_three_one(H, dh, B, i, j, k, cols[1], cols[2], d, root_tol, out, n)
+                m, status, value = _three_three_one(H, dh, B, i, j, k, cols[1], cols[2], d, root_tol, out[n:])
+                n += m
     if status != OK or n == 0:
         return out[:0].copy(), status, bad_leg, bad_col, value
     best, miss = polish(H, dh, out[:n], unk, d, 4)
