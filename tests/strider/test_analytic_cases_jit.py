@@ -62,7 +62,7 @@ def _same_candidates(geom, pattern, feet, tol=cases.CANDIDATE_TOL):
 def test_leg_frames_and_feet_equal_the_dh_chain():
     rng = np.random.default_rng(1400)
     for geom in (GEOM, ODD):
-        H, dh = cases._chain_constants(geom)
+        H, dh = kin.chain_constants(geom)
         for leg in (1, 2, 3):
             for th in rng.uniform(-4, 4, (20, 3)):
                 F = np.empty((4, 3, 4))
@@ -74,7 +74,7 @@ def test_leg_frames_and_feet_equal_the_dh_chain():
 
 def test_circle_and_surface_coefficients_equal_the_loci():
     rng = np.random.default_rng(1401)
-    H, dh = cases._chain_constants(ODD)
+    H, dh = kin.chain_constants(ODD)
     for _ in range(20):
         th, X, d = rng.uniform(-3, 3, 3), rng.normal(size=3), rng.uniform(0.5, 2)
         for leg, joint in itertools.product((1, 2, 3), (2, 3, 4)):
@@ -124,7 +124,7 @@ def test_equations_with_a_common_factor_are_singular_in_both():
 def test_polish_equals_the_reference(robot):
     """Candidates perturbed by 1e-5 rad on their unsensed joints: the same polished angles and misses."""
     rng = np.random.default_rng(1404)
-    H, dh = cases._chain_constants(GEOM)
+    H, dh = kin.chain_constants(GEOM)
     for uns in (((3, 4),), ((3, 2), (3, 3)), ((2, 2), (3, 3)), ((2, 3), (3, 2), (3, 4))):
         _, feet, th = random_stance(robot, rng)
         d = np.linalg.norm(feet[:, None] - feet[None], axis=-1)

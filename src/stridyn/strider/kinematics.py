@@ -190,15 +190,22 @@ def leg_frames(geom: StriderGeometry, leg: int, angles, dh: tuple[DHRow, ...] | 
 
 
 @functools.lru_cache(maxsize=64)
-def _joint_rows(dh: tuple[DHRow, ...]) -> tuple[np.ndarray, ...]:
-    """DH rows 2-4 as arrays over the three joints: a, cos α, sin α, d, θ offset (each (3,))."""
-    rows = dh[1:]
-    out = tuple(np.array(v) for v in ([r.a for r in rows], [math.cos(r.alpha) for r in rows],
-                                      [math.sin(r.alpha) for r in rows], [r.d for r in rows],
-                                      [r.theta_offset for r in rows]))
-    for v in out:
-        v.flags.writeable = False
-    return out
+def _joint_rows(dh: tuple[DHRow, ...]) -> np.ndarray:
+    """DH rows 2-4 as (3 joints, 5): a [m], cos α, sin α, d [m], θ offset [rad] (read-only)."""
+    rows = np.array([(r.a, math.cos(r.alpha), math.sin(r.alpha), r.d, r.theta_offset) for r in dh[1:]])
+    rows.flags.writeable = False
+    return rows
+
+
+def chain_constants(geom: StriderGeometry, dh: tuple[DHRow, ...] | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """The constants of the three leg chains, for compiled kernels (read-only, cached per geometry).
+
+    Returns:
+        ``(H, rows)``: rotator frames 1i of legs 1-3 in the body frame (3, 4, 4) [m], and the DH rows of
+        joints 2-4 (3, 5) = (a [m], cos α, sin α, d [m], θ offset [rad]).
+    """
+    dh = dh or dh_corrected(_check_geom(geom))
+    return _rotator_frames(geom, dh), _joint_rows(dh)
 
 
 def _chain(H1: np.ndarray, angles: np.ndarray, dh: tuple[DHRow, ...]) -> np.ndarray:
@@ -206,7 +213,7 @@ def _chain(H1: np.ndarray, angles: np.ndarray, dh: tuple[DHRow, ...]) -> np.ndar
 
     The three link transforms are :func:`dh_matrix` entries computed for all joints at once (one cos /
     sin call, the same numbers), then chained."""
-    a, ca, sa, d, offset = _joint_rows(dh)
+    a, ca, sa, d, offset = _joint_rows(dh).T
     theta = angles + offset
     A = _dh(a, ca, sa, d, np.cos(theta), np.sin(theta))                 # (..., 3 joints, 4, 4)
     frames = np.empty(angles.shape[:-1] + (4, 4, 4))

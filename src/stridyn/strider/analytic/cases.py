@@ -13,7 +13,6 @@ degree-16 elimination of :mod:`.degree16`. The caller turns each angle set into 
 from __future__ import annotations
 
 import functools
-import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -64,11 +63,15 @@ def base_angles(pattern) -> np.ndarray:
     return A
 
 
+def _degenerate_circle(leg: int, joint: int, r: float) -> SingularityError:
+    return SingularityError(f"leg {leg}: the foot lies on the axis of its unsensed joint J{joint} "
+                            f"(circle radius {r:.3g} m), so Θ{joint}{leg} is undetermined", r)
+
+
 def _check_circle(U, V, leg, joint, scale):
     r = np.sqrt(0.5 * (U @ U + V @ V))
     if r <= 1e-9 * scale:
-        raise SingularityError(f"leg {leg}: the foot lies on the axis of its unsensed joint J{joint} "
-                               f"(circle radius {r:.3g} m), so Θ{joint}{leg} is undetermined", r)
+        raise _degenerate_circle(leg, joint, r)
 
 
 def _with_angle(A: np.ndarray, leg: int, joint: int, value: float) -> np.ndarray:
@@ -219,15 +222,6 @@ def polish(geom, angles: np.ndarray, unsensed: list, d: np.ndarray, iterations: 
     return best, best_miss
 
 
-@functools.lru_cache(maxsize=64)
-def _chain_constants(geom: kin.StriderGeometry) -> tuple[np.ndarray, np.ndarray]:
-    """The kernels' view of the corrected DH table: rotator frames (3, 4, 4) and rows 2-4 as
-    (a [m], cos α, sin α, d [m], θ offset [rad]) (3, 5); constant per geometry."""
-    dh = kin.dh_corrected(geom)
-    rows = np.array([(r.a, math.cos(r.alpha), math.sin(r.alpha), r.d, r.theta_offset) for r in dh[1:]])
-    return np.ascontiguousarray(kin._rotator_frames(geom, dh)), rows
-
-
 _CASE_CODES = {"3-3-2": cases_jit.CASE_332, "3-3-1": cases_jit.CASE_331,
                "3-2-2": cases_jit.CASE_322, "3-2-1": cases_jit.CASE_321}
 
@@ -251,11 +245,10 @@ def _solve_compiled(geom, pattern, A, feet, root_tol, tol) -> list:
     """The per-pose cases in :func:`.cases_jit.solve_case` (the same algorithm as the numpy functions
     above, polish, ``tol`` filter and wrap included); degenerate loci raise as the reference does."""
     spec = _case_spec(pattern.case, tuple(pattern.unsensed[leg] for leg in (1, 2, 3)))
-    H, dh = _chain_constants(geom)
+    H, dh = kin.chain_constants(geom)
     out, status, leg, col, value = cases_jit.solve_case(spec, H, dh, A, feet, geom.L3 + geom.L4, root_tol, tol)
     if status == cases_jit.DEGENERATE_CIRCLE:
-        raise SingularityError(f"leg {leg + 1}: the foot lies on the axis of its unsensed joint J{col + 2} "
-                               f"(circle radius {value:.3g} m), so Θ{col + 2}{leg + 1} is undetermined", value)
+        raise _degenerate_circle(leg + 1, col + 2, value)
     if status == cases_jit.SINGULAR_PAIR:
         raise SingularityError(SINGULAR_PAIR_MESSAGE, value)
     return list(out)
