@@ -8,6 +8,8 @@ that tangency and slightly inconsistent data still give the intersection); 3-3-1
 distance equations in the two unsensed angles; 3-2-2 and 3-2-1 solve the one-angle loop of the
 two-sensed leg with the fully sensed one first and reduce to 3-3-2 and 3-3-1; 2-2-2 is the
 degree-16 elimination of :mod:`.degree16`. The caller turns each angle set into a pose and verifies it.
+The numpy functions here are the readable reference; :func:`solve` runs the same algorithm compiled
+(:mod:`.cases_jit`, :mod:`.degree16_jit`) unless asked for ``compiled=False``.
 """
 
 from __future__ import annotations

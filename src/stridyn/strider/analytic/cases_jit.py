@@ -5,9 +5,12 @@ sample angles, polynomial products, companion eigenvalues, back-substitution, Ne
 Gauss-Newton polish). These numba kernels (``cache=True``) run the same algorithm step for step on
 scalars: the DH chain of one leg from the cached rotator frame, the circle / surface coefficients from
 the 3-point DFT of the foot, circle-circle as stationary angles of a quartic, the two-equation bilinear
-system by both resultant eliminations and Newton, and the polish over all candidates together. The
-numpy functions of :mod:`.cases`, :mod:`.trig` and :mod:`.loci` stay the readable reference
-(``solve(..., compiled=False)``; ``tests/strider/test_analytic_cases_jit.py`` compares the two).
+system by both resultant eliminations and Newton, and the polish over all candidates together. Two
+numerical kernels differ from the reference's LAPACK calls, not in what they compute: companion
+eigenvalues by :func:`.hessenberg_jit.hessenberg_eigvals` and the Gauss-Newton step by a small QR
+(:func:`_least_squares`); so two roots of one polynomial may come in the other order. The numpy
+functions of :mod:`.cases`, :mod:`.trig` and :mod:`.loci` stay the readable reference
+(``solve(..., compiled=False)``; ``tests/strider/test_analytic_cases_jit.py`` compares the candidate sets).
 
 Degenerate loci are reported, not raised, by the kernels (numba exceptions cannot carry the value):
 :func:`solve_case` returns a status code and the offending value, and :mod:`.cases` raises the
@@ -28,7 +31,8 @@ _JIT = dict(cache=True, nogil=True, error_model="numpy")
 _T = np.ascontiguousarray(T_EXP.astype(np.complex128))
 _D = np.ascontiguousarray(D_FIT)
 _S = np.ascontiguousarray(SAMPLE_ANGLES)
-#: Room for candidates / Newton starts per pose (2 first-loop roots × at most 8 real pair solutions).
+#: Newton starts of one bilinear pair: 2 eliminations × 8 resultant roots × 4 back-substitutions (so
+#: also a bound on its distinct solutions); a pose has at most 2 first-loop roots times that.
 MAX_CANDIDATES = 64
 
 #: Status codes of :func:`solve_case`.
@@ -517,7 +521,7 @@ def solve_case(spec, H, dh, A, feet, scale, root_tol, tol):
         for b in range(3):
             w = feet[a] - feet[b]
             d[a, b] = np.sqrt(_dot(w, w))
-    out = np.empty((MAX_CANDIDATES, 3, 3))
+    out = np.empty((2 * MAX_CANDIDATES, 3, 3))
     n = 0
     status, value, bad_leg, bad_col = OK, 0.0, -1, -1
     if case == CASE_332:
