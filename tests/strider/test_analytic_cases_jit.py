@@ -193,3 +193,18 @@ def test_gauss_newton_step_equals_the_pseudo_inverse():
         np.testing.assert_allclose(cases_jit._least_squares(J, r), ref, rtol=1e-8, atol=1e-10 * np.abs(ref).max())
     J = np.array([[1.0, 2.0, 3.0], [2.0, 4.0, 6.0], [0.0, 1.0, 1.0]])       # rank 2
     np.testing.assert_allclose(cases_jit._least_squares(J, np.ones(3)), np.linalg.pinv(J) @ np.ones(3), atol=1e-12)
+
+
+def test_any_feet_layout_and_tolerance_type_reuse_the_compiled_kernel():
+    """Fortran-ordered or list footholds and integer / float32 tolerances give the same candidates
+    without compiling another specialisation of the kernel (seconds, in the caller's process)."""
+    th = np.array([[0.1, 0.6, -0.9], [0.2, 0.7, -1.0], [-0.1, 0.5, -0.8]])
+    feet = kin.feet_in_body(GEOM, th)
+    p = classify(sensed_from_angles(th, ((2, 3), (3, 2), (3, 4))))
+    ref = _sorted(cases.solve(GEOM, p, feet, tol=1e-6).angles)
+    n = len(cases_jit.solve_case.signatures)
+    for f, tol in ((np.asfortranarray(feet), 1), (feet.tolist(), np.float32(1e-6)), (feet[::1, ::1], 1e-6)):
+        got = _sorted(cases.solve(GEOM, p, f, tol=tol).angles)
+        assert got.shape == ref.shape and got.shape[0] >= 1
+        np.testing.assert_allclose(got, ref, atol=1e-12)
+    assert len(cases_jit.solve_case.signatures) == n

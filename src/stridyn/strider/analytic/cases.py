@@ -248,7 +248,10 @@ def _solve_compiled(geom, pattern, A, feet, root_tol, tol) -> list:
     above, polish, ``tol`` filter and wrap included); degenerate loci raise as the reference does."""
     spec = _case_spec(pattern.case, tuple(pattern.unsensed[leg] for leg in (1, 2, 3)))
     H, dh = kin.chain_constants(geom)
-    out, status, leg, col, value = cases_jit.solve_case(spec, H, dh, A, feet, geom.L3 + geom.L4, root_tol, tol)
+    # contiguous float64 arrays and float tolerances only: any other layout or type would compile a
+    # new specialisation of the kernel in the caller's process
+    out, status, leg, col, value = cases_jit.solve_case(spec, H, dh, A, np.ascontiguousarray(feet), geom.L3 + geom.L4,
+                                                        float(root_tol), float(tol))
     if status == cases_jit.DEGENERATE_CIRCLE:
         raise _degenerate_circle(leg + 1, col + 2, value)
     if status == cases_jit.SINGULAR_PAIR:
