@@ -5,7 +5,8 @@ numpy each of the eight iterations is a dozen small einsum calls. This is the sa
 in numba (``cache=True``): keep the iterate of smallest residual, take a step only if it stays finite,
 within ``|Im θ| < 40`` and within ``max_move`` of the start, stop a start after a step below
 :data:`NEWTON_STEP_TOL` (converged: further steps only move it by rounding; most starts from the
-eliminations are roots already). :func:`.trig._newton_pair` stays the reference (``tests/strider/test_analytic_jit.py`` compares them).
+eliminations are roots already). :func:`.trig._newton_pair` stays the reference
+(``tests/strider/test_analytic_jit.py`` compares them).
 """
 
 from __future__ import annotations
@@ -31,8 +32,8 @@ def _bil(G, ca, sa, cb, sb):
 
 @njit(cache=True, nogil=True, error_model="numpy")
 def _cos_sin(t):
-    """cos t, sin t of a complex angle from one real sin / cos pair and cosh / sinh of Im t (less than
-    half the work of the two complex functions)."""
+    """cos t, sin t of a complex angle from one real sin / cos pair and cosh / sinh of Im t (cheaper
+    than the two complex functions, which each evaluate all four)."""
     x, y = t.real, t.imag
     cx, sx = np.cos(x), np.sin(x)
     if abs(y) < 0.5:
