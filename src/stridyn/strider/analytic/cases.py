@@ -8,10 +8,13 @@ that tangency and slightly inconsistent data still give the intersection); 3-3-1
 distance equations in the two unsensed angles; 3-2-2 and 3-2-1 solve the one-angle loop of the
 two-sensed leg with the fully sensed one first and reduce to 3-3-2 and 3-3-1; 2-2-2 is the
 degree-16 elimination of :mod:`.degree16`. The caller turns each angle set into a pose and verifies it.
+The numpy functions here are the readable reference; :func:`solve` runs the same algorithm compiled
+(:mod:`.cases_jit`, :mod:`.degree16_jit`) unless asked for ``compiled=False``.
 """
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -21,9 +24,9 @@ from stridyn.errors import SensingError, SingularityError
 from stridyn.strider import kinematics as kin
 from stridyn.strider.inverse import wrap_angle as wrap
 from stridyn.strider.sensing import SensingPattern
-from stridyn.strider.analytic import degree16, degree16_jit, loci, loops
+from stridyn.strider.analytic import cases_jit, degree16, degree16_jit, loci, loops
 from stridyn.strider.analytic.trig import (
-    bilinear_eval, solve_bilinear_pair, stationary_angles, univariate_real_roots)
+    SINGULAR_PAIR_MESSAGE, bilinear_eval, solve_bilinear_pair, stationary_angles, univariate_real_roots)
 
 #: Candidate angle sets whose feet miss the foothold distances by more than this [m] after the final
 #: polish are not solutions (a complex pair a hair off the real axis lands here, a real root does not).
@@ -62,11 +65,15 @@ def base_angles(pattern) -> np.ndarray:
     return A
 
 
+def _degenerate_circle(leg: int, joint: int, r: float) -> SingularityError:
+    return SingularityError(f"leg {leg}: the foot lies on the axis of its unsensed joint J{joint} "
+                            f"(circle radius {r:.3g} m), so Θ{joint}{leg} is undetermined", r)
+
+
 def _check_circle(U, V, leg, joint, scale):
     r = np.sqrt(0.5 * (U @ U + V @ V))
     if r <= 1e-9 * scale:
-        raise SingularityError(f"leg {leg}: the foot lies on the axis of its unsensed joint J{joint} "
-                               f"(circle radius {r:.3g} m), so Θ{joint}{leg} is undetermined", r)
+        raise _degenerate_circle(leg, joint, r)
 
 
 def _with_angle(A: np.ndarray, leg: int, joint: int, value: float) -> np.ndarray:
@@ -228,7 +235,43 @@ def polish(geom, angles: np.ndarray, unsensed: list, d: np.ndarray, iterations: 
     return best, best_miss
 
 
-def solve(geometry: kin.StriderGeometry, pattern, feet, *, tol: float = CANDIDATE_TOL) -> Candidates:
+_CASE_CODES = {"3-3-2": cases_jit.CASE_332, "3-3-1": cases_jit.CASE_331,
+               "3-2-2": cases_jit.CASE_322, "3-2-1": cases_jit.CASE_321}
+
+
+@functools.lru_cache(maxsize=256)
+def _case_spec(case: str, unsensed: tuple) -> np.ndarray:
+    """The ``spec`` of :func:`.cases_jit.solve_case` for a case and the unsensed joints of legs 1-3:
+    the legs in the roles of :func:`solve` (i, j, k), their unsensed columns, the unknowns."""
+    by_count = {n: [leg for leg in (1, 2, 3) if len(unsensed[leg - 1]) == 3 - n] for n in (1, 2, 3)}
+    i = by_count[3][0]
+    j = (by_count[3] + by_count[2])[1]
+    k = by_count[1][0] if by_count[1] else by_count[2][-1]
+    cols = ([c - 2 for leg in (j, k) for c in unsensed[leg - 1]] + [0, 0])[:3]
+    unknown = [x for leg in (1, 2, 3) for c in unsensed[leg - 1] for x in (leg - 1, c - 2)]
+    spec = np.array([_CASE_CODES[case], i - 1, j - 1, k - 1, *cols, *unknown], dtype=np.int64)
+    spec.flags.writeable = False
+    return spec
+
+
+def _solve_compiled(geom, pattern, A, feet, root_tol, tol) -> list:
+    """The per-pose cases in :func:`.cases_jit.solve_case` (the same algorithm as the numpy functions
+    above, polish, ``tol`` filter and wrap included); degenerate loci raise as the reference does."""
+    spec = _case_spec(pattern.case, tuple(pattern.unsensed[leg] for leg in (1, 2, 3)))
+    H, dh = kin.chain_constants(geom)
+    # contiguous float64 arrays and float tolerances only: any other layout or type would compile a
+    # new specialisation of the kernel in the caller's process
+    out, status, leg, col, value = cases_jit.solve_case(spec, H, dh, A, np.ascontiguousarray(feet), geom.L3 + geom.L4,
+                                                        float(root_tol), float(tol))
+    if status == cases_jit.DEGENERATE_CIRCLE:
+        raise _degenerate_circle(leg + 1, col + 2, value)
+    if status == cases_jit.SINGULAR_PAIR:
+        raise SingularityError(SINGULAR_PAIR_MESSAGE, value)
+    return list(out)
+
+
+def solve(geometry: kin.StriderGeometry, pattern, feet, *, tol: float = CANDIDATE_TOL,
+          compiled: bool = True) -> Candidates:
     """All real analytic forward-displacement candidates for a sensing pattern.
 
     Args:
@@ -237,6 +280,8 @@ def solve(geometry: kin.StriderGeometry, pattern, feet, *, tol: float = CANDIDAT
         feet: (3, 3) footholds P_1, P_2, P_3 in the ground frame [m] (only their distances matter here).
         tol: foot-distance mismatch [m], after the final polish, above which a root is not a solution
             (raise it for noisy redundant sensing, where no exact solution exists).
+        compiled: run 3-3-2, 3-3-1, 3-2-2 and 3-2-1 in the numba kernels of :mod:`.cases_jit` (and 2-2-2
+            in :mod:`.degree16_jit`); ``False`` runs the numpy reference (the same algorithm).
 
     Returns:
         :class:`Candidates` (angles [rad] in (-π, π]; the caller recovers poses and verifies).
@@ -249,9 +294,11 @@ def solve(geometry: kin.StriderGeometry, pattern, feet, *, tol: float = CANDIDAT
     if not isinstance(pattern, SensingPattern):
         raise SensingError(f"pattern must be a SensingPattern (from sensing.classify), got {pattern!r}", pattern)
     feet = as_float_array(feet, "feet", (3, 3))
-    d = _distances(feet)
     A = base_angles(pattern)
     root_tol = max(ROOT_TOL, tol)       # noisy redundant data: keep the least-squares roots too
+    if compiled and pattern.case in _CASE_CODES:
+        return Candidates(_solve_compiled(geometry, pattern, A, feet, root_tol, tol))
+    d = _distances(feet)
     uns = pattern.unsensed
     counts = pattern.counts
     legs = (1, 2, 3)
@@ -281,7 +328,7 @@ def solve(geometry: kin.StriderGeometry, pattern, feet, *, tol: float = CANDIDAT
             cands += _three_three_one(geometry, _with_angle(A, j, uns[j][0], th), (i, j), k, uns[k], d, root_tol)
     elif pattern.case == "2-2-2":
         joints = tuple(uns[leg][0] for leg in legs)
-        out = two_two_two(geometry, A, joints, feet, tol)
+        out = two_two_two(geometry, A, joints, feet, tol, compiled=compiled)
         cands = []
         for th in out["real_theta"][out["accept"]]:
             B = A.copy()

@@ -24,6 +24,10 @@ T_TAN = np.array([[1.0, 0.0, 1.0], [1.0, 0.0, -1.0], [0.0, 2.0, 0.0]])
 SAMPLE_ANGLES = np.array([0.0, 2.0 * np.pi / 3.0, 4.0 * np.pi / 3.0])
 D_FIT = np.array([np.full(3, 1.0 / 3.0), 2.0 / 3.0 * np.cos(SAMPLE_ANGLES), 2.0 / 3.0 * np.sin(SAMPLE_ANGLES)])
 
+#: The error of a resultant that vanishes identically (also raised for the compiled solvers).
+SINGULAR_PAIR_MESSAGE = ("the two loop equations have infinitely many common solutions (the circle lies on the "
+                         "foot's locus surface): a singular configuration")
+
 
 def basis(theta) -> np.ndarray:
     """``(1, cos θ, sin θ)`` stacked on a new last axis; θ [rad] real or complex, any shape."""
@@ -158,12 +162,13 @@ def keep_best(theta: np.ndarray, F: np.ndarray, best: np.ndarray, best_res):
 def _newton_pair(G1: np.ndarray, G2: np.ndarray, th: np.ndarray, iterations: int,
                  max_move=np.inf, *, compiled: bool = True) -> np.ndarray:
     """Newton steps on ``b(θa)ᵀ G_k b(θb) = 0``, k = 1, 2, for θ (k, 2) (real or complex); keeps the
-    iterate of smallest residual, never one farther than ``max_move`` [rad] from the start.
+    iterate of smallest residual, never one farther than ``max_move`` [rad] from the start; a start whose
+    step falls below :data:`.trig_jit.NEWTON_STEP_TOL` has converged and stays where it is.
     ``compiled`` runs the same iteration in :func:`.trig_jit.newton_pair`; this numpy code is the
     reference."""
-    if compiled:
-        from stridyn.strider.analytic.trig_jit import newton_pair
+    from stridyn.strider.analytic.trig_jit import NEWTON_STEP_TOL, newton_pair
 
+    if compiled:
         th = np.asarray(th)
         z = np.ascontiguousarray(th, dtype=complex).reshape(-1, 2)
         mv = np.broadcast_to(np.asarray(max_move, dtype=float), (z.shape[0],)).copy()
@@ -173,6 +178,7 @@ def _newton_pair(G1: np.ndarray, G2: np.ndarray, th: np.ndarray, iterations: int
     th = np.array(th)
     start = th
     best, best_res = th, None
+    done = np.zeros(th.shape[0], dtype=bool)     # converged: frozen (its residual no longer changes)
     with np.errstate(all="ignore"):
         for it in range(iterations + 1):
             ba, bb, da, db = basis(th[:, 0]), basis(th[:, 1]), dbasis(th[:, 0]), dbasis(th[:, 1])
@@ -187,7 +193,8 @@ def _newton_pair(G1: np.ndarray, G2: np.ndarray, th: np.ndarray, iterations: int
                              (J[:, 0, 0] * F[:, 1] - J[:, 1, 0] * F[:, 0]) / det], axis=-1)
             new = th - step
             sane = np.all(np.isfinite(new) & (np.abs(np.imag(new)) < 40), axis=-1)
-            sane &= np.abs(new - start).max(axis=-1) <= max_move
+            sane &= (np.abs(new - start).max(axis=-1) <= max_move) & ~done
+            done |= sane & (np.abs(step).max(axis=-1) <= NEWTON_STEP_TOL)
             th = np.where(sane[:, None], new, th)
     return best
 
@@ -227,8 +234,7 @@ def _pair_candidates(A1: np.ndarray, A2: np.ndarray) -> np.ndarray:
     size = (np.abs(np.stack([u, v, w])).max()) ** 2
     if np.abs(res).max() <= 1e-11 * max(size, 1e-300):
         from stridyn.errors import SingularityError
-        raise SingularityError("the two loop equations have infinitely many common solutions (the circle "
-                               "lies on the foot's locus surface): a singular configuration", float(np.abs(res).max()))
+        raise SingularityError(SINGULAR_PAIR_MESSAGE, float(np.abs(res).max()))
     zb = roots(res, rel_tol=1e-10)
     zb = zb[np.isfinite(zb) & (np.abs(zb) > 1e-8) & (np.abs(zb) < 1e8)]
     pz = np.stack([np.polyval(pm[::-1], zb) for pm in p], axis=-1)
