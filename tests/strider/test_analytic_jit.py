@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from stridyn.strider import Strider
-from stridyn.strider.analytic import degree16, degree16_jit
+from stridyn.strider.analytic import degree16, degree16_jit, hessenberg_jit
 from stridyn.strider.analytic.cases import base_angles, loop_matrices, two_two_two
 from stridyn.strider.sensing import classify, sensed_from_angles
 from strider_poses import random_stance
@@ -135,8 +135,8 @@ def test_compiled_hessenberg_qr_finds_the_lapack_eigenvalues():
         M[:, -1] = -c[:16] / c[16]
         ref = np.linalg.eigvals(M)
         B = M.copy()
-        degree16_jit._balance(B)
-        got, converged = degree16_jit._hessenberg_eigvals(B)
+        hessenberg_jit.balance(B)
+        got, converged = hessenberg_jit.real_hessenberg_eigvals(B)
         assert converged
         # every eigenvalue near a true root, about as near as LAPACK's (multiple roots are only
         # eps^(1/multiplicity) accurate), and every true root found
@@ -148,7 +148,7 @@ def test_compiled_hessenberg_qr_finds_the_lapack_eigenvalues():
         H = np.triu(rng.normal(size=(16, 16)), -1)
         H[rng.integers(1, 16), :] *= 0.0 if rng.uniform() < 0.3 else 1.0     # sometimes a split
         ref = np.linalg.eigvals(H)
-        got, converged = degree16_jit._hessenberg_eigvals(H.copy())
+        got, converged = hessenberg_jit.real_hessenberg_eigvals(H.copy())
         assert converged
         np.testing.assert_allclose(np.sort_complex(got), np.sort_complex(ref), atol=1e-8)
 

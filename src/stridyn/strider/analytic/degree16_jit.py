@@ -24,8 +24,9 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from stridyn.strider.analytic.hessenberg_jit import balance, real_hessenberg_eigvals
 from stridyn.strider.analytic.trig import T_EXP
-from stridyn.strider.analytic.trig_jit import _bil as _loop_terms   # loop e's value and its two derivatives
+from stridyn.strider.analytic.trig_jit import bilinear as _loop_terms   # loop e's value and its two derivatives
 
 N_EVAL = 32
 _W = np.exp(2j * np.pi * np.arange(N_EVAL) / N_EVAL)
@@ -199,185 +200,6 @@ def _real_polynomial_in_tan(coeffs, pole, P):
 
 
 @njit(**_JIT)
-def _balance(a):
-    """Diagonal similarity by powers of two (Parlett-Reinsch, as LAPACK's gebal 'S'), in place: same
-    eigenvalues exactly, rows and columns of comparable norm (companion matrices need it)."""
-    n = a.shape[0]
-    done = False
-    while not done:
-        done = True
-        for i in range(n):
-            c = 0.0
-            r = 0.0
-            for j in range(n):
-                if j != i:
-                    c += abs(a[j, i])
-                    r += abs(a[i, j])
-            if c == 0.0 or r == 0.0:
-                continue
-            g = r / 2.0
-            f = 1.0
-            s = c + r
-            while c < g:
-                f *= 2.0
-                c *= 4.0
-            g = r * 2.0
-            while c > g:
-                f /= 2.0
-                c /= 4.0
-            if (c + r) / f < 0.95 * s:
-                done = False
-                for j in range(n):
-                    a[i, j] /= f
-                for j in range(n):
-                    a[j, i] *= f
-
-
-@njit(**_JIT)
-def _hessenberg_eigvals(a):
-    """Eigenvalues of a real upper Hessenberg matrix (destroyed) by Francis double-shift QR with
-    exceptional shifts at iterations 10 and 20 (the classic ``hqr``: EISPACK, Numerical Recipes §11.6;
-    eigenvalues only, like LAPACK's dlahqr without the Schur form).
-
-    Returns:
-        ``(eigenvalues (n,) complex, converged)``; not converged after 30 iterations on one eigenvalue
-        (never seen on companion matrices) lets the caller fall back to the reference.
-    """
-    n = a.shape[0]
-    wr = np.zeros(n)
-    wi = np.zeros(n)
-    anorm = 0.0
-    for i in range(n):
-        for j in range(max(i - 1, 0), n):
-            anorm += abs(a[i, j])
-    nn = n - 1
-    t = 0.0
-    x = y = z = w = p = q = r = 0.0
-    while nn >= 0:
-        its = 0
-        while True:
-            # l: top of the active block (a negligible subdiagonal entry splits the matrix)
-            l = 0
-            for ll in range(nn, 0, -1):
-                s = abs(a[ll - 1, ll - 1]) + abs(a[ll, ll])
-                if s == 0.0:
-                    s = anorm
-                if abs(a[ll, ll - 1]) + s == s:
-                    a[ll, ll - 1] = 0.0
-                    l = ll
-                    break
-            x = a[nn, nn]
-            if l == nn:                                    # one real root
-                wr[nn] = x + t
-                wi[nn] = 0.0
-                nn -= 1
-                break
-            y = a[nn - 1, nn - 1]
-            w = a[nn, nn - 1] * a[nn - 1, nn]
-            if l == nn - 1:                                # a 2×2 block: two real roots or a complex pair
-                p = 0.5 * (y - x)
-                q = p * p + w
-                z = np.sqrt(abs(q))
-                x += t
-                if q >= 0.0:
-                    z = p + (z if p >= 0.0 else -z)
-                    wr[nn - 1] = wr[nn] = x + z
-                    if z != 0.0:
-                        wr[nn] = x - w / z
-                    wi[nn - 1] = wi[nn] = 0.0
-                else:
-                    wr[nn - 1] = wr[nn] = x + p
-                    wi[nn - 1] = -z
-                    wi[nn] = z
-                nn -= 2
-                break
-            if its == 30:
-                out = np.zeros(n, np.complex128)
-                return out, False
-            if its == 10 or its == 20:                     # exceptional shift
-                t += x
-                for i in range(nn + 1):
-                    a[i, i] -= x
-                s = abs(a[nn, nn - 1]) + abs(a[nn - 1, nn - 2])
-                x = y = 0.75 * s
-                w = -0.4375 * s * s
-            its += 1
-            # look for two consecutive small subdiagonal elements
-            m = nn - 2
-            while m >= l:
-                z = a[m, m]
-                r = x - z
-                s = y - z
-                p = (r * s - w) / a[m + 1, m] + a[m, m + 1]
-                q = a[m + 1, m + 1] - z - r - s
-                r = a[m + 2, m + 1]
-                s = abs(p) + abs(q) + abs(r)
-                p /= s
-                q /= s
-                r /= s
-                if m == l:
-                    break
-                u = abs(a[m, m - 1]) * (abs(q) + abs(r))
-                v = abs(p) * (abs(a[m - 1, m - 1]) + abs(z) + abs(a[m + 1, m + 1]))
-                if u + v == v:
-                    break
-                m -= 1
-            for i in range(m + 2, nn + 1):
-                a[i, i - 2] = 0.0
-                if i != m + 2:
-                    a[i, i - 3] = 0.0
-            # the double QR step on rows l..nn and columns m..nn
-            for k in range(m, nn):
-                if k != m:
-                    p = a[k, k - 1]
-                    q = a[k + 1, k - 1]
-                    r = 0.0
-                    if k != nn - 1:
-                        r = a[k + 2, k - 1]
-                    x = abs(p) + abs(q) + abs(r)
-                    if x != 0.0:
-                        p /= x
-                        q /= x
-                        r /= x
-                s = np.sqrt(p * p + q * q + r * r)
-                if p < 0.0:
-                    s = -s
-                if s != 0.0:
-                    if k == m:
-                        if l != m:
-                            a[k, k - 1] = -a[k, k - 1]
-                    else:
-                        a[k, k - 1] = -s * x
-                    p += s
-                    x = p / s
-                    y = q / s
-                    z = r / s
-                    q /= p
-                    r /= p
-                    for j in range(k, nn + 1):
-                        p = a[k, j] + q * a[k + 1, j]
-                        if k != nn - 1:
-                            p += r * a[k + 2, j]
-                            a[k + 2, j] -= p * z
-                        a[k + 1, j] -= p * y
-                        a[k, j] -= p * x
-                    mmin = nn if nn < k + 3 else k + 3
-                    for i in range(l, mmin + 1):
-                        p = x * a[i, k] + y * a[i, k + 1]
-                        if k != nn - 1:
-                            p += z * a[i, k + 2]
-                            a[i, k + 2] -= p * r
-                        a[i, k + 1] -= p * q
-                        a[i, k] -= p
-            if l >= nn - 1:
-                break
-    out = np.zeros(n, np.complex128)
-    for i in range(n):
-        out[i] = complex(wr[i], wi[i])
-    return out, True
-
-
-@njit(**_JIT)
 def _quadratic_roots(c0, c1, c2):
     disc = np.sqrt(c1 * c1 - 4 * c2 * c0)
     sgn = 1.0 if (np.conj(c1) * disc).real >= 0 else -1.0
@@ -527,8 +349,8 @@ def solve_loops_one(G, T, W, DFT, P, real_tol):
         M[i + 1, i] = 1.0
     for i in range(16):
         M[i, 15] = -q[i] / q[16]
-    _balance(M)
-    t, converged = _hessenberg_eigvals(M)
+    balance(M)
+    t, converged = real_hessenberg_eigvals(M)
     if not converged:
         return theta, real, real_theta, coeffs, 0, alias, False, np.zeros(64)
     z1 = np.zeros(16, np.complex128)

@@ -8,6 +8,10 @@ Givens rotations and Wilkinson shifts (exceptional shifts every tenth sweep), de
 as a subdiagonal entry falls below ulp × its diagonal neighbours (as LAPACK's ``zlahqr``). If a root
 does not converge in 30 sweeps per eigenvalue, :func:`hessenberg_eigvals` falls back to
 ``np.linalg.eigvals`` (never seen on STriDER's polynomials; the tests check both paths agree).
+
+:func:`real_hessenberg_eigvals` is the real counterpart for the 2-2-2 degree-16 polynomial (real
+coefficients in tan): Francis double-shift QR (EISPACK's ``hqr``), so complex pairs cost no complex
+arithmetic. Both use the same exact :func:`balance`.
 """
 
 from __future__ import annotations
@@ -26,8 +30,9 @@ def _cabs1(z):
 
 @njit(**_JIT)
 def balance(H):
-    """Scale rows / columns of H (n, n) in place by powers of two (exact) until each row and column
-    have comparable 1-norms off the diagonal; the eigenvalues do not change."""
+    """Scale rows / columns of H (n, n), real or complex, in place by powers of two (exact; as LAPACK's
+    gebal 'S') until each row and column have comparable 1-norms off the diagonal; the eigenvalues do
+    not change (companion matrices need it)."""
     n = H.shape[0]
     done = False
     while not done:
@@ -130,4 +135,148 @@ def hessenberg_eigvals(H, max_sweeps=30):
     return np.linalg.eigvals(H)
 
 
-__all__ = ["hessenberg_eigvals", "hessenberg_qr", "balance"]
+@njit(**_JIT)
+def real_hessenberg_eigvals(a):
+    """Eigenvalues of a real upper Hessenberg matrix (destroyed) by Francis double-shift QR with
+    exceptional shifts at iterations 10 and 20 (the classic ``hqr``: EISPACK, Numerical Recipes §11.6;
+    eigenvalues only, like LAPACK's dlahqr without the Schur form).
+
+    Returns:
+        ``(eigenvalues (n,) complex, converged)``; not converged after 30 iterations on one eigenvalue
+        (never seen on companion matrices) lets the caller fall back to the reference.
+    """
+    n = a.shape[0]
+    wr = np.zeros(n)
+    wi = np.zeros(n)
+    anorm = 0.0
+    for i in range(n):
+        for j in range(max(i - 1, 0), n):
+            anorm += abs(a[i, j])
+    nn = n - 1
+    t = 0.0
+    x = y = z = w = p = q = r = 0.0
+    while nn >= 0:
+        its = 0
+        while True:
+            # l: top of the active block (a negligible subdiagonal entry splits the matrix)
+            l = 0
+            for ll in range(nn, 0, -1):
+                s = abs(a[ll - 1, ll - 1]) + abs(a[ll, ll])
+                if s == 0.0:
+                    s = anorm
+                if abs(a[ll, ll - 1]) + s == s:
+                    a[ll, ll - 1] = 0.0
+                    l = ll
+                    break
+            x = a[nn, nn]
+            if l == nn:                                    # one real root
+                wr[nn] = x + t
+                wi[nn] = 0.0
+                nn -= 1
+                break
+            y = a[nn - 1, nn - 1]
+            w = a[nn, nn - 1] * a[nn - 1, nn]
+            if l == nn - 1:                                # a 2×2 block: two real roots or a complex pair
+                p = 0.5 * (y - x)
+                q = p * p + w
+                z = np.sqrt(abs(q))
+                x += t
+                if q >= 0.0:
+                    z = p + (z if p >= 0.0 else -z)
+                    wr[nn - 1] = wr[nn] = x + z
+                    if z != 0.0:
+                        wr[nn] = x - w / z
+                    wi[nn - 1] = wi[nn] = 0.0
+                else:
+                    wr[nn - 1] = wr[nn] = x + p
+                    wi[nn - 1] = -z
+                    wi[nn] = z
+                nn -= 2
+                break
+            if its == 30:
+                out = np.zeros(n, np.complex128)
+                return out, False
+            if its == 10 or its == 20:                     # exceptional shift
+                t += x
+                for i in range(nn + 1):
+                    a[i, i] -= x
+                s = abs(a[nn, nn - 1]) + abs(a[nn - 1, nn - 2])
+                x = y = 0.75 * s
+                w = -0.4375 * s * s
+            its += 1
+            # look for two consecutive small subdiagonal elements
+            m = nn - 2
+            while m >= l:
+                z = a[m, m]
+                r = x - z
+                s = y - z
+                p = (r * s - w) / a[m + 1, m] + a[m, m + 1]
+                q = a[m + 1, m + 1] - z - r - s
+                r = a[m + 2, m + 1]
+                s = abs(p) + abs(q) + abs(r)
+                p /= s
+                q /= s
+                r /= s
+                if m == l:
+                    break
+                u = abs(a[m, m - 1]) * (abs(q) + abs(r))
+                v = abs(p) * (abs(a[m - 1, m - 1]) + abs(z) + abs(a[m + 1, m + 1]))
+                if u + v == v:
+                    break
+                m -= 1
+            for i in range(m + 2, nn + 1):
+                a[i, i - 2] = 0.0
+                if i != m + 2:
+                    a[i, i - 3] = 0.0
+            # the double QR step on rows l..nn and columns m..nn
+            for k in range(m, nn):
+                if k != m:
+                    p = a[k, k - 1]
+                    q = a[k + 1, k - 1]
+                    r = 0.0
+                    if k != nn - 1:
+                        r = a[k + 2, k - 1]
+                    x = abs(p) + abs(q) + abs(r)
+                    if x != 0.0:
+                        p /= x
+                        q /= x
+                        r /= x
+                s = np.sqrt(p * p + q * q + r * r)
+                if p < 0.0:
+                    s = -s
+                if s != 0.0:
+                    if k == m:
+                        if l != m:
+                            a[k, k - 1] = -a[k, k - 1]
+                    else:
+                        a[k, k - 1] = -s * x
+                    p += s
+                    x = p / s
+                    y = q / s
+                    z = r / s
+                    q /= p
+                    r /= p
+                    for j in range(k, nn + 1):
+                        p = a[k, j] + q * a[k + 1, j]
+                        if k != nn - 1:
+                            p += r * a[k + 2, j]
+                            a[k + 2, j] -= p * z
+                        a[k + 1, j] -= p * y
+                        a[k, j] -= p * x
+                    mmin = nn if nn < k + 3 else k + 3
+                    for i in range(l, mmin + 1):
+                        p = x * a[i, k] + y * a[i, k + 1]
+                        if k != nn - 1:
+                            p += z * a[i, k + 2]
+                            a[i, k + 2] -= p * r
+                        a[i, k + 1] -= p * q
+                        a[i, k] -= p
+            if l >= nn - 1:
+                break
+    out = np.zeros(n, np.complex128)
+    for i in range(n):
+        out[i] = complex(wr[i], wi[i])
+    return out, True
+
+
+__all__ = ["hessenberg_eigvals", "hessenberg_qr", "real_hessenberg_eigvals", "balance"]

@@ -19,7 +19,7 @@ NEWTON_STEP_TOL = 1e-13
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def _bil(G, ca, sa, cb, sb):
+def bilinear(G, ca, sa, cb, sb):
     """b(θa)ᵀ G b(θb) and its two partial derivatives, from cos / sin of both angles."""
     r0 = G[0, 0] + G[0, 1] * cb + G[0, 2] * sb
     r1 = G[1, 0] + G[1, 1] * cb + G[1, 2] * sb
@@ -54,8 +54,8 @@ def newton_pair(G1, G2, th0, iterations, max_move):
         best_a, best_b, best_res = a, b, np.inf
         for it in range(iterations + 1):
             (ca, sa), (cb, sb) = _cos_sin(a), _cos_sin(b)
-            f1, f1a, f1b = _bil(G1, ca, sa, cb, sb)
-            f2, f2a, f2b = _bil(G2, ca, sa, cb, sb)
+            f1, f1a, f1b = bilinear(G1, ca, sa, cb, sb)
+            f2, f2a, f2b = bilinear(G2, ca, sa, cb, sb)
             res = max(abs(f1), abs(f2))
             if not np.isfinite(res):
                 res = np.inf
@@ -77,7 +77,7 @@ def newton_pair(G1, G2, th0, iterations, max_move):
                 if max(abs(step_a), abs(step_b)) <= NEWTON_STEP_TOL:
                     # converged: the reference freezes it, so its residual is the last one to compare
                     (ca, sa), (cb, sb) = _cos_sin(a), _cos_sin(b)
-                    res = max(abs(_bil(G1, ca, sa, cb, sb)[0]), abs(_bil(G2, ca, sa, cb, sb)[0]))
+                    res = max(abs(bilinear(G1, ca, sa, cb, sb)[0]), abs(bilinear(G2, ca, sa, cb, sb)[0]))
                     if np.isfinite(res) and res < best_res:
                         best_a, best_b = a, b
                     break
@@ -85,4 +85,4 @@ def newton_pair(G1, G2, th0, iterations, max_move):
     return out
 
 
-__all__ = ["newton_pair", "NEWTON_STEP_TOL"]
+__all__ = ["newton_pair", "bilinear", "NEWTON_STEP_TOL"]
