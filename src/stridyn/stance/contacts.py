@@ -66,6 +66,14 @@ class Contacts:
         J = pin.getConstraintsJacobian(self.model, self.data, self.constraint_models, self.constraint_datas)
         return e, J
 
+    def errors_and_jacobian_into(self, q: np.ndarray, e: np.ndarray, J: np.ndarray) -> None:
+        """:meth:`errors_and_jacobian` written into ``e`` (3k,) [m] and ``J`` (3k, nv) (a verification
+        loop's preallocated rows; ``q`` a float64 (nq,) array, not validated)."""
+        self._calc(q, True)
+        for i, a in enumerate(self._anchors):
+            e[3 * i:3 * i + 3] = a.constraint_position_error
+        J[:] = pin.getConstraintsJacobian(self.model, self.data, self.constraint_models, self.constraint_datas)
+
     def center_of_mass(self, q) -> np.ndarray:
         """(3,) whole-robot centre of mass in the ground frame [m] at ``q``."""
         return pin.centerOfMass(self.model, self.data, np.asarray(q, dtype=float)).copy()

@@ -300,24 +300,26 @@ def verify_batch(robot, pattern: SensingPattern, feet, candidate_angles, owner, 
     data = tr.data
     current = -1
     order = np.arange(m) if n_st == 1 else np.argsort(owner, kind="stable")
-    for k in order:
-        if owner[k] != current:
-            current = int(owner[k])
+    owners = owner.tolist()
+    jfull = jacs if identity_cols else np.empty((m, 9, model.nv))
+    for k in order.tolist():
+        if owners[k] != current:
+            current = owners[k]
             if not np.array_equal(tr.feet, feet[current]):
                 tr.set_feet(feet[current], check=False)
-        e, J = tr.errors_and_jacobian(q[k])
-        if max(e.max(), -e.min()) > 1e-12:
+        tr.errors_and_jacobian_into(q[k], errs[k], jfull[k])
+        if np.abs(errs[k]).max() > 1e-12:
             q[k], _, _ = tr.solve(q[k], unk_v, max_iter=polish_iter)
             if least_squares:
                 misfit[k] = tr.residual(q[k])                             # readings as measured
                 q[k] = least_squares_step(robot, tr, q[k], measured[k], mask, cols)
             q[k, robot.idx_q] = wrap_angle(q[k, robot.idx_q])
-            e, J = tr.errors_and_jacobian(q[k])
+            tr.errors_and_jacobian_into(q[k], errs[k], jfull[k])
             qn = q[k, 3:7] / np.linalg.norm(q[k, 3:7])
             R[k] = pin.Quaternion(qn[3], *qn[:3]).toRotationMatrix()
             p[k] = q[k, :3]
-        errs[k] = e
-        jacs[k] = J if identity_cols else J[:, cols]
+        if not identity_cols:
+            jacs[k] = jfull[k][:, cols]
         coms[k] = pin.centerOfMass(model, data, pin.KinematicLevel.POSITION, False)
     residual = np.linalg.norm(errs.reshape(m, 3, 3), axis=2).max(axis=1)
     angles = q[:, robot.idx_q]
