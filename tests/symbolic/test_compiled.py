@@ -118,3 +118,32 @@ def test_the_equation_of_motion_balances_pinocchio_rnea_with_a_tip_force(leg):
         lhs = out.H[i] @ qdd[i] + out.B[i] @ products[i] + out.gravity[i]
         rhs = out.A[i] @ F[i] + out.d[i] + tau
         assert np.allclose(lhs, rhs, rtol=1e-9, atol=1e-9 * np.abs(tau).max())
+
+
+@pytest.mark.parametrize("bad", [np.nan, np.inf, -np.inf])
+def test_the_single_state_kernel_refuses_any_non_finite_input_entry(bad):
+    """The one-state kernel checks finiteness with scalar loops under the fast-math flags it inherits: every
+    entry of q, qd, base and gp is covered, and the public call names the bad input."""
+    from stridyn.errors import InputError
+
+    der = derivation("solo12", "FL_FOOT")
+    f = der.compile()
+    q, qd, base = states(der, 1, seed=12)
+    q, qd, packed = q[0], qd[0], base.packed[:1].copy()
+    gp = np.concatenate([f.gravity, f.parameters])
+    buf, views = f.module.allocate_flat()
+    f.module.evaluate_one_flat(q, qd, packed, gp, buf)  # finite: accepted
+    for which in range(4):
+        args = [q.copy(), qd.copy(), packed.copy(), gp.copy()]
+        for k in range(args[which].size):
+            a = [x.copy() for x in args]
+            a[which].reshape(-1)[k] = bad
+            with pytest.raises(ValueError, match="non-finite"):
+                f.module.evaluate_one_flat(*a, buf)
+    out = f.allocate()
+    for name in ("q", "qd"):
+        a = {"q": q.copy(), "qd": qd.copy()}
+        a[name][1] = bad
+        with pytest.raises(InputError, match=name) as info:
+            f(a["q"], a["qd"], BaseState(base.rotation[0], base.omega[0], base.alpha[0], base.accel[0]), out=out)
+        assert str(bad) in str(info.value)

@@ -1,9 +1,11 @@
 """Emitters: one derivation written out as readable entries, LaTeX, or a standalone Python module.
 
 The module is one common-subexpression-eliminated body (``sympy.cse`` over every output at once)
-placed twice: in a vectorised numpy function (each variable a column of the batch) and in a row loop
-that numba compiles (``njit(cache=True)``; without numba the module falls back to numpy). The body
-text is the same in both, so the compiled code is the readable reference code.
+placed three times: in a vectorised numpy function (each variable a column of the batch), in a row
+loop that numba compiles (``njit(cache=True)``; without numba the module falls back to numpy), and in
+a single-state function numba compiles too. The body text is the same in all three, so the compiled
+code is the readable reference code; the single-state copy exists because a one-row batch pays ~0.6 µs
+for the row machinery, more than the arithmetic itself, which decides whether one call beats Pinocchio.
 """
 
 from __future__ import annotations
@@ -81,23 +83,26 @@ def module_source(der) -> str:
     head = [f"{s.name} = gp[{k}]" for k, s in enumerate(der.gravity_world)]
     head += [f"{s.name} = gp[{k + 3}]" for k, s in enumerate(params)]
 
-    def bind(row: str, b: str) -> list[str]:
-        out = [f"{s.name} = q[{row}, {k}]" for k, s in enumerate(der.q)]
-        out += [f"{s.name} = qd[{row}, {k}]" for k, s in enumerate(der.qd)]
+    def bind(row: str | None, b: str) -> list[str]:  # row None: one state, no leading axis
+        r = "" if row is None else f"{row}, "
+        out = [f"{s.name} = q[{r}{k}]" for k, s in enumerate(der.q)]
+        out += [f"{s.name} = qd[{r}{k}]" for k, s in enumerate(der.qd)]
         syms = [*der.rotation, *der.omega, *der.alpha, *der.accel]
         return out + [f"{s.name} = base[{b}, {k}]" for k, s in enumerate(syms)]
 
-    def store(row: str) -> list[str]:
+    def store(row: str | None) -> list[str]:
+        r = "" if row is None else f"{row}, "
         st = []
         for arr, idx, e in outs:
-            st.append(f"{arr}[{row}, {', '.join(map(str, idx))}] = {e}")
+            st.append(f"{arr}[{r}{', '.join(map(str, idx))}] = {e}")
             if arr == "H" and idx[0] != idx[1]:
-                st.append(f"H[{row}, {idx[1]}, {idx[0]}] = H[{row}, {idx[0]}, {idx[1]}]")
+                st.append(f"H[{r}{idx[1]}, {idx[0]}] = H[{r}{idx[0]}, {idx[1]}]")
         return st
 
     ind = "    "
     vec = textwrap.indent("\n".join(head + bind(":", ":") + lines + store(":")), ind)
     loop = textwrap.indent("\n".join(bind("i", "b") + lines + store("i")), ind * 2)
+    one = textwrap.indent("\n".join(head + bind(None, "0") + lines + store(None)), ind)
     headers = textwrap.indent("\n".join(head), ind)
     ch = der.chain
     param_rows = "".join(f"    ({s.name!r}, {der.parameters[s]!r}, {der.parameter_names[s.name]!r}),\n"
@@ -171,13 +176,33 @@ def _evaluate_rows_into(q, qd, base, gp, H, coriolis, gravity, A, d, B, G):
 {loop}
 
 
+def _finite_one(q, qd, base, gp):
+    """Every entry of one state's inputs finite (scalar loops: no temporary arrays; a comparison per entry,
+    not arithmetic such as x - x, which the fast-math flags the caller passes on may fold to 0)."""
+    for k in range(q.shape[0]):
+        if not (np.isfinite(q[k]) and np.isfinite(qd[k])):
+            return False
+    for k in range(base.shape[1]):
+        if not np.isfinite(base[0, k]):
+            return False
+    for k in range(gp.shape[0]):
+        if not np.isfinite(gp[k]):
+            return False
+    return True
+
+
 def _evaluate_one_into(q, qd, base, gp, H, coriolis, gravity, A, d, B, G):
-    """A single state: q, qd (n,), base (1, 18); outputs without the leading axis."""
-    if q.shape[0] != {n} or qd.shape[0] != {n} or base.shape[0] != 1:
+    """A single state: q, qd (n,), base (1, 18); outputs without the leading axis, zeroed (see allocate)."""
+    if (q.shape[0] != {n} or qd.shape[0] != {n} or base.shape[0] != 1 or base.shape[1] != 18
+            or gp.shape[0] != {3 + len(params)}):
         raise ValueError("input shapes")
-    evaluate_into(q.reshape((1, {n})), qd.reshape((1, {n})), base, gp, H.reshape((1, {n}, {n})),
-                  coriolis.reshape((1, {n})), gravity.reshape((1, {n})), A.reshape((1, {n}, 3)), d.reshape((1, {n})),
-                  B.reshape((1, {n}, {npairs})), G.reshape((1, {n}, 3)))
+    if (H.shape[0] != {n} or H.shape[1] != {n} or coriolis.shape[0] != {n} or gravity.shape[0] != {n} or A.shape[0] != {n}
+            or A.shape[1] != 3 or d.shape[0] != {n} or B.shape[0] != {n} or B.shape[1] != {npairs} or G.shape[0] != {n}
+            or G.shape[1] != 3):
+        raise ValueError("output shapes")
+    if not _finite_one(q, qd, base, gp):
+        raise ValueError("non-finite input")
+{one}
 
 
 #: sizes of (H, coriolis, gravity, A, d, B, G) for one state, and their offsets in a flat buffer
@@ -218,7 +243,9 @@ else:  # compiled on first call, cached next to this file (__pycache__)
     _finite = numba.njit(cache=True)(_finite)
     # fast-math without the no-NaN/no-inf assumptions, so the finiteness check keeps its meaning
     evaluate_into = numba.njit(_SIG_ROWS, cache=True, fastmath=_FASTMATH)(_evaluate_rows_into)
-    _evaluate_one_into = numba.njit(_SIG_ONE, cache=True)(_evaluate_one_into)
+    _finite_one = numba.njit(cache=True)(_finite_one)
+    # the same fast-math flags as the batch: one state gives the batch's numbers bit for bit
+    _evaluate_one_into = numba.njit(_SIG_ONE, cache=True, fastmath=_FASTMATH)(_evaluate_one_into)
     _evaluate_one_flat = numba.njit("void(f8[::1], f8[::1], f8[:, ::1], f8[::1], f8[::1])", cache=True)(
         _evaluate_one_flat)
 evaluate_one_into = _evaluate_one_into
