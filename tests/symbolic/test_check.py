@@ -72,3 +72,39 @@ def test_a_simplified_entry_is_the_same_function_of_q():
         assert np.isclose(f(*qv), g(*qv), rtol=1e-12, atol=1e-15)
     with pytest.raises(InputError, match="H\\[9,9\\]"):
         der.entry("H[9,9]")
+
+
+def test_given_states_on_two_parameter_sets_flag_an_entry_right_only_for_one():
+    """check(states=...) with a symbolic derivation: each Samples brings its parameter values and its own
+    Pinocchio reference, so an entry written with one leg's numbers passes on that leg's states and is
+    wrong once states of a changed leg (Wright's L2, m3) join; the generated expression stays right on both."""
+    from stridyn import descriptions
+    from stridyn.symbolic import load_chain
+    from stridyn.symbolic.check import Samples, random_states
+    from stridyn.symbolic.reference import reference
+    from stridyn.symbolic.xacro_args import xacro_parameters
+
+    numeric, sym = derivation("wright", "foot", "e0"), derivation("wright", "foot", "e0", "symbolic")
+    table = {"H[2,2]": str(numeric.H[1, 1]), "G[3,1]": str(numeric.G[2, 0])}
+    by_arg = {arg: name for name, (arg, _) in xacro_parameters("wright", "foot", root="e0").items()}
+
+    def samples(overrides, seed):
+        chain = load_chain(descriptions.load("wright", overrides), "foot", root="e0")
+        q, qd, base = random_states(sym, 5, seed)
+        values = {s.name: v for s, v in sym.parameters.items()}
+        values.update({by_arg[k]: v for k, v in overrides.items()})
+        return Samples(q, qd, base, reference(chain, q, qd, base, with_B=True), values)
+
+    same, changed = samples({}, 1), samples({"L2": 0.55, "m3": 2.0}, 2)
+    alone = check(table, "wright", "foot", root="e0", derivation=sym, states=[same])[:2]  # then the left-out
+    assert [r.status for r in alone] == ["ok", "ok"] and alone[0].evidence["samples"] == 5
+    both = check(table, "wright", "foot", root="e0", derivation=sym, states=[same, changed])
+    assert [r.status for r in both[:2]] == ["wrong", "wrong"] and both[0].evidence["samples"] == 10
+    assert both[0].corrected == str(sym.H[1, 1]) and "px3" in both[0].corrected
+    assert all(r.evidence["generated_max_rel_error"] <= 1e-9 for r in both)
+
+
+def test_gravity_axes_must_be_three_vectors_of_three():
+    der = derivation(*SOLO)
+    with pytest.raises(InputError, match="gravity_axes"):
+        check({"G[1,1]": "0"}, *SOLO, derivation=der, samples=2, gravity_axes=[("1", "0", "0")])

@@ -35,3 +35,27 @@ def test_published_entries_fail_exactly_where_the_table_records_a_correction():
                 expected[_generator_name(e.name)] = "wrong"
         assert {k: v for k, v in status.items() if v != "ok"} == expected, form
         assert all(r.evidence["generated_max_rel_error"] <= 1e-9 for r in records)
+
+
+def test_g_entries_through_the_checker_fail_exactly_where_the_table_records_a_correction():
+    """Eq 24's G against eq 18's gravity components (along e13, e11, e12 of link 1): with the checker's
+    gravity_axes, each printed entry keeps its own verdict, as in the errata."""
+    from stridyn.wright.errata import GRAVITY_AXES
+
+    params = LegParameters.random(np.random.default_rng(6))
+    leg = descriptions.load("wright", params.xacro_overrides())
+    for form in ("published", "corrected"):
+        table, definitions = generator_table(form, params, with_G=True)
+        G = {k: v for k, v in table.items() if k.startswith("G[")}
+        assert len(G) == 12
+        records = check(G, leg, "foot", root="e0", definitions=definitions, samples=6, seed=2,
+                        gravity_axes=GRAVITY_AXES)
+        wrong = {r.entry for r in records if r.status != "ok"}
+        expected = {e.name for e in eqs.ENTRIES if e.name.startswith("G[") and e.corrected is not None}
+        assert wrong == (expected if form == "published" else set()), form
+        assert expected and all(r.evidence["generated_max_rel_error"] <= 1e-9 for r in records)
+    # without the axes the same entries are compared in e0 components: the verdicts are not the paper's
+    table, definitions = generator_table("corrected", params, with_G=True)
+    plain = check({k: v for k, v in table.items() if k.startswith("G[")}, leg, "foot", root="e0",
+                  definitions=definitions, samples=6, seed=2)
+    assert any(r.status == "wrong" for r in plain)

@@ -9,12 +9,20 @@ Pinocchio (:mod:`stridyn.symbolic.reference`); the generated expression is the c
 a wrong entry, and entries the table leaves out of a matrix it mentions are reported missing where
 the reference is not zero. Records are :class:`stridyn.errata.ErrataRecord`, as ``stridyn errata``
 writes them.
+
+Two conventions can be the table's own: ``gravity_axes`` says along which directions (root-frame
+components, expressions in the leg's symbols) the table's G columns take gravity, and ``states``
+replaces the random states by given :class:`Samples` (each on its own parameter set of a
+``parameters="symbolic"`` derivation, with Pinocchio's reference on that leg) — how Wright's errata,
+200 random legs with G in link-1 components, are this checker's use.
 """
 
 from __future__ import annotations
 
+import functools
 import re
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -26,6 +34,7 @@ from stridyn.errata import ErrataRecord
 from stridyn.errors import InputError
 from stridyn.symbolic.base import BaseState
 from stridyn.symbolic.derive import Derivation, derive
+from stridyn.symbolic.compiled import Dynamics
 from stridyn.symbolic.reference import reference
 
 #: relative agreement (to the largest entry of the matrix at the same state) that counts as "ok"
@@ -138,9 +147,30 @@ def random_states(der: Derivation, samples: int, seed: int):
     return q, qd, base
 
 
+@dataclass(frozen=True)
+class Samples:
+    """States at which :func:`check` compares, all on one parameter set of the leg.
+
+    Attributes:
+        q, qd: (N, n) joint positions [rad or m] and rates [rad/s or m/s], root to tip.
+        base: the root's motion (:class:`BaseState`, 1 or N states).
+        reference: Pinocchio's values at these states on the leg with these parameters
+            (:func:`stridyn.symbolic.reference.reference` with ``with_B=True``).
+        parameters: values of the derivation's parameter symbols (name -> value) for a
+            ``parameters="symbolic"`` derivation; empty for a numeric one.
+    """
+
+    q: np.ndarray
+    qd: np.ndarray
+    base: BaseState
+    reference: Dynamics
+    parameters: Mapping[str, float] = field(default_factory=dict)
+
+
 def check(entries: Mapping[str, str], source: str | Path | descriptions.RobotDescription, tip: str, *,
           root: str | None = None, definitions: Mapping[str, str] | None = None, samples: int = 20,
-          seed: int = 0, tol: float = TOL, derivation: Derivation | None = None) -> list[ErrataRecord]:
+          seed: int = 0, tol: float = TOL, derivation: Derivation | None = None,
+          gravity_axes=None, states: Iterable[Samples] | None = None) -> list[ErrataRecord]:
     """Compare a hand-derived entry table with Pinocchio; one errata record per entry.
 
     Args:
@@ -150,61 +180,126 @@ def check(entries: Mapping[str, str], source: str | Path | descriptions.RobotDes
         samples: random states (joint positions and rates, attitude and body motion).
         seed: random seed.
         tol: relative agreement (to the matrix's largest entry at the same state) that counts as ok.
-        derivation: a numeric derivation of the same leg, to skip deriving again.
+        derivation: a derivation of the same leg, to skip deriving again (numeric, or symbolic with
+            ``states`` giving the parameter values).
+        gravity_axes: the directions of the table's three gravity components as three vectors in
+            root-frame components (expressions in the leg's symbols, e.g. ``("-cos(q1)", "-sin(q1)", "0")``);
+            the table's G is then ``G @ [axes as columns]`` (gravity torque per unit component along
+            them). Default: the root-frame axes.
+        states: the states to compare at, instead of ``samples`` random ones (``samples`` and ``seed``
+            are then not used); each :class:`Samples` carries its reference and parameter values.
 
     Returns:
         Records in table order, then ``missing`` records for left-out entries of the mentioned matrices
         whose reference is not zero. ``corrected`` is the generated expression where an entry is wrong.
+        ``evidence``: ``samples`` (states compared), ``reference_max_abs``, ``max_rel_error`` (for a
+        missing entry: of the reference itself), ``generated_max_rel_error``.
 
     Raises:
-        InputError: bad entry names, syntax errors, unknown symbols (naming the entry), ``samples`` < 1.
+        InputError: bad entry names, syntax errors, unknown symbols (naming the entry), ``samples`` < 1,
+            a ``gravity_axes`` that is not three vectors of three expressions.
         DescriptionError, UnknownOptionError: as :func:`stridyn.symbolic.derive`.
     """
-    if not isinstance(samples, int) or samples < 1:
+    if states is None and (not isinstance(samples, int) or samples < 1):
         raise InputError(f"samples must be a positive integer, got {samples!r}", samples)
     der = derivation if derivation is not None else derive(source, tip, root=root)
     table = parse_table(entries, der, definitions)
-    q, qd, base = random_states(der, samples, seed)
-    ref = reference(der.chain, q, qd, base, with_B=True)
-    mats = {"H": ref.H, "B": ref.B, "G": ref.G, "A": ref.A, "d": ref.d[:, :, None]}
-    scale = {k: np.maximum(np.abs(v).reshape(samples, -1).max(axis=1), np.finfo(float).tiny) for k, v in mats.items()}
-    args = [*der.q, *der.qd, *der.omega, *der.alpha, *der.accel]
-    cols = [*q.T, *qd.T, *base.omega.T, *base.alpha.T, *base.accel.T]
+    if states is None:
+        q, qd, base = random_states(der, samples, seed)
+        states = [Samples(q, qd, base, reference(der.chain, q, qd, base, with_B=True))]
+    axes = _axes(gravity_axes, der)
     generated = der.entries()
+    if axes is not None:
+        G = der.G * axes
+        generated.update({f"G[{i + 1},{a + 1}]": G[i, a] for i in range(G.rows) for a in range(3)})
+    args = [*der.q, *der.qd, *der.omega, *der.alpha, *der.accel, *der.parameters]
 
-    def values(expr: sp.Expr) -> np.ndarray:
-        f = sp.lambdify(args, expr, "numpy")
-        return np.broadcast_to(np.asarray(f(*cols), dtype=float), (samples,))
-
-    def record(name: str, text: str | None) -> ErrataRecord | None:
+    def symmetric(name: str) -> str:  # H's lower triangle is generated as the upper one
         head, idx = parse_entry_name(name, der)
-        r = mats[head][(slice(None), *idx)] if head != "d" else mats["d"][:, idx[0], 0]
-        gen = values(generated[name if head != "H" or idx[0] <= idx[1] else f"H[{idx[1] + 1},{idx[0] + 1}]"])
-        gen_rel = float((np.abs(gen - r) / scale[head]).max())
-        ev = {"samples": samples, "reference": "Pinocchio", "reference_max_abs": float(np.abs(r).max()),
-              "generated_max_rel_error": gen_rel}
-        shown_gen = sp.sstr(generated.get(name, sp.S.Zero)) if head != "H" or idx[0] <= idx[1] else \
-            sp.sstr(generated[f"H[{idx[1] + 1},{idx[0] + 1}]"])
-        if text is None:
-            if float((np.abs(r) / scale[head]).max()) <= tol:
-                return None
-            return ErrataRecord(name, "(not given)", "missing", shown_gen, float(np.abs(r).max()), ev)
-        e = np.abs(values(table[name]) - r)
-        rel = float((e / scale[head]).max())
-        ev["max_rel_error"] = rel
-        ok = rel <= tol
-        return ErrataRecord(name, text, "ok" if ok else "wrong", text if ok else shown_gen, float(e.max()), ev)
+        return f"H[{idx[1] + 1},{idx[0] + 1}]" if head == "H" and idx[0] > idx[1] else name
 
-    records = [record(name, text) for name, text in entries.items()]
     heads = {parse_entry_name(n, der)[0] for n in entries}
-    given = {parse_entry_name(n, der) for n in entries}
-    for name in generated:
-        head, idx = parse_entry_name(name, der)
-        if head in heads and (head, idx) not in given and not (head == "H" and (head, idx[::-1]) in given):
-            rec = record(name, None)
-            if rec is not None:
-                records.append(rec)
+    given = {symmetric(n) for n in entries}
+    left_out = [n for n in generated if parse_entry_name(n, der)[0] in heads and n not in given]
+    compare = {name: _Errors(name, der, table[name], generated[symmetric(name)], args) for name in entries}
+    compare.update({name: _Errors(name, der, None, generated[name], args) for name in left_out})
+    axes_f = None if axes is None else [sp.lambdify(args, x, "numpy") for x in axes]  # row-major
+    count = 0
+    for st in states:
+        n = st.q.shape[0]
+        count += n
+        cols = [*st.q.T, *st.qd.T] + [np.broadcast_to(c, (n,)) for c in (*st.base.omega.T, *st.base.alpha.T,
+                                                                         *st.base.accel.T)]
+        cols += [st.parameters[s.name] for s in der.parameters]
+        ref = st.reference
+        mats = {"H": ref.H, "B": ref.B, "G": ref.G, "A": ref.A, "d": ref.d[:, :, None]}
+        if axes_f is not None:
+            M = np.stack([np.broadcast_to(np.asarray(f(*cols), dtype=float), (n,)) for f in axes_f],
+                         axis=1).reshape(n, 3, 3)
+            mats["G"] = np.einsum("nib,nba->nia", ref.G, M)
+        scale = {k: np.maximum(np.abs(v).reshape(n, -1).max(axis=1), np.finfo(float).tiny) for k, v in mats.items()}
+        for c in compare.values():
+            c.add(cols, mats, scale)
+
+    records = [compare[name].record(text, count, tol) for name, text in entries.items()]
+    records += [compare[name].record(None, count, tol) for name in left_out]
     return [r for r in records if r is not None]
+
+
+class _Errors:
+    """One entry's running maxima over the sampled states: |table - reference|, the same relative to the
+    matrix's largest entry at each state, |reference| and the generated expression's relative error."""
+
+    def __init__(self, name: str, der: Derivation, expr: sp.Expr | None, gen: sp.Expr, args):
+        self.name, self.head, self.idx = name, *parse_entry_name(name, der)
+        self.gen = gen
+        self.f = None if expr is None else _lambdify(tuple(args), expr)
+        self.g = _lambdify(tuple(args), gen)
+        self.abs = self.rel = self.ref_abs = self.ref_rel = self.gen_rel = 0.0
+
+    def add(self, cols, mats: dict, scale: dict) -> None:
+        n = len(cols[0])
+        r = mats[self.head][(slice(None), *self.idx)] if self.head != "d" else mats["d"][:, self.idx[0], 0]
+        s = scale[self.head]
+        gen = np.broadcast_to(np.asarray(self.g(*cols), dtype=float), (n,))
+        self.gen_rel = max(self.gen_rel, float((np.abs(gen - r) / s).max()))
+        self.ref_abs = max(self.ref_abs, float(np.abs(r).max()))
+        self.ref_rel = max(self.ref_rel, float((np.abs(r) / s).max()))
+        if self.f is not None:
+            e = np.abs(np.broadcast_to(np.asarray(self.f(*cols), dtype=float), (n,)) - r)
+            self.abs, self.rel = max(self.abs, float(e.max())), max(self.rel, float((e / s).max()))
+
+    def record(self, text: str | None, count: int, tol: float) -> ErrataRecord | None:
+        ev = {"samples": count, "reference": "Pinocchio", "reference_max_abs": self.ref_abs,
+              "generated_max_rel_error": self.gen_rel}
+        if text is None:
+            if self.ref_rel <= tol:
+                return None
+            ev["max_rel_error"] = self.ref_rel
+            return ErrataRecord(self.name, "(not given)", "missing", sp.sstr(self.gen), self.ref_abs, ev)
+        ev["max_rel_error"] = self.rel
+        ok = self.rel <= tol
+        return ErrataRecord(self.name, text, "ok" if ok else "wrong", text if ok else sp.sstr(self.gen), self.abs, ev)
+
+
+@functools.lru_cache(maxsize=4096)
+def _lambdify(args: tuple, expr: sp.Expr):
+    """``expr`` as a numpy function of ``args``, remembered: the same entries are checked again and again
+    (Wright's errata check two tables of ~75 entries per call, and the generated ones each time)."""
+    return sp.lambdify(args, expr, "numpy")
+
+
+def _axes(gravity_axes, der: Derivation) -> sp.Matrix | None:
+    """The table's gravity directions (three vectors, root-frame components) as the columns of a 3x3 matrix."""
+    if gravity_axes is None:
+        return None
+    rows = [list(v) for v in gravity_axes] if not isinstance(gravity_axes, str) else None
+    if rows is None or len(rows) != 3 or any(len(v) != 3 for v in rows):
+        raise InputError(f"gravity_axes must be three vectors of three expressions, got {gravity_axes!r}",
+                         gravity_axes)
+    cols = [[parse_expression(str(x), f"gravity_axes[{k}][{i}]", der.symbols()) for i, x in enumerate(v)]
+            for k, v in enumerate(rows)]
+    return sp.Matrix(cols).T
 
 
 def read_table(path: str | Path) -> tuple[dict[str, str], dict[str, str]]:

@@ -2,13 +2,20 @@
 
 Each entry of H, B, G, A (eqs 21-24), the gravity-direction vector and the velocity-product basis of
 eq 18, and each d_i (eqs 25-39) is evaluated as printed over random parameter sets, configurations and
-body motions, and compared with :func:`~stridyn.wright.reference.reference_eom`; the corrected
-expression is checked the same way. The inverse-kinematics lines (eq 43) come from
+body motions, and compared with Pinocchio on the Xacro leg of each parameter set; the corrected
+expression is checked the same way. H, B, G and A are an entry table of the generic checker
+(:func:`stridyn.symbolic.check.check` on the leg from ``e0`` to ``foot`` with symbolic parameters, fed
+these states): the paper's conventions are mapped explicitly — B's columns by name into the
+generator's product order, G by the checker's ``gravity_axes`` (eq 18 takes gravity along e13, e11,
+e12 of link 1), the paper's parameters as the Xacro leg's parameter symbols. d (eqs 25-39 are vector
+algebra, not entries), the gravity-direction vector, the product basis and the vertical axis are
+compared here with the same reference. The inverse-kinematics lines (eq 43) come from
 ``stridyn.wright.ik_errata`` when it is installed.
 """
 
 from __future__ import annotations
 
+import functools
 import importlib
 from collections.abc import Mapping
 
@@ -17,9 +24,9 @@ import pinocchio as pin
 
 from stridyn.errata import ErrataRecord, check_sampling
 from stridyn.wright import equations as eqs
-from stridyn.wright.model import base_state, wright_model
+from stridyn.wright.model import DOWN, base_state, wright_model
 from stridyn.wright.params import BaseMotion, LegParameters
-from stridyn.wright.reference import P, reference_eom
+from stridyn.wright.reference import P
 
 TITLE = "Errata: Wright, \"Derivation of Equations of Motion for a Four Link Robotic Leg for Walking Vehicle\""
 
@@ -55,18 +62,51 @@ def _samples(n_samples: int, seed: int, fixed: LegParameters | None = None):
         yield params, q, qd, base
 
 
-def _text_vertical(params: LegParameters, q: np.ndarray, base: BaseMotion) -> np.ndarray:
-    """Eq 18's gravity-direction components if gravity were along E2, as the text says (Pinocchio
-    frames): shape (N, 3)."""
+def _gravity_directions(params: LegParameters, q: np.ndarray, base: BaseMotion) -> tuple[np.ndarray, np.ndarray]:
+    """Eq 18's gravity-direction components from Pinocchio's link-1 frame: with gravity along the world's
+    vertical (E3, as the equations use it) and along E2 (as the text says), both (N, 3)."""
     wm = wright_model(params)
     model, data = wm.model, wm.model.createData()
     q_base, _, _ = base_state(wm, base)
     E2_world = wm.R_body_e0 @ np.array([0.0, 1.0, 0.0])  # R_wE = R_body_e0 (docs/wright.md)
-    out = np.empty((q.shape[0], 3))
+    actual, text = np.empty((q.shape[0], 3)), np.empty((q.shape[0], 3))
     for i, qi in enumerate(q):
         pin.framesForwardKinematics(model, data, np.concatenate([q_base, qi]))
-        out[i] = P @ (data.oMf[wm.link1].rotation.T @ E2_world)
-    return out
+        R_w1 = data.oMf[wm.link1].rotation
+        actual[i], text[i] = P @ (R_w1.T @ DOWN), P @ (R_w1.T @ E2_world)
+    return actual, text
+
+
+#: eq 18's gravity components along e13, e11, e12 (eq 13: e11 = e03, e12 = -S1 e01 + C1 e02,
+#: e13 = -C1 e01 - S1 e02), as vectors in e0 components: the checker's ``gravity_axes`` for Wright's G
+GRAVITY_AXES = (("-cos(q1)", "-sin(q1)", "0"), ("0", "0", "1"), ("-sin(q1)", "cos(q1)", "0"))
+
+
+def _leg_states(n_samples: int, seed: int, params: LegParameters | None):
+    """The errata's sampling, each parameter set with Pinocchio's reference on its Xacro leg (root e0, tip
+    foot; body motion in e0 components): (LegParameters, q, qd, BaseMotion, symbolic.check.Samples)."""
+    from stridyn.symbolic import BaseState, load_chain
+    from stridyn.symbolic.check import Samples
+    from stridyn.symbolic.reference import reference
+    from stridyn.symbolic.xacro_args import xacro_parameters
+    from stridyn.wright.generated import ROOT, TIP
+
+    mapping = xacro_parameters("wright", TIP, root=ROOT)  # generator symbol -> (Xacro argument, sign)
+    for leg, q, qd, base in _samples(n_samples, seed, params):
+        wm = wright_model(leg)
+        over = leg.xacro_overrides()
+        state = BaseState(eqs._world_e0(base, wm.R_body_e0), base.omega, base.alpha, base.accel)
+        ref = reference(load_chain(wm.description, TIP, root=ROOT), q, qd, state, with_B=True)
+        values = {name: sign * float(over[arg]) for name, (arg, sign) in mapping.items()}
+        yield leg, q, qd, base, Samples(q, qd, state, ref, values)
+
+
+@functools.lru_cache(maxsize=1)
+def _symbolic_leg():
+    from stridyn.symbolic import derive
+    from stridyn.wright.generated import ROOT, TIP
+
+    return derive("wright", TIP, root=ROOT, parameters="symbolic")
 
 
 def errata(n_samples: int = 200, seed: int = 0, *, published: Mapping[str, str | None] | None = None,
@@ -107,48 +147,67 @@ def errata(n_samples: int = 200, seed: int = 0, *, published: Mapping[str, str |
         pub.update(published)
     cor = eqs.corrected_entries()
     names = [e.name for e in eqs.ENTRIES]
-    err_pub = dict.fromkeys(names, 0.0)
-    rel_pub = dict.fromkeys(names, 0.0)
-    err_cor = dict.fromkeys(names, 0.0)
-    ref_max = dict.fromkeys(names, 0.0)
+    vector = [n for n in names if n.startswith("gravity_direction")]  # eq 18's vector: not a matrix entry
+    err_pub, rel_pub, err_cor, ref_max = (dict.fromkeys(vector, 0.0) for _ in range(4))
     d_err = np.zeros(4)
     d_rel = np.zeros(4)
     d_cor = np.zeros(4)
     d_rest = np.zeros(4)  # published d for a body at rest (the reference d is 0 there)
     unrepresented = 0.0  # Coriolis torque outside the paper's 7 products [N m]
     vertical_err = 0.0
-    count = 0
-    for leg, q, qd, base in _samples(n_samples, seed, params):
-        count += q.shape[0]
-        ref = reference_eom(leg, q, qd, base)
+    der = _symbolic_leg()
+    extra = [der.products.index(p) for p in eqs.PRODUCTS_CORRECTED[len(eqs.PRODUCTS_PUBLISHED):]]
+    states = []
+    for leg, q, qd, base, st in _leg_states(n_samples, seed, params):
+        states.append(st)
+        ref = st.reference
         ns = eqs.symbols(leg, q, base.euler)
-        mats = {"H": ref.H, "B": ref.B, "G": ref.G, "A": ref.A, "gravity_direction": ref.gravity_direction}
-        scale = {k: _nonzero(np.abs(v).reshape(len(q), -1).max(axis=1)) for k, v in mats.items()}
-        for name in names:
-            head, idx = eqs._parse(name)
-            r = mats[head][(slice(None), *idx)]
+        gdir, text_dir = _gravity_directions(leg, q, base)
+        scale = _nonzero(np.abs(gdir).max(axis=1))
+        for name in vector:
+            r = gdir[:, eqs._parse(name)[1][0]]
             ref_max[name] = max(ref_max[name], float(np.abs(r).max()))
             for expr, errs in ((pub[name], err_pub), (cor[name], err_cor)):
-                val = np.zeros(len(q)) if expr is None else eqs.evaluate(expr, ns, len(q))
-                e = np.abs(val - r)
+                e = np.abs((np.zeros(len(q)) if expr is None else eqs.evaluate(expr, ns, len(q))) - r)
                 errs[name] = max(errs[name], float(e.max()))
                 if errs is err_pub:
-                    rel_pub[name] = max(rel_pub[name], float((e / scale[head]).max()))
+                    rel_pub[name] = max(rel_pub[name], float((e / scale).max()))
         d_scale = _nonzero(np.abs(ref.d).max(axis=1, keepdims=True))
         e = np.abs(eqs.disturbance_published(leg, q, qd, base) - ref.d)
         d_err, d_rel = np.maximum(d_err, e.max(axis=0)), np.maximum(d_rel, (e / d_scale).max(axis=0))
         d_cor = np.maximum(d_cor, np.abs(eqs.disturbance_corrected(leg, q, qd, base) - ref.d).max(axis=0))
         d_rest = np.maximum(d_rest, np.abs(eqs.disturbance_published(leg, q, qd, BaseMotion())).max(axis=0))
-        unrepresented = max(unrepresented, float(np.abs(np.einsum("nij,nj->ni", ref.B[:, :, 7:],
-                                                                   ref.products[:, 7:])).max()))
-        vertical_err = max(vertical_err, float(np.abs(_text_vertical(leg, q, base) - ns_vector(ns, pub)).max()))
+        products = np.stack([qd[:, der.products[c][0] - 1] * qd[:, der.products[c][1] - 1] for c in extra], 1)
+        unrepresented = max(unrepresented, float(np.abs(np.einsum("nij,nj->ni", ref.B[:, :, extra], products)).max()))
+        vertical_err = max(vertical_err, float(np.abs(text_dir - ns_vector(ns, pub)).max()))
+    count = sum(st.q.shape[0] for st in states)
+
+    # H, B, G, A: the generic checker, published and corrected tables on the same states
+    from stridyn.symbolic.check import check  # sympy and numba: imported when the errata are computed
+    from stridyn.wright.generated import ROOT, TIP
+
+    checked, definitions = {}, _definitions("symbolic")
+    for texts, form in ((pub, "published"), (cor, "corrected")):
+        recs = check(_generator_entries(texts), "wright", TIP, root=ROOT, definitions=definitions, derivation=der,
+                     gravity_axes=GRAVITY_AXES, states=states, tol=TOL)
+        checked[form] = {_paper_name(r.entry): r for r in recs}
+    for name in names:
+        if name in vector:
+            continue
+        r_pub, r_cor = checked["published"].get(name), checked["corrected"][name]
+        ref_max[name] = r_cor.evidence["reference_max_abs"]
+        err_cor[name] = r_cor.max_abs_error
+        if r_pub is None:  # not printed and zero everywhere (relative to its matrix)
+            err_pub[name] = rel_pub[name] = None
+        else:
+            err_pub[name], rel_pub[name] = r_pub.max_abs_error, r_pub.evidence["max_rel_error"]
 
     records = []
     for entry in eqs.ENTRIES:
         name = entry.name
         text = pub[name]
         if text is None:  # a column the paper does not print: a record only if it is needed
-            if ref_max[name] <= TOL * max(1.0, max(ref_max[n] for n in names if n.startswith(name[:2]))):
+            if rel_pub[name] is None:
                 continue
             status = "missing"
         else:
@@ -235,48 +294,86 @@ def _ik_records(n_samples: int, seed: int, params: LegParameters | None) -> list
     return []
 
 
-def generator_table(form: str = "published", params: LegParameters | None = None) -> tuple[dict, dict]:
-    """Wright's H, B and A entries as a table for :func:`stridyn.symbolic.check` on the Xacro leg (root
-    ``e0``, tip ``foot``): entry names in the generator's layout (B's columns in its product order) and
-    definitions for the paper's symbols (parameter values of ``params``, S*/C* of eq 19, eqs 19-20).
+#: the generator's velocity products (1-based pairs j <= k, its column order of B)
+_PAIRS = tuple((j, k) for j in range(1, 5) for k in range(j, 5))
 
-    G (against eq 18's gravity direction in link-1 components) and d (vector algebra) have no entry of
-    the generator's layout; they stay with :func:`errata`.
+
+def _generator_name(name: str) -> str:
+    """An entry's name in the generator's layout: B's column is the generator's product column."""
+    head, idx = eqs._parse(name)
+    return f"B[{idx[0] + 1},{_PAIRS.index(eqs.PRODUCTS_CORRECTED[idx[1]]) + 1}]" if head == "B" else name
+
+
+def _paper_name(name: str) -> str:
+    """The inverse of :func:`_generator_name`."""
+    head, _, rest = name.partition("[")
+    if head != "B":
+        return name
+    i, c = (int(x) for x in rest.rstrip("]").split(","))
+    return f"B[{i},{eqs.PRODUCTS_CORRECTED.index(_PAIRS[c - 1]) + 1}]"
+
+
+def _generator_entries(texts: Mapping[str, str | None], heads: str = "HBGA") -> dict[str, str]:
+    """The entries of ``texts`` (paper names) of the matrices ``heads`` in the generator's layout; unprinted
+    (None) ones left out."""
+    return {_generator_name(e.name): texts[e.name] for e in eqs.ENTRIES
+            if eqs._parse(e.name)[0] in heads and texts[e.name] is not None}
+
+
+def _definitions(params: LegParameters | str) -> dict[str, str]:
+    """The paper's symbols for the checker: parameters as numbers (``params``) or, for ``"symbolic"``, as
+    the Xacro leg's parameter symbols (``L2`` is ``px3``, ...); S*/C* of eq 19; eqs 19-20."""
+    if params == "symbolic":
+        from stridyn.symbolic.xacro_args import xacro_parameters
+        from stridyn.wright.generated import ROOT, TIP
+
+        by_arg = {arg: (name, sign) for name, (arg, sign) in xacro_parameters("wright", TIP, root=ROOT).items()}
+        value = {}
+        for arg, (name, sign) in by_arg.items():
+            value[arg] = name if float(sign) == 1.0 else f"({sign})*{name}"
+    else:
+        value = {}
+        for i in range(4):
+            value[f"L{i + 1}"], value[f"xc{i + 1}"] = repr(float(params.L[i])), repr(float(params.xc[i]))
+            value[f"m{i + 1}"] = repr(float(params.m[i]))
+            for j, ax in enumerate(("11", "22", "33")):
+                value[f"I{i + 1}_{ax}"] = repr(float(params.inertia[i, j]))
+    definitions = {}
+    for i in range(1, 5):
+        for paper, arg in ((f"L{i}", f"L{i}"), (f"xC{i}", f"xc{i}"), (f"m{i}", f"m{i}"),
+                           *((f"I{i}_{ax}", f"I{i}_{ax}") for ax in ("11", "22", "33"))):
+            if value[arg] != paper:  # m1 is the symbolic leg's own m1
+                definitions[paper] = value[arg]
+    for name, idx in eqs.ANGLES.items():
+        angle = " + ".join(f"q{i}" for i in idx)
+        definitions[f"S{name}"], definitions[f"C{name}"] = f"sin({angle})", f"cos({angle})"
+    definitions.update(eqs.SHORTHAND)
+    return definitions
+
+
+def generator_table(form: str = "published", params: LegParameters | None = None, *,
+                    with_G: bool = False) -> tuple[dict, dict]:
+    """Wright's H, B and A (and G) entries as a table for :func:`stridyn.symbolic.check` on the Xacro leg
+    (root ``e0``, tip ``foot``): entry names in the generator's layout (B's columns in its product order)
+    and definitions for the paper's symbols (parameter values of ``params``, S*/C* of eq 19, eqs 19-20).
+    :func:`errata` checks the same table, G included, with symbolic parameters over random legs.
+
+    G is eq 24's, against eq 18's gravity components along e13, e11, e12 of link 1: check it with
+    ``gravity_axes=GRAVITY_AXES``. d (vector algebra) and eq 18's gravity-direction vector have no entry
+    of the generator's layout; :func:`errata` compares them itself.
 
     Args:
         form: ``"published"`` or ``"corrected"``.
         params: leg parameters (default: ``LegParameters.example()``, the Xacro's defaults).
+        with_G: include eq 24's G entries.
 
     Returns:
         (entries, definitions); entries the paper does not print are left out (``check`` reports them
         missing where they are not zero).
     """
     from stridyn._validation import check_option
-    from stridyn.wright.generated import ROOT, TIP  # noqa: F401 - the chain the table is written for
 
     form = check_option(form, "form", eqs.FORMS)
     params = LegParameters.example() if params is None else params
-    pairs = [(j, k) for j in range(1, 5) for k in range(j, 5)]  # the generator's product order
-    definitions = {}
-    for i in range(4):
-        definitions[f"L{i + 1}"] = repr(float(params.L[i]))
-        definitions[f"xC{i + 1}"] = repr(float(params.xc[i]))
-        definitions[f"m{i + 1}"] = repr(float(params.m[i]))
-        for j, ax in enumerate(("11", "22", "33")):
-            definitions[f"I{i + 1}_{ax}"] = repr(float(params.inertia[i, j]))
-    for name, idx in eqs.ANGLES.items():
-        angle = " + ".join(f"q{i}" for i in idx)
-        definitions[f"S{name}"], definitions[f"C{name}"] = f"sin({angle})", f"cos({angle})"
-    definitions.update(eqs.SHORTHAND)
-    entries = {}
-    for e in eqs.ENTRIES:
-        head, idx = eqs._parse(e.name)
-        text = e.published if form == "published" else e.correct
-        if head not in ("H", "B", "A") or text is None:
-            continue
-        if head == "B":
-            name = f"B[{idx[0] + 1},{pairs.index(eqs.PRODUCTS_CORRECTED[idx[1]]) + 1}]"
-        else:
-            name = e.name
-        entries[name] = text
-    return entries, definitions
+    texts = eqs.published_entries() if form == "published" else eqs.corrected_entries()
+    return _generator_entries(texts, "HBGA" if with_G else "HBA"), _definitions(params)
