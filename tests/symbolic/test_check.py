@@ -108,3 +108,25 @@ def test_gravity_axes_must_be_three_vectors_of_three():
     der = derivation(*SOLO)
     with pytest.raises(InputError, match="gravity_axes"):
         check({"G[1,1]": "0"}, *SOLO, derivation=der, samples=2, gravity_axes=[("1", "0", "0")])
+
+
+def test_an_entry_given_as_code_is_checked_like_an_expression():
+    """Wright's d is vector algebra: a table entry may be a callable of the Samples; the generated code's
+    own d passes, the same scaled by 1.01 is wrong, and its record shows the callable's docstring."""
+    der = derivation(*SOLO)
+    f = der.compile()
+
+    def d2(st):
+        """d[2] from the compiled generated code"""
+        return f(st.q, st.qd, st.base).d[:, 1]
+
+    def d2_off(st):
+        """d[2], 1% too large"""
+        return 1.01 * d2(st)
+
+    right = check({"d[2]": d2}, *SOLO, derivation=der, samples=6)
+    wrong = check({"d[2]": d2_off}, *SOLO, derivation=der, samples=6)
+    assert right[0].entry == "d[2]" and right[0].status == "ok"
+    assert right[0].published == "d[2] from the compiled generated code"
+    assert wrong[0].status == "wrong" and wrong[0].published == "d[2], 1% too large"
+    assert wrong[0].corrected == str(der.d[1]) and wrong[0].evidence["max_rel_error"] > 1e-4

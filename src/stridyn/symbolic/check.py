@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import functools
 import re
-from collections.abc import Iterable, Mapping
+from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -158,6 +158,8 @@ class Samples:
             (:func:`stridyn.symbolic.reference.reference` with ``with_B=True``).
         parameters: values of the derivation's parameter symbols (name -> value) for a
             ``parameters="symbolic"`` derivation; empty for a numeric one.
+        context: whatever the table's code entries need of these states (Wright's errata: the leg's
+            ``LegParameters`` and ``BaseMotion``).
     """
 
     q: np.ndarray
@@ -165,16 +167,19 @@ class Samples:
     base: BaseState
     reference: Dynamics
     parameters: Mapping[str, float] = field(default_factory=dict)
+    context: object = None
 
 
-def check(entries: Mapping[str, str], source: str | Path | descriptions.RobotDescription, tip: str, *,
+def check(entries: Mapping[str, str | Callable], source: str | Path | descriptions.RobotDescription, tip: str, *,
           root: str | None = None, definitions: Mapping[str, str] | None = None, samples: int = 20,
           seed: int = 0, tol: float = TOL, derivation: Derivation | None = None,
           gravity_axes=None, states: Iterable[Samples] | None = None) -> list[ErrataRecord]:
     """Compare a hand-derived entry table with Pinocchio; one errata record per entry.
 
     Args:
-        entries: entry name -> expression (see the module docstring).
+        entries: entry name -> expression (see the module docstring), or code: a callable of a
+            :class:`Samples` returning the entry's (N,) values there (a derivation written as vector
+            algebra, such as Wright's d; its record shows the callable's docstring).
         source, tip, root: the leg, as :func:`stridyn.symbolic.derive`.
         definitions: name -> expression or number, applied in order (shorthand, parameter values).
         samples: random states (joint positions and rates, attitude and body motion).
@@ -203,7 +208,8 @@ def check(entries: Mapping[str, str], source: str | Path | descriptions.RobotDes
     if states is None and (not isinstance(samples, int) or samples < 1):
         raise InputError(f"samples must be a positive integer, got {samples!r}", samples)
     der = derivation if derivation is not None else derive(source, tip, root=root)
-    table = parse_table(entries, der, definitions)
+    table = parse_table({k: v for k, v in entries.items() if not callable(v)}, der, definitions)
+    table.update({k: v for k, v in entries.items() if callable(v)})
     if states is None:
         q, qd, base = random_states(der, samples, seed)
         states = [Samples(q, qd, base, reference(der.chain, q, qd, base, with_B=True))]
@@ -239,7 +245,7 @@ def check(entries: Mapping[str, str], source: str | Path | descriptions.RobotDes
             mats["G"] = np.einsum("nib,nba->nia", ref.G, M)
         scale = {k: np.maximum(np.abs(v).reshape(n, -1).max(axis=1), np.finfo(float).tiny) for k, v in mats.items()}
         for c in compare.values():
-            c.add(cols, mats, scale)
+            c.add(cols, mats, scale, st)
 
     records = [compare[name].record(text, count, tol) for name, text in entries.items()]
     records += [compare[name].record(None, count, tol) for name in left_out]
@@ -250,14 +256,15 @@ class _Errors:
     """One entry's running maxima over the sampled states: |table - reference|, the same relative to the
     matrix's largest entry at each state, |reference| and the generated expression's relative error."""
 
-    def __init__(self, name: str, der: Derivation, expr: sp.Expr | None, gen: sp.Expr, args):
+    def __init__(self, name: str, der: Derivation, expr, gen: sp.Expr, args):
         self.name, self.head, self.idx = name, *parse_entry_name(name, der)
         self.gen = gen
-        self.f = None if expr is None else _lambdify(tuple(args), expr)
+        self.code = callable(expr) and not isinstance(expr, sp.Basic)  # an entry given as code: f(Samples)
+        self.f = expr if self.code or expr is None else _lambdify(tuple(args), expr)
         self.g = _lambdify(tuple(args), gen)
         self.abs = self.rel = self.ref_abs = self.ref_rel = self.gen_rel = 0.0
 
-    def add(self, cols, mats: dict, scale: dict) -> None:
+    def add(self, cols, mats: dict, scale: dict, st: Samples) -> None:
         n = len(cols[0])
         r = mats[self.head][(slice(None), *self.idx)] if self.head != "d" else mats["d"][:, self.idx[0], 0]
         s = scale[self.head]
@@ -266,7 +273,7 @@ class _Errors:
         self.ref_abs = max(self.ref_abs, float(np.abs(r).max()))
         self.ref_rel = max(self.ref_rel, float((np.abs(r) / s).max()))
         if self.f is not None:
-            e = np.abs(np.broadcast_to(np.asarray(self.f(*cols), dtype=float), (n,)) - r)
+            e = np.abs(np.broadcast_to(np.asarray(self.f(st) if self.code else self.f(*cols), dtype=float), (n,)) - r)
             self.abs, self.rel = max(self.abs, float(e.max())), max(self.rel, float((e / s).max()))
 
     def record(self, text: str | None, count: int, tol: float) -> ErrataRecord | None:
@@ -279,6 +286,8 @@ class _Errors:
             return ErrataRecord(self.name, "(not given)", "missing", sp.sstr(self.gen), self.ref_abs, ev)
         ev["max_rel_error"] = self.rel
         ok = self.rel <= tol
+        if self.code:
+            text = (text.__doc__ or text.__name__).strip()
         return ErrataRecord(self.name, text, "ok" if ok else "wrong", text if ok else sp.sstr(self.gen), self.abs, ev)
 
 

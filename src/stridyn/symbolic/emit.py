@@ -196,9 +196,9 @@ def _evaluate_one_into(q, qd, base, gp, H, coriolis, gravity, A, d, B, G):
     if (q.shape[0] != {n} or qd.shape[0] != {n} or base.shape[0] != 1 or base.shape[1] != 18
             or gp.shape[0] != {3 + len(params)}):
         raise ValueError("input shapes")
-    if (H.shape[0] != {n} or H.shape[1] != {n} or coriolis.shape[0] != {n} or gravity.shape[0] != {n} or A.shape[0] != {n}
-            or A.shape[1] != 3 or d.shape[0] != {n} or B.shape[0] != {n} or B.shape[1] != {npairs} or G.shape[0] != {n}
-            or G.shape[1] != 3):
+    if (H.shape[0] != {n} or H.shape[1] != {n} or coriolis.shape[0] != {n} or gravity.shape[0] != {n}
+            or A.shape[0] != {n} or A.shape[1] != 3 or d.shape[0] != {n} or B.shape[0] != {n} or B.shape[1] != {npairs}
+            or G.shape[0] != {n} or G.shape[1] != 3):
         raise ValueError("output shapes")
     if not _finite_one(q, qd, base, gp):
         raise ValueError("non-finite input")

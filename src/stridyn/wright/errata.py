@@ -3,14 +3,15 @@
 Each entry of H, B, G, A (eqs 21-24), the gravity-direction vector and the velocity-product basis of
 eq 18, and each d_i (eqs 25-39) is evaluated as printed over random parameter sets, configurations and
 body motions, and compared with Pinocchio on the Xacro leg of each parameter set; the corrected
-expression is checked the same way. H, B, G and A are an entry table of the generic checker
+expression is checked the same way. H, B, G, A and d are an entry table of the generic checker
 (:func:`stridyn.symbolic.check.check` on the leg from ``e0`` to ``foot`` with symbolic parameters, fed
 these states): the paper's conventions are mapped explicitly — B's columns by name into the
 generator's product order, G by the checker's ``gravity_axes`` (eq 18 takes gravity along e13, e11,
-e12 of link 1), the paper's parameters as the Xacro leg's parameter symbols. d (eqs 25-39 are vector
-algebra, not entries), the gravity-direction vector, the product basis and the vertical axis are
-compared here with the same reference. The inverse-kinematics lines (eq 43) come from
-``stridyn.wright.ik_errata`` when it is installed.
+e12 of link 1), the paper's parameters as the Xacro leg's parameter symbols, d (eqs 25-39, vector
+algebra rather than entries) as code entries; the body motion is in e0 components and d on the
+right-hand side in both. Eq 18's gravity-direction vector, the product basis and the vertical axis
+have no place in the generator's layout and are compared here. The inverse-kinematics lines (eq 43)
+come from ``stridyn.wright.ik_errata`` when it is installed.
 """
 
 from __future__ import annotations
@@ -98,7 +99,20 @@ def _leg_states(n_samples: int, seed: int, params: LegParameters | None):
         state = BaseState(eqs._world_e0(base, wm.R_body_e0), base.omega, base.alpha, base.accel)
         ref = reference(load_chain(wm.description, TIP, root=ROOT), q, qd, state, with_B=True)
         values = {name: sign * float(over[arg]) for name, (arg, sign) in mapping.items()}
-        yield leg, q, qd, base, Samples(q, qd, state, ref, values)
+        yield leg, q, qd, base, Samples(q, qd, state, ref, values, context=(leg, base))
+
+
+def _d_entries(form: str) -> dict:
+    """d_1..d_4 of eqs 25-39 (vector algebra, not entry expressions) as code entries of the checker."""
+    fn = eqs.disturbance_published if form == "published" else eqs.disturbance_corrected
+
+    def entry(i):
+        def d(st):
+            leg, base = st.context
+            return fn(leg, st.q, st.qd, base)[:, i]
+        d.__doc__ = f"d[{i + 1}] of eqs 25-39 ({form})"
+        return d
+    return {f"d[{i + 1}]": entry(i) for i in range(4)}
 
 
 @functools.lru_cache(maxsize=1)
@@ -149,9 +163,6 @@ def errata(n_samples: int = 200, seed: int = 0, *, published: Mapping[str, str |
     names = [e.name for e in eqs.ENTRIES]
     vector = [n for n in names if n.startswith("gravity_direction")]  # eq 18's vector: not a matrix entry
     err_pub, rel_pub, err_cor, ref_max = (dict.fromkeys(vector, 0.0) for _ in range(4))
-    d_err = np.zeros(4)
-    d_rel = np.zeros(4)
-    d_cor = np.zeros(4)
     d_rest = np.zeros(4)  # published d for a body at rest (the reference d is 0 there)
     unrepresented = 0.0  # Coriolis torque outside the paper's 7 products [N m]
     vertical_err = 0.0
@@ -172,25 +183,24 @@ def errata(n_samples: int = 200, seed: int = 0, *, published: Mapping[str, str |
                 errs[name] = max(errs[name], float(e.max()))
                 if errs is err_pub:
                     rel_pub[name] = max(rel_pub[name], float((e / scale).max()))
-        d_scale = _nonzero(np.abs(ref.d).max(axis=1, keepdims=True))
-        e = np.abs(eqs.disturbance_published(leg, q, qd, base) - ref.d)
-        d_err, d_rel = np.maximum(d_err, e.max(axis=0)), np.maximum(d_rel, (e / d_scale).max(axis=0))
-        d_cor = np.maximum(d_cor, np.abs(eqs.disturbance_corrected(leg, q, qd, base) - ref.d).max(axis=0))
         d_rest = np.maximum(d_rest, np.abs(eqs.disturbance_published(leg, q, qd, BaseMotion())).max(axis=0))
         products = np.stack([qd[:, der.products[c][0] - 1] * qd[:, der.products[c][1] - 1] for c in extra], 1)
         unrepresented = max(unrepresented, float(np.abs(np.einsum("nij,nj->ni", ref.B[:, :, extra], products)).max()))
         vertical_err = max(vertical_err, float(np.abs(text_dir - ns_vector(ns, pub)).max()))
     count = sum(st.q.shape[0] for st in states)
 
-    # H, B, G, A: the generic checker, published and corrected tables on the same states
+    # H, B, G, A and d: the generic checker, published and corrected tables on the same states
     from stridyn.symbolic.check import check  # sympy and numba: imported when the errata are computed
     from stridyn.wright.generated import ROOT, TIP
 
     checked, definitions = {}, _definitions("symbolic")
     for texts, form in ((pub, "published"), (cor, "corrected")):
-        recs = check(_generator_entries(texts), "wright", TIP, root=ROOT, definitions=definitions, derivation=der,
-                     gravity_axes=GRAVITY_AXES, states=states, tol=TOL)
+        recs = check({**_generator_entries(texts), **_d_entries(form)}, "wright", TIP, root=ROOT,
+                     definitions=definitions, derivation=der, gravity_axes=GRAVITY_AXES, states=states, tol=TOL)
         checked[form] = {_paper_name(r.entry): r for r in recs}
+    d_err = np.array([checked["published"][f"d[{i + 1}]"].max_abs_error for i in range(4)])
+    d_rel = np.array([checked["published"][f"d[{i + 1}]"].evidence["max_rel_error"] for i in range(4)])
+    d_cor = np.array([checked["corrected"][f"d[{i + 1}]"].max_abs_error for i in range(4)])
     for name in names:
         if name in vector:
             continue
