@@ -130,3 +130,16 @@ def test_an_entry_given_as_code_is_checked_like_an_expression():
     assert right[0].published == "d[2] from the compiled generated code"
     assert wrong[0].status == "wrong" and wrong[0].published == "d[2], 1% too large"
     assert wrong[0].corrected == str(der.d[1]) and wrong[0].evidence["max_rel_error"] > 1e-4
+
+
+def test_a_symbolic_derivation_is_checked_at_the_description_values_and_samples_must_give_them():
+    from stridyn.symbolic.check import Samples, random_states
+    from stridyn.symbolic.reference import reference
+
+    numeric, sym = derivation("wright", "foot", "e0"), derivation("wright", "foot", "e0", "symbolic")
+    table = {"H[3,3]": str(numeric.H[2, 2])}
+    assert check(table, "wright", "foot", root="e0", derivation=sym, samples=4)[0].status == "ok"
+    q, qd, base = random_states(sym, 2, 3)
+    bare = Samples(q, qd, base, reference(sym.chain, q, qd, base, with_B=True))
+    with pytest.raises(InputError, match="px3"):
+        check(table, "wright", "foot", root="e0", derivation=sym, states=[bare])

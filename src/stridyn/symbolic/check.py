@@ -210,9 +210,10 @@ def check(entries: Mapping[str, str | Callable], source: str | Path | descriptio
     der = derivation if derivation is not None else derive(source, tip, root=root)
     table = parse_table({k: v for k, v in entries.items() if not callable(v)}, der, definitions)
     table.update({k: v for k, v in entries.items() if callable(v)})
-    if states is None:
+    if states is None:  # the description's leg, so a symbolic derivation takes its values
         q, qd, base = random_states(der, samples, seed)
-        states = [Samples(q, qd, base, reference(der.chain, q, qd, base, with_B=True))]
+        states = [Samples(q, qd, base, reference(der.chain, q, qd, base, with_B=True),
+                          {s.name: v for s, v in der.parameters.items()})]
     axes = _axes(gravity_axes, der)
     generated = der.entries()
     if axes is not None:
@@ -236,6 +237,9 @@ def check(entries: Mapping[str, str | Callable], source: str | Path | descriptio
         count += n
         cols = [*st.q.T, *st.qd.T] + [np.broadcast_to(c, (n,)) for c in (*st.base.omega.T, *st.base.alpha.T,
                                                                          *st.base.accel.T)]
+        lacking = [s.name for s in der.parameters if s.name not in st.parameters]
+        if lacking:
+            raise InputError(f"Samples lack values of the derivation's parameters {lacking}", lacking)
         cols += [st.parameters[s.name] for s in der.parameters]
         ref = st.reference
         mats = {"H": ref.H, "B": ref.B, "G": ref.G, "A": ref.A, "d": ref.d[:, :, None]}
