@@ -176,19 +176,7 @@ def _evaluate_rows_into(q, qd, base, gp, H, coriolis, gravity, A, d, B, G):
 {loop}
 
 
-def _finite_one(q, qd, base, gp):
-    """Every entry of one state's inputs finite (scalar loops: no temporary arrays; a comparison per entry,
-    not arithmetic such as x - x, which the fast-math flags the caller passes on may fold to 0)."""
-    for k in range(q.shape[0]):
-        if not (np.isfinite(q[k]) and np.isfinite(qd[k])):
-            return False
-    for k in range(base.shape[1]):
-        if not np.isfinite(base[0, k]):
-            return False
-    for k in range(gp.shape[0]):
-        if not np.isfinite(gp[k]):
-            return False
-    return True
+_BIG = 1.7976931348623157e308  # the largest finite float: |x| <= _BIG is False for inf and NaN
 
 
 def _evaluate_one_into(q, qd, base, gp, H, coriolis, gravity, A, d, B, G):
@@ -200,7 +188,16 @@ def _evaluate_one_into(q, qd, base, gp, H, coriolis, gravity, A, d, B, G):
             or A.shape[0] != {n} or A.shape[1] != 3 or d.shape[0] != {n} or B.shape[0] != {n} or B.shape[1] != {npairs}
             or G.shape[0] != {n} or G.shape[1] != 3):
         raise ValueError("output shapes")
-    if not _finite_one(q, qd, base, gp):
+    # finiteness: a comparison per entry, written here (a call to a helper costs 0.17 us) and not as
+    # arithmetic such as x - x, which the fast-math flags may fold to 0
+    ok = True
+    for k in range({n}):
+        ok &= (abs(q[k]) <= _BIG) & (abs(qd[k]) <= _BIG)
+    for k in range(18):
+        ok &= abs(base[0, k]) <= _BIG
+    for k in range({3 + len(params)}):
+        ok &= abs(gp[k]) <= _BIG
+    if not ok:
         raise ValueError("non-finite input")
 {one}
 
@@ -243,7 +240,6 @@ else:  # compiled on first call, cached next to this file (__pycache__)
     _finite = numba.njit(cache=True)(_finite)
     # fast-math without the no-NaN/no-inf assumptions, so the finiteness check keeps its meaning
     evaluate_into = numba.njit(_SIG_ROWS, cache=True, fastmath=_FASTMATH)(_evaluate_rows_into)
-    _finite_one = numba.njit(cache=True)(_finite_one)
     # the same fast-math flags as the batch: one state gives the batch's numbers bit for bit
     _evaluate_one_into = numba.njit(_SIG_ONE, cache=True, fastmath=_FASTMATH)(_evaluate_one_into)
     _evaluate_one_flat = numba.njit("void(f8[::1], f8[::1], f8[:, ::1], f8[::1], f8[::1])", cache=True)(
