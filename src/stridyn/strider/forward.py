@@ -94,7 +94,7 @@ def forward_displacement(robot, sensed, feet, *, method: str = "auto", residual_
         closed_form_333(robot, pattern)                                 # checks the pattern
     if method in ("3-3-3", "analytic"):
         # the batch pipeline with N = 1: one implementation for one pose and for many
-        res = forward_displacement_batch(robot, {k: np.array([v]) for k, v in pattern.sensed.items()}, feet,
+        res = forward_displacement_batch(robot, (list(pattern.sensed), np.array([list(pattern.sensed.values())])), feet,
                                          verify="pinocchio", residual_tol=residual_tol, least_squares=least_squares,
                                          noise_tol=noise_tol, pattern=pattern)[0]
         return dataclasses.replace(res, method=method)

@@ -267,6 +267,14 @@ def select(angles: np.ndarray, R: np.ndarray, p: np.ndarray, owner: np.ndarray, 
     angles, R, p = (np.ascontiguousarray(a, dtype=float) for a in (angles, R, p))
     reps, offsets, rep_of = select_candidates(angles, R, p, np.asarray(owner, dtype=np.int64), idx.astype(np.int64),
                                               int(n_stances), float(tol))
+    twins = twins_of(angles, idx, reps, rep_of)
+    return reps, offsets, twins
+
+
+def twins_of(angles: np.ndarray, idx: np.ndarray, reps: np.ndarray, rep_of: np.ndarray) -> dict:
+    """``{representative: [twin angles (3, 3) [rad], ...]}`` of the pose groups with several angle sets,
+    from :func:`~stridyn.strider.geometry_jit.select_candidates`' ``rep_of`` (the representative of
+    each candidate of ``idx``)."""
     twins: dict = {}
     if reps.size < idx.size:                          # some poses have several angle sets: their twins
         by_rep = np.argsort(rep_of, kind="stable")     # each group contiguous, in idx order
@@ -276,7 +284,7 @@ def select(angles: np.ndarray, R: np.ndarray, p: np.ndarray, owner: np.ndarray, 
         for a, b in zip(starts[ends - starts > 1], ends[ends - starts > 1]):
             r = int(sorted_rep[a])
             twins[r] = _distinct_angles(angles[r], [angles[k] for k in idx[by_rep[a:b]] if k != r])
-    return reps, offsets, twins
+    return twins
 
 
 def _distinct_angles(first: np.ndarray, others: list[np.ndarray], tol: float = 1e-6) -> list[np.ndarray]:

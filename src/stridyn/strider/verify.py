@@ -11,6 +11,7 @@ de-duplication and a deterministic order complete each :class:`~stridyn.strider.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -23,11 +24,12 @@ from stridyn.strider import kinematics as kin
 from stridyn.strider import numeric
 from stridyn.strider.chains import leg_chains
 from stridyn.strider.inverse import wrap_angle
-from stridyn.strider.geometry_jit import candidate_poses, min_singular_values, quaternions
+from stridyn.strider.geometry_jit import (accepted_solutions, candidate_poses, min_singular_values, prepare_candidates,
+                                         quaternions)
 from stridyn.strider.pose import CONGRUENCE_TOL, BodyPose, rigid_fit, triangle_frame
 from stridyn.strider.sensing import SensingPattern
-from stridyn.strider.solution import DUPLICATE_TOL, RESIDUAL_TOL, Solution, select
-from stridyn.strider.stability import margins, margins_each
+from stridyn.strider.solution import DUPLICATE_TOL, RESIDUAL_TOL, Solution, twins_of
+from stridyn.strider.stability import margins
 from stridyn.strider.stability import reasons as stability_reasons
 from stridyn.strider.tripod import Tripod
 from stridyn.strider.twins import find_twins
@@ -96,6 +98,23 @@ def pattern_constants(robot, pattern: SensingPattern) -> tuple:
         cache[key] = (numeric.unknowns(pattern), unknown_v(robot, pattern), jacobian_columns(robot), mask,
                       np.concatenate([np.arange(6), 6 + np.flatnonzero(~mask.reshape(-1))]))
     return cache[key]
+
+
+_NO_LOCKS = (np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64), np.zeros(0))
+
+
+def _locks(pattern: SensingPattern) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The sensed joints' rows (legs), columns (Θ2..Θ4) and readings [rad], to lock candidates to."""
+    rows, cols = _lock_indices(tuple(pattern.sensed))
+    return rows, cols, np.fromiter(pattern.sensed.values(), dtype=float, count=len(pattern.sensed))
+
+
+@functools.lru_cache(maxsize=256)
+def _lock_indices(keys: tuple) -> tuple[np.ndarray, np.ndarray]:
+    rows = np.array([leg - 1 for leg, _ in keys], dtype=np.int64)
+    cols = np.array([j - 2 for _, j in keys], dtype=np.int64)
+    rows.flags.writeable = cols.flags.writeable = False
+    return rows, cols
 
 
 def _identity_columns(robot) -> bool:
@@ -246,20 +265,19 @@ def verify_batch(robot, pattern: SensingPattern, feet, candidate_angles, owner, 
     if owner.shape != (len(cands),) or owner.min() < 0 or owner.max() >= n_st:
         raise InputError(f"owner must give a stance index in [0, {n_st}) for each of the {len(cands)} candidates, "
                          f"got {owner!r}", owner)
-    if n_st == 1:
-        for (leg, j), val in pattern.sensed.items():
-            cands[:, leg - 1, j - 2] = val                                 # sensed joints are locked
     model = robot.model
     tr = tripod if tripod is not None else tripod_for(robot, feet[0])
     unknown, unk_v, cols, mask, uc = pattern_constants(robot, pattern)
     identity_cols = _identity_columns(robot)
     chains = leg_chains(robot)                                            # Pinocchio model's leg chains
-    cands = wrap_angle(cands)
-    body = chains.feet(cands)
-    # eqs 9-10 for all candidates (compiled); mismatch: the foot triangle's loop-closure error
-    R, p, quat, mismatch, bad_stance, _ = candidate_poses(body, feet, owner)
+    # one stance: its sensed joints are locked to the readings; then wrap, feet, eqs 9-10 and the
+    # configurations of all candidates in one compiled call (mismatch: the loop-closure error)
+    rows, cols_, vals = _locks(pattern) if n_st == 1 else _NO_LOCKS
+    body, R, p, quat, mismatch, bad_stance, q = prepare_candidates(
+        cands, rows, cols_, vals, chains.placements, chains.axes, chains._all_z, feet, owner, robot.idx_q, model.nq)
     if bad_stance >= 0:
         triangle_frame(feet[bad_stance])                                  # raises DegenerateGeometryError
+    changed = False
     if unknown:
         # loop-closure polish of the candidates whose foot triangle misses the foothold sides by more
         # than numeric.ROOT_TOL (Gauss-Newton would leave the others unchanged: it stops there)
@@ -281,18 +299,19 @@ def verify_batch(robot, pattern: SensingPattern, feet, candidate_angles, owner, 
             cands = np.concatenate([cands, extra])
             owner = np.concatenate([owner, owner[src]])
             body = np.concatenate([body, chains.feet(extra)])
-        if todo.size or len(extra):
+        changed = bool(todo.size or len(extra))
+        if changed:
             R, p, quat, mismatch, _, _ = candidate_poses(body, feet, owner)
     bad_body = np.flatnonzero(mismatch > CONGRUENCE_TOL)
     if bad_body.size:              # not congruent: the least-squares fit (verified on Pinocchio below)
         R[bad_body], p[bad_body] = rigid_fit(body[bad_body], feet[owner[bad_body]])
         quat[bad_body] = quaternions(R[bad_body])
-    measured = cands.copy()                                               # the readings, per candidate
+        changed = True
     m = len(cands)
-    q = np.zeros((m, model.nq))
-    q[:, :3] = p
-    q[:, 3:7] = quat
-    q[:, robot.idx_q] = cands
+    if changed:
+        q = np.zeros((m, model.nq))
+        q[:, :3], q[:, 3:7], q[:, robot.idx_q] = p, quat, cands
+    measured = cands.copy()                                               # the readings, per candidate
     errs = np.empty((m, 9))
     jacs = np.empty((m, 9, 15))
     coms = np.empty((m, 3))
@@ -308,19 +327,23 @@ def verify_batch(robot, pattern: SensingPattern, feet, candidate_angles, owner, 
             if not np.array_equal(tr.feet, feet[current]):
                 tr.set_feet(feet[current], check=False)
         tr.errors_and_jacobian_into(q[k], errs[k], jfull[k])
-        if np.abs(errs[k]).max() > 1e-12:
-            q[k], _, _ = tr.solve(q[k], unk_v, max_iter=polish_iter)
-            if least_squares:
-                misfit[k] = tr.residual(q[k])                             # readings as measured
-                q[k] = least_squares_step(robot, tr, q[k], measured[k], mask, cols)
-            q[k, robot.idx_q] = wrap_angle(q[k, robot.idx_q])
-            tr.errors_and_jacobian_into(q[k], errs[k], jfull[k])
-            qn = q[k, 3:7] / np.linalg.norm(q[k, 3:7])
-            R[k] = pin.Quaternion(qn[3], *qn[:3]).toRotationMatrix()
-            p[k] = q[k, :3]
-        if not identity_cols:
-            jacs[k] = jfull[k][:, cols]
         coms[k] = pin.centerOfMass(model, data, pin.KinematicLevel.POSITION, False)
+    # the candidates Pinocchio does not find exact to 1e-12 m: Gauss-Newton on its tripod constraints
+    for k in np.flatnonzero(np.abs(errs).max(axis=1) > 1e-12).tolist():
+        if not np.array_equal(tr.feet, feet[owners[k]]):
+            tr.set_feet(feet[owners[k]], check=False)
+        q[k], _, _ = tr.solve(q[k], unk_v, max_iter=polish_iter)
+        if least_squares:
+            misfit[k] = tr.residual(q[k])                                 # readings as measured
+            q[k] = least_squares_step(robot, tr, q[k], measured[k], mask, cols)
+        q[k, robot.idx_q] = wrap_angle(q[k, robot.idx_q])
+        tr.errors_and_jacobian_into(q[k], errs[k], jfull[k])
+        coms[k] = pin.centerOfMass(model, data, pin.KinematicLevel.POSITION, False)
+        qn = q[k, 3:7] / np.linalg.norm(q[k, 3:7])
+        R[k] = pin.Quaternion(qn[3], *qn[:3]).toRotationMatrix()
+        p[k] = q[k, :3]
+    if not identity_cols:
+        jacs[:] = jfull[:, :, cols]
     residual = np.linalg.norm(errs.reshape(m, 3, 3), axis=2).max(axis=1)
     angles = q[:, robot.idx_q]
     if least_squares:
@@ -331,19 +354,19 @@ def verify_batch(robot, pattern: SensingPattern, feet, candidate_angles, owner, 
         correction = np.broadcast_to(_ZERO33, (m, 3, 3))
         corr_max = np.zeros(m)
         ok = residual <= residual_tol
-    smin = np.full(m, np.nan)
-    if ok.any():
-        smin[ok] = min_singular_values(jacs[ok], uc)
     dup_tol = max(DUPLICATE_TOL, 10 * residual_tol)
     out: list[list[Solution]] = [[] for _ in range(n_st)]
     rejected: list[Rejected | None] = [None] * n_st
-    accepted = ok.copy()
+    accepted = ok
     if least_squares:
         # readings that some candidate fits exactly: the exact solutions only (the least-squares
         # refinement is for inconsistent readings; it must not add near-misses to exact data)
         exact = np.bincount(owner[ok & (misfit <= residual_tol)], minlength=n_st) > 0
-        accepted &= ~exact[owner] | (misfit <= residual_tol)
-    reps, offsets, twins = select(angles, R, p, owner, np.flatnonzero(accepted), n_st, dup_tol)
+        accepted = ok & (~exact[owner] | (misfit <= residual_tol))
+    # sigma_min, one solution per pose with its order, and the stability margins: one compiled call
+    smin, reps, offsets, rep_of, height, body_margin, com_margin = accepted_solutions(
+        accepted, jacs, uc, np.ascontiguousarray(angles), R, p, owner, n_st, dup_tol, coms, feet)
+    twins = twins_of(angles, np.flatnonzero(accepted), reps, rep_of)
     empty = np.flatnonzero(offsets[1:] == offsets[:-1])                # stances without a solution
     by_stance = np.argsort(owner, kind="stable") if empty.size else None
     bounds = np.searchsorted(owner[by_stance], np.arange(n_st + 1)) if empty.size else None
@@ -354,8 +377,6 @@ def verify_batch(robot, pattern: SensingPattern, feet, candidate_angles, owner, 
             b = int(bad[np.argmin(key)])
             rejected[st] = Rejected(float(residual[b]), float(misfit[b] if least_squares else residual[b]),
                                     float(corr_max[b]))
-    st_of = owner[reps]
-    height, body_margin, com_margin = margins_each(p[reps], coms[reps], feet, st_of)
     stable = (height > 0) & (body_margin > 0) & (com_margin > 0)
     sols = [Solution(angles[k].copy(), BodyPose._trusted(R[k], p[k]), float(residual[k]), float(smin[k]),
                      bool(stable[i]), [] if stable[i] else list(stability_reasons(height[i], body_margin[i], com_margin[i])),

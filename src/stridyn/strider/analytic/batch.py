@@ -21,7 +21,7 @@ import numpy as np
 from stridyn._validation import as_float_array, as_positive, check_option
 from stridyn.errors import InputError, SensingError
 from stridyn.strider import kinematics as kin
-from stridyn.strider.analytic.cases import base_angles, solve, two_two_two, wrap
+from stridyn.strider.analytic.cases import solve, two_two_two, wrap
 from stridyn.strider.chains import leg_chains
 from stridyn.strider.geometry_jit import candidate_poses, foot_jacobians, min_singular_values, quaternions
 from stridyn.strider.pose import CONGRUENCE_TOL, BodyPose, rigid_fit
@@ -216,7 +216,7 @@ def _solve_batch(robot, sensed, feet, *, verify: str, residual_tol: float, tol: 
         feet = np.broadcast_to(feet, (n, 3, 3))
     elif feet.shape[0] != n:
         raise InputError(f"feet must be (3, 3) or (N, 3, 3) with N = {n}, got shape {feet.shape}", feet.shape)
-    A = np.broadcast_to(base_angles(pattern), (n, 3, 3)).copy()
+    A = np.zeros((n, 3, 3))                                  # the sensed angles, 0 where unsensed
     for (leg, joint), arr in arrays.items():
         A[:, leg - 1, joint - 2] = arr
     geom = robot.geometry
