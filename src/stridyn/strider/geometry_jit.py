@@ -24,7 +24,11 @@ functions they serve, which stay the documented entry points and validate their 
 - :func:`support_margins`, :func:`support_margins_each`: the stability margins
   (:func:`stridyn.strider.stability.support_plane_height`, ``triangle_margin``);
 - :func:`min_singular_values`: the smallest singular value of many small matrices, as accurate as
-  LAPACK's SVD (``np.linalg.svd``).
+  LAPACK's SVD (``np.linalg.svd``);
+- :func:`body_coms`: whole-robot centres of mass from the model's inertias along the leg chains
+  (``pin.centerOfMass``);
+- :func:`prepare_candidates`, :func:`accepted_solutions`: the verification's stages before and after
+  Pinocchio's constraint evaluations, each one call (:func:`stridyn.strider.verify.verify_batch`).
 """
 
 from __future__ import annotations
