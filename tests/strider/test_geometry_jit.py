@@ -43,7 +43,7 @@ def test_leg_kinematics_general_axes_path():
     a = chains.axes
     K[..., 0, 1], K[..., 0, 2], K[..., 1, 2] = -a[..., 2], a[..., 1], -a[..., 0]
     K[..., 1, 0], K[..., 2, 0], K[..., 2, 1] = a[..., 2], -a[..., 1], a[..., 0]
-    chains._K, chains._K2, chains._all_z = K, K @ K, False
+    chains._K, chains._K2, chains.all_z = K, K @ K, False
     angles = rng.uniform(-np.pi, np.pi, (20, 3, 3))
     for got, ref in zip(chains.kinematics(angles), chains.kinematics_reference(angles)):
         assert np.abs(got - ref).max() < 1e-14

@@ -61,9 +61,8 @@ class Contacts:
 
     def errors_and_jacobian(self, q) -> tuple[np.ndarray, np.ndarray]:
         """Stacked errors (3k,) [m] and the constraint Jacobian (3k, nv) (d error / dv) at ``q``."""
-        self._calc(np.asarray(q, dtype=float), True)
-        e = np.concatenate([a.constraint_position_error for a in self._anchors])
-        J = pin.getConstraintsJacobian(self.model, self.data, self.constraint_models, self.constraint_datas)
+        e, J = np.empty(3 * self.k), np.empty((3 * self.k, self.model.nv))
+        self.errors_and_jacobian_into(np.asarray(q, dtype=float), e, J)
         return e, J
 
     def errors_and_jacobian_into(self, q: np.ndarray, e: np.ndarray, J: np.ndarray) -> None:

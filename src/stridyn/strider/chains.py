@@ -77,7 +77,8 @@ class LegChains:
         K[..., 0, 1], K[..., 0, 2], K[..., 1, 2] = -a[..., 2], a[..., 1], -a[..., 0]
         K[..., 1, 0], K[..., 2, 0], K[..., 2, 1] = a[..., 2], -a[..., 1], a[..., 0]
         self._K, self._K2 = K, K @ K
-        self._all_z = bool(np.all(self.axes == (0.0, 0.0, 1.0)))    # URDF revolute about z: fast path
+        #: every joint axis is +z (the URDF's revolute-about-z joints): the kernels' fast path
+        self.all_z = bool(np.all(self.axes == (0.0, 0.0, 1.0)))
         for arr in (self.placements, self.axes, self._K, self._K2, self.masses, self.levers, self.root_com):
             arr.flags.writeable = False
 
@@ -94,7 +95,7 @@ class LegChains:
             ``feet[s, leg]``; ``axis_points[s, leg, k]`` / ``axis_dirs[s, leg, k]`` a point on and the
             unit direction of joint J(k+2) of that leg.
         """
-        return leg_kinematics(self.placements, self.axes, self._all_z, np.ascontiguousarray(angles, dtype=float))
+        return leg_kinematics(self.placements, self.axes, self.all_z, np.ascontiguousarray(angles, dtype=float))
 
     def kinematics_reference(self, angles: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """:meth:`kinematics` composed with numpy, its readable reference: the same arguments [rad] and
@@ -112,7 +113,7 @@ class LegChains:
                 R = R @ P[:, k, :3, :3]
             points[:, :, k] = p
             ck, sk = c[..., k, None], s[..., k, None]
-            if self._all_z:   # R Rz(t): columns x, y turn in their plane, z stays
+            if self.all_z:   # R Rz(t): columns x, y turn in their plane, z stays
                 dirs[:, :, k] = R[..., :, 2]
                 x, y = R[..., :, 0], R[..., :, 1]
                 R = np.stack([ck * x + sk * y, ck * y - sk * x, R[..., :, 2]], axis=-1)
@@ -134,7 +135,7 @@ class LegChains:
         if not self._complete:
             raise DescriptionError("the model has joints outside the body and the three leg chains; use "
                                    "pinocchio.centerOfMass", None)
-        return body_coms(self.placements, self.axes, self._all_z, np.ascontiguousarray(angles, dtype=float),
+        return body_coms(self.placements, self.axes, self.all_z, np.ascontiguousarray(angles, dtype=float),
                          self.masses, self.levers, self.root_mass, self.root_com)
 
     def feet(self, angles: np.ndarray) -> np.ndarray:

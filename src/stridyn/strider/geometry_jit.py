@@ -21,7 +21,7 @@ functions they serve, which stay the documented entry points and validate their 
   :func:`stridyn.strider.solution.select` (the rules of ``representatives``);
 - :func:`foot_jacobians`: d(feet)/d(body twist, joints) from the leg kinematics
   (:func:`stridyn.strider.analytic.batch.foot_jacobian`);
-- :func:`support_margins`, :func:`support_margins_each`: the stability margins
+- :func:`support_margins`: the stability margins
   (:func:`stridyn.strider.stability.support_plane_height`, ``triangle_margin``);
 - :func:`min_singular_values`: the smallest singular value of many small matrices, as accurate as
   LAPACK's SVD (``np.linalg.svd``);
@@ -474,16 +474,6 @@ def support_margins(body, com, feet):
 
 
 @njit(**_JIT)
-def support_margins_each(body, com, feet, stance):
-    """:func:`support_margins` with posture k on the footholds ``feet[stance[k]]`` (N, 3, 3)."""
-    n = body.shape[0]
-    height, body_margin, com_margin = np.empty(n), np.empty(n), np.empty(n)
-    for k in range(n):
-        _margins(body, com, feet[stance[k]], height, body_margin, com_margin, k)
-    return height, body_margin, com_margin
-
-
-@njit(**_JIT)
 def _bidiagonal(A, d, e):
     """Householder bidiagonalisation of A (r, c), r >= c, in place: diagonal d (c,) and
     superdiagonal e (c - 1,) of B = U^T A V (U, V orthogonal, not formed; same singular values)."""
@@ -666,7 +656,8 @@ def accepted_solutions(accepted, jacs, cols, angles, R, p, owner, n_stances, tol
     """The last stage of the verification, one call: for the accepted candidates (``accepted`` (M,)
     bool), the smallest singular value of ``jacs[m][:, cols]`` (:func:`min_singular_values`), the
     selection of :func:`select_candidates`, and the stability margins of the representatives
-    (:func:`support_margins_each`: centres of mass ``coms`` (M, 3) [m], footholds ``feet`` (N, 3, 3)).
+    (:func:`support_margins` on each one's own footholds: centres of mass ``coms`` (M, 3) [m], footholds
+    ``feet`` (N, 3, 3)).
 
     Returns:
         ``(smin (M,) (NaN where not accepted), reps, offsets, rep_of, height, body_margin, com_margin)``,
@@ -698,4 +689,4 @@ def accepted_solutions(accepted, jacs, cols, angles, R, p, owner, n_stances, tol
 
 
 __all__ = ["prepare_candidates", "accepted_solutions", "leg_kinematics", "body_coms", "triangle_frames", "fit_frames", "quaternions", "rotation_angles", "candidate_poses",
-           "select_candidates", "foot_jacobians", "support_margins", "support_margins_each", "min_singular_values"]
+           "select_candidates", "foot_jacobians", "support_margins", "min_singular_values"]

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from stridyn.strider.geometry_jit import support_margins, support_margins_each
+from stridyn.strider.geometry_jit import support_margins
 
 
 @dataclass(frozen=True)
@@ -104,13 +104,6 @@ def margins(body: np.ndarray, com: np.ndarray, feet: np.ndarray) -> tuple[np.nda
     """
     return support_margins(np.ascontiguousarray(body, dtype=float), np.ascontiguousarray(com, dtype=float),
                            np.ascontiguousarray(feet, dtype=float))
-
-
-def margins_each(body: np.ndarray, com: np.ndarray, feet: np.ndarray, stance: np.ndarray):
-    """:func:`margins` of postures on different footholds: ``feet`` (N, 3, 3) [m], posture k on
-    ``feet[stance[k]]``; ``body``, ``com`` (n, 3) [m], ``stance`` (n,)."""
-    return support_margins_each(np.ascontiguousarray(body, dtype=float), np.ascontiguousarray(com, dtype=float),
-                                np.ascontiguousarray(feet, dtype=float), np.ascontiguousarray(stance, dtype=np.int64))
 
 
 def reports(body: np.ndarray, com: np.ndarray, feet: np.ndarray) -> list[StabilityReport]:

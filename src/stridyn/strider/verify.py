@@ -274,7 +274,7 @@ def verify_batch(robot, pattern: SensingPattern, feet, candidate_angles, owner, 
     # configurations of all candidates in one compiled call (mismatch: the loop-closure error)
     rows, cols_, vals = _locks(pattern) if n_st == 1 else _NO_LOCKS
     body, R, p, quat, mismatch, bad_stance, q = prepare_candidates(
-        cands, rows, cols_, vals, chains.placements, chains.axes, chains._all_z, feet, owner, robot.idx_q, model.nq)
+        cands, rows, cols_, vals, chains.placements, chains.axes, chains.all_z, feet, owner, robot.idx_q, model.nq)
     if bad_stance >= 0:
         triangle_frame(feet[bad_stance])                                  # raises DegenerateGeometryError
     changed = False

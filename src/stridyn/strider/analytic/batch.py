@@ -23,12 +23,11 @@ from stridyn.errors import InputError, SensingError
 from stridyn.strider import kinematics as kin
 from stridyn.strider.analytic.cases import solve, two_two_two, wrap
 from stridyn.strider.chains import leg_chains
-from stridyn.strider.geometry_jit import candidate_poses, foot_jacobians, min_singular_values, quaternions
+from stridyn.strider.geometry_jit import accepted_solutions, candidate_poses, foot_jacobians, quaternions
 from stridyn.strider.pose import CONGRUENCE_TOL, BodyPose, rigid_fit
 from stridyn.strider.robot import as_strider
 from stridyn.strider.sensing import SensingPattern, classify
-from stridyn.strider.solution import DUPLICATE_TOL, RESIDUAL_TOL, ForwardBatch, ForwardResult, Solution, select
-from stridyn.strider.stability import margins_each
+from stridyn.strider.solution import DUPLICATE_TOL, RESIDUAL_TOL, ForwardBatch, ForwardResult, Solution, twins_of
 from stridyn.strider.stability import reasons as stability_reasons
 from stridyn.strider.verify import (LS_CANDIDATE_TOL, NOISE_TOL, Rejected, empty_reason, is_redundant,
                                     out_of_reach, sensed_mask, verify_batch)
@@ -290,17 +289,16 @@ def _kinematic_results(robot, pattern: SensingPattern, patterns_of, flat: np.nda
         jac = foot_jacobians(body, points, dirs)
     else:
         R, p, quat, res, jac = np.zeros((0, 3, 3)), np.zeros((0, 3)), np.zeros((0, 4)), np.zeros(0), np.zeros((0, 9, 15))
+    # the centres of mass from the model's inertias along the leg chains (= pin.centerOfMass, tested)
+    com = np.einsum("kij,kj->ki", R, leg_chains(robot).centers_of_mass(flat)) + p
+    # sigma_min, one solution per pose with its order, and the stability margins: one compiled call
     ok = res <= residual_tol
-    smin = np.full(m, np.nan)
-    if ok.any():
-        smin[ok] = min_singular_values(jac[ok], _unknown_columns(unsensed))
-    reps, offsets, twins = select(flat, R, p, owner, np.flatnonzero(ok), n, max(DUPLICATE_TOL, 10 * residual_tol))
+    smin, reps, offsets, rep_of, height, body_margin, com_margin = accepted_solutions(
+        ok, jac, _unknown_columns(unsensed), flat, R, p, owner, n,
+        max(DUPLICATE_TOL, 10 * residual_tol), com, feet)
+    twins = twins_of(flat, np.flatnonzero(ok), reps, rep_of)
     q = np.zeros((len(reps), model.nq))
     q[:, :3], q[:, 3:7], q[:, robot.idx_q] = p[reps], quat[reps], flat[reps]
-    # the centres of mass from the model's inertias along the leg chains (= pin.centerOfMass, tested)
-    com_body = leg_chains(robot).centers_of_mass(flat[reps])
-    com = np.einsum("kij,kj->ki", R[reps], com_body) + p[reps]
-    height, body_margin, com_margin = margins_each(p[reps], com, feet, owner[reps])
     arrays = {"angles": flat[reps], "rotations": R[reps], "translations": p[reps], "residual": res[reps],
               "min_singular_value": smin[reps], "stable": (height > 0) & (body_margin > 0) & (com_margin > 0),
               "body_height": height, "body_margin": body_margin, "com_margin": com_margin}
@@ -310,7 +308,7 @@ def _kinematic_results(robot, pattern: SensingPattern, patterns_of, flat: np.nda
     mask = sensed_mask(pattern)
     row = np.empty(m, dtype=np.int64)
     row[reps] = np.arange(len(reps))
-    twins_of = {int(row[k]): t for k, t in twins.items()}               # candidate -> solution row
+    twins_by_row = {int(row[k]): t for k, t in twins.items()}               # candidate -> solution row
 
     def build(i: int) -> ForwardResult:
         lo, hi = offsets[i], offsets[i + 1]
@@ -321,7 +319,7 @@ def _kinematic_results(robot, pattern: SensingPattern, patterns_of, flat: np.nda
             sols.append(Solution(arrays["angles"][r].copy(), BodyPose._trusted(arrays["rotations"][r], arrays["translations"][r]),
                                  float(arrays["residual"][r]), float(arrays["min_singular_value"][r]), st,
                                  [] if st else list(stability_reasons(h, b, c)), q[r].copy(),
-                                 {"body_height": h, "body_margin": b, "com_margin": c}, twins_of.get(r, []),
+                                 {"body_height": h, "body_margin": b, "com_margin": c}, twins_by_row.get(r, []),
                                  None if J is None else J[r].copy(), mask))
         reason = None
         if not sols and explain_empty is not None:
