@@ -10,8 +10,8 @@ Run: .venv/bin/python examples/strider_forward.py
 import numpy as np
 
 from stridyn.strider import PAPER_FEET, PAPER_POSE, Strider, forward_displacement, inverse_displacement
-from stridyn.strider.sensing import sensed_from_angles
-from stridyn.strider.table6 import paper_order
+from stridyn.strider.forward.sensing import sensed_from_angles
+from stridyn.strider.paper.table6 import paper_order
 
 robot = Strider()
 angles = inverse_displacement(robot, PAPER_POSE, PAPER_FEET)

@@ -6,7 +6,7 @@ Run: .venv/bin/python examples/strider_inverse.py
 import numpy as np
 
 from stridyn.strider import PAPER_FEET, PAPER_POSE, BodyPose, Strider, inverse_displacement
-from stridyn.strider.paper import TABLE5
+from stridyn.strider.model.paper_data import TABLE5
 
 robot = Strider()                                   # robots/urdf/strider.urdf.xacro, free-flyer Pinocchio model
 

@@ -13,7 +13,7 @@ import time
 import numpy as np
 
 from stridyn.strider import Strider, forward_displacement, sensed_from_angles
-from stridyn.strider.sampling import random_stance
+from stridyn.strider.workspace.sampling import random_stance
 
 PATTERNS = {
     "3-3-3": (), "3-3-2": ((3, 4),), "3-3-1 sphere": ((3, 2), (3, 3)), "3-3-1 torus": ((3, 2), (3, 4)),

@@ -15,9 +15,9 @@ import pinocchio as pin
 
 from stridyn.strider import Strider, forward_displacement, forward_displacement_batch, sensed_from_angles
 from stridyn.strider.inverse import inverse_displacement
-from stridyn.strider.paper import PAPER_FEET, PAPER_POSE, TABLE6_UNSENSED
-from stridyn.strider.pose import BodyPose
-from stridyn.strider.table6 import format_table6, reproduce_table6
+from stridyn.strider.model.paper_data import PAPER_FEET, PAPER_POSE, TABLE6_UNSENSED
+from stridyn.strider.model.pose import BodyPose
+from stridyn.strider.paper.table6 import format_table6, reproduce_table6
 
 robot = Strider()
 res = reproduce_table6(robot)

@@ -12,8 +12,8 @@ import time
 from pathlib import Path
 
 from stridyn.strider import Strider, forward_displacement, inverse_displacement, sensed_from_angles
-from stridyn.strider.paper import PAPER_FEET, PAPER_POSE, TABLE6_UNSENSED
-from stridyn.strider.table6 import paper_order
+from stridyn.strider.model.paper_data import PAPER_FEET, PAPER_POSE, TABLE6_UNSENSED
+from stridyn.strider.paper.table6 import paper_order
 from stridyn.viz import Scene, scenes
 
 

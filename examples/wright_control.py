@@ -10,7 +10,7 @@ from stridyn import sweep
 from stridyn.wright import LegParameters
 from stridyn.wright.control import MODELS, track
 from stridyn.wright.design import optimise
-from stridyn.wright.studies import design_study, design_table
+from stridyn.studies.wright import design_study, design_table
 from stridyn.wright.trajectory import BodyTrajectory, Stride, joint_motion
 
 if __name__ == "__main__":  # Dask's worker processes re-import this script

@@ -67,7 +67,7 @@ def test_repeated_calls_in_one_process_are_identical():
 
 @pytest.mark.parametrize("seed", [0, 5])
 def test_errata_is_a_function_of_its_seed(seed):
-    from stridyn.strider import errata as strider_errata
+    from stridyn.strider.paper import errata as strider_errata
 
     one = [r.to_dict() for r in strider_errata.errata(n_samples=5, seed=seed)]
     two = [r.to_dict() for r in strider_errata.errata(n_samples=5, seed=seed)]

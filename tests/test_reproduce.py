@@ -16,7 +16,7 @@ import pytest
 import umsgpack
 
 from stridyn.strider import BodyPose, Strider
-from stridyn.strider.paper import PAPER_FEET, PAPER_POSE, TABLE5, TABLE5_DECIMALS, TABLE6_PRINTED
+from stridyn.strider.model.paper_data import PAPER_FEET, PAPER_POSE, TABLE5, TABLE5_DECIMALS, TABLE6_PRINTED
 from stridyn.viz.scenes import wright_description
 
 

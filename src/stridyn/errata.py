@@ -2,7 +2,7 @@
 
 Both papers' errata use this record format; :func:`write_report` turns a list of records into
 ``docs/errata/<paper>.md`` and ``docs/errata/<paper>.json``. Records are produced by code
-(``stridyn.wright.errata``, ``stridyn.strider.errata``), never typed in by hand.
+(``stridyn.wright.errata``, ``stridyn.strider.paper.errata``), never typed in by hand.
 
 The written reports are reproducible byte for byte: every number is reported to
 :data:`REPORT_DIGITS` significant digits and a magnitude below :data:`ROUNDING_FLOOR` (floating-point

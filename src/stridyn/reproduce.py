@@ -2,7 +2,7 @@
 paper, the errata of both papers, the figures and a static HTML scene of the Table 6 solutions.
 
 Everything is computed on the spot from the bundled Xacro robots and Pinocchio; the printed values
-come from :mod:`stridyn.strider.paper`. :func:`reproduce` returns a JSON-ready dict (what
+come from :mod:`stridyn.strider.model.paper_data`. :func:`reproduce` returns a JSON-ready dict (what
 ``stridyn reproduce --json`` writes) whose ``summary`` says, per item, how many printed values or
 published entries agree with the computation and which do not.
 """
@@ -32,10 +32,10 @@ SCENES = {"table6": "table6_solutions.html", "table5": "strider_table5.html", "w
 #: The function is ``demo(out_dir: Path, figures_dir: Path, *, quick: bool) -> (dict, str)``: a
 #: JSON-ready report and the text printed for it.
 DEMO_STEPS = {
-    "equation generator": "stridyn.symbolic.demo:demo",
-    "tracked posture change": "stridyn.strider.tracker_demo:demo",
-    "wright control and design": "stridyn.wright.studies:demo",
-    "strider workspace": "stridyn.strider.workspace_demo:demo",
+    "equation generator": "stridyn.studies.symbolic_demo:demo",
+    "tracked posture change": "stridyn.studies.strider_tracker_demo:demo",
+    "wright control and design": "stridyn.studies.wright:demo",
+    "strider workspace": "stridyn.studies.strider_workspace_demo:demo",
 }
 
 
@@ -85,7 +85,7 @@ def model_summary(description, foot_frames) -> dict:
 def table5(robot) -> dict:
     """Table 5 (inverse displacement, elbow down) computed vs printed, to the printed decimals."""
     from stridyn.strider import inverse_displacement
-    from stridyn.strider.paper import PAPER_FEET, PAPER_POSE, TABLE5, TABLE5_DECIMALS
+    from stridyn.strider.model.paper_data import PAPER_FEET, PAPER_POSE, TABLE5, TABLE5_DECIMALS
 
     angles = inverse_displacement(robot, PAPER_POSE, PAPER_FEET, elbow="down")
     deg = np.degrees(angles)
@@ -105,8 +105,8 @@ def table6(robot) -> tuple[dict, list, list]:
         row order (solutions the paper does not print last), and each one's printed row (or None).
     """
     from stridyn.strider import forward_displacement, sensed_from_angles
-    from stridyn.strider.paper import PAPER_FEET, TABLE6_UNSENSED
-    from stridyn.strider.table6 import format_table6, paper_order, reproduce_table6, sensed_angles
+    from stridyn.strider.model.paper_data import PAPER_FEET, TABLE6_UNSENSED
+    from stridyn.strider.paper.table6 import format_table6, paper_order, reproduce_table6, sensed_angles
 
     res = reproduce_table6(robot)
     result = forward_displacement(robot, sensed_from_angles(sensed_angles(robot), TABLE6_UNSENSED), PAPER_FEET)
@@ -245,7 +245,7 @@ def reproduce(out_dir: str | Path = "stridyn-out", figures_dir: str | Path = "st
 
     from stridyn import __version__
     from stridyn.strider import Strider
-    from stridyn.strider.paper import PAPER_FEET, PAPER_POSE, TABLE6_PRINTED
+    from stridyn.strider.model.paper_data import PAPER_FEET, PAPER_POSE, TABLE6_PRINTED
     from stridyn.viz import Scene, figures, scenes
 
     say = echo or (lambda _text: None)

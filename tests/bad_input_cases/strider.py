@@ -127,14 +127,14 @@ CASES = [
     Case("strider.pose.se3-and-translation", lambda: _pose(__import__("pinocchio").SE3.Identity(), [0, 0, 1])(),
          InputError, "pin.SE3"),
     Case("strider.pose.homogeneous-last-row", lambda: _pose(np.ones((4, 4)), None)(), InputError, "[1.0, 1.0, 1.0, 1.0]"),
-    Case("strider.pose.as_pose-type", lambda: __import__("stridyn.strider.pose", fromlist=["x"]).as_pose(3.0),
+    Case("strider.pose.as_pose-type", lambda: __import__("stridyn.strider.model.pose", fromlist=["x"]).as_pose(3.0),
          InputError, "float"),
     Case("strider.robot.q_from-pose-type", lambda: _robot().q_from("pose", np.zeros((3, 3))), InputError, "str"),
     Case("strider.tripod.robot-type", lambda: __import__("stridyn.strider", fromlist=["x"]).Tripod(
         None, np.eye(3)), ParameterError, "NoneType"),
     Case("strider.feet_in_body.geom-type", lambda: __import__("stridyn.strider", fromlist=["x"]).feet_in_body(
         "geom", np.zeros((3, 3))), ParameterError, "'geom'"),
-    Case("strider.pose_from_feet.batches", lambda: __import__("stridyn.strider.pose", fromlist=["x"]).rigid_fit(
+    Case("strider.pose_from_feet.batches", lambda: __import__("stridyn.strider.model.pose", fromlist=["x"]).rigid_fit(
         np.zeros((2, 3, 3)) + np.eye(3), np.zeros((3, 3, 3)) + np.eye(3)), InputError, "(2,)"),
 
     # issue 14: per-item inverse displacement, workspace maps, posture paths
@@ -173,11 +173,11 @@ CASES = [
 
 
 def _ws(name):
-    import stridyn.strider.posture
-    import stridyn.strider.workspace
+    import stridyn.strider.workspace.posture
+    import stridyn.strider.workspace.maps
     from stridyn import strider
 
-    return getattr(strider, name, None) or getattr(stridyn.strider.workspace, name)
+    return getattr(strider, name, None) or getattr(stridyn.strider.workspace.maps, name)
 
 
 def _paper_pose():

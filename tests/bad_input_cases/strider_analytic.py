@@ -7,8 +7,8 @@ import numpy as np
 from bad_input_cases import Case
 from stridyn.errors import InputError, SensingError, SingularityError, UnknownOptionError
 from stridyn.strider import PAPER_FEET, Strider, StriderGeometry, forward_displacement_batch, reproduce_table6
-from stridyn.strider.analytic import solve
-from stridyn.strider.sensing import classify, sensed_from_angles
+from stridyn.strider.forward.analytic import solve
+from stridyn.strider.forward.sensing import classify, sensed_from_angles
 
 _TH = np.radians([[-10.0, 59.628, -49.243], [0.802, 34.781, -38.275], [9.817, 61.252, -49.877]])
 _222 = ((1, 2), (2, 3), (3, 4))

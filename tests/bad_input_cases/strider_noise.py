@@ -73,7 +73,7 @@ def _impossible():
 
 
 def _covariance(jac=None, mask=None, sigma=1e-3):
-    from stridyn.strider.sensitivity import pose_covariance
+    from stridyn.strider.forward.sensitivity import pose_covariance
 
     return lambda: pose_covariance(np.zeros((9, 15)) if jac is None else jac,
                                    np.ones((3, 3), bool) if mask is None else mask, sigma)

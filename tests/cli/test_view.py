@@ -10,8 +10,8 @@ import pytest
 from stridyn.cli import build_parser
 from stridyn.cli.view import build_scene
 from stridyn.strider import Strider
-from stridyn.strider.paper import TABLE6_PRINTED, TABLE6_UNSENSED
-from stridyn.strider.table6 import reproduce_table6
+from stridyn.strider.model.paper_data import TABLE6_PRINTED, TABLE6_UNSENSED
+from stridyn.strider.paper.table6 import reproduce_table6
 from stridyn.viz import Scene
 
 

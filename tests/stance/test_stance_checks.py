@@ -13,7 +13,7 @@ from stridyn.stance.legs import leg_of
 from stridyn.stance.reference import reference_posture
 from stridyn.stance.sampling import random_stance
 from stridyn.stance.support import convex_hull, ground_plane, margin, report
-from stridyn.strider.stability import support_plane_height
+from stridyn.strider.model.stability import support_plane_height
 from stance_robots import FEET, description
 
 

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from stridyn.strider.sampling import random_stance  # noqa: F401  (re-exported for the tests)
+from stridyn.strider.workspace.sampling import random_stance  # noqa: F401  (re-exported for the tests)
 
 #: One representative unsensed set per sensing class (leg 3 is the least-sensed leg, leg 2 next).
 PATTERNS = {

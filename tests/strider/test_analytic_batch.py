@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 from stridyn.strider import Strider, forward_displacement, forward_displacement_batch
-from stridyn.strider.analytic.batch import foot_jacobian_singular_value
-from stridyn.strider.tripod import Tripod
+from stridyn.strider.forward.analytic.batch import foot_jacobian_singular_value
+from stridyn.strider.model.tripod import Tripod
 from strider_poses import PATTERNS as ALL_PATTERNS, random_stance
 
 PATTERNS = {"2-2-2": ((1, 2), (2, 3), (3, 4)), "3-2-1 torus": ((2, 4), (3, 2), (3, 4)), "3-3-2": ((1, 3),)}

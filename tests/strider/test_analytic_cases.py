@@ -12,10 +12,11 @@ from scipy.spatial.transform import Rotation
 import pytest
 
 from stridyn.errors import SingularityError
-from stridyn.strider import Strider, forward_displacement, kinematics as kin
-from stridyn.strider.analytic import cases, degree16, loci, solve
-from stridyn.strider.pose import pose_from_feet
-from stridyn.strider.sensing import MAX_SOLUTIONS, classify, sensed_from_angles
+from stridyn.strider import Strider, forward_displacement
+from stridyn.strider.model import kinematics as kin
+from stridyn.strider.forward.analytic import cases, degree16, loci, solve
+from stridyn.strider.model.pose import pose_from_feet
+from stridyn.strider.forward.sensing import MAX_SOLUTIONS, classify, sensed_from_angles
 from strider_poses import random_stance
 
 GEOM = kin.StriderGeometry()

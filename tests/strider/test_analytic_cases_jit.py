@@ -11,10 +11,11 @@ import numpy as np
 import pytest
 
 from stridyn.errors import SingularityError
-from stridyn.strider import Strider, kinematics as kin
-from stridyn.strider.analytic import cases, cases_jit, loci, trig
+from stridyn.strider import Strider
+from stridyn.strider.model import kinematics as kin
+from stridyn.strider.forward.analytic import cases, cases_jit, loci, trig
 from stridyn.strider.inverse import wrap_angle as wrap
-from stridyn.strider.sensing import classify, sensed_from_angles
+from stridyn.strider.forward.sensing import classify, sensed_from_angles
 from strider_poses import random_stance
 
 GEOM = kin.StriderGeometry()

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from stridyn.strider.analytic.hessenberg_jit import balance, hessenberg_eigvals
+from stridyn.strider.forward.analytic.hessenberg_jit import balance, hessenberg_eigvals
 
 
 def _companion(c: np.ndarray) -> np.ndarray:

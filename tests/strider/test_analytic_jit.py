@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 
 from stridyn.strider import Strider
-from stridyn.strider.analytic import degree16, degree16_jit, hessenberg_jit
-from stridyn.strider.analytic.cases import base_angles, loop_matrices, two_two_two
-from stridyn.strider.sensing import classify, sensed_from_angles
+from stridyn.strider.forward.analytic import degree16, degree16_jit, hessenberg_jit
+from stridyn.strider.forward.analytic.cases import base_angles, loop_matrices, two_two_two
+from stridyn.strider.forward.sensing import classify, sensed_from_angles
 from strider_poses import random_stance
 
 
@@ -83,7 +83,7 @@ def test_forward_2_2_2_compiled_and_reference_give_the_same_solutions(robot):
 def test_compiled_pair_newton_equals_the_reference():
     """trig_jit.newton_pair against trig._newton_pair (numpy): complex and real starts, with and
     without a move limit, on random bilinear pairs."""
-    from stridyn.strider.analytic import trig
+    from stridyn.strider.forward.analytic import trig
 
     rng = np.random.default_rng(1303)
     for _ in range(20):
@@ -99,7 +99,7 @@ def test_compiled_pair_newton_equals_the_reference():
 def test_compiled_loop_matrices_equal_the_numpy_reference(robot):
     """loops_jit (per-pose kernel) against cases.loop_matrices (loci.circles + loops.eq15_matrix),
     batched and single, for several unsensed joints; the radii are those of the circles."""
-    from stridyn.strider.analytic import loops_jit
+    from stridyn.strider.forward.analytic import loops_jit
 
     rng = np.random.default_rng(1304)
     A = rng.uniform(-np.pi, np.pi, (20, 3, 3))
@@ -172,7 +172,7 @@ def test_compiled_2_2_2_finds_the_true_solution_anywhere_on_the_circle(robot, th
     """Feet placed by forward kinematics at known angles (θ1 of leg 1 at ±π, 0, ... : t = tan(θ/2) of a
     fixed half-angle substitution would be infinite at π): the compiled solve accepts the true
     unsensed angles, and the same solutions as the reference."""
-    from stridyn.strider import kinematics as kin
+    from stridyn.strider.model import kinematics as kin
 
     rng = np.random.default_rng(1307)
     joints = (2, 3, 4)

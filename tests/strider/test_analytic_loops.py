@@ -5,9 +5,9 @@ the degree-16 elimination."""
 import numpy as np
 import pytest
 
-from stridyn.strider import kinematics as kin
-from stridyn.strider.analytic import degree16, loci, loops
-from stridyn.strider.analytic.trig import (
+from stridyn.strider.model import kinematics as kin
+from stridyn.strider.forward.analytic import degree16, loci, loops
+from stridyn.strider.forward.analytic.trig import (
     T_EXP, basis, solve_bilinear_pair, stationary_angles, to_exp, to_tan, univariate_real_roots)
 
 GEOM = kin.StriderGeometry()

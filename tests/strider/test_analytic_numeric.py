@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 from stridyn.strider import Strider, forward_displacement
-from stridyn.strider.sensing import sensed_from_angles
+from stridyn.strider.forward.sensing import sensed_from_angles
 from strider_poses import random_stance
 from test_analytic_cases import CLASSES, IDS
 

@@ -9,7 +9,7 @@ import pytest
 from stridyn import descriptions
 from stridyn.errors import DescriptionError
 from stridyn.strider import BodyPose, Strider
-from stridyn.strider.chains import LegChains, leg_chains
+from stridyn.strider.model.chains import LegChains, leg_chains
 
 
 @pytest.mark.parametrize("overrides", [{}, {"L1": 0.03, "L2": 0.12, "L3": 0.45, "theta1": 0.4}])

@@ -2,7 +2,7 @@
 
 import pytest
 
-from stridyn.strider.checks import records
+from stridyn.strider.paper.checks import records
 
 
 @pytest.fixture(scope="module")

@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 from stridyn.errata import write_report
-from stridyn.strider import errata as se
-from stridyn.strider.analytic import loops
+from stridyn.strider.paper import errata as se
+from stridyn.strider.forward.analytic import loops
 
 ROOT = Path(__file__).resolve().parents[2]
 

@@ -6,9 +6,9 @@ import pytest
 
 from stridyn.errors import DegenerateGeometryError, SensingError, StridynError, UnknownOptionError
 from stridyn.strider import PAPER_FEET, PAPER_POSE, Strider, forward_displacement, inverse_displacement
-from stridyn.strider.paper import TABLE6_PRINTED, TABLE6_STABLE, TABLE6_UNSENSED
-from stridyn.strider.sensing import sensed_from_angles
-from stridyn.strider.tripod import Tripod
+from stridyn.strider.model.paper_data import TABLE6_PRINTED, TABLE6_STABLE, TABLE6_UNSENSED
+from stridyn.strider.forward.sensing import sensed_from_angles
+from stridyn.strider.model.tripod import Tripod
 from strider_poses import BOUNDS, PATTERNS, random_stance, relabel
 
 
@@ -185,7 +185,7 @@ def test_joint_space_twins_kept_and_least_folded_first(robot, stances, name):
 def test_finalize_batch_equals_finalize_per_stance(robot):
     """The batched pipeline gives, stance by stance, what finalize gives (same solutions, same order)."""
     from stridyn.strider import classify, finalize, finalize_batch
-    from stridyn.strider.numeric import find_roots
+    from stridyn.strider.forward.numeric import find_roots
 
     rng = np.random.default_rng(60)
     stances = [random_stance(robot, rng) for _ in range(3)]

@@ -8,12 +8,12 @@ import pinocchio as pin
 import pytest
 
 from stridyn.strider import Strider, forward_displacement, forward_displacement_batch, sensed_from_angles
-from stridyn.strider.chains import leg_chains
-from stridyn.strider.geometry_jit import (foot_jacobians, leg_kinematics, min_singular_values, quaternions,
+from stridyn.strider.model.chains import leg_chains
+from stridyn.strider.model.geometry_jit import (foot_jacobians, leg_kinematics, min_singular_values, quaternions,
                                          rotation_angles, support_margins, triangle_frames)
-from stridyn.strider.pose import rigid_fit, triangle_frame
-from stridyn.strider.solution import ForwardBatch, select
-from stridyn.strider.stability import support_plane_height, triangle_margin
+from stridyn.strider.model.pose import rigid_fit, triangle_frame
+from stridyn.strider.forward.solution import ForwardBatch, select
+from stridyn.strider.model.stability import support_plane_height, triangle_margin
 from strider_poses import random_stance
 
 

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from stridyn.errors import InputError, ParameterError
-from stridyn.strider import kinematics as kin
+from stridyn.strider.model import kinematics as kin
 
 
 def _rx(t):

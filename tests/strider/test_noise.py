@@ -13,8 +13,8 @@ import pytest
 
 from stridyn.errors import InputError
 from stridyn.strider import Strider, forward_displacement
-from stridyn.strider.sensing import sensed_from_angles
-from stridyn.strider.tripod import Tripod
+from stridyn.strider.forward.sensing import sensed_from_angles
+from stridyn.strider.model.tripod import Tripod
 from strider_poses import random_stance
 
 JOINTS = [(leg, j) for leg in (1, 2, 3) for j in (2, 3, 4)]

@@ -8,11 +8,11 @@ import pinocchio as pin
 import pytest
 
 from stridyn.errors import DegenerateGeometryError, InputError
-from stridyn.strider import kinematics as kin
-from stridyn.strider.paper import PAPER_FEET, TABLE5
+from stridyn.strider.model import kinematics as kin
+from stridyn.strider.model.paper_data import PAPER_FEET, TABLE5
 from scipy.spatial.transform import Rotation
 
-from stridyn.strider.pose import BodyPose, as_pose, least_squares_fit, pose_from_feet, rotation_angle
+from stridyn.strider.model.pose import BodyPose, as_pose, least_squares_fit, pose_from_feet, rotation_angle
 
 
 def _random_rotation(rng):

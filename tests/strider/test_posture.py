@@ -6,8 +6,8 @@ import pytest
 
 from stridyn.errors import InputError, UnreachableError
 from stridyn.strider import PAPER_FEET, PAPER_POSE, BodyPose, Strider, inverse_displacement, posture_path
-from stridyn.strider.posture import geodesic
-from stridyn.strider.stability import evaluate
+from stridyn.strider.workspace.posture import geodesic
+from stridyn.strider.model.stability import evaluate
 
 
 @pytest.fixture(scope="module")

@@ -11,8 +11,8 @@ from hypothesis import strategies as st
 
 from stridyn.strider import BodyPose, Strider, forward_displacement
 from scipy.spatial.transform import Rotation
-from stridyn.strider.sensing import sensed_from_angles
-from stridyn.strider.tripod import Tripod
+from stridyn.strider.forward.sensing import sensed_from_angles
+from stridyn.strider.model.tripod import Tripod
 from strider_poses import BOUNDS, PATTERNS, random_stance, relabel
 
 ROBOT = Strider()

@@ -5,7 +5,7 @@ import math
 import pytest
 
 from stridyn.errors import SensingError
-from stridyn.strider.sensing import classify
+from stridyn.strider.forward.sensing import classify
 
 ALL = [(leg, j) for leg in (1, 2, 3) for j in (2, 3, 4)]
 

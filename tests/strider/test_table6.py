@@ -5,8 +5,8 @@ import numpy as np
 import pytest
 
 from stridyn.strider import Strider
-from stridyn.strider.paper import TABLE6_PRINTED, TABLE6_STABLE
-from stridyn.strider.table6 import format_table6, reproduce_table6
+from stridyn.strider.model.paper_data import TABLE6_PRINTED, TABLE6_STABLE
+from stridyn.strider.paper.table6 import format_table6, reproduce_table6
 
 
 @pytest.fixture(scope="module")
@@ -35,7 +35,7 @@ def test_printed_values_to_the_printed_decimals_except_the_errata(table6):
 
 
 def test_errata_records_flag_exactly_the_mismatching_rows(table6):
-    from stridyn.strider.errata import _table6_records
+    from stridyn.strider.paper.errata import _table6_records
 
     recs = {r.entry: r for r in _table6_records()}
     wrong = {e for e, r in recs.items() if e.startswith("Table 6 row") and r.status == "wrong"}

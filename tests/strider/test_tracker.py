@@ -12,10 +12,10 @@ import pytest
 
 from stridyn.errors import InputError, SensingError, SolverError
 from stridyn.strider import PoseTracker, Strider, forward_displacement, inverse_displacement
-from stridyn.strider.sensing import sensed_from_angles
-from stridyn.strider.tracker import TRACK_SINGULAR_TOL
-from stridyn.strider.tracker_demo import trajectory
-from stridyn.strider.tripod import Tripod
+from stridyn.strider.forward.sensing import sensed_from_angles
+from stridyn.strider.forward.tracker import TRACK_SINGULAR_TOL
+from stridyn.studies.strider_tracker_demo import trajectory
+from stridyn.strider.model.tripod import Tripod
 from strider_poses import PATTERNS, random_stance, relabel
 
 GENERIC = ((1, 3), (2, 3), (3, 4))

@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 
 from stridyn.strider import Strider
-from stridyn.strider.analytic import solve
-from stridyn.strider.sensing import classify, sensed_from_angles
-from stridyn.strider.twins import find_twins
+from stridyn.strider.forward.analytic import solve
+from stridyn.strider.forward.sensing import classify, sensed_from_angles
+from stridyn.strider.forward.twins import find_twins
 from strider_poses import PATTERNS, random_stance
 
 

@@ -6,10 +6,10 @@ import pytest
 from stridyn.errors import InputError, SingularityError, UnreachableError
 from stridyn.strider import (PAPER_FEET, PAPER_POSE, BodyPose, Strider, forward_displacement, inverse_displacement,
                              inverse_displacement_all, sensed_from_angles)
-from stridyn.strider import workspace as ws
-from stridyn.strider.kinematics import feet_in_body
-from stridyn.strider.singularity import min_singular_value, self_motion, signed_min_singular_value
-from stridyn.strider.tripod import Tripod
+from stridyn.strider.workspace import maps as ws
+from stridyn.strider.model.kinematics import feet_in_body
+from stridyn.strider.workspace.singularity import min_singular_value, self_motion, signed_min_singular_value
+from stridyn.strider.model.tripod import Tripod
 
 UNSENSED = ws.PAPER_UNSENSED
 
@@ -141,7 +141,7 @@ def test_foot_circle_on_its_sphere_is_a_body_continuum(robot):
     about the point C where its J2 and J3 axes meet; with legs 1 and 2 sensed the body can only turn
     about the line P1 P2, carrying C on a circle about it. With C on that line the circle shrinks to C
     and the body turns freely with every sensed joint fixed: infinitely many poses."""
-    from stridyn.strider.kinematics import joint_axes_in_body
+    from stridyn.strider.model.kinematics import joint_axes_in_body
 
     g = robot.geometry
     th0 = inverse_displacement(robot, PAPER_POSE, PAPER_FEET)

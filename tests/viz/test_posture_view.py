@@ -3,7 +3,7 @@
 import numpy as np
 
 from stridyn.strider import PAPER_FEET, PAPER_POSE, BodyPose, Strider, posture_path
-from stridyn.strider import workspace as ws
+from stridyn.strider.workspace import maps as ws
 from stridyn.viz.meshcat_viewer import Scene
 from stridyn.viz.posture_view import animate_posture, posture_page
 from stridyn.viz.workspace_view import add_point_cloud

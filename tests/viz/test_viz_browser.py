@@ -97,7 +97,7 @@ def strider():
 def table6_solutions(strider):
     """The paper's 2-2-2 example (Table 6): sensed angles from the exact inverse displacement."""
     from stridyn.strider import forward_displacement, inverse_displacement, sensed_from_angles
-    from stridyn.strider.paper import PAPER_FEET, PAPER_POSE, TABLE6_UNSENSED
+    from stridyn.strider.model.paper_data import PAPER_FEET, PAPER_POSE, TABLE6_UNSENSED
 
     angles = inverse_displacement(strider, PAPER_POSE, PAPER_FEET)
     return forward_displacement(strider, sensed_from_angles(angles, TABLE6_UNSENSED), PAPER_FEET).solutions
@@ -105,7 +105,7 @@ def table6_solutions(strider):
 
 def test_served_strider_on_its_footholds(meshcat_page, tmp_path, strider):
     """STriDER at the paper's pose: feet on the footholds, support triangle and ground in the view."""
-    from stridyn.strider.paper import PAPER_FEET
+    from stridyn.strider.model.paper_data import PAPER_FEET
 
     with Scene(serve=True) as scene:
         view = scenes.show_strider(scene, strider)
@@ -232,7 +232,7 @@ def test_any_robot_fills_the_page(meshcat_page, tmp_path):
 def test_a_solution_below_the_ground_shows_through_it(meshcat_page, tmp_path, strider, table6_solutions):
     """Table 6 solutions with the body below the ground are seen through the see-through tiles:
     hiding such a robot changes the pixels (an opaque tile would hide it, and nothing would change)."""
-    from stridyn.strider.table6 import paper_order
+    from stridyn.strider.paper.table6 import paper_order
 
     solutions, rows = paper_order(table6_solutions, strider)
     scene = Scene()

@@ -67,7 +67,7 @@ def test_posture_and_branch_figures_are_drawn(tmp_path):
     from types import SimpleNamespace
 
     from stridyn.strider import Strider, inverse_displacement
-    from stridyn.strider.paper import PAPER_FEET, PAPER_POSE
+    from stridyn.strider.model.paper_data import PAPER_FEET, PAPER_POSE
 
     robot = Strider()
     angles = inverse_displacement(robot, PAPER_POSE, PAPER_FEET)

@@ -200,7 +200,7 @@ def test_simulation_replayed_at_its_own_times():
 
 def test_strider_sway_keeps_the_feet_on_the_footholds_and_the_com_marker_on_the_com():
     from stridyn.strider import Strider
-    from stridyn.strider.paper import PAPER_FEET
+    from stridyn.strider.model.paper_data import PAPER_FEET
 
     robot = Strider()
     scene = Scene()

@@ -7,7 +7,7 @@ import pinocchio as pin
 
 import stridyn
 from stridyn.strider import Strider, sensed_from_angles
-from stridyn.strider.sampling import random_stance
+from stridyn.strider.workspace.sampling import random_stance
 from stridyn.viz import Scene
 from stridyn.viz.stance_view import show_stance_solutions, solution_extent
 from test_viz_scene import recorded_transform

@@ -7,7 +7,7 @@ import importlib
 from stridyn.cli._common import default_output, output_dir
 
 #: paper name -> module providing ``errata(n_samples=, seed=)`` and ``TITLE`` / ``PREAMBLE``.
-PAPERS = {"wright": "stridyn.wright.errata", "strider": "stridyn.strider.errata"}
+PAPERS = {"wright": "stridyn.wright.errata", "strider": "stridyn.strider.paper.errata"}
 #: Random samples per entry and seed when none are given (what docs/errata/ is generated with).
 DEFAULT_SAMPLES, DEFAULT_SEED = 200, 0
 

@@ -14,9 +14,9 @@ import importlib
 
 #: Study name -> "module:function" adding its parser (see the module docstring for the contract).
 STUDIES = {
-    "wright-control": "stridyn.wright.studies:register_control",
-    "wright-design": "stridyn.wright.studies:register_design",
-    "strider-workspace": "stridyn.strider.workspace_study:register_study",
+    "wright-control": "stridyn.studies.wright:register_control",
+    "wright-design": "stridyn.studies.wright:register_design",
+    "strider-workspace": "stridyn.studies.strider_workspace:register_study",
 }
 
 

@@ -4,7 +4,7 @@ Serves a meshcat scene of a robot (bundled, example-robot-data or a URDF/Xacro f
 (unless ``--host`` says otherwise), prints its URL and keeps serving until interrupted (Ctrl-C or
 SIGTERM); or, with ``--html``, writes meshcat's self-contained static page and exits. The STriDER
 solutions are numbered as everywhere else: the paper's Table 6 rows for its 2-2-2 example
-(:func:`stridyn.strider.table6.paper_order`).
+(:func:`stridyn.strider.paper.table6.paper_order`).
 """
 
 from __future__ import annotations
@@ -113,8 +113,8 @@ def _fill_scene(args, scene) -> str:
             return f"Wright leg following an IK stepping path ({n} frames)"
         return "Wright leg"
     from stridyn.strider import Strider, forward_displacement, inverse_displacement, sensed_from_angles
-    from stridyn.strider.paper import PAPER_FEET, PAPER_POSE
-    from stridyn.strider.table6 import paper_order
+    from stridyn.strider.model.paper_data import PAPER_FEET, PAPER_POSE
+    from stridyn.strider.paper.table6 import paper_order
 
     if args.simulate is not None:
         raise InputError(f"--simulate applies to wright only, got it for {args.robot!r}", args.simulate)

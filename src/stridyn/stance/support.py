@@ -13,7 +13,7 @@ ground). The ground is the plane through the footholds (a least-squares plane fo
 horizontal through their mean height for fewer than three or collinear ones) with its normal toward
 +Z, or a horizontal plane at a given height. STriDER's paper calls a posture unstable when "the
 positions of the body are either below the ground or projected out of the range of base triangle":
-its verdict is all three (:mod:`stridyn.strider.stability`).
+its verdict is all three (:mod:`stridyn.strider.model.stability`).
 """
 
 from __future__ import annotations

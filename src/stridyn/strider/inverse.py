@@ -18,8 +18,8 @@ import pinocchio as pin
 
 from stridyn._validation import as_float_array, check_option
 from stridyn.errors import InputError, UnreachableError
-from stridyn.strider.kinematics import LEGS, StriderGeometry, rotator_frame
-from stridyn.strider.pose import BodyPose, as_pose, check_rotation
+from stridyn.strider.model.kinematics import LEGS, StriderGeometry, rotator_frame
+from stridyn.strider.model.pose import BodyPose, as_pose, check_rotation
 
 #: Slack on |D| <= 1 (eq 7) before a foothold counts as unreachable (round-off at full stretch).
 REACH_TOL = 1e-12
@@ -136,7 +136,7 @@ def inverse_displacement_all(robot, pose, feet, *, elbow: str = "down", form: st
     that cannot reach); here an unreachable leg gets NaN angles, ``reached = False`` and its ``gap``.
 
     Args:
-        robot: a :class:`~stridyn.strider.robot.Strider` (or its :class:`StriderGeometry`).
+        robot: a :class:`~stridyn.strider.model.robot.Strider` (or its :class:`StriderGeometry`).
         pose: body frame in the ground frame: a :class:`BodyPose`, a ``pin.SE3`` or a (4, 4) homogeneous
             matrix (body -> ground, [m]), a list of them, an (N, 4, 4) array, or a pair
             ``(rotations (..., 3, 3), translations (..., 3) [m])``.
@@ -172,7 +172,7 @@ def inverse_displacement(robot, pose, feet, *, elbow: str = "down", form: str = 
     """Joint angles that put each foot on its foothold for a given body pose.
 
     Args:
-        robot: a :class:`~stridyn.strider.robot.Strider` (or its :class:`StriderGeometry`).
+        robot: a :class:`~stridyn.strider.model.robot.Strider` (or its :class:`StriderGeometry`).
         pose: body frame in the ground frame: a :class:`BodyPose`, a ``pin.SE3`` or a (4, 4) homogeneous
             matrix (body -> ground, [m]), a list of them, an (N, 4, 4) array, or a pair
             ``(rotations (..., 3, 3), translations (..., 3) [m])`` for a batch.

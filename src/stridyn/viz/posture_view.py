@@ -1,6 +1,6 @@
 """A STriDER posture change in meshcat with its margins plotted beside it.
 
-:func:`margins_figure` plots the margins of a :class:`~stridyn.strider.posture.PosturePath` against the
+:func:`margins_figure` plots the margins of a :class:`~stridyn.strider.workspace.posture.PosturePath` against the
 path parameter (leg margin [m], centre-of-mass and body-centre support margins [m], σ_min of the
 sensing pattern) with the first
 failure marked; :func:`animate_posture` plays the body moving along the path (up to the last reachable
@@ -84,8 +84,8 @@ def posture_page(robot, path, out: str | Path) -> Path:
     """One self-contained HTML page: the meshcat animation (left) and the margins plot (right).
 
     Args:
-        robot: the :class:`~stridyn.strider.robot.Strider`.
-        path: the :class:`~stridyn.strider.posture.PosturePath`.
+        robot: the :class:`~stridyn.strider.model.robot.Strider`.
+        path: the :class:`~stridyn.strider.workspace.posture.PosturePath`.
         out: HTML file to write (its folder is created).
 
     Returns:

@@ -239,9 +239,9 @@ def show_strider(scene: Scene, robot=None, pose=None, angles=None, feet=None, *,
         UnreachableError: ``angles`` not given and a foothold is out of reach at ``pose``.
     """
     from stridyn.strider import BodyPose
-    from stridyn.strider.paper import PAPER_FEET, PAPER_POSE
+    from stridyn.strider.model.paper_data import PAPER_FEET, PAPER_POSE
 
-    from stridyn.strider.pose import as_pose
+    from stridyn.strider.model.pose import as_pose
 
     robot = _strider_robot(robot)
     pose = PAPER_POSE if pose is None else as_pose(pose)
@@ -297,9 +297,9 @@ def strider_sway_path(robot=None, n: int = 60, *, radius: float = 0.15, tilt: fl
         UnreachableError: a foothold is out of reach along the path.
     """
     from stridyn.strider import BodyPose, inverse_displacement
-    from stridyn.strider.paper import PAPER_FEET, PAPER_POSE
+    from stridyn.strider.model.paper_data import PAPER_FEET, PAPER_POSE
 
-    from stridyn.strider.pose import as_pose
+    from stridyn.strider.model.pose import as_pose
 
     robot = _strider_robot(robot)
     pose = PAPER_POSE if pose is None else as_pose(pose)
@@ -333,7 +333,7 @@ def animate_strider_sway(scene: Scene, robot=None, n: int = 60, *, name: str = "
 
 def solution_title(k: int, row: int | None, solution, *, paper: bool = False, reason: bool = True) -> str:
     """How every view names forward displacement solution ``k``: ``"Table 6 row 4: stable"`` where the
-    paper prints it (``row``, see :func:`stridyn.strider.table6.paper_order`), else
+    paper prints it (``row``, see :func:`stridyn.strider.paper.table6.paper_order`), else
     ``"solution 7: unstable"`` (``"(not in the paper)"`` added when ``paper``: the paper's example); with
     ``reason``, the first failed stability criterion on a second line."""
     import textwrap
@@ -355,7 +355,7 @@ def show_solutions(scene: Scene, robot, result, feet=None, *, layout: str = "sid
         scene: the scene.
         robot: the :class:`stridyn.strider.Strider` the solutions belong to.
         result: a :class:`stridyn.strider.ForwardResult` (or a sequence of its ``Solution``\\ s), in
-            the order to number them (:func:`stridyn.strider.table6.paper_order` gives the paper's).
+            the order to number them (:func:`stridyn.strider.paper.table6.paper_order` gives the paper's).
         feet: (3, 3) footholds in the ground frame [m] (default Table 4).
         layout: ``"side_by_side"`` (a grid, ``spacing`` [m] apart, solution k under ``solutions/k``)
             or ``"stepped"`` (all at the same place, a meshcat animation showing one at a time for
@@ -370,7 +370,7 @@ def show_solutions(scene: Scene, robot, result, feet=None, *, layout: str = "sid
     Raises:
         InputError: no solutions, unknown layout.
     """
-    from stridyn.strider.paper import PAPER_FEET
+    from stridyn.strider.model.paper_data import PAPER_FEET
 
     check_option(layout, "layout", LAYOUTS)
     spacing = as_positive(spacing, "spacing")

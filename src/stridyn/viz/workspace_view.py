@@ -1,6 +1,6 @@
 """Pictures of STriDER workspace maps: matplotlib panels of a 2-D slice and coloured meshcat point clouds.
 
-A slice of :func:`stridyn.strider.workspace.pose_map` is drawn as four panels (reachable region,
+A slice of :func:`stridyn.strider.workspace.maps.pose_map` is drawn as four panels (reachable region,
 σ_min of the sensing pattern, number of real assembly modes, stable region) with the singular curves
 (σ_min = 0) and the assembly-mode boundaries over them; the same fields can be put in a meshcat scene
 as point clouds at the body centres, one colour per value.
@@ -27,9 +27,9 @@ def slice_figure(pmap, path: str | Path, *, singular=(), modes=(), title: str | 
     """Four panels of a 2-D slice: reachable, σ_min, n_real, stable; curves drawn over them.
 
     Args:
-        pmap: a :class:`~stridyn.strider.workspace.PoseMap` of a grid with exactly two varying axes.
+        pmap: a :class:`~stridyn.strider.workspace.maps.PoseMap` of a grid with exactly two varying axes.
         path: PNG file to write (its folder is created).
-        singular: :class:`~stridyn.strider.workspace.Curve` s where σ_min = 0 (drawn solid black).
+        singular: :class:`~stridyn.strider.workspace.maps.Curve` s where σ_min = 0 (drawn solid black).
         modes: curves where n_real changes (drawn dashed white on black).
         title: figure title (default: the pattern and elbow).
 
@@ -86,7 +86,7 @@ def add_point_cloud(scene, pmap, field: str = "n_real", *, name: str | None = No
 
     Args:
         scene: a :class:`~stridyn.viz.meshcat_viewer.Scene`.
-        pmap: the :class:`~stridyn.strider.workspace.PoseMap`.
+        pmap: the :class:`~stridyn.strider.workspace.maps.PoseMap`.
         field: ``"n_real"`` (tab10 colours by count), ``"min_singular_value"`` (viridis, log scale),
             ``"stable"`` (green / red) or ``"com_margin"`` (viridis) [m].
         name: scene path (default ``"workspace/<field>"``).

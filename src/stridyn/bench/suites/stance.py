@@ -134,7 +134,7 @@ UNSENSED_222 = ((1, 2), (2, 3), (3, 4))
 def _strider_stances(n: int, seed: int = 16):
     Stance = _stance_api()
     Strider, sensed_from_angles = require_api("stridyn.strider", "Strider", "sensed_from_angles")
-    from stridyn.strider.sampling import random_stance
+    from stridyn.strider.workspace.sampling import random_stance
 
     robot = Strider()
     rng = np.random.default_rng(seed)

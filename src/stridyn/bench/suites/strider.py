@@ -254,8 +254,8 @@ CASE_TARGET_MS, TARGET_222_MS, BATCH_TARGET_MS = 1.0, 0.5, 0.1
 def _track_setup():
     (PoseTracker,) = api("PoseTracker")
     from stridyn.strider.inverse import inverse_displacement
-    from stridyn.strider.pose import BodyPose
-    from stridyn.strider.sensing import sensed_from_angles
+    from stridyn.strider.model.pose import BodyPose
+    from stridyn.strider.forward.sensing import sensed_from_angles
 
     robot, feet, poses, _ = _poses(1)
     p0 = poses[0]

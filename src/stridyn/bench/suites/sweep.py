@@ -31,7 +31,7 @@ def _grid(n: int):
 
 
 def _fn():
-    design_batch, = require("stridyn.wright.studies", "design_batch")
+    design_batch, = require("stridyn.studies.wright", "design_batch")
     from stridyn.wright import LegParameters
     from stridyn.wright.trajectory import Stride
 
@@ -50,7 +50,7 @@ def _setup(n: int, how: str):
             (local_cluster,) = require("stridyn.sweep", "local_cluster")
             state["cluster"] = local_cluster(int(how[-1]))  # the embedded cluster of run(scheduler=None)
             state["client"] = distributed.Client(state["cluster"], set_as_default=False)
-            state["client"].run(lambda: __import__("stridyn.wright.studies"))  # imports outside the timing
+            state["client"].run(lambda: __import__("stridyn.studies.wright"))  # imports outside the timing
         return state
     return setup
 

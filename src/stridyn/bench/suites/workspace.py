@@ -1,7 +1,7 @@
 """STriDER workspace maps through :mod:`stridyn.sweep`: throughput per core and scaling 1 -> 2 workers.
 
 Every case maps a grid of body poses around Table 3 on Table 4's footholds with
-:func:`stridyn.strider.workspace.pose_map` (2-2-2 sensing of Table 6: reach, σ_min, every real forward
+:func:`stridyn.strider.workspace.maps.pose_map` (2-2-2 sensing of Table 6: reach, σ_min, every real forward
 solution and its stability). ``workspace.map.serial`` runs in this process (no Dask), the ``w1`` /
 ``w2`` cases on an embedded loopback :class:`distributed.LocalCluster` of one and two single-threaded
 worker processes, started in the untimed setup (and warmed up: imports and robot built on each worker);
@@ -37,7 +37,7 @@ def _counts(n: int) -> list[int]:
 
 def _grid(n: int):
     """A grid of at least ``n`` body poses around Table 3 (every axis varied)."""
-    (grid,) = require_api("stridyn.strider.workspace", "grid")
+    (grid,) = require_api("stridyn.strider.workspace.maps", "grid")
     c = _counts(n)
     return grid(x=np.linspace(-0.2, 0.2, c[0]), y=np.linspace(-0.2, 0.2, c[1]), z=np.linspace(1.25, 1.55, c[2]),
                 roll=np.radians(np.linspace(0.0, 20.0, c[3])), pitch=np.radians(np.linspace(-5.0, 15.0, c[4])),
@@ -46,7 +46,7 @@ def _grid(n: int):
 
 def _setup(n: int, workers: int | None):
     def setup():
-        pose_map, = require_api("stridyn.strider.workspace", "pose_map")
+        pose_map, = require_api("stridyn.strider.workspace.maps", "pose_map")
         Strider, PAPER_FEET = require_api("stridyn.strider", "Strider", "PAPER_FEET")
         try:
             require_api("stridyn.sweep", "run")

@@ -1,0 +1,332 @@
+"""Batched analytic forward displacement: many poses, one sensing pattern (a state estimator's cycle).
+
+The expensive case, 2-2-2, runs its loop coefficients vectorised and its degree-16 stage in one
+compiled loop over the poses (:mod:`.degree16_jit`: polynomial, companion eigenvalues,
+back-substitution and Newton polish per pose). The other cases are closed form and run per pose.
+Verification is either Pinocchio's (:func:`stridyn.strider.forward.verify.finalize_batch`, the pipeline of
+``forward_displacement``, which is this function with N = 1) or ``"kinematic"``: the Pinocchio model's
+leg chains, poses from eqs 9-10, foot residuals, constraint Jacobians and their smallest singular
+values, the selection and the stability margins, all compiled (:mod:`stridyn.strider.model.geometry_jit`)
+and batched over every candidate of every pose; both keep the per-pose path's solutions, order and
+joint-space twins. The result is a :class:`~stridyn.strider.forward.solution.ForwardBatch` (arrays, with
+``Solution`` objects built when a pose is read). Empty results say why (:attr:`ForwardResult.reason`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+import numpy as np
+
+from stridyn._validation import as_float_array, as_positive, check_option
+from stridyn.errors import InputError, SensingError
+from stridyn.strider.model import kinematics as kin
+from stridyn.strider.forward.analytic.cases import solve, two_two_two, wrap
+from stridyn.strider.model.chains import leg_chains
+from stridyn.strider.model.geometry_jit import accepted_solutions, candidate_poses, foot_jacobians, quaternions
+from stridyn.strider.model.pose import CONGRUENCE_TOL, BodyPose, rigid_fit
+from stridyn.strider.model.robot import as_strider
+from stridyn.strider.forward.sensing import SensingPattern, classify
+from stridyn.strider.forward.solution import DUPLICATE_TOL, RESIDUAL_TOL, ForwardBatch, ForwardResult, Solution, twins_of
+from stridyn.strider.model.stability import reasons as stability_reasons
+from stridyn.strider.forward.verify import (LS_CANDIDATE_TOL, NOISE_TOL, Rejected, empty_reason, is_redundant,
+                                    out_of_reach, sensed_mask, verify_batch)
+
+VERIFY = ("pinocchio", "kinematic")
+
+
+def _sensed_arrays(sensed) -> tuple[dict, int]:
+    if isinstance(sensed, tuple) and len(sensed) == 2 and not isinstance(sensed[0], (int, np.integer)):
+        joints, angles = sensed                       # the (joints, angles (N, k)) form
+        joints = [tuple(j) for j in joints]
+        angles = as_float_array(angles, "angles", (None, len(joints)))
+        sensed = {j: angles[:, c] for c, j in enumerate(joints)}
+    if not isinstance(sensed, Mapping) or not sensed:
+        raise SensingError(f"sensed must be a non-empty mapping {{(leg, joint): angles (N,)}}, got {sensed!r}", sensed)
+    values = list(sensed.values())
+    if all(type(v) is np.ndarray and v.dtype == np.float64 and v.ndim == 1 and v.shape == values[0].shape
+           for v in values) and np.isfinite(values).all():
+        return dict(sensed), int(values[0].shape[0])       # already float (N,) arrays, finite: as is
+    arrays = {}
+    n = first = None
+    for key, value in sensed.items():
+        arr = as_float_array(np.atleast_1d(value) if np.ndim(value) == 0 else value, f"sensed[{key!r}]", (None,))
+        if n is None:
+            n, first = arr.shape[0], key
+        elif arr.shape[0] != n:
+            raise InputError(f"every sensed array must have the same length N: sensed[{key!r}] has {arr.shape[0]} "
+                             f"angles, sensed[{first!r}] has {n}", arr.shape)
+        arrays[key] = arr
+    return arrays, int(n)
+
+
+def foot_jacobian(geom, angles: np.ndarray) -> np.ndarray:
+    """d(feet)/d(body twist, all nine joint angles), batched over (M, 3, 3) angles -> (M, 9, 15).
+
+    Columns as :attr:`~stridyn.strider.forward.solution.Solution.jacobian` (body twist: linear, angular in the
+    body frame, as Pinocchio's free-flyer velocity; then Θ2..Θ4 of legs 1-3); rows the feet written in
+    the body frame. It is the tripod constraint Jacobian with its rows rotated into the body frame,
+    which changes neither its singular values nor its null space (so neither σ_min nor the covariance).
+    """
+    M = angles.shape[0]
+    J = np.zeros((M, 9, 15))
+    feet = kin.feet_in_body(geom, angles)
+    for leg in (1, 2, 3):
+        rows = slice(3 * (leg - 1), 3 * leg)
+        f = feet[:, leg - 1]
+        J[:, rows, :3] = np.eye(3)
+        skew = np.zeros((M, 3, 3))
+        skew[:, 0, 1], skew[:, 0, 2], skew[:, 1, 2] = -f[:, 2], f[:, 1], -f[:, 0]
+        skew[:, 1, 0], skew[:, 2, 0], skew[:, 2, 1] = f[:, 2], -f[:, 1], f[:, 0]
+        J[:, rows, 3:6] = -skew
+        pts, dirs = kin.joint_axes_in_body(geom, leg, angles[:, leg - 1])
+        for joint in (2, 3, 4):
+            J[:, rows, 6 + 3 * (leg - 1) + joint - 2] = np.cross(dirs[:, joint - 2], f - pts[:, joint - 2])
+    return J
+
+
+def _unknown_columns(unsensed: list) -> np.ndarray:
+    return np.array(list(range(6)) + [6 + 3 * (leg - 1) + joint - 2 for leg, joint in unsensed], dtype=int)
+
+
+def foot_jacobian_singular_value(geom, angles: np.ndarray, unsensed: list) -> np.ndarray:
+    """Smallest singular value of d(feet)/d(body twist, unsensed angles), batched over (M, 3, 3) angles.
+
+    The body twist is (linear, angular) in the body frame, as Pinocchio's free-flyer velocity; the feet
+    are written in the body frame (a common rotation of all rows does not change singular values), so
+    this equals the tripod constraint Jacobian's value used by :func:`~stridyn.strider.forward.verify.finalize`.
+    """
+    return np.linalg.svd(foot_jacobian(geom, angles)[:, :, _unknown_columns(unsensed)], compute_uv=False)[:, -1]
+
+
+def explain(robot, pattern: SensingPattern, feet: np.ndarray, rejected: Rejected | None, n_total: int | None, *,
+            least_squares: bool, residual_tol: float, noise_tol: float, thorough: bool = True) -> str:
+    """:attr:`ForwardResult.reason` of an empty result: out-of-reach footholds, inconsistent readings, or
+    the best rejected candidate. When the solver kept no candidate at all and ``thorough`` (one pose),
+    the analytic solve is rerun with no tolerance (only for this empty result) to find the best real
+    candidate's residual; a batch (workspace maps: many empty poses) says only that none is real."""
+    if thorough and rejected is None and out_of_reach(robot, feet) is None:
+        loose = solve(robot.geometry, pattern, feet, tol=1e3)
+        if loose.angles:
+            _, rej = verify_batch(robot, pattern, feet[None], np.array(loose.angles), np.zeros(len(loose.angles), int),
+                                  residual_tol=1e6, noise_tol=1e6)
+            if rej[0] is None:     # accepted at 1e6: take the best residual ourselves
+                _, rej = verify_batch(robot, pattern, feet[None], np.array(loose.angles),
+                                      np.zeros(len(loose.angles), int), residual_tol=1e-300, noise_tol=1e6)
+            rejected = rej[0]
+            if rejected is not None:       # not refined: no correction to report
+                rejected = Rejected(rejected.residual, rejected.residual, float("nan"))
+        n_total = loose.n_total if n_total is None else n_total
+    return empty_reason(robot, pattern, feet, rejected, least_squares=least_squares, residual_tol=residual_tol,
+                        noise_tol=noise_tol, n_total=n_total)
+
+
+def forward_displacement_batch(robot, sensed, feet, *, verify: str = "kinematic", residual_tol: float = RESIDUAL_TOL,
+                               tol: float | None = None, least_squares: bool | None = None,
+                               noise_tol: float = NOISE_TOL, pattern: SensingPattern | None = None,
+                               jacobians: bool = False) -> list:
+    """Analytic forward displacement for N poses with the same sensing pattern.
+
+    Args:
+        robot: the :class:`~stridyn.strider.model.robot.Strider`.
+        sensed: ``{(leg, joint): angles (N,) [rad]}``, the same keys for every pose (>= 6 joints, >= 1 per
+            leg); or a pair ``(joints, angles)`` with ``joints`` a sequence of k (leg, joint) and
+            ``angles`` (N, k) [rad].
+        feet: (3, 3) footholds in the ground frame [m] shared by all poses, or (N, 3, 3) per pose.
+        verify: ``"kinematic"`` (batched eqs 9-10 pose, forward-kinematics residual, analytic Jacobian;
+            fast) or ``"pinocchio"`` (:func:`~stridyn.strider.forward.displacement.finalize_batch` over all poses:
+            Gauss-Newton polish and residual on the Pinocchio tripod constraints, as
+            ``forward_displacement(method="analytic")``). Both pick and order the solutions and their
+            joint-space ``twins`` with :func:`~stridyn.strider.forward.displacement.representatives`, as the
+            per-pose path does.
+        residual_tol: largest accepted foot error [m] (default 1e-10 m, as ``forward_displacement``).
+        tol: foot-distance mismatch [m] above which a root is not a candidate (default ``residual_tol``,
+            as ``forward_displacement`` passes it to :func:`~stridyn.strider.forward.analytic.solve`; in
+            least-squares mode :data:`~stridyn.strider.forward.verify.LS_CANDIDATE_TOL`).
+        least_squares: redundant noisy sensing: the pose nearest to the readings, as
+            ``forward_displacement`` (Pinocchio verification only). Default ``None``: on for redundant
+            sensing with ``verify="pinocchio"``, off otherwise.
+        noise_tol: largest sensed-angle correction [rad] of a least-squares pose.
+        pattern: the :class:`SensingPattern` of the first pose if the caller has it (skips one
+            ``classify``).
+        jacobians: kinematic verification: also keep each solution's (9, 15) foot Jacobian, so that
+            ``Solution.covariance`` works (1 kB per solution; off by default for maps of many poses).
+            Pinocchio verification always keeps it.
+
+    Returns:
+        a :class:`~stridyn.strider.forward.solution.ForwardBatch`: a sequence of N
+        :class:`~stridyn.strider.forward.solution.ForwardResult` (method ``"analytic"``) in input order, which
+        also holds every solution as arrays (``offsets``, ``angles`` [rad], ``rotations``,
+        ``translations`` [m] in the ground frame, ``residual`` [m], ``min_singular_value``, ``stable``,
+        margins [m]); a pose's ``Solution`` objects are built when its result is read;
+        pose i's solutions are those of ``forward_displacement(robot, sensed_i, feet_i, method="analytic",
+        residual_tol=residual_tol)`` (same order, angles and twins).
+
+    Raises:
+        SensingError: invalid pattern or mapping. InputError: bad shapes or non-finite angles / feet.
+        UnknownOptionError: bad ``verify``. InputError: ``least_squares=True`` with kinematic verification.
+    """
+    robot = as_strider(robot)
+    check_option(verify, "verify", VERIFY)
+    if least_squares is None and tol is None and verify == "pinocchio":
+        # exact readings first (and unchanged); the least-squares pass only for the poses none fits
+        arrays, n = _sensed_arrays(sensed)
+        if pattern is None or n != 1:
+            pattern = classify({k: float(v[0]) if n else 0.0 for k, v in arrays.items()})
+        if is_redundant(pattern):
+            first = _solve_batch(robot, arrays, feet, verify=verify, residual_tol=residual_tol, tol=None,
+                                 least_squares=False, noise_tol=noise_tol, pattern=pattern, explain_empty=False,
+                                 jacobians=jacobians)
+            redo = [i for i, r in enumerate(first) if not r.solutions]
+            if redo:
+                feet_arr = np.asarray(feet, dtype=float)
+                sub_feet = feet_arr if feet_arr.ndim == 2 else feet_arr[redo]
+                again = _solve_batch(robot, {k: v[redo] for k, v in arrays.items()}, sub_feet, verify=verify,
+                                     residual_tol=residual_tol, tol=None, least_squares=True, noise_tol=noise_tol,
+                                     pattern=pattern if n == 1 else None, jacobians=jacobians)
+                merged = list(first)
+                for i, r in zip(redo, again):
+                    merged[i] = r
+                return ForwardBatch.from_results(merged)
+            return first
+    return _solve_batch(robot, sensed, feet, verify=verify, residual_tol=residual_tol, tol=tol,
+                        least_squares=least_squares, noise_tol=noise_tol, pattern=pattern, jacobians=jacobians)
+
+
+def _solve_batch(robot, sensed, feet, *, verify: str, residual_tol: float, tol: float | None,
+                 least_squares: bool | None, noise_tol: float, pattern: SensingPattern | None,
+                 explain_empty: bool = True, jacobians: bool = False) -> list:
+    """The work of :func:`forward_displacement_batch` for one setting of ``least_squares``."""
+    check_option(verify, "verify", VERIFY)
+    residual_tol = as_positive(residual_tol, "residual_tol")
+    noise_tol = as_positive(noise_tol, "noise_tol")
+    arrays, n = _sensed_arrays(sensed)
+    if pattern is None or n != 1:
+        pattern = classify({k: float(v[0]) if n else 0.0 for k, v in arrays.items()})
+    if least_squares and verify != "pinocchio":
+        raise InputError("least_squares needs verify='pinocchio' (the refinement runs on the Pinocchio tripod)",
+                         least_squares)
+    ls = (is_redundant(pattern) and verify == "pinocchio") if least_squares is None else bool(least_squares)
+    tol = (max(residual_tol, LS_CANDIDATE_TOL) if ls else residual_tol) if tol is None else as_positive(tol, "tol")
+    feet = as_float_array(feet, "feet", (3, 3), batch=True)
+    if feet.ndim > 3:
+        raise InputError(f"feet must be (3, 3) or (N, 3, 3), got shape {feet.shape}", feet.shape)
+    if feet.ndim == 2:
+        feet = np.broadcast_to(feet, (n, 3, 3))
+    elif feet.shape[0] != n:
+        raise InputError(f"feet must be (3, 3) or (N, 3, 3) with N = {n}, got shape {feet.shape}", feet.shape)
+    A = np.zeros((n, 3, 3))                                  # the sensed angles, 0 where unsensed
+    for (leg, joint), arr in arrays.items():
+        A[:, leg - 1, joint - 2] = arr
+    geom = robot.geometry
+    unsensed = [(leg, j) for leg in (1, 2, 3) for j in pattern.unsensed[leg]]
+
+    pattern_cache: dict = {}
+
+    def patterns_of(i: int) -> SensingPattern:
+        """Pose i's sensing pattern (its sensed values), classified when first asked for."""
+        if n == 1:
+            return pattern
+        if i not in pattern_cache:
+            pattern_cache[i] = classify({k: float(v[i]) for k, v in arrays.items()})
+        return pattern_cache[i]
+
+    n_total: list[int | None] = []
+    if pattern.case == "2-2-2":
+        joints = tuple(pattern.unsensed[leg][0] for leg in (1, 2, 3))
+        out = two_two_two(geom, A, joints, feet, tol)
+        owner, root = np.nonzero(out["accept"])                   # pose by pose, roots in order
+        flat = A[owner]
+        for leg in (1, 2, 3):
+            flat[:, leg - 1, joints[leg - 1] - 2] = out["real_theta"][owner, root, leg - 1]
+        flat = wrap(flat)
+        n_total = [int(x) for x in out["n_roots"]]
+    else:
+        cands: list[list[np.ndarray]] = []
+        for i in range(n):
+            c = solve(geom, patterns_of(i), feet[i], tol=tol)
+            cands.append(c.angles)
+            n_total.append(c.n_total)
+        flat = np.array([a for c in cands for a in c]).reshape(-1, 3, 3)
+        owner = np.repeat(np.arange(n), [len(c) for c in cands])
+    settings = dict(least_squares=ls, residual_tol=residual_tol, noise_tol=noise_tol)
+    if verify == "pinocchio":
+        # the per-pose pipeline itself, its numpy work batched over every candidate of every pose
+        # the analytic candidates are every angle set solving the distance equations, twins included
+        # (tests/strider/test_twins.py): no numerical twin search
+        sols, rejected = verify_batch(robot, pattern, feet, flat, owner, residual_tol=residual_tol,
+                                      least_squares=ls, noise_tol=noise_tol, search_twins=False)
+        return ForwardBatch.from_results(
+            [ForwardResult(pattern.case, pattern.subcase, sols[i], n_total[i], "analytic", patterns_of(i),
+                           None if sols[i] or not explain_empty else
+                           explain(robot, patterns_of(i), np.asarray(feet[i]), rejected[i], n_total[i],
+                                   thorough=n == 1, **settings))
+             for i in range(n)])
+
+    return _kinematic_results(robot, pattern, patterns_of, flat, owner, feet, n, n_total, residual_tol, jacobians,
+                              (lambda i, rejected: explain(robot, patterns_of(i), np.asarray(feet[i]), rejected, n_total[i],
+                                                           thorough=n == 1, **settings)) if explain_empty else None)
+
+
+def _kinematic_results(robot, pattern: SensingPattern, patterns_of, flat: np.ndarray, owner: np.ndarray,
+                       feet: np.ndarray, n: int, n_total: list, residual_tol: float, jacobians: bool,
+                       explain_empty) -> ForwardBatch:
+    """Kinematic verification of the candidates ``flat`` (M, 3, 3) of N poses (``owner`` (M,)): poses
+    from eqs 9-10, foot residuals and constraint Jacobians from the Pinocchio model's leg chains, all
+    compiled and batched; the :class:`ForwardBatch` builds each pose's solutions when it is read."""
+    model = robot.model
+    feet = np.ascontiguousarray(feet, dtype=float)
+    unsensed = [(leg, j) for leg in (1, 2, 3) for j in pattern.unsensed[leg]]
+    m = len(flat)
+    if m:
+        body, points, dirs = leg_chains(robot).kinematics(flat)
+        R, p, quat, mismatch, _, _ = candidate_poses(body, feet, owner)
+        lsq = np.flatnonzero(mismatch > CONGRUENCE_TOL)
+        if lsq.size:                                # not congruent: least-squares poses (checked below)
+            R[lsq], p[lsq] = rigid_fit(body[lsq], feet[owner[lsq]])
+            quat[lsq] = quaternions(R[lsq])
+        res = np.linalg.norm(body @ np.swapaxes(R, -1, -2) + p[:, None, :] - feet[owner], axis=-1).max(axis=-1)
+        jac = foot_jacobians(body, points, dirs)
+    else:
+        R, p, quat, res, jac = np.zeros((0, 3, 3)), np.zeros((0, 3)), np.zeros((0, 4)), np.zeros(0), np.zeros((0, 9, 15))
+    # the centres of mass from the model's inertias along the leg chains (= pin.centerOfMass, tested)
+    com = np.einsum("kij,kj->ki", R, leg_chains(robot).centers_of_mass(flat)) + p
+    # sigma_min, one solution per pose with its order, and the stability margins: one compiled call
+    ok = res <= residual_tol
+    smin, reps, offsets, rep_of, height, body_margin, com_margin = accepted_solutions(
+        ok, jac, _unknown_columns(unsensed), flat, R, p, owner, n,
+        max(DUPLICATE_TOL, 10 * residual_tol), com, feet)
+    twins = twins_of(flat, np.flatnonzero(ok), reps, rep_of)
+    q = np.zeros((len(reps), model.nq))
+    q[:, :3], q[:, 3:7], q[:, robot.idx_q] = p[reps], quat[reps], flat[reps]
+    arrays = {"angles": flat[reps], "rotations": R[reps], "translations": p[reps], "residual": res[reps],
+              "min_singular_value": smin[reps], "stable": (height > 0) & (body_margin > 0) & (com_margin > 0),
+              "body_height": height, "body_margin": body_margin, "com_margin": com_margin}
+    for a in arrays.values():
+        a.flags.writeable = False
+    J = jac[reps] if jacobians else None
+    mask = sensed_mask(pattern)
+    row = np.empty(m, dtype=np.int64)
+    row[reps] = np.arange(len(reps))
+    twins_by_row = {int(row[k]): t for k, t in twins.items()}               # candidate -> solution row
+
+    def build(i: int) -> ForwardResult:
+        lo, hi = offsets[i], offsets[i + 1]
+        sols = []
+        for r in range(lo, hi):
+            st = bool(arrays["stable"][r])
+            h, b, c = float(height[r]), float(body_margin[r]), float(com_margin[r])
+            sols.append(Solution(arrays["angles"][r].copy(), BodyPose._trusted(arrays["rotations"][r], arrays["translations"][r]),
+                                 float(arrays["residual"][r]), float(arrays["min_singular_value"][r]), st,
+                                 [] if st else list(stability_reasons(h, b, c)), q[r].copy(),
+                                 {"body_height": h, "body_margin": b, "com_margin": c}, twins_by_row.get(r, []),
+                                 None if J is None else J[r].copy(), mask))
+        reason = None
+        if not sols and explain_empty is not None:
+            mine = np.flatnonzero(owner == i)
+            best = float(res[mine].min()) if mine.size else None
+            reason = explain_empty(i, None if best is None else Rejected(best, best, float("nan")))
+        return ForwardResult(pattern.case, pattern.subcase, sols, n_total[i], "analytic", patterns_of(i), reason)
+
+    return ForwardBatch(n, build, offsets=offsets, arrays=arrays,
+                        n_total=np.array([-1 if t is None else t for t in n_total]))
