@@ -53,12 +53,18 @@ def test_errata_figure_bars_are_the_errors(tmp_path):
         plt.Figure.savefig = original
     axes = captured["fig"].axes
     widths = [[bar.get_width() for bar in ax.patches if bar.get_height() == 0.75] for ax in axes[:2]]
-    # bars are the errors as reported (errata.reported_number: rounding noise is 0), at the floor if below
+    # bars are the errors as reported (errata.reported_number: rounding noise is 0), at the floor if below;
+    # an entry without a number gets no bar (it would read as a tiny error) but a hollow marker
     def bar(err):
-        return figures.ERROR_FLOOR if err is None or reported_number(err) < figures.ERROR_FLOOR else reported_number(err)
+        return max(reported_number(err), figures.ERROR_FLOOR)
 
-    assert widths[0] == [bar(r.max_abs_error) for r in recs] == [figures.ERROR_FLOOR, 0.25, figures.ERROR_FLOOR]
+    numbered = [r for r in recs if r.max_abs_error is not None]
+    assert widths[0] == [bar(r.max_abs_error) for r in numbered] == [figures.ERROR_FLOOR, 0.25]
     assert widths[1] == [bar(r.max_abs_error) for r in recs[:2]]
+    markers = np.concatenate([c.get_offsets() for c in axes[0].collections])
+    ticks = {t.get_text(): y for t, y in zip(axes[0].get_yticklabels(), axes[0].get_yticks())}
+    assert markers[:, 1].tolist() == [ticks[r.entry] for r in recs if r.max_abs_error is None]
+    assert [t.get_text() for t in axes[0].texts] == ["no number"]
     assert sorted(t.get_text() for t in axes[0].get_yticklabels()) == sorted(r.entry for r in recs)
     assert _drawn_fraction(path) > 0.02
 

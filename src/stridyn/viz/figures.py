@@ -33,16 +33,99 @@ def _pyplot():
 
 
 def _save(plt, fig, path: str | Path, *, dpi: int, rect=(0, 0, 1, 1)) -> Path:
-    """Lay out, write the PNG (creating its folder) and close the figure."""
+    """Lay out (the figure's own layout engine, else ``tight_layout``), write the PNG (creating its
+    folder) and close the figure."""
     path = Path(path)
     if path.is_dir():
         raise InputError(f"figure path {str(path)!r} is a folder", str(path))
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.tight_layout(rect=rect)
+    if fig.get_layout_engine() is None:
+        fig.tight_layout(rect=rect)
     # no "Software" (matplotlib version) entry: the same figure gives the same bytes
     fig.savefig(path, dpi=dpi, metadata={"Software": None})
     plt.close(fig)
     return path
+
+
+def _is_colorbar(ax) -> bool:
+    return getattr(ax, "_colorbar", None) is not None
+
+
+def _axis_names(ax) -> tuple[str, ...]:
+    return ("x", "y", "z") if getattr(ax, "name", "") == "3d" else ("x", "y")
+
+
+def layout_problems(fig) -> list[str]:
+    """What a reviewer would send back about a drawn figure, as sentences (empty: none).
+
+    Checked on the rendered canvas (Agg), in display pixels: every axes with its tick labels, titles
+    and legend lies inside the canvas (matplotlib's tight bounding box); so do the figure's own texts
+    (suptitle, figure legends); no two label texts (titles, axis labels, colour-bar labels, suptitle)
+    overlap; every axis whose tick labels are shown has a label, every colour bar has one; no text
+    was cut short with an ellipsis.
+
+    Args:
+        fig: a ``matplotlib.figure.Figure``.
+
+    Returns:
+        One sentence per problem found.
+    """
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    canvas = fig.bbox
+    problems: list[str] = []
+
+    def outside(bb) -> bool:
+        return (bb.x0 < canvas.x0 - 1 or bb.y0 < canvas.y0 - 1 or bb.x1 > canvas.x1 + 1
+                or bb.y1 > canvas.y1 + 1)
+
+    labels = []  # (description, text artist)
+    for i, ax in enumerate(fig.axes):
+        if not ax.get_visible():
+            continue
+        name = f"axes {i} ({ax.get_title() or ax.get_label() or 'untitled'!r})"
+        bb = ax.get_tightbbox(renderer)
+        if bb is not None and outside(bb):
+            problems.append(f"{name} reaches beyond the canvas")
+        if _is_colorbar(ax):
+            if not (ax.get_ylabel() or ax.get_xlabel()):
+                problems.append(f"colour bar {i} has no label")
+            labels += [(f"colour bar {i} label", a.label) for a in (ax.xaxis, ax.yaxis) if a.label.get_text()]
+            continue
+        for axis_name in _axis_names(ax):
+            axis = getattr(ax, f"{axis_name}axis")
+            shown = axis.get_visible() and any(t.get_visible() and t.get_text() for t in axis.get_ticklabels())
+            if shown and not axis.label.get_text():
+                problems.append(f"{name}: the {axis_name} axis has tick labels but no label")
+            if axis.label.get_text():
+                labels.append((f"{name} {axis_name} label", axis.label))
+        for t in (ax.title, ax._left_title, ax._right_title):
+            if t.get_text():
+                labels.append((f"{name} title", t))
+    texts = list(fig.texts)
+    texts += [t for t in (fig._suptitle, fig._supxlabel, fig._supylabel) if t is not None and t not in texts]
+    for t in texts:
+        if t.get_visible() and t.get_text():
+            labels.append(("figure text", t))
+    for leg in fig.legends:
+        if outside(leg.get_window_extent(renderer)):
+            problems.append("a figure legend reaches beyond the canvas")
+    boxes = []
+    for what, t in labels:
+        if not t.get_visible():
+            continue
+        text = t.get_text()
+        if text.rstrip().endswith(("...", "\u2026")):
+            problems.append(f"{what} is cut short: {text!r}")
+        bb = t.get_window_extent(renderer)
+        if outside(bb):
+            problems.append(f"{what} {text!r} reaches beyond the canvas")
+        boxes.append((what, text, bb))
+    for a in range(len(boxes)):
+        for b in range(a + 1, len(boxes)):
+            if boxes[a][2].overlaps(boxes[b][2]):
+                problems.append(f"{boxes[a][0]} {boxes[a][1]!r} overlaps {boxes[b][0]} {boxes[b][1]!r}")
+    return problems
 
 
 # --- stick drawings from a Pinocchio model -------------------------------------------------------
@@ -81,7 +164,7 @@ def _equal_axes(ax, points: np.ndarray, pad: float = 0.1) -> None:
     centre, half = (lo + hi) / 2, max(float(np.max(hi - lo)) / 2, 1e-3) + pad
     for setter, c in zip((ax.set_xlim, ax.set_ylim, ax.set_zlim), centre):
         setter(c - half, c + half)
-    ax.set_box_aspect((1, 1, 1))
+    ax.set_box_aspect((1, 1, 1), zoom=0.86)  # the z label stays inside the panel
 
 
 # --- errata ----------------------------------------------------------------------------------------
@@ -90,7 +173,9 @@ def errata_figure(records_by_paper: Mapping[str, Sequence], path: str | Path) ->
     """Bar chart of ``max_abs_error`` per published entry (log scale), one panel per paper, side by side.
 
     Bars are coloured by status (ok green, wrong red, missing grey); an error below
-    :data:`ERROR_FLOOR` or without a number is drawn at the floor and marked.
+    :data:`ERROR_FLOOR` is drawn at the floor. An entry without a number (a statement, a count, a
+    reference that cannot be measured) gets no bar — a bar would read as a tiny error — but a
+    hollow diamond in its status colour and the words "no number".
 
     Args:
         records_by_paper: paper name -> list of :class:`stridyn.errata.ErrataRecord`.
@@ -103,29 +188,38 @@ def errata_figure(records_by_paper: Mapping[str, Sequence], path: str | Path) ->
     papers = [(name, list(recs)) for name, recs in records_by_paper.items() if recs]
     if not papers:
         raise InputError("errata_figure needs at least one non-empty list of records", records_by_paper)
-    height = max(3.0, 0.13 * max(len(recs) for _, recs in papers) + 1.2)
-    fig, axes = plt.subplots(1, len(papers), figsize=(6.0 * len(papers), height), squeeze=False)
+    height = max(3.0, 0.13 * max(len(recs) for _, recs in papers) + 1.6)
+    fig, axes = plt.subplots(1, len(papers), figsize=(6.4 * len(papers), height), squeeze=False,
+                             layout="constrained")
     for ax, (name, recs) in zip(axes[0], papers):
         recs = [r.reported() if hasattr(r, "reported") else r for r in recs]  # rounding noise drawn as none
         errs = np.array([r.max_abs_error if isinstance(r.max_abs_error, (int, float))
                          and math.isfinite(r.max_abs_error) else np.nan for r in recs], dtype=float)
-        shown = np.where(np.isnan(errs) | (errs < ERROR_FLOOR), ERROR_FLOOR, errs)
+        numbered = ~np.isnan(errs)
+        shown = np.maximum(np.where(numbered, errs, ERROR_FLOOR), ERROR_FLOOR)
         y = np.arange(len(recs))[::-1]
-        ax.barh(y, shown, left=0, color=[_STATUS_COLOR.get(r.status, "k") for r in recs], height=0.75)
-        for yi, err, r in zip(y, errs, recs):
-            if np.isnan(err):
-                ax.text(ERROR_FLOOR * 1.5, yi, "no number" if r.status != "ok" else "", va="center", fontsize=6)
+        colors = np.array([_STATUS_COLOR.get(r.status, "k") for r in recs], dtype=object)
+        ax.barh(y[numbered], shown[numbered], left=0, color=list(colors[numbered]), height=0.75)
+        if (~numbered).any():
+            ax.scatter(np.full((~numbered).sum(), ERROR_FLOOR * 2), y[~numbered], marker="D", s=14,
+                       facecolors="none", edgecolors=list(colors[~numbered]), linewidths=1.0)
+            for yi in y[~numbered]:
+                ax.text(ERROR_FLOOR * 5, yi, "no number", va="center", fontsize=6)
         ax.set_xscale("log")
-        ax.set_xlim(ERROR_FLOOR / 3, max(10.0, float(np.nanmax(shown)) * 3))
+        ax.set_xlim(ERROR_FLOOR / 3, max(10.0, float(np.max(shown)) * 3))
         ax.set_yticks(y, [r.entry for r in recs], fontsize=6)
         ax.set_ylim(-0.8, len(recs) - 0.2)
+        ax.set_ylabel("published entry", fontsize=8)
         n_wrong = sum(r.status == "wrong" for r in recs)
         n_missing = sum(r.status == "missing" for r in recs)
         ax.set_title(f"{name}: {len(recs)} entries, {n_wrong} wrong, {n_missing} missing", fontsize=9)
         ax.set_xlabel("max |published - reference| over the samples\n(units of the entry)", fontsize=8)
         ax.grid(axis="x", which="major", alpha=0.3)
     handles = [plt.Rectangle((0, 0), 1, 1, color=c) for c in _STATUS_COLOR.values()]
-    axes[0, 0].legend(handles, list(_STATUS_COLOR), loc="lower right", fontsize=7)
+    handles.append(plt.Line2D([], [], marker="D", ls="none", markerfacecolor="none", markeredgecolor="k",
+                              markersize=5))
+    fig.legend(handles, [*_STATUS_COLOR, "no number (not measurable)"], loc="outside upper center",
+               ncols=len(handles), fontsize=8, frameon=False)
     return _save(plt, fig, path, dpi=110)
 
 
@@ -155,7 +249,7 @@ def strider_postures_figure(robot, solutions: Sequence, feet, path: str | Path, 
         raise InputError("strider_postures_figure needs at least one solution", solutions)
     feet = np.asarray(feet, dtype=float)
     rows = math.ceil(len(solutions) / columns)
-    fig = plt.figure(figsize=(4.2 * columns, 4.2 * rows))
+    fig = plt.figure(figsize=(4.4 * columns, 4.6 * rows + 0.5), layout="constrained")
     data = robot.model.createData()
     for k, sol in enumerate(solutions):
         ax = fig.add_subplot(rows, columns, k + 1, projection="3d")
@@ -178,6 +272,15 @@ def strider_postures_figure(robot, solutions: Sequence, feet, path: str | Path, 
         ax.tick_params(labelsize=6)
         title = titles[k] if titles else f"solution {k + 1}: {'stable' if sol.stable else 'unstable'}"
         ax.set_title(title, fontsize=9, color=color)
+    key = [plt.Line2D([], [], color="#2e8b3d", lw=2, label="legs, stable posture"),
+           plt.Line2D([], [], color="#c8372d", lw=2, label="legs, unstable posture"),
+           plt.Line2D([], [], marker="o", ls="none", color="k", markersize=3, label="joint"),
+           plt.Line2D([], [], marker="o", ls="none", color="k", markersize=6, label="foothold"),
+           plt.Rectangle((0, 0), 1, 1, facecolor="#f5c542", alpha=0.5, edgecolor="#d9a400",
+                         label="support triangle"),
+           plt.Line2D([], [], marker="o", ls="--", lw=0.8, color="#1f5fd6", markersize=6,
+                      label="centre of mass and its vertical")]
+    fig.legend(handles=key, loc="outside lower center", ncols=3, fontsize=8, frameon=False)
     return _save(plt, fig, path, dpi=100)
 
 
@@ -209,7 +312,7 @@ def degree16_roots_figure(roots_deg, path: str | Path, *, printed_deg=None,
     if roots.ndim != 2 or roots.shape[1] != 3:
         raise InputError(f"roots_deg must have shape (n, 3), got {roots.shape}", roots_deg)
     real = np.all(np.abs(roots.imag) < real_tol, axis=1)
-    fig, axes = plt.subplots(1, 3, figsize=(13, 4.2))
+    fig, axes = plt.subplots(1, 3, figsize=(13, 4.4), layout="constrained")
     for c, ax in enumerate(axes):
         ax.axhline(0.0, color="0.6", lw=0.8)
         ax.scatter(roots[~real, c].real, roots[~real, c].imag, s=40, facecolors="none", edgecolors="#1f5fd6",
@@ -225,7 +328,7 @@ def degree16_roots_figure(roots_deg, path: str | Path, *, printed_deg=None,
     axes[0].legend(fontsize=7, loc="upper left")
     fig.suptitle(f"2-2-2 forward displacement: the {len(roots)} roots of the degree-16 polynomial "
                  f"({int(real.sum())} real)", fontsize=10)
-    return _save(plt, fig, path, dpi=100, rect=(0, 0, 1, 0.93))
+    return _save(plt, fig, path, dpi=100)
 
 
 # --- Wright leg -----------------------------------------------------------------------------------
@@ -254,7 +357,7 @@ def wright_ik_branches_figure(params, path: str | Path, *, target=None, foot_ang
     robot = wright_description(params)
     data = robot.model.createData()
     n = len(sols.branches)
-    fig = plt.figure(figsize=(3.6 * n, 4.0))
+    fig = plt.figure(figsize=(3.8 * n, 4.4), layout="constrained")
     foot_id = robot.model.getFrameId("foot_point")
     drawn = []
     for k in range(n):
@@ -272,14 +375,20 @@ def wright_ik_branches_figure(params, path: str | Path, *, target=None, foot_ang
         _equal_axes(ax, segs.reshape(-1, 3))
         ax.view_init(elev=12, azim=-35)
         ax.tick_params(labelsize=6)
+        for setter, a in ((ax.set_xlabel, "x"), (ax.set_ylabel, "y"), (ax.set_zlabel, "z")):
+            setter(f"{a} [m]", fontsize=7, labelpad=-4 if a != "z" else 0)
         deg = np.degrees(sols.q[k])
         ax.set_title(f"{sols.branches[k]}{'' if ok else ' (misses)'}\nq = " +
                      ", ".join(f"{d:.1f}" for d in deg) + " deg" +
                      (f"\nsame joint positions as {twin}" if twin else ""), fontsize=8)
+    key = [plt.Line2D([], [], color="#2e6fd6", lw=2, label="leg (Pinocchio joint placements), target reached"),
+           plt.Line2D([], [], color="#999999", lw=2, label="leg, target missed"),
+           plt.Line2D([], [], marker="x", ls="none", color="#c8372d", label="foot point")]
+    fig.legend(handles=key, loc="outside lower center", ncols=3, fontsize=8, frameon=False)
     fig.suptitle(f"Wright leg IK (eq 43, corrected): foot target {np.round(target, 3).tolist()} m in e0, "
-                 f"foot angle {math.degrees(foot_angle):.0f} deg", fontsize=9)
-    return _save(plt, fig, path, dpi=100, rect=(0, 0, 1, 0.88))
+                 f"foot angle {math.degrees(foot_angle):.0f} deg; drawn in the body frame [m]", fontsize=9)
+    return _save(plt, fig, path, dpi=100)
 
 
-__all__ = ["ERROR_FLOOR", "degree16_roots_figure", "errata_figure", "stick_segments", "strider_postures_figure",
-           "wright_ik_branches_figure"]
+__all__ = ["ERROR_FLOOR", "degree16_roots_figure", "errata_figure", "layout_problems", "stick_segments",
+           "strider_postures_figure", "wright_ik_branches_figure"]

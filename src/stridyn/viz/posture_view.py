@@ -22,29 +22,35 @@ from stridyn.viz.figures import _pyplot
 from stridyn.viz.scenes import show_strider, strider_q
 
 
+#: First failures drawn as vertical lines: (attribute of the path, colour, legend text).
+_FAILURES = (("unreachable", "#d1432e", "first unreachable"), ("unstable", "#e69f00", "first unstable"),
+             ("ill_conditioned", "#7b3294", "first ill-conditioned"))
+
+
 def _margins_fig(path):
     plt = _pyplot()
-    fig, axes = plt.subplots(3, 1, figsize=(5.2, 6.4), sharex=True)
+    fig, axes = plt.subplots(3, 1, figsize=(6.0, 7.0), sharex=True, layout="constrained")
     m = path.map
-    series = [("leg margin [m]", [(m.leg_margin, None)], None),
-              ("support-triangle margin [m]", [(m.com_margin, "centre of mass"), (m.body_margin, "body centre")], 0.0),
-              (f"σ_min, unsensed {m.unsensed}", [(m.min_singular_value, None)], path.sigma_threshold)]
-    for ax, (label, curves, limit) in zip(axes, series):
+    series = [("leg margin [m]", [(m.leg_margin, "reach margin of the worst leg")], None, None),
+              ("support margin [m]", [(m.com_margin, "centre of mass"), (m.body_margin, "body centre")], 0.0,
+               "unstable below 0"),
+              ("σ_min [lengths in m]", [(m.min_singular_value, f"tripod Jacobian, unsensed {m.unsensed}")],
+               path.sigma_threshold, "ill-conditioned below")]
+    for ax, (label, curves, limit, limit_label) in zip(axes, series):
         for (y, name), color in zip(curves, ("#2a6fb0", "#3a9d4a")):
             ax.plot(path.t, y, "-", color=color, lw=1.6, label=name)
-        if len(curves) > 1:
-            ax.legend(fontsize=7)
         if limit is not None:
-            ax.axhline(limit, color="#888888", lw=0.8, ls=":")
-        for f, color in ((path.unreachable, "#d1432e"), (path.unstable, "#e69f00"), (path.ill_conditioned, "#7b3294")):
+            ax.axhline(limit, color="#888888", lw=0.8, ls=":", label=limit_label)
+        for attr, color, text in _FAILURES:
+            f = getattr(path, attr)
             if f is not None:
-                ax.axvline(f.t, color=color, lw=1.0, ls="--")
+                ax.axvline(f.t, color=color, lw=1.0, ls="--", label=f"{text} (t = {f.t:.3g})")
         ax.set_ylabel(label, fontsize=8)
         ax.grid(alpha=0.3)
+        ax.legend(fontsize=6.5, loc="best")
     axes[-1].set_xlabel("path parameter t (0 = start, 1 = goal)")
     f = path.first_failure
     fig.suptitle("feasible" if f is None else f"first failure at t = {f.t:.3g}: {f.check}\n{f.detail}", fontsize=8)
-    fig.tight_layout(rect=(0, 0, 1, 0.93))
     return plt, fig
 
 
@@ -54,7 +60,7 @@ def margins_figure(path, out: str | Path) -> Path:
     from stridyn.viz.figures import _save
 
     plt, fig = _margins_fig(path)
-    return _save(plt, fig, out, dpi=110, rect=(0, 0, 1, 0.93))
+    return _save(plt, fig, out, dpi=110)
 
 
 def animate_posture(scene, robot, path, *, name: str = "strider", fps: float = 15.0) -> int:

@@ -335,13 +335,13 @@ def solution_title(k: int, row: int | None, solution, *, paper: bool = False, re
     """How every view names forward displacement solution ``k``: ``"Table 6 row 4: stable"`` where the
     paper prints it (``row``, see :func:`stridyn.strider.table6.paper_order`), else
     ``"solution 7: unstable"`` (``"(not in the paper)"`` added when ``paper``: the paper's example); with
-    ``reason``, the first failed stability criterion on a second line."""
+    ``reason``, the first failed stability criterion on the following lines (wrapped, whole)."""
     import textwrap
 
     head = f"Table 6 row {row}" if row is not None else f"solution {k}" + (" (not in the paper)" if paper else "")
     head += f": {'stable' if solution.stable else 'unstable'}"
     if reason and solution.reasons:
-        head += "\n" + textwrap.shorten(solution.reasons[0], 48, placeholder="...")
+        head += "\n" + textwrap.fill(solution.reasons[0], 46)  # wrapped, never cut: the reason is the point
     return head
 
 

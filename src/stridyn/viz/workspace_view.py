@@ -40,37 +40,69 @@ def slice_figure(pmap, path: str | Path, *, singular=(), modes=(), title: str | 
     if len(axes) != 2:
         raise InputError(f"slice_figure needs a map with two varying grid axes, got {[k for k, _ in axes]}", axes)
     (a, u), (b, v) = axes
+    su, sv = _shown(a), _shown(b)  # [rad] axes drawn in [deg]
     plt = _pyplot()
-    from matplotlib.colors import ListedColormap, LogNorm
+    from matplotlib.colors import BoundaryNorm, ListedColormap, LogNorm
+    from matplotlib.patches import Patch
 
     reach = pmap.field("reachable")
+    n_real = np.where(reach, pmap.field("n_real"), -1).astype(int)
+    counts = sorted(int(c) for c in np.unique(n_real[reach])) if reach.any() else []
+    palette = plt.get_cmap("tab10")
+    count_colors = [palette(k % 10) for k in range(len(counts))]
+    sigma_max = max(1e-3, float(np.nanmax(pmap.min_singular_value))) if reach.any() else 1.0
+    # (title, values, imshow style, legend: [(colour, text)] for a categorical map, or a colour-bar label)
     fields = [
-        ("reachable (every leg, elbow " + pmap.elbow + ")", reach.astype(float), dict(cmap=ListedColormap(
-            ["#dddddd", "#3a9d4a"]), vmin=0, vmax=1)),
+        ("reachable (every leg, elbow " + pmap.elbow + ")", reach.astype(float),
+         dict(cmap=ListedColormap(["#dddddd", "#3a9d4a"]), vmin=0, vmax=1),
+         [("#dddddd", "unreachable"), ("#3a9d4a", "reachable")]),
         ("σ_min of the tripod Jacobian", np.where(reach, pmap.field("min_singular_value"), np.nan),
-         dict(cmap="viridis", norm=LogNorm(vmin=1e-4, vmax=max(1e-3, float(np.nanmax(pmap.min_singular_value)))
-                                             if reach.any() else 1.0))),
-        ("n_real: real assembly modes", np.where(reach, pmap.field("n_real"), np.nan).astype(float),
-         dict(cmap="tab10", vmin=-0.5, vmax=9.5)),
-        ("stable (body and centre of mass over the feet)", np.where(reach, pmap.field("stable"), np.nan).astype(float),
-         dict(cmap=ListedColormap(["#d1432e", "#3a9d4a"]), vmin=0, vmax=1)),
+         dict(cmap="viridis", norm=LogNorm(vmin=1e-4, vmax=sigma_max)), "σ_min [lengths in m]"),
+        ("n_real: real assembly modes",
+         np.where(reach, np.searchsorted(counts, n_real), np.nan).astype(float) if counts else np.full(reach.shape, np.nan),
+         dict(cmap=ListedColormap(count_colors or ["#ffffff"]),
+              norm=BoundaryNorm(np.arange(len(counts) + 1) - 0.5, max(len(counts), 1))),
+         [(c, f"{n} real mode{'s' if n != 1 else ''}") for c, n in zip(count_colors, counts)]),
+        ("stable (body and centre of mass over the feet)",
+         np.where(reach, pmap.field("stable"), np.nan).astype(float),
+         dict(cmap=ListedColormap(["#d1432e", "#3a9d4a"]), vmin=0, vmax=1),
+         [("#d1432e", "unstable"), ("#3a9d4a", "stable"), ("#ffffff", "unreachable")]),
     ]
-    fig, grid = plt.subplots(2, 2, figsize=(10, 8.6))
-    for ax, (label, z, style) in zip(grid.ravel(), fields):
-        im = ax.imshow(z, origin="lower", extent=_extent(u, v), aspect="auto", interpolation="nearest", **style)
-        fig.colorbar(im, ax=ax, shrink=0.85)
+    fig, grid = plt.subplots(2, 2, figsize=(11, 9.4), layout="constrained")
+    for ax, (label, z, style, key) in zip(grid.ravel(), fields):
+        im = ax.imshow(z, origin="lower", extent=_extent(u * su, v * sv), aspect="auto", interpolation="nearest", **style)
+        if isinstance(key, str):
+            fig.colorbar(im, ax=ax, shrink=0.85, label=key)
+        else:
+            ax.legend(handles=[Patch(facecolor=c, edgecolor="0.5", label=t) for c, t in key],
+                      loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7, frameon=False)
         for c in singular:
-            ax.plot(c.points[:, 1], c.points[:, 0], "k-", lw=1.4)
+            ax.plot(c.points[:, 1] * sv, c.points[:, 0] * su, "k-", lw=1.4)
         for c in modes:
-            ax.plot(c.points[:, 1], c.points[:, 0], color="k", lw=2.2)
-            ax.plot(c.points[:, 1], c.points[:, 0], color="w", lw=1.0, ls="--")
+            ax.plot(c.points[:, 1] * sv, c.points[:, 0] * su, color="k", lw=2.2)
+            ax.plot(c.points[:, 1] * sv, c.points[:, 0] * su, color="w", lw=1.0, ls="--")
         ax.set_title(label, fontsize=10)
-        ax.set_xlabel(f"{b} [{_UNITS.get(b, '')}]")
-        ax.set_ylabel(f"{a} [{_UNITS.get(a, '')}]")
-    fixed = ", ".join(f"{k}={vals[0]:.4g}" for k, vals in pmap.axes.items() if len(vals) == 1)
+        ax.set_xlabel(_axis_label(b))
+        ax.set_ylabel(_axis_label(a))
+    fixed = ", ".join(_fixed_value(k, vals[0]) for k, vals in pmap.axes.items() if len(vals) == 1)
     fig.suptitle(title or f"STriDER workspace slice, unsensed {pmap.unsensed}\n{fixed}; black: σ_min = 0, "
                           f"dashed: n_real changes", fontsize=10)
-    return _save(plt, fig, path, dpi=110, rect=(0, 0, 1, 0.95))
+    return _save(plt, fig, path, dpi=110)
+
+
+def _shown(name: str) -> float:
+    """Factor from a map axis' stored unit to the drawn one."""
+    return float(np.degrees(1.0)) if _UNITS.get(name) == "rad" else 1.0
+
+
+def _axis_label(name: str) -> str:
+    """A map axis as drawn: angles are stored in [rad] and shown in [deg], lengths in [m]."""
+    return f"{name} [deg]" if _UNITS.get(name) == "rad" else f"{name} [{_UNITS.get(name, '-')}]"
+
+
+def _fixed_value(name: str, value: float) -> str:
+    return f"{name} = {np.degrees(value):.4g} deg" if _UNITS.get(name) == "rad" else \
+        f"{name} = {value:.4g} {_UNITS.get(name, '')}".rstrip()
 
 
 def _colors(values: np.ndarray, cmap: str, vmin: float, vmax: float) -> np.ndarray:

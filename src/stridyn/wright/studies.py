@@ -112,7 +112,8 @@ def control_figure(res: sweep.SweepResult, path: str | Path) -> Path:
     freqs = list(dict.fromkeys(cols["frequency"].tolist()))
     models = list(dict.fromkeys(cols["model"].tolist()))
     err = res.values["max_error"]
-    fig, axes = plt.subplots(1, len(freqs), figsize=(3.6 * len(freqs), 3.4), sharey=True, squeeze=False)
+    fig, axes = plt.subplots(1, len(freqs), figsize=(max(6.4, 3.8 * len(freqs)), 4.0), sharey=True,
+                             squeeze=False, layout="constrained")
     for ax, f in zip(axes[0], freqs):
         for m in models:
             sel = (cols["model"] == m) & (cols["frequency"] == f)
@@ -123,10 +124,11 @@ def control_figure(res: sweep.SweepResult, path: str | Path) -> Path:
         ax.set_title(f"stride and body at {f:g} Hz", fontsize=9)
         ax.grid(True, which="both", alpha=0.3)
     axes[0, 0].set_ylabel("max |error| of q1-q3 [rad]")
-    axes[0, -1].legend(fontsize=8)
-    fig.suptitle("Computed-torque tracking on Pinocchio's ABA plant: controller model vs body motion\n"
+    fig.legend(*axes[0, 0].get_legend_handles_labels(), loc="outside right center", fontsize=8,
+               title="controller model", title_fontsize=8)
+    fig.suptitle("Computed-torque tracking on Pinocchio's ABA plant:\ncontroller model vs body motion "
                  "(gait scale 1 = 20 mm heave, 0.05 rad pitch, 0.04 rad roll)", fontsize=9)
-    return _save(plt, fig, path, dpi=110, rect=(0, 0, 1, 0.9))
+    return _save(plt, fig, path, dpi=110)
 
 
 # --------------------------------------------------------------------------------------------- design
