@@ -27,11 +27,11 @@ from pathlib import Path
 
 import numpy as np
 import sympy as sp
-from sympy.parsing.sympy_parser import parse_expr
 
 from stridyn import descriptions
 from stridyn.errata import ErrataRecord
 from stridyn.errors import InputError
+from stridyn.symbolic import safe_parse
 from stridyn.symbolic.base import BaseState
 from stridyn.symbolic.derive import Derivation, derive
 from stridyn.symbolic.compiled import Dynamics
@@ -40,8 +40,6 @@ from stridyn.symbolic.reference import reference
 #: relative agreement (to the largest entry of the matrix at the same state) that counts as "ok"
 TOL = 1e-9
 _NAME = re.compile(r"^(H|B|G|A)\[(\d+),(\d+)\]$|^d\[(\d+)\]$")
-_FUNCTIONS = {"sin": sp.sin, "cos": sp.cos, "tan": sp.tan, "sqrt": sp.sqrt, "pi": sp.pi, "atan2": sp.atan2,
-              "exp": sp.exp, "Abs": sp.Abs}
 
 
 def parse_entry_name(name: str, der: Derivation) -> tuple[str, tuple[int, ...]]:
@@ -63,19 +61,9 @@ def parse_entry_name(name: str, der: Derivation) -> tuple[str, tuple[int, ...]]:
     return head, idx
 
 
-def _parse(text: str, what: str, local: dict) -> sp.Expr:
-    if not isinstance(text, str) or not text.strip():
-        raise InputError(f"{what}: expected an expression string, got {text!r}", text)
-    try:
-        return sp.sympify(parse_expr(text, local_dict=dict(local), evaluate=True))
-    except (SyntaxError, TypeError, ValueError, sp.SympifyError) as exc:
-        raise InputError(f"{what}: cannot parse {text!r} ({type(exc).__name__}: {exc})", text) from None
-    except Exception as exc:  # noqa: BLE001 - tokenizer errors and the like: still the entry's fault
-        raise InputError(f"{what}: cannot parse {text!r} ({type(exc).__name__}: {exc})", text) from None
-
-
 def parse_expression(text: str, what: str, symbols: Mapping[str, sp.Expr]) -> sp.Expr:
-    """One expression string as sympy, in the given symbols (and sin, cos, sqrt, pi, ...).
+    """One expression string as sympy, in the given symbols (and sin, cos, sqrt, pi, ...), read by the
+    whitelist parser :func:`stridyn.symbolic.safe_parse.parse` (nothing in the text is executed).
 
     Args:
         text: the expression.
@@ -83,48 +71,39 @@ def parse_expression(text: str, what: str, symbols: Mapping[str, sp.Expr]) -> sp
         symbols: name -> sympy symbol or expression the text may use.
 
     Raises:
-        InputError: a syntax error or a name that is not in ``symbols`` (the message names ``what``).
+        InputError: a syntax error, a construct that is not arithmetic (attribute, subscript, lambda,
+            call of an unlisted function, ...), a name that is not in ``symbols`` or an exponent or
+            exact number too large (the message names ``what`` and quotes the text).
     """
-    expr = _parse(text, what, {**symbols, **_FUNCTIONS})
-    allowed = set().union(*(sp.sympify(v).free_symbols for v in symbols.values())) | {
-        sp.Symbol(k, real=True) for k in symbols} | {sp.Symbol(k) for k in symbols}
-    bad = {str(s) for s in expr.free_symbols} - {str(s) for s in allowed}
-    if bad:
-        raise InputError(f"{what} = {text!r} uses unknown symbols {sorted(bad)}", what)
-    return expr
+    return safe_parse.parse(text, what, symbols)
 
 
 def parse_table(entries: Mapping[str, str], der: Derivation, definitions: Mapping[str, str] | None = None
                 ) -> dict[str, sp.Expr]:
-    """Entries as sympy expressions in the leg's symbols (definitions substituted).
+    """Entries as sympy expressions in the leg's symbols, definitions substituted (each definition is
+    parsed in the leg's symbols and the definitions before it, and substituted once parsed, as
+    ``xreplace`` does, with the parser's size bounds).
 
     Raises:
-        InputError: a bad entry name, a syntax error, or a symbol that is neither the leg's nor
-            defined (the message names the entry and the symbols).
+        InputError: a bad entry name or definition name, a syntax error, a construct that is not
+            arithmetic, or a symbol that is neither the leg's nor defined (the message names the
+            entry and the offending text).
     """
-    known = {**der.symbols(), **_FUNCTIONS}
-    allowed = set(der.symbols().values())
+    known: dict[str, sp.Expr] = dict(der.symbols())
     defs: dict[sp.Symbol, sp.Expr] = {}
     for name, text in (definitions or {}).items():
         if not re.match(r"^[A-Za-z_]\w*$", str(name)):
             raise InputError(f"definition name {name!r} is not an identifier", name)
-        expr = _parse(str(text) if isinstance(text, (int, float)) else text, f"definition {name}", known)
-        bad = expr.free_symbols - allowed
-        if bad:
-            raise InputError(f"definition {name} = {text!r} uses unknown symbols {sorted(map(str, bad))}", name)
+        what = f"definition {name}"
+        expr = safe_parse.parse(text, what, known)
         s = sp.Symbol(name, real=True)
         known[name] = s
-        allowed.add(s)
-        defs[s] = expr.xreplace(defs)
+        defs[s] = safe_parse.substitute(expr, defs, what)
     out = {}
     for name, text in entries.items():
         parse_entry_name(name, der)
-        expr = _parse(text, f"entry {name}", known)
-        bad = expr.free_symbols - allowed
-        if bad:
-            raise InputError(f"entry {name} = {text!r} uses unknown symbols {sorted(map(str, bad))}; known: "
-                             f"{', '.join(sorted(map(str, allowed)))}", name)
-        out[name] = expr.xreplace(defs)
+        what = f"entry {name}"
+        out[name] = safe_parse.substitute(safe_parse.parse(text, what, known), defs, what)
     return out
 
 
@@ -333,13 +312,16 @@ def read_table(path: str | Path) -> tuple[dict[str, str], dict[str, str]]:
     if str(path).endswith(".json"):
         try:
             data = json.loads(text)
-        except json.JSONDecodeError as exc:
+        except (json.JSONDecodeError, RecursionError) as exc:
             raise InputError(f"{path}: not valid JSON ({exc})", str(path)) from None
         if not isinstance(data, dict):
             raise InputError(f"{path}: expected a JSON object, got {type(data).__name__}", str(path))
-        if "entries" in data:
-            return dict(data["entries"]), dict(data.get("definitions", {}))
-        return dict(data), {}
+        entries, definitions = (data["entries"], data.get("definitions", {})) if "entries" in data else (data, {})
+        for part, value in (("entries", entries), ("definitions", definitions)):
+            if not isinstance(value, dict):
+                raise InputError(f"{path}: {part} must be a JSON object of NAME: EXPRESSION, got "
+                                 f"{type(value).__name__}", value)
+        return dict(entries), dict(definitions)
     entries: dict[str, str] = {}
     definitions: dict[str, str] = {}
     for k, line in enumerate(text.splitlines(), start=1):
