@@ -18,9 +18,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 import pinocchio as pin
 
+from stridyn import description_checks
 from stridyn.errors import DescriptionError, UnknownRobotError, XacroArgumentError
 
 #: Bundled robots: short name -> Xacro file name under ``robots/urdf/``.
@@ -226,42 +226,27 @@ class RobotDescription:
 
 def build_models(urdf: str, *, free_flyer: bool = True, package_dirs: list[str] | None = None,
                  name: str = "robot") -> tuple[pin.Model, pin.GeometryModel, pin.GeometryModel]:
-    """Build Pinocchio model, visual and collision geometry from URDF text.
+    """Build Pinocchio model, visual and collision geometry from URDF text, after
+    :func:`stridyn.description_checks.check_urdf` (broken trees and physics refused with their reason).
 
     Raises:
-        DescriptionError: Pinocchio cannot parse the URDF.
+        DescriptionError: the URDF fails a check, or Pinocchio cannot parse it (with urdfdom's reason).
     """
+    description_checks.check_urdf(urdf, name)
     try:
-        if free_flyer:
-            model = pin.buildModelFromXML(urdf, pin.JointModelFreeFlyer(), "root_joint")
-        else:
-            model = pin.buildModelFromXML(urdf)
-        dirs = list(package_dirs or [])
-        visual = pin.buildGeomFromUrdfString(model, urdf, pin.GeometryType.VISUAL, package_dirs=dirs)
-        collision = pin.buildGeomFromUrdfString(model, urdf, pin.GeometryType.COLLISION, package_dirs=dirs)
+        with description_checks.cpp_stderr() as said:  # urdfdom prints its reason there
+            if free_flyer:
+                model = pin.buildModelFromXML(urdf, pin.JointModelFreeFlyer(), "root_joint")
+            else:
+                model = pin.buildModelFromXML(urdf)
+            dirs = list(package_dirs or [])
+            visual = pin.buildGeomFromUrdfString(model, urdf, pin.GeometryType.VISUAL, package_dirs=dirs)
+            collision = pin.buildGeomFromUrdfString(model, urdf, pin.GeometryType.COLLISION, package_dirs=dirs)
     except Exception as exc:  # noqa: BLE001 - Pinocchio raises plain RuntimeError/ValueError
-        raise DescriptionError(f"Pinocchio cannot build {name!r} from its URDF: {exc}", name) from exc
-    _check_inertias(model, name)
+        reason = f" (urdfdom: {said[0]})" if said and said[0] else ""
+        raise DescriptionError(f"Pinocchio cannot build {name!r} from its URDF: {exc}{reason}", name) from exc
+    description_checks.check_body_inertias(model, name)
     return model, visual, collision
-
-
-def _check_inertias(model: pin.Model, name: str) -> None:
-    """Reject non-physical bodies, which Pinocchio's URDF parser accepts: a negative or non-finite mass,
-    or a rotational inertia that is not positive semi-definite or violates the triangle inequality."""
-    for jid in range(1, model.njoints):
-        inertia = model.inertias[jid]
-        mass, moments = inertia.mass, np.linalg.eigvalsh(inertia.inertia)
-        tol = 1e-9 * max(1.0, float(np.abs(moments).max()))
-        bad = None
-        if not (np.isfinite(mass) and np.isfinite(moments).all()):
-            bad = "is not finite"
-        elif mass < 0:
-            bad = f"has negative mass {mass!r} kg"
-        elif moments.min() < -tol or 2 * moments.max() > moments.sum() + tol:
-            bad = f"has non-physical principal moments {moments.tolist()} kg m^2"
-        if bad:
-            raise DescriptionError(f"robot {name!r}: the body moved by joint {model.names[jid]!r} {bad}",
-                                   model.names[jid])
 
 
 def load(source: str | Path | RobotDescription, overrides: Mapping[str, Any] | None = None, *,
