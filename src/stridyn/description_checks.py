@@ -28,7 +28,7 @@ from stridyn.errors import DescriptionError
 MAX_JOINTS = 1000
 #: Most joints from the root to any link.
 MAX_DEPTH = 1000
-#: Largest distance [m] of any ``<origin xyz>`` from its parent frame.
+#: Largest coordinate [m] of any ``<origin xyz>`` in its parent frame.
 MAX_OFFSET = 1e6
 JOINT_TYPES = ("revolute", "continuous", "prismatic", "fixed", "floating", "planar")
 
@@ -43,7 +43,7 @@ def check_urdf(text: str, name: str = "robot") -> None:
     is checked on the bodies Pinocchio builds, where links fixed together are summed:
     :func:`check_body_inertias`; 24 of the 86 robots example-robot-data ships have a placeholder
     inertia on some sensor link that only the sum makes physical); every ``<axis>`` is
-    three finite numbers, not all zero; every ``<origin>`` is finite with ``|xyz|`` <= :data:`MAX_OFFSET`
+    three finite numbers, not all zero; every ``<origin>`` is finite with every ``xyz`` coordinate within ±:data:`MAX_OFFSET`
     [m]; ``<limit>`` values are numbers.
 
     Args:
@@ -64,24 +64,25 @@ def check_urdf(text: str, name: str = "robot") -> None:
                                f"{exc}{hint}", name) from None
     if root.tag != "robot":
         raise DescriptionError(f"robot {name!r}: the URDF's top element is <{root.tag}>, not <robot>", root.tag)
-    links = _named(root.findall("link"), "link", name)
-    joints = _named(root.findall("joint"), "joint", name)
+    who = repr(name) if root.get("name") in (None, name) else f"{name!r} (<robot name={root.get('name')!r}>)"
+    links = _named(root.findall("link"), "link", who)
+    joints = _named(root.findall("joint"), "joint", who)
     if not links:
-        raise DescriptionError(f"robot {name!r}: the URDF has no <link>", name)
+        raise DescriptionError(f"robot {who}: the URDF has no <link>", name)
     if len(joints) > MAX_JOINTS:
-        raise DescriptionError(f"robot {name!r}: {len(joints)} joints, more than the {MAX_JOINTS} stridyn accepts",
+        raise DescriptionError(f"robot {who}: {len(joints)} joints, more than the {MAX_JOINTS} stridyn accepts",
                                len(joints))
     for link_name, link in links.items():
         for inertial in link.findall("inertial"):
-            _check_inertial(inertial, f"robot {name!r}: link {link_name!r}")
+            _check_inertial(inertial, f"robot {who}: link {link_name!r}")
     for joint_name, joint in joints.items():
-        _check_joint(joint, f"robot {name!r}: joint {joint_name!r}", links)
+        _check_joint(joint, f"robot {who}: joint {joint_name!r}", links)
     for top in root:  # every <origin>: of a joint, an inertial, a visual, a collision
         for inner in top.iter():
             for origin in inner.findall("origin"):
                 place = f"{top.tag} {top.get('name')!r}" + ("" if inner is top else f" <{inner.tag}>")
-                _check_origin(origin, f"robot {name!r}: {place}")
-    _check_tree(links, joints, name)
+                _check_origin(origin, f"robot {who}: {place}")
+    _check_tree(links, joints, who)
 
 
 def _named(elements: list[ET.Element], kind: str, robot: str) -> dict[str, ET.Element]:
@@ -89,9 +90,9 @@ def _named(elements: list[ET.Element], kind: str, robot: str) -> dict[str, ET.El
     for element in elements:
         label = element.get("name")
         if not label:
-            raise DescriptionError(f"robot {robot!r}: a <{kind}> has no name", kind)
+            raise DescriptionError(f"robot {robot}: a <{kind}> has no name", kind)
         if label in out:
-            raise DescriptionError(f"robot {robot!r}: two {kind}s are named {label!r}", label)
+            raise DescriptionError(f"robot {robot}: two {kind}s are named {label!r}", label)
         out[label] = element
     return out
 
@@ -122,7 +123,7 @@ def _check_inertial(inertial: ET.Element, where: str) -> None:
         raise DescriptionError(f"{where} has no <mass>", where)
     mass = float(_numbers(mass_el, "value", 1, where)[0])
     if mass < 0:
-        raise DescriptionError(f"{where}: mass {mass!r} kg is negative", mass)
+        raise DescriptionError(f"{where} has negative mass {mass!r} kg", mass)
     inertia_el = inertial.find("inertia")
     if inertia_el is None:
         raise DescriptionError(f"{where} has no <inertia>", where)
@@ -159,9 +160,9 @@ def _check_joint(joint: ET.Element, where: str, links: dict[str, ET.Element]) ->
 def _check_origin(origin: ET.Element, where: str) -> None:
     xyz = _numbers(origin, "xyz", 3, where, default="0 0 0")
     _numbers(origin, "rpy", 3, where, default="0 0 0")
-    if np.linalg.norm(xyz) > MAX_OFFSET:
-        raise DescriptionError(f"{where}: <origin xyz={origin.get('xyz')!r}> is farther than {MAX_OFFSET:g} m from "
-                               "its frame", origin.get("xyz"))
+    if np.abs(xyz).max() > MAX_OFFSET:
+        raise DescriptionError(f"{where}: <origin xyz={origin.get('xyz')!r}> has a coordinate farther than "
+                               f"{MAX_OFFSET:g} m from its frame", origin.get("xyz"))
 
 
 def _check_tree(links: dict[str, ET.Element], joints: dict[str, ET.Element], robot: str) -> None:
@@ -170,16 +171,16 @@ def _check_tree(links: dict[str, ET.Element], joints: dict[str, ET.Element], rob
     for joint_name, joint in joints.items():
         parent, child = joint.find("parent").get("link"), joint.find("child").get("link")
         if child in parent_of:
-            raise DescriptionError(f"robot {robot!r}: link {child!r} is the child of two joints ({parent_of[child]!r} "
+            raise DescriptionError(f"robot {robot}: link {child!r} is the child of two joints ({parent_of[child]!r} "
                                    f"and {joint_name!r}): a closed loop, which a URDF tree cannot describe", child)
         parent_of[child] = joint_name
         children.setdefault(parent, []).append(child)
     roots = [link for link in links if link not in parent_of]
     if not roots:
-        raise DescriptionError(f"robot {robot!r}: every link is some joint's child: the joints form a closed loop",
+        raise DescriptionError(f"robot {robot}: every link is some joint's child: the joints form a closed loop",
                                robot)
     if len(roots) > 1:
-        raise DescriptionError(f"robot {robot!r}: {len(roots)} root links ({', '.join(map(repr, roots[:5]))}"
+        raise DescriptionError(f"robot {robot}: {len(roots)} root links ({', '.join(map(repr, roots[:5]))}"
                                f"{', ...' if len(roots) > 5 else ''}): a URDF has one root, every other link "
                                "hangs from a joint", roots)
     depth = {roots[0]: 0}
@@ -189,12 +190,12 @@ def _check_tree(links: dict[str, ET.Element], joints: dict[str, ET.Element], rob
         for child in children.get(link, ()):
             depth[child] = depth[link] + 1
             if depth[child] > MAX_DEPTH:
-                raise DescriptionError(f"robot {robot!r}: link {child!r} is more than {MAX_DEPTH} joints from the "
+                raise DescriptionError(f"robot {robot}: link {child!r} is more than {MAX_DEPTH} joints from the "
                                        f"root {roots[0]!r}", child)
             stack.append(child)
     unreachable = [link for link in links if link not in depth]
     if unreachable:
-        raise DescriptionError(f"robot {robot!r}: links {', '.join(map(repr, unreachable[:5]))} are not below the "
+        raise DescriptionError(f"robot {robot}: links {', '.join(map(repr, unreachable[:5]))} are not below the "
                                f"root {roots[0]!r}: their joints form a closed loop", unreachable)
 
 

@@ -20,7 +20,7 @@ from typing import Any
 
 import pinocchio as pin
 
-from stridyn import description_checks
+from stridyn import description_checks, xacro_sandbox
 from stridyn.errors import DescriptionError, UnknownRobotError, XacroArgumentError
 
 #: Bundled robots: short name -> Xacro file name under ``robots/urdf/``.
@@ -159,35 +159,38 @@ def _is_number(text: str) -> bool:
     return True
 
 
-def expand_xacro(name_or_path: str | Path, overrides: Mapping[str, Any] | None = None) -> str:
+def expand_xacro(name_or_path: str | Path, overrides: Mapping[str, Any] | None = None, *,
+                 timeout: float | None = None, memory_mib: float | None = None) -> str:
     """Expand a Xacro description to URDF text.
+
+    A .xacro file is a program (Python expressions, file and environment access): a file of yours is
+    expanded in a child process under a time and a memory limit (:mod:`stridyn.xacro_sandbox`); the
+    bundled robots, the project's own files, in this process (a child costs a Python start).
 
     Args:
         name_or_path: bundled robot name or path to a ``.xacro`` file.
         overrides: ``<xacro:arg>`` values, e.g. ``{"L3": 0.6}`` (lengths in [m], masses in [kg],
             angles in [rad], as each description documents).
+        timeout: wall-clock limit [s] of a file's expansion (default: ``STRIDYN_XACRO_TIMEOUT``, or 30).
+        memory_mib: memory limit [MiB] of a file's expansion (default: ``STRIDYN_XACRO_MEMORY_MIB``, or 1024).
 
     Returns:
         The expanded URDF as a string.
 
     Raises:
         UnknownRobotError: ``name_or_path`` is neither a bundled name nor an existing file.
-        DescriptionError: the file is missing or does not expand.
-        XacroArgumentError: an override is not declared by the file, or is not a valid value.
+        DescriptionError: the file is missing, or its expansion hit the time or memory limit.
+        XacroArgumentError: an override is not declared by the file, is not a valid value, or xacro
+            fails on the file.
     """
-    import xacro  # heavy import kept local
-
     path = _resolve(name_or_path)
     mappings = _check_overrides(path, dict(overrides or {}))
+    if path.resolve() not in {(urdf_dir() / f).resolve() for f in BUNDLED.values()}:
+        return xacro_sandbox.expand(path, mappings, timeout=timeout, memory_mib=memory_mib)
     try:
-        doc = xacro.parse(None, str(path))
-        xacro.init_stacks(str(path))
-        xacro.process_doc(doc, mappings=mappings)
-    except XacroArgumentError:
-        raise
+        return xacro_sandbox.expand_here(path, mappings)
     except Exception as exc:  # xacro raises its own XacroException, NameError, ...
         raise XacroArgumentError(f"xacro failed on {path.name} with overrides {mappings}: {exc}", mappings) from exc
-    return doc.toprettyxml(indent="  ")
 
 
 @dataclass

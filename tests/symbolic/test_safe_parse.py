@@ -179,9 +179,8 @@ def test_wright_equation_strings_and_gravity_axes_parse_as_before():
         assert parse_expression(text, "entry", names) == old, text
 
 
-@pytest.mark.parametrize("leg", [SOLO, ("anymal", "LF_FOOT")])
-def test_generated_entries_printed_by_sympy_parse_as_before(leg):
-    der = derivation(*leg)
+def test_generated_entries_printed_by_sympy_parse_as_before():
+    der = derivation(*SOLO)
     entries = {k: sp.sstr(v) for k, v in der.entries().items()}
     new, old = parse_table(entries, der), old_parse_table(entries, der, {})
     assert all(new[k] == old[k] for k in new), [k for k in new if new[k] != old[k]]

@@ -28,6 +28,11 @@ from typing import Any
 
 from stridyn.errors import InputError, XacroArgumentError
 
+#: What every robot-file argument's help says about trust (docs/security.md).
+XACRO_NOTE = ("a .xacro file is a program: loading one runs the Python in its expressions, in a child process "
+              "limited to 30 s and 1024 MiB (STRIDYN_XACRO_TIMEOUT, STRIDYN_XACRO_MEMORY_MIB); a .urdf file runs "
+              "nothing")
+
 #: Folder (relative to the working folder) where outputs go when the user names none.
 OUTPUT_DIR = Path("stridyn-out")
 
@@ -52,13 +57,14 @@ def parse_assignments(items: list[str] | None) -> dict[str, Any]:
 
 def add_robot_argument(parser: argparse.ArgumentParser, *, what: str = "robot") -> None:
     """Add the positional ``ROBOT``: a bundled name, an example-robot-data name or a URDF/Xacro file
-    (anything :func:`stridyn.load` takes; an unknown one is reported when it is loaded)."""
+    (anything :func:`stridyn.load` takes; an unknown one is reported when it is loaded). Its help says
+    that a .xacro is a program (:data:`XACRO_NOTE`)."""
     from stridyn.descriptions import bundled_robots
 
     parser.add_argument("robot", metavar="ROBOT",
                         help=f"{what}: a bundled robot ({', '.join(bundled_robots())}), an example-robot-data "
                              "robot (solo12, anymal, talos, ur5, ...; stridyn.descriptions.robot_names() lists "
-                             "them) or a URDF/Xacro file")
+                             f"them) or a URDF/Xacro file; {XACRO_NOTE}")
 
 
 def default_output(*parts: str) -> str:

@@ -5,6 +5,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from stridyn.cli._common import XACRO_NOTE
+
 
 def register(sub) -> None:
     """Add the ``generate`` and ``check-eom`` sub-commands to the ``stridyn`` parser."""
@@ -14,7 +16,7 @@ def register(sub) -> None:
                                    "moving and tilted) and print the joints, the generation time, the entry count "
                                    "and the largest relative error.")
     p.add_argument("source", help="bundled robot (wright, strider), example-robot-data robot (solo12, anymal, ...) "
-                                  "or URDF/Xacro path")
+                                  f"or URDF/Xacro path; {XACRO_NOTE}")
     p.add_argument("--tip", required=True, metavar="FRAME", help="frame at the end of the leg (required)")
     p.add_argument("--root", metavar="FRAME", help="frame whose motion is prescribed (default: the free-flyer body)")
     p.add_argument("--parameters", choices=("numeric", "symbolic"), default="numeric",
@@ -32,7 +34,8 @@ def register(sub) -> None:
                                    "A[3,1] = ..., d[2] = ...; other names are definitions, applied in order) or "
                                    "JSON with 'entries' and 'definitions'. Symbols: q1..qn, qd1..qdn, omega_x.., "
                                    "alpha_x.., accel_x...")
-    c.add_argument("table", help="entry table file (.txt or .json)")
+    c.add_argument("table", help="entry table file (.txt or .json); its expressions are read as arithmetic "
+                                 "(numbers, symbols, + - * / **, sin, cos, ...), never run")
     c.add_argument("--source", required=True, help="robot, as for 'stridyn generate' (required)")
     c.add_argument("--tip", required=True, metavar="FRAME", help="frame at the end of the leg (required)")
     c.add_argument("--root", metavar="FRAME", help="root frame (default: the free-flyer body)")

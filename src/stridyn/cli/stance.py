@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from stridyn.cli._common import XACRO_NOTE
 from stridyn.errors import InputError
 
 
@@ -23,7 +24,7 @@ def register(sub) -> None:
                                    "body over it and above the ground).")
     p.add_argument("source", metavar="SOURCE",
                    help="robot: bundled name (strider), example-robot-data name (solo12, anymal, ...) or a "
-                        "URDF/Xacro path")
+                        f"URDF/Xacro path; {XACRO_NOTE}")
     p.add_argument("--foot", action="append", required=True, metavar="FRAME[=X,Y,Z]",
                    help="a stance foot frame and its foothold in the ground frame [m]; repeat per foot. With "
                         "--pose the coordinates may be left out: the foot is then put where the reference "

@@ -103,7 +103,8 @@ def parse_table(entries: Mapping[str, str], der: Derivation, definitions: Mappin
     for name, text in entries.items():
         parse_entry_name(name, der)
         what = f"entry {name}"
-        out[name] = safe_parse.substitute(safe_parse.parse(text, what, known), defs, what)
+        expr = safe_parse.parse(text, what, known)
+        out[name] = safe_parse.substitute(expr, defs, what) if defs else expr
     return out
 
 

@@ -115,9 +115,19 @@ class _Builder:
     def __init__(self, source: str, what: str, names: Mapping[str, sp.Expr]):
         self.source, self.what, self.names = source, what, names
         self._bits: dict[sp.Basic, int] = {}
+        self._lines = [line.encode() for line in source.split("\n")]  # ast offsets count UTF-8 bytes
+
+    def segment(self, node: ast.AST) -> str:
+        """The text of ``node`` (``ast.get_source_segment`` splits the whole source on every call)."""
+        first, last = node.lineno - 1, node.end_lineno - 1
+        if first == last:
+            return self._lines[first][node.col_offset:node.end_col_offset].decode()
+        parts = [self._lines[first][node.col_offset:], *self._lines[first + 1:last],
+                 self._lines[last][:node.end_col_offset]]
+        return b"\n".join(parts).decode()
 
     def refuse(self, node: ast.AST, why: str) -> InputError:
-        segment = ast.get_source_segment(self.source, node) or type(node).__name__
+        segment = self.segment(node)
         return InputError(f"{self.what} = {_quote(self.source)}: {_quote(segment)} is not allowed ({why}; allowed: {_ALLOWED})",
                           segment)
 
@@ -191,7 +201,7 @@ class _Builder:
         value = node.value
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             raise self.refuse(node, f"a {type(value).__name__} constant is not a real number")
-        text = ast.get_source_segment(self.source, node) or repr(value)
+        text = self.segment(node)
         if isinstance(value, int):  # exact, as sympy's parser makes it (Integer(1)/Integer(2) is 1/2)
             if value.bit_length() > MAX_BITS:
                 raise self.refuse(node, f"an integer of more than {MAX_BITS} bits")
