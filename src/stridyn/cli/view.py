@@ -1,7 +1,7 @@
 """``stridyn view ROBOT [--solutions CASE] [--html FILE] [--no-browser] [--host H] [--port P]``.
 
 Serves a meshcat scene of a robot (bundled, example-robot-data or a URDF/Xacro file) on 127.0.0.1
-(unless ``--host`` says otherwise), prints its URL and keeps serving until interrupted (Ctrl-C or
+(unless ``--host`` says otherwise, with a warning), prints a URL a browser can open and keeps serving until interrupted (Ctrl-C or
 SIGTERM); or, with ``--html``, writes meshcat's self-contained static page and exits. The STriDER
 solutions are numbered as everywhere else: the paper's Table 6 rows for its 2-2-2 example
 (:func:`stridyn.strider.table6.paper_order`).
@@ -56,10 +56,12 @@ def register(sub) -> None:
     p.add_argument("--no-browser", action="store_true",
                    help="do not open a browser window (default: open one when there is a display)")
     p.add_argument("--host", default="127.0.0.1",
-                   help="address of this machine the server listens on; 0.0.0.0 shares it on the network "
-                        "(default: %(default)s, this machine only)")
+                   help="address of this machine the server listens on; 0.0.0.0 shares it on the network, "
+                        "where whoever reaches the port sees the scene and can send it commands (a warning "
+                        "says so); requests must name this machine in Host/Origin (default: %(default)s, this "
+                        "machine only)")
     p.add_argument("--port", type=int, default=None,
-                   help="server port (default: the first free one from 7000)")
+                   help="server port, 0 for one the system picks (default: the first free one from 7000)")
     p.set_defaults(func=run, keeps_working=lambda args: True)
 
 
@@ -181,8 +183,10 @@ def _open_browser(url: str) -> None:
 
 
 def run(args) -> int:
+    import warnings
+
     from stridyn.viz.meshcat_viewer import Scene
-    from stridyn.viz.server import check_host_is_local
+    from stridyn.viz.server import NetworkExposureWarning, check_host_is_local
 
     if args.html:
         path = output_file(args.html, "--html")
@@ -195,7 +199,12 @@ def run(args) -> int:
     stop = threading.Event()
     previous = {sig: signal.signal(sig, lambda *_: stop.set()) for sig in (signal.SIGINT, signal.SIGTERM)}
     try:  # handlers first: a SIGTERM right after the URL is printed must still stop cleanly
-        with Scene(serve=True, host=args.host, port=args.port) as scene:
+        with warnings.catch_warnings(record=True) as said:
+            warnings.simplefilter("always", NetworkExposureWarning)
+            scene = Scene(serve=True, host=args.host, port=args.port)
+        for w in said:  # one plain line, not Python's file:line warning format
+            print(f"warning: {w.message}", file=sys.stderr, flush=True)
+        with scene:
             what = build_scene(args, scene)
             print(f"{what}\nserving at {scene.url}  (Ctrl-C or SIGTERM to stop)", flush=True)
             if not args.no_browser:

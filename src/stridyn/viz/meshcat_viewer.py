@@ -124,7 +124,8 @@ class Scene:
     Args:
         serve: start a :class:`MeshcatServer` and send everything to it (view it at :attr:`url`);
             otherwise record the scene in-process (no server) for :meth:`save_html`.
-        host: interface the server listens on (``serve=True`` only); default ``127.0.0.1``.
+        host: interface the server listens on (``serve=True`` only); default ``127.0.0.1``; beyond
+            loopback a :class:`~stridyn.viz.server.NetworkExposureWarning` says who can then see the scene.
         port: server port (``serve=True`` only); default the first free one from 7000.
 
     Raises:
