@@ -1,7 +1,9 @@
 """Robot descriptions: bundled Xacro robots and example-robot-data robots loaded into Pinocchio.
 
 A description is expanded from Xacro with the xacro Python API (no ROS: includes are by relative
-path), then built into a Pinocchio ``Model`` whose root is a ``JointModelFreeFlyer`` (the floating
+path; a .xacro is a program, so a file of the user's is expanded in a child process under a time and a
+memory limit, :mod:`stridyn.xacro_sandbox`), checked (:mod:`stridyn.description_checks`: broken trees
+and physics refused with their reason), then built into a Pinocchio ``Model`` whose root is a ``JointModelFreeFlyer`` (the floating
 base: ``q[:7]`` = position [m] of the base frame in the world frame and its unit quaternion
 ``(x, y, z, w)``; ``v[:6]`` = linear and angular velocity of the base in the base frame), plus its
 visual and collision ``GeometryModel``\\ s and, on demand, the yourdfpy model of the same text.
