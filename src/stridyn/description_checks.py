@@ -234,8 +234,12 @@ def cpp_stderr() -> Iterator[list[str]]:
     the yielded list's one string once the block ends; the text is also written on to ``sys.stderr``,
     so warnings of a successful parse are not lost."""
     said: list[str] = []
-    sys.stderr.flush()
-    saved = os.dup(2)
+    try:
+        sys.stderr.flush()
+        saved = os.dup(2)
+    except (OSError, ValueError, AttributeError):  # no fd 2 (a daemon) or no sys.stderr: nothing to capture
+        yield said
+        return
     with tempfile.TemporaryFile() as tmp:
         os.dup2(tmp.fileno(), 2)
         try:
@@ -245,5 +249,5 @@ def cpp_stderr() -> Iterator[list[str]]:
             os.close(saved)
             tmp.seek(0)
             said.append(tmp.read(64_000).decode("utf-8", "replace").strip())
-            if said[0]:
+            if said[0] and sys.stderr is not None:
                 print(said[0], file=sys.stderr)

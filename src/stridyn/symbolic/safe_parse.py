@@ -47,11 +47,12 @@ def parse(text: object, what: str, names: Mapping[str, sp.Expr]) -> sp.Expr:
     Args:
         text: the expression (a str; an int or float is taken as its decimal text).
         what: how the error message names it (``"entry H[1,1]"``, ``"definition S2"``).
-        names: name -> sympy symbol or expression the text may use (a definition's name maps to its
-            expression: it is substituted as the tree is built).
+        names: name -> sympy symbol or expression the text may use (a name mapping to an expression is
+            replaced by it as the tree is built; :func:`substitute` replaces symbols afterwards).
 
     Returns:
-        The sympy expression, built as ``sympy.parse_expr(text, local_dict=names)`` would build it.
+        The sympy expression, the one sympy's own parser (``parse_expr`` with ``local_dict=names``)
+        would build.
 
     Raises:
         InputError: not a string, a syntax error, a construct that is not allowed, an unknown name, a
