@@ -76,7 +76,9 @@ def test_default_binds_loopback_only():
 
 
 def test_explicit_host_is_honoured_and_commands_stay_local():
-    with MeshcatServer(host="0.0.0.0") as server:
+    from stridyn.viz.server import NetworkExposureWarning
+
+    with pytest.warns(NetworkExposureWarning), MeshcatServer(host="0.0.0.0") as server:
         assert listening_addresses(server.port) == {"0.0.0.0"}
         assert listening_addresses(_zmq_port(server)) == {"127.0.0.1"}  # only the local client sends
 
