@@ -36,7 +36,7 @@ def register(sub) -> None:
                                    "alpha_x.., accel_x...")
     c.add_argument("table", help="entry table file (.txt or .json); its expressions are read as arithmetic "
                                  "(numbers, symbols, + - * / **, sin, cos, ...), never run")
-    c.add_argument("--source", required=True, help="robot, as for 'stridyn generate' (required)")
+    c.add_argument("--source", required=True, help=f"robot, as for 'stridyn generate'; {XACRO_NOTE} (required)")
     c.add_argument("--tip", required=True, metavar="FRAME", help="frame at the end of the leg (required)")
     c.add_argument("--root", metavar="FRAME", help="root frame (default: the free-flyer body)")
     c.add_argument("--samples", type=int, default=20, metavar="N", help="random states (default: 20)")
