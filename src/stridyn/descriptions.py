@@ -1,7 +1,9 @@
 """Robot descriptions: bundled Xacro robots and example-robot-data robots loaded into Pinocchio.
 
 A description is expanded from Xacro with the xacro Python API (no ROS: includes are by relative
-path), then built into a Pinocchio ``Model`` whose root is a ``JointModelFreeFlyer`` (the floating
+path; a .xacro is a program, so a file of the user's is expanded in a child process under a time and a
+memory limit, :mod:`stridyn.xacro_sandbox`), checked (:mod:`stridyn.description_checks`: broken trees
+and physics refused with their reason), then built into a Pinocchio ``Model`` whose root is a ``JointModelFreeFlyer`` (the floating
 base: ``q[:7]`` = position [m] of the base frame in the world frame and its unit quaternion
 ``(x, y, z, w)``; ``v[:6]`` = linear and angular velocity of the base in the base frame), plus its
 visual and collision ``GeometryModel``\\ s and, on demand, the yourdfpy model of the same text.
@@ -18,9 +20,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 import pinocchio as pin
 
+from stridyn import description_checks, xacro_sandbox
 from stridyn.errors import DescriptionError, UnknownRobotError, XacroArgumentError
 
 #: Bundled robots: short name -> Xacro file name under ``robots/urdf/``.
@@ -159,35 +161,38 @@ def _is_number(text: str) -> bool:
     return True
 
 
-def expand_xacro(name_or_path: str | Path, overrides: Mapping[str, Any] | None = None) -> str:
+def expand_xacro(name_or_path: str | Path, overrides: Mapping[str, Any] | None = None, *,
+                 timeout: float | None = None, memory_mib: float | None = None) -> str:
     """Expand a Xacro description to URDF text.
+
+    A .xacro file is a program (Python expressions, file and environment access): a file of yours is
+    expanded in a child process under a time and a memory limit (:mod:`stridyn.xacro_sandbox`); the
+    bundled robots, the project's own files, in this process (a child costs a Python start).
 
     Args:
         name_or_path: bundled robot name or path to a ``.xacro`` file.
         overrides: ``<xacro:arg>`` values, e.g. ``{"L3": 0.6}`` (lengths in [m], masses in [kg],
             angles in [rad], as each description documents).
+        timeout: wall-clock limit [s] of a file's expansion (default: ``STRIDYN_XACRO_TIMEOUT``, or 30).
+        memory_mib: memory limit [MiB] of a file's expansion (default: ``STRIDYN_XACRO_MEMORY_MIB``, or 1024).
 
     Returns:
         The expanded URDF as a string.
 
     Raises:
         UnknownRobotError: ``name_or_path`` is neither a bundled name nor an existing file.
-        DescriptionError: the file is missing or does not expand.
-        XacroArgumentError: an override is not declared by the file, or is not a valid value.
+        DescriptionError: the file is missing, or its expansion hit the time or memory limit.
+        XacroArgumentError: an override is not declared by the file, is not a valid value, or xacro
+            fails on the file.
     """
-    import xacro  # heavy import kept local
-
     path = _resolve(name_or_path)
     mappings = _check_overrides(path, dict(overrides or {}))
+    if path.resolve() not in {(urdf_dir() / f).resolve() for f in BUNDLED.values()}:
+        return xacro_sandbox.expand(path, mappings, timeout=timeout, memory_mib=memory_mib)
     try:
-        doc = xacro.parse(None, str(path))
-        xacro.init_stacks(str(path))
-        xacro.process_doc(doc, mappings=mappings)
-    except XacroArgumentError:
-        raise
+        return xacro_sandbox.expand_here(path, mappings)
     except Exception as exc:  # xacro raises its own XacroException, NameError, ...
         raise XacroArgumentError(f"xacro failed on {path.name} with overrides {mappings}: {exc}", mappings) from exc
-    return doc.toprettyxml(indent="  ")
 
 
 @dataclass
@@ -226,42 +231,27 @@ class RobotDescription:
 
 def build_models(urdf: str, *, free_flyer: bool = True, package_dirs: list[str] | None = None,
                  name: str = "robot") -> tuple[pin.Model, pin.GeometryModel, pin.GeometryModel]:
-    """Build Pinocchio model, visual and collision geometry from URDF text.
+    """Build Pinocchio model, visual and collision geometry from URDF text, after
+    :func:`stridyn.description_checks.check_urdf` (broken trees and physics refused with their reason).
 
     Raises:
-        DescriptionError: Pinocchio cannot parse the URDF.
+        DescriptionError: the URDF fails a check, or Pinocchio cannot parse it (with urdfdom's reason).
     """
+    description_checks.check_urdf(urdf, name)
     try:
-        if free_flyer:
-            model = pin.buildModelFromXML(urdf, pin.JointModelFreeFlyer(), "root_joint")
-        else:
-            model = pin.buildModelFromXML(urdf)
-        dirs = list(package_dirs or [])
-        visual = pin.buildGeomFromUrdfString(model, urdf, pin.GeometryType.VISUAL, package_dirs=dirs)
-        collision = pin.buildGeomFromUrdfString(model, urdf, pin.GeometryType.COLLISION, package_dirs=dirs)
+        with description_checks.cpp_stderr() as said:  # urdfdom prints its reason there
+            if free_flyer:
+                model = pin.buildModelFromXML(urdf, pin.JointModelFreeFlyer(), "root_joint")
+            else:
+                model = pin.buildModelFromXML(urdf)
+            dirs = list(package_dirs or [])
+            visual = pin.buildGeomFromUrdfString(model, urdf, pin.GeometryType.VISUAL, package_dirs=dirs)
+            collision = pin.buildGeomFromUrdfString(model, urdf, pin.GeometryType.COLLISION, package_dirs=dirs)
     except Exception as exc:  # noqa: BLE001 - Pinocchio raises plain RuntimeError/ValueError
-        raise DescriptionError(f"Pinocchio cannot build {name!r} from its URDF: {exc}", name) from exc
-    _check_inertias(model, name)
+        reason = f" (urdfdom: {said[0]})" if said and said[0] else ""
+        raise DescriptionError(f"Pinocchio cannot build {name!r} from its URDF: {exc}{reason}", name) from exc
+    description_checks.check_body_inertias(model, name)
     return model, visual, collision
-
-
-def _check_inertias(model: pin.Model, name: str) -> None:
-    """Reject non-physical bodies, which Pinocchio's URDF parser accepts: a negative or non-finite mass,
-    or a rotational inertia that is not positive semi-definite or violates the triangle inequality."""
-    for jid in range(1, model.njoints):
-        inertia = model.inertias[jid]
-        mass, moments = inertia.mass, np.linalg.eigvalsh(inertia.inertia)
-        tol = 1e-9 * max(1.0, float(np.abs(moments).max()))
-        bad = None
-        if not (np.isfinite(mass) and np.isfinite(moments).all()):
-            bad = "is not finite"
-        elif mass < 0:
-            bad = f"has negative mass {mass!r} kg"
-        elif moments.min() < -tol or 2 * moments.max() > moments.sum() + tol:
-            bad = f"has non-physical principal moments {moments.tolist()} kg m^2"
-        if bad:
-            raise DescriptionError(f"robot {name!r}: the body moved by joint {model.names[jid]!r} {bad}",
-                                   model.names[jid])
 
 
 def load(source: str | Path | RobotDescription, overrides: Mapping[str, Any] | None = None, *,
