@@ -5,11 +5,13 @@ Rules a sub-command module follows (``register(subparsers)`` in ``stridyn/cli/<n
 - **Robots**: take the robot with :func:`add_robot_argument` and load it with
   :func:`stridyn.load`: a bundled name (``wright``, ``strider``), an example-robot-data name
   (``solo12``, ``talos``, ...) or a URDF/Xacro file all work, and an unknown name is a one-line error.
-- **Outputs**: a file or folder the user names is used as given (missing parent folders are
-  created); a default goes under :data:`OUTPUT_DIR` (``./stridyn-out/``, relative to the working
-  folder). Resolve every output through :func:`output_file` / :func:`output_dir` (``"-"`` means
-  standard output where :func:`output_file` allows it). ``make demo`` / ``make errata`` pass
-  ``docs/figures`` / ``docs/errata`` explicitly.
+- **Outputs** (one rule for every command): resolve every output path through :func:`output_file`
+  or :func:`output_dir` *before any work*, so that a mistyped path fails in a second, not after a
+  long run. Missing folders are created up front; a path ending in ``/`` means a folder (a file
+  output then goes inside it under the command's default name); an existing folder given where a
+  file is expected is refused; ``"-"`` means standard output where :func:`output_file` allows it. A
+  default goes under :data:`OUTPUT_DIR` (``./stridyn-out/``, relative to the working folder);
+  ``make demo`` / ``make errata`` pass ``docs/figures`` / ``docs/errata`` explicitly.
 - **Standard output** may be a pipe closed early (``stridyn ... | head -1``). :func:`stridyn.cli.main`
   handles it like a Unix tool: no traceback, exit 0, or 141 (128 + SIGPIPE) when standard output was
   the command's only product. A command that also writes files sets
@@ -67,41 +69,74 @@ def default_output(*parts: str) -> str:
 
 
 def output_dir(path: str | Path, option: str) -> Path:
-    """The folder ``path`` for outputs, created with its parents if missing.
+    """The folder ``path`` for outputs, created with its parents now (before any work).
 
     Args:
-        path: the folder (relative to the working folder or absolute).
+        path: the folder (relative to the working folder or absolute; a trailing slash changes nothing).
         option: the option it came from (for the message), e.g. ``"--out"``.
 
     Raises:
         InputError: ``path`` or one of its parents is an existing file.
     """
     p = Path(path)
-    _make_folder(p, option, p)
+    _make_folder(p, option, str(path))
     return p
 
 
-def _make_folder(folder: Path, option: str, given: Path) -> None:
+def _make_folder(folder: Path, option: str, given: str) -> None:
     for parent in (folder, *folder.parents):
         if parent.exists() and not parent.is_dir():
-            raise InputError(f"{option} {str(given)!r}: {str(parent)!r} is a file, not a folder", str(given))
+            raise InputError(f"{option} {given!r}: {str(parent)!r} is a file, not a folder", given)
     folder.mkdir(parents=True, exist_ok=True)
 
 
-def output_file(path: str | Path, option: str, *, stdout_ok: bool = False) -> Path | None:
-    """The file ``path`` for an output, its folder created if missing; ``None`` for ``"-"`` (standard
-    output) when ``stdout_ok``.
+def _names_folder(path: str) -> bool:
+    return path.endswith(("/", "\\")) or path in (".", "..") or path.endswith(("/.", "/.."))
+
+
+def output_file(path: str | Path, option: str, *, default_name: str | None = None,
+                stdout_ok: bool = False) -> Path | None:
+    """The file an output goes to, resolved by the one output rule of every command.
+
+    - ``"-"``: standard output (``None`` is returned) where ``stdout_ok``, else refused.
+    - a path ending in ``/`` names a folder: the file is ``default_name`` inside it (refused when the
+      command has no default name);
+    - an existing folder without the trailing slash is refused (the user may have meant a file);
+    - otherwise the file itself; its folder is created now, before any work, so that a long run never
+      fails at the end on a missing folder.
+
+    Args:
+        path: what the user gave (relative to the working folder or absolute).
+        option: the option it came from (for the message), e.g. ``"--output"``.
+        default_name: the file name used when ``path`` names a folder.
+        stdout_ok: whether ``"-"`` (standard output) is allowed.
 
     Raises:
-        InputError: ``path`` is a folder, one of its parents is a file, or ``"-"`` where standard
-            output is not allowed.
+        InputError: ``path`` is an existing folder (without a trailing slash), a folder where the command
+            has no default file name, lies under an existing file, or is ``"-"`` where standard output
+            is not allowed.
     """
-    if str(path) == "-":
+    text = str(path)
+    if text == "-":
         if stdout_ok:
             return None
-        raise InputError(f"{option} cannot write to standard output ('-'); give a file", str(path))
-    p = Path(path)
+        raise InputError(f"{option} cannot write to standard output ('-'); give a file", text)
+    p = Path(text)
+    if _names_folder(text):
+        if default_name is None:
+            raise InputError(f"{option} {text!r} names a folder; give a file name", text)
+        _make_folder(p, option, text)
+        return p / default_name
     if p.is_dir():
-        raise InputError(f"{option} {str(path)!r} is a folder, not a file", str(path))
-    _make_folder(p.parent, option, p)
+        hint = f" (write {text.rstrip('/')}/ to put {default_name} inside it)" if default_name else ""
+        raise InputError(f"{option} {text!r} is an existing folder, not a file{hint}", text)
+    _make_folder(p.parent, option, text)
     return p
+
+
+def output_name(source: str, suffix: str, *parts: str) -> str:
+    """A default file name for an output about ``source`` (a robot name or a description file):
+    ``output_name("solo12", ".py", "FL_FOOT")`` -> ``"solo12_FL_FOOT.py"``,
+    ``output_name("legs/my.urdf", ".html")`` -> ``"my.html"``."""
+    stem = Path(str(source)).name.split(".")[0]
+    return "_".join((stem or "output", *parts)) + suffix

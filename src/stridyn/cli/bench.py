@@ -4,8 +4,6 @@ computing the same thing, as ratios against baselines measured in the same run."
 from __future__ import annotations
 
 import sys
-from pathlib import Path
-
 from stridyn.cli._common import output_file
 
 
@@ -21,7 +19,8 @@ def register(sub) -> None:
                    help="case names, dotted prefixes (wright, wright.eom) or globs ('*.n10000'); the baselines "
                         "of their ratios are added (default: every case)")
     p.add_argument("--json", metavar="FILE", default=None,
-                   help="write the results as JSON to FILE, its folder created if missing (default: none; "
+                   help="write the results as JSON to FILE, its folder created if missing; a path ending in / is a "
+                        "folder to write results.json into (default: none; "
                         "make bench writes benchmarks/results.json)")
     p.add_argument("--plot", metavar="FILE", default=None,
                    help="write the scaling plot to FILE (default: with --json, <FILE stem>_scaling.png beside "
@@ -47,19 +46,18 @@ def run(args) -> int:
         for c in the_plan.cases:
             print(f"{c.name:48s} {'quick' if c.quick else 'full '}  {c.description}")
         return 0
-    plot = args.plot
-    if plot is None and args.json:
-        plot = str(Path(args.json).with_name(Path(args.json).stem + "_scaling.png"))
-    for path, option in ((args.json, "--json"), (plot, "--plot")):
-        if path is not None:
-            output_file(path, option)  # folders made (and files refused) before the long run
+    # the one output rule: folders made (and folders given as files refused) before the long run
+    json_path = output_file(args.json, "--json", default_name="results.json") if args.json else None
+    plot = output_file(args.plot, "--plot", default_name="results_scaling.png") if args.plot else None
+    if plot is None and json_path is not None:
+        plot = json_path.with_name(json_path.stem + "_scaling.png")
     argv = ["stridyn", "bench", *(["--quick"] if args.quick else []), *(["--only", *args.only] if args.only else []),
-            *(["--json", args.json] if args.json else [])]
+            *(["--json", str(json_path)] if json_path else [])]
     rep = run_plan(the_plan, quick=args.quick, progress=not args.no_progress, argv=argv)
     print(fmt.format_report(rep))
-    if args.json:
-        fmt.write_json(rep, args.json)
-        print(f"\nwrote {args.json}", file=sys.stderr)
+    if json_path is not None:
+        fmt.write_json(rep, json_path)
+        print(f"\nwrote {json_path}", file=sys.stderr)
     if plot and rep.scaling():
         fmt.plot_scaling(rep, plot)
         print(f"wrote {plot}", file=sys.stderr)

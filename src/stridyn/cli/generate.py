@@ -3,7 +3,7 @@ equations of motion of a leg, and a hand-derived table checked against them (exi
 
 from __future__ import annotations
 
-from pathlib import Path
+from stridyn.cli._common import output_file, output_name
 
 
 def register(sub) -> None:
@@ -19,8 +19,11 @@ def register(sub) -> None:
     p.add_argument("--root", metavar="FRAME", help="frame whose motion is prescribed (default: the free-flyer body)")
     p.add_argument("--parameters", choices=("numeric", "symbolic"), default="numeric",
                    help="substitute the description's numbers, or keep them as symbols (default: numeric)")
-    p.add_argument("-o", "--output", metavar="FILE", help="write a standalone Python module here (default: none)")
-    p.add_argument("--latex", metavar="FILE", help="write every entry as a LaTeX line here (default: none)")
+    p.add_argument("-o", "--output", metavar="FILE",
+                   help="write a standalone Python module here, its folder created if missing; a path ending in "
+                        "/ is a folder to write SOURCE_TIP.py into (default: none)")
+    p.add_argument("--latex", metavar="FILE",
+                   help="write every entry as a LaTeX line here, as for -o (SOURCE_TIP.tex) (default: none)")
     p.add_argument("--samples", type=int, default=20, metavar="N",
                    help="random states compared with Pinocchio (default: 20)")
     p.set_defaults(func=run_generate)
@@ -38,7 +41,9 @@ def register(sub) -> None:
     c.add_argument("--root", metavar="FRAME", help="root frame (default: the free-flyer body)")
     c.add_argument("--samples", type=int, default=20, metavar="N", help="random states (default: 20)")
     c.add_argument("--seed", type=int, default=0, help="random seed (default: 0)")
-    c.add_argument("--json", metavar="FILE", help="also write the records as JSON here (default: none)")
+    c.add_argument("--json", metavar="FILE",
+                   help="also write the records as JSON here, its folder created if missing; a path ending in / "
+                        "is a folder to write TABLE.json into (default: none)")
     c.set_defaults(func=run_check)
 
 
@@ -53,6 +58,11 @@ def run_generate(args) -> int:
 
     if args.samples < 1:
         raise InputError(f"--samples must be >= 1, got {args.samples}", args.samples)
+    # the one output rule: paths resolved and folders made before the derivation (which can take minutes)
+    python_path = (output_file(args.output, "--output", default_name=output_name(args.source, ".py", args.tip))
+                   if args.output else None)
+    latex_path = (output_file(args.latex, "--latex", default_name=output_name(args.source, ".tex", args.tip))
+                  if args.latex else None)
     der = derive(args.source, args.tip, root=args.root, parameters=args.parameters)
     entries = der.entries()
     nonzero = sum(1 for v in entries.values() if v != 0)
@@ -71,11 +81,11 @@ def run_generate(args) -> int:
     worst = max(errors, key=errors.get)
     print(f"max relative error vs Pinocchio over {args.samples} states (body moving and tilted): "
           f"{errors[worst]:.2e} ({worst})")
-    if args.output:
-        print(f"wrote {der.to_python(Path(args.output))}")
-    if args.latex:
-        Path(args.latex).write_text(der.to_latex())
-        print(f"wrote {args.latex}")
+    if python_path is not None:
+        print(f"wrote {der.to_python(python_path)}")
+    if latex_path is not None:
+        latex_path.write_text(der.to_latex())
+        print(f"wrote {latex_path}")
     return 0
 
 
@@ -86,12 +96,14 @@ def run_check(args) -> int:
     from stridyn.errata import format_table, summary
     from stridyn.symbolic.check import check, read_table
 
+    json_path = (output_file(args.json, "--json", default_name=output_name(args.table, ".json"))
+                 if args.json else None)
     entries, definitions = read_table(args.table)
     records = check(entries, args.source, args.tip, root=args.root, definitions=definitions, samples=args.samples,
                     seed=args.seed)
     print(format_table(records))
-    if args.json:
-        Path(args.json).write_text(json.dumps({"summary": summary(records), "records": [r.to_dict() for r in records]},
+    if json_path is not None:
+        json_path.write_text(json.dumps({"summary": summary(records), "records": [r.to_dict() for r in records]},
                                               indent=2) + "\n")
-        print(f"wrote {args.json}")
+        print(f"wrote {json_path}")
     return 1 if any(r.status != "ok" for r in records) else 0

@@ -35,7 +35,8 @@ def run(args) -> int:
     from stridyn.reproduce import reproduce
 
     to_stdout = args.json == "-"
-    json_path = output_file(args.json, "--json", stdout_ok=True) if args.json else None  # before the long run
+    json_path = (output_file(args.json, "--json", default_name="reproduce.json", stdout_ok=True)
+                 if args.json else None)  # before the long run
     out, figures = output_dir(args.out, "--out"), output_dir(args.figures, "--figures")
 
     def echo(text: str) -> None:

@@ -46,8 +46,9 @@ def register(sub) -> None:
                    help="comma-separated criteria of the stability verdict: com (centre of mass over the "
                         "support polygon), body (body origin over it), height (body origin above the plane "
                         "through the footholds); the STriDER paper uses height,body,com (default: com)")
-    p.add_argument("--html", metavar="FILE", help="also write a meshcat page of every solution side by side "
-                                                  "(default: none)")
+    p.add_argument("--html", metavar="FILE",
+                   help="also write a meshcat page of every solution side by side, its folder created if missing; "
+                        "a path ending in / is a folder to write SOURCE_stance.html into (default: none)")
     p.set_defaults(func=run)
 
 
@@ -160,6 +161,10 @@ def format_solution(k: int, stance, sol, unsensed, mark: str = "") -> str:
 
 
 def run(args) -> int:
+    from stridyn.cli._common import output_file, output_name
+
+    html = output_file(args.html, "--html", default_name=output_name(args.source, ".html", "stance")) \
+        if args.html else None  # before the solve: the one output rule
     stance, sensed, pose = _readings(args)
     res = stance.forward_displacement(sensed, residual_tol=args.residual_tol, starts=args.starts)
     print(f"{stance.description.name}: {len(stance.legs)} feet down ({', '.join(l.foot for l in stance.legs)}), "
@@ -172,11 +177,11 @@ def run(args) -> int:
                 and np.abs(sol.pose.rotation - pose.rotation).max() < 1e-8:
             mark = "  <- the given pose"
         print(format_solution(k, stance, sol, res.unsensed, mark))
-    if args.html and res.solutions:
+    if html is not None and res.solutions:
         from stridyn.viz.meshcat_viewer import Scene
         from stridyn.viz.stance_view import show_stance_solutions
 
         scene = Scene()
         show_stance_solutions(scene, stance, res)
-        print(f"wrote {scene.save_html(args.html)}")
+        print(f"wrote {scene.save_html(html)}")
     return 0

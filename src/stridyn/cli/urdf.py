@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import sys
 
-from stridyn.cli._common import add_robot_argument, output_file, parse_assignments
+from stridyn.cli._common import add_robot_argument, output_file, output_name, parse_assignments
 
 
 def register(sub) -> None:
@@ -17,14 +17,15 @@ def register(sub) -> None:
                    help="override a xacro argument (lengths [m], masses [kg], angles [rad]); repeatable; "
                         "Xacro robots only (default: none, the description's own defaults)")
     p.add_argument("-o", "--output", metavar="FILE", default="-",
-                   help="write the URDF to FILE, its folder created if missing (default: - , standard output)")
+                   help="write the URDF to FILE, its folder created if missing; a path ending in / is a folder to "
+                        "write ROBOT.urdf into (default: - , standard output)")
     p.set_defaults(func=run, keeps_working=lambda args: args.output != "-")
 
 
 def run(args) -> int:
     from stridyn.descriptions import load
 
-    path = output_file(args.output, "--output", stdout_ok=True)
+    path = output_file(args.output, "--output", default_name=output_name(args.robot, ".urdf"), stdout_ok=True)
     robot = load(args.robot, parse_assignments(args.set) or None)  # building it validates the text
     if path is not None:
         path.write_text(robot.urdf)

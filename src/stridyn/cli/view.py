@@ -13,7 +13,7 @@ import signal
 import sys
 import threading
 
-from stridyn.cli._common import add_robot_argument, output_file
+from stridyn.cli._common import add_robot_argument, output_file, output_name
 from stridyn.errors import InputError, SensingError
 from stridyn.viz.server import ServerError
 
@@ -51,7 +51,8 @@ def register(sub) -> None:
                    help="wright: animate a simulation of SECONDS instead (eq 18, the leg swinging from a bent "
                         "pose under gravity and its foot spring, zero motor torque, body at rest) (default: none)")
     p.add_argument("--html", metavar="FILE", default=None,
-                   help="write a self-contained HTML file (its folder created if missing) and exit "
+                   help="write a self-contained HTML file (its folder created if missing; a path ending in / is a "
+                        "folder to write ROBOT.html into) and exit "
                         "(default: serve the scene instead)")
     p.add_argument("--no-browser", action="store_true",
                    help="do not open a browser window (default: open one when there is a display)")
@@ -185,7 +186,7 @@ def run(args) -> int:
     from stridyn.viz.server import check_host_is_local
 
     if args.html:
-        path = output_file(args.html, "--html")
+        path = output_file(args.html, "--html", default_name=output_name(args.robot, ".html"))
         scene = Scene()
         what = build_scene(args, scene)
         path = scene.save_html(path)

@@ -319,9 +319,11 @@ def _add_common(p, name: str) -> None:
     p.add_argument("--scheduler", metavar="ADDRESS", default=None,
                    help="Dask scheduler address (tcp://host:port) or 'serial'; default: an embedded loopback "
                         "cluster with one worker per core")
-    p.add_argument("-o", "--output", metavar="FILE", default=out, help=f"sweep result (.npz); default {out}")
+    p.add_argument("-o", "--output", metavar="FILE", default=out,
+                   help=f"sweep result (.npz), its folder created if missing; a path ending in / is a folder to "
+                        f"write {name}.npz into (default {out})")
     p.add_argument("--figure", metavar="FILE", default=None,
-                   help="figure (.png); default the output path with .png")
+                   help="figure (.png), as for -o; default the output path with .png")
     p.add_argument("--connect-timeout", type=float, default=10.0, metavar="S",
                    help="seconds to wait for a scheduler address to answer (default 10)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar (default: shown)")
@@ -334,30 +336,39 @@ def _floats(text: str, what: str) -> list[float]:
         raise InputError(f"{what} must be comma-separated numbers, got {text!r}", text) from None
 
 
-def _write(res: sweep.SweepResult, args, figure) -> str:
+def _outputs(args, name: str) -> tuple[Path, Path]:
+    """The sweep and figure files, resolved by the CLI's one output rule before the sweep runs."""
     from stridyn.cli._common import output_file
 
-    saved = res.save(output_file(args.output, "--output"))
-    fig = figure(res, output_file(args.figure, "--figure") if args.figure else saved.with_suffix(".png"))
+    npz = output_file(args.output, "--output", default_name=f"{name}.npz")
+    png = output_file(args.figure, "--figure", default_name=f"{name}.png") if args.figure else npz.with_suffix(".png")
+    return npz, png
+
+
+def _write(res: sweep.SweepResult, paths: tuple[Path, Path], figure) -> str:
+    saved = res.save(paths[0])
+    fig = figure(res, paths[1])
     return (f"{len(res)} points in {res.elapsed:.1f} s on {res.workers} worker(s) ({res.scheduler}); "
             f"wrote {saved} and {fig}")
 
 
 def _run_control(args) -> int:
+    paths = _outputs(args, "wright-control")
     res = control_study(models=tuple(args.models.split(",")), scales=_floats(args.scales, "--scales"),
                         frequencies=_floats(args.frequencies, "--frequencies"), t_final=args.t_final,
                         scheduler=args.scheduler, progress=not args.no_progress, connect_timeout=args.connect_timeout)
     print(control_table(res))
-    print(_write(res, args, control_figure))
+    print(_write(res, paths, control_figure))
     return 0
 
 
 def _run_design(args) -> int:
     axes = dict(parse_axis(s) for s in (args.grid or ["L2=0.3:0.5:9", "L3=0.3:0.5:9"]))
+    paths = _outputs(args, "wright-design")
     res = design_study(axes, samples=args.samples, sagittal=not args.full_body, scheduler=args.scheduler,
                        progress=not args.no_progress, connect_timeout=args.connect_timeout)
     print(design_table(res))
-    print(_write(res, args, design_figure))
+    print(_write(res, paths, design_figure))
     return 0
 
 
