@@ -16,12 +16,14 @@ from stridyn.cli import build_parser
 RST = re.compile(r"``|:(?:func|class|mod|meth|data|attr|exc):`|\\\\")
 
 
-def _parsers():
-    root = build_parser()
-    yield "stridyn", root
-    for action in root._actions:
+def _parsers(prog: str = "stridyn", parser: argparse.ArgumentParser | None = None):
+    """Every parser, nested ones too (``stridyn study wright-control``)."""
+    parser = build_parser() if parser is None else parser
+    yield prog, parser
+    for action in parser._actions:
         if isinstance(action, argparse._SubParsersAction):
-            yield from ((f"stridyn {name}", p) for name, p in action.choices.items())
+            for name, sub in action.choices.items():
+                yield from _parsers(f"{prog} {name}", sub)
 
 
 PARSERS = list(_parsers())

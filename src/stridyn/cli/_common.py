@@ -25,8 +25,11 @@ Rules a sub-command module follows (``register(subparsers)`` in ``stridyn/cli/<n
 from __future__ import annotations
 
 import argparse
+import contextlib
 from pathlib import Path
 from typing import Any
+
+import numpy as np
 
 from stridyn.errors import InputError, XacroArgumentError
 
@@ -140,3 +143,85 @@ def output_name(source: str, suffix: str, *parts: str) -> str:
     ``output_name("legs/my.urdf", ".html")`` -> ``"my.html"``."""
     stem = Path(str(source)).name.split(".")[0]
     return "_".join((stem or "output", *parts)) + suffix
+
+
+# --- options every long command shares ------------------------------------------------------------------
+def add_progress_argument(parser: argparse.ArgumentParser) -> None:
+    """``--progress/--no-progress`` (argparse's ``BooleanOptionalAction``): a tqdm bar with an ETA on
+    standard error; by default shown when standard error is a terminal. Read it with :func:`progress_on`."""
+    parser.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
+                        help="a progress bar with an estimate of the time left, on standard error "
+                             "(default: shown when standard error is a terminal)")
+
+
+def progress_on(args) -> bool:
+    """Whether to show the progress bar (``--progress``/``--no-progress``, else: standard error is a terminal)."""
+    import sys
+
+    return bool(args.progress) if args.progress is not None else sys.stderr.isatty()
+
+
+#: ``--scheduler`` values besides a Dask address: an embedded loopback cluster, or this process.
+SCHEDULERS = ("local", "serial")
+
+
+def add_scheduler_argument(parser: argparse.ArgumentParser) -> None:
+    """``--scheduler local|serial|tcp://host:port`` and ``--connect-timeout`` (the same in every study);
+    read the scheduler with :func:`sweep_scheduler`."""
+    parser.add_argument("--scheduler", metavar="ADDRESS", default="local",
+                        help="where the sweep runs: 'local' (an embedded loopback Dask cluster, one worker per "
+                             "core), 'serial' (in this process) or the address of a Dask scheduler, "
+                             "tcp://host:port (default: %(default)s)")
+    parser.add_argument("--connect-timeout", type=float, default=10.0, metavar="S",
+                        help="seconds to wait for a scheduler address to answer (default: %(default)s)")
+
+
+@contextlib.contextmanager
+def connected_scheduler(args):
+    """The ``--scheduler`` of ``args`` ready to use: ``"local"`` or ``"serial"`` as given, an address as
+    a :class:`distributed.Client` connected within ``--connect-timeout`` seconds (closed on exit).
+
+    Raises:
+        SchedulerError: the address does not answer, or has no worker, within the timeout.
+        UnknownOptionError: a value that is neither of the names nor an address.
+    """
+    if args.scheduler in SCHEDULERS:
+        yield args.scheduler
+        return
+    from stridyn import sweep
+
+    with sweep._client(args.scheduler, None, args.connect_timeout) as client:  # sweep's own checked connect
+        yield client
+
+
+def sweep_scheduler(value):
+    """The ``scheduler=`` of :func:`stridyn.sweep.run` for a :func:`connected_scheduler` value
+    (``"local"`` is its ``None``, the embedded cluster)."""
+    return None if isinstance(value, str) and value == "local" else value
+
+
+#: Angle units a command-line angle may carry, and their size in radians.
+ANGLE_UNITS = {"deg": float(np.pi / 180.0), "°": float(np.pi / 180.0), "rad": 1.0}
+
+
+def parse_angle(text: str, what: str) -> float:
+    """An angle from the command line, in radians: ``"0.3"`` or ``"0.3rad"`` is 0.3 rad, ``"10deg"``
+    (or ``"10°"``) is 10 degrees. A bare number is radians, as everywhere in stridyn.
+
+    Raises:
+        InputError: not a finite number with an optional unit.
+    """
+    s = str(text).strip()
+    scale = 1.0
+    for unit, size in ANGLE_UNITS.items():
+        if s.endswith(unit):
+            s, scale = s[: -len(unit)].strip(), size
+            break
+    try:
+        value = float(s)
+    except ValueError:
+        value = float("nan")
+    if not np.isfinite(value):
+        raise InputError(f"{what} must be an angle: a number of radians, or of degrees with 'deg' "
+                         f"(e.g. 0.17 or 10deg), got {text!r}", text)
+    return value * scale

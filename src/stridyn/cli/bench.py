@@ -4,7 +4,7 @@ computing the same thing, as ratios against baselines measured in the same run."
 from __future__ import annotations
 
 import sys
-from stridyn.cli._common import output_file
+from stridyn.cli._common import add_progress_argument, output_file, progress_on
 
 
 def register(sub) -> None:
@@ -26,8 +26,7 @@ def register(sub) -> None:
                    help="write the scaling plot to FILE (default: with --json, <FILE stem>_scaling.png beside "
                         "it; else none)")
     p.add_argument("--list", action="store_true", help="list the cases and exit (default: off, run them)")
-    p.add_argument("--no-progress", action="store_true",
-                   help="no progress bar (default: a bar on standard error)")
+    add_progress_argument(p)
     p.set_defaults(func=run, keeps_working=lambda args: bool(args.json or args.plot) and not args.list)
 
 
@@ -53,7 +52,7 @@ def run(args) -> int:
         plot = json_path.with_name(json_path.stem + "_scaling.png")
     argv = ["stridyn", "bench", *(["--quick"] if args.quick else []), *(["--only", *args.only] if args.only else []),
             *(["--json", str(json_path)] if json_path else [])]
-    rep = run_plan(the_plan, quick=args.quick, progress=not args.no_progress, argv=argv)
+    rep = run_plan(the_plan, quick=args.quick, progress=progress_on(args), argv=argv)
     print(fmt.format_report(rep))
     if json_path is not None:
         fmt.write_json(rep, json_path)

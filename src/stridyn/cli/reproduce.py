@@ -6,7 +6,7 @@ from __future__ import annotations
 import json
 import sys
 
-from stridyn.cli._common import default_output, output_dir, output_file
+from stridyn.cli._common import add_progress_argument, default_output, output_dir, output_file, progress_on
 
 
 def register(sub) -> None:
@@ -26,8 +26,7 @@ def register(sub) -> None:
                         "(the text report then goes to standard error) (default: no JSON)")
     p.add_argument("--quick", action="store_true",
                    help="fewer errata samples: a smoke run with the same checks (default: off, full samples)")
-    p.add_argument("--no-progress", action="store_true",
-                   help="no progress bar (default: a bar on standard error when it is a terminal)")
+    add_progress_argument(p)
     p.set_defaults(func=run, keeps_working=lambda args: True)
 
 
@@ -42,7 +41,7 @@ def run(args) -> int:
     def echo(text: str) -> None:
         print(text, file=sys.stderr if to_stdout else sys.stdout)
 
-    report = reproduce(out, figures, quick=args.quick, progress=not args.no_progress and sys.stderr.isatty(),
+    report = reproduce(out, figures, quick=args.quick, progress=progress_on(args),
                        echo=echo)
     text = json.dumps(report, indent=1, ensure_ascii=False) + "\n"
     if to_stdout:

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from stridyn.cli._common import parse_angle
 from stridyn.errors import InputError
 
 
@@ -29,10 +30,12 @@ def register(sub) -> None:
                         "--pose the coordinates may be left out: the foot is then put where the reference "
                         "posture at that pose places it (no default: at least one --foot is required)")
     p.add_argument("--sensed", action="append", default=[], metavar="JOINT=RAD",
-                   help="a working encoder's reading [rad]; repeat per joint (default: none)")
+                   help="a working encoder's reading in rad, or in degrees with a deg suffix (KFE=-90deg); "
+                        "repeat per joint (default: none)")
     p.add_argument("--pose", metavar="x,y,z,roll,pitch,yaw",
-                   help="make the readings up from this body pose ([m], [rad], roll-pitch-yaw about fixed "
-                        "x, y, z) by inverse displacement (default: not used, give --sensed)")
+                   help="make the readings up from this body pose by inverse displacement: x, y, z in m; roll, "
+                        "pitch, yaw about the fixed x, y, z axes in rad, or in degrees with a deg suffix "
+                        "(0,0,0.25,0,0,10deg) (default: not used, give --sensed)")
     p.add_argument("--broken", action="append", default=[], metavar="JOINT",
                    help="with --pose: a joint whose encoder is broken (dropped from the readings); repeat "
                         "(default: none)")
@@ -94,15 +97,19 @@ def parse_sensed(items: list[str]) -> dict:
             raise InputError(f"--sensed expects JOINT=RAD, got {item!r}", item)
         if name in out:
             raise InputError(f"--sensed {name!r} given twice", name)
-        out[name] = float(_floats(value, 1, f"--sensed {name}")[0])
+        out[name] = parse_angle(value, f"--sensed {name}")
     return out
 
 
 def _rpy_pose(text: str):
     import pinocchio as pin
 
-    v = _floats(text, 6, "--pose")
-    return pin.SE3(pin.rpy.rpyToMatrix(*v[3:]), v[:3])
+    parts = text.split(",")
+    if len(parts) != 6:
+        raise InputError(f"--pose must be 6 comma-separated values x,y,z,roll,pitch,yaw, got {text!r}", text)
+    xyz = _floats(",".join(parts[:3]), 3, "--pose x,y,z")
+    rpy = [parse_angle(a, f"--pose {n}") for a, n in zip(parts[3:], ("roll", "pitch", "yaw"))]
+    return pin.SE3(pin.rpy.rpyToMatrix(*rpy), xyz)
 
 
 def _criteria(text: str) -> tuple[str, ...]:

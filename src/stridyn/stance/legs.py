@@ -87,12 +87,14 @@ def joint_axis(model: pin.Model, jid: int) -> tuple[np.ndarray, bool]:
                            f"continuous or prismatic joints", model.names[jid])
 
 
-def leg_of(model: pin.Model, foot: str) -> Leg:
+def leg_of(model: pin.Model, foot: str, *, robot: str | None = None) -> Leg:
     """The leg chain of foot frame ``foot``.
 
     Args:
         model: a Pinocchio model whose joint 1 is the free-flyer root.
         foot: name of a frame of ``model``.
+        robot: the robot's name as the user gave it (for messages; default the model's own name,
+            which is the URDF's: ``solo`` for example-robot-data's ``solo12``).
 
     Returns:
         The :class:`Leg`.
@@ -103,8 +105,10 @@ def leg_of(model: pin.Model, foot: str) -> Leg:
         DescriptionError: a chain joint is not a 1-DoF joint.
     """
     if not isinstance(foot, str) or not model.existFrame(foot):
-        names = [f.name for f in model.frames if f.name != "universe"]
-        raise InputError(f"unknown foot frame {foot!r}; frames of {model.name!r}: {', '.join(names)}", foot)
+        # the frames a foot can be: links and fixed frames on a leg (not joint frames, not the base's)
+        names = [f.name for f in model.frames if f.parentJoint > 1 and f.type != pin.FrameType.JOINT]
+        raise InputError(f"unknown foot frame {foot!r}; frames of {robot or model.name!r} on a leg: "
+                         f"{', '.join(names)}", foot)
     fid = model.getFrameId(foot)
     chain = []
     jid = model.frames[fid].parentJoint
@@ -138,8 +142,8 @@ def leg_of(model: pin.Model, foot: str) -> Leg:
                np.array(revolute), np.array(unbounded), np.array(lower), np.array(upper), np.array(periodic))
 
 
-def legs_of(model: pin.Model, feet) -> list[Leg]:
-    """The legs of several foot frames, checking that no two share a joint.
+def legs_of(model: pin.Model, feet, *, robot: str | None = None) -> list[Leg]:
+    """The legs of several foot frames, checking that no two share a joint (``robot``: as :func:`leg_of`).
 
     Raises:
         InputError: see :func:`leg_of`; or two feet whose chains share joints (the message names both
@@ -149,7 +153,7 @@ def legs_of(model: pin.Model, feet) -> list[Leg]:
     if model.njoints < 2 or model.joints[1].shortname() != "JointModelFreeFlyer":
         raise DescriptionError(f"a stance needs a free-flyer root joint; {model.name!r} has "
                                f"{model.joints[1].shortname() if model.njoints > 1 else 'no joint'}", model.name)
-    legs = [leg_of(model, foot) for foot in feet]
+    legs = [leg_of(model, foot, robot=robot) for foot in feet]
     owner: dict[int, str] = {}
     for leg in legs:
         shared = [model.names[j] for j in leg.joint_ids if j in owner]

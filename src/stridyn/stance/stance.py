@@ -171,7 +171,7 @@ class Stance:
         self.model: pin.Model = self.description.model
         names = list(feet)
         self.footholds = np.array([as_float_array(feet[n], f"foothold of {n!r}", (3,)) for n in names])
-        self.legs = legs_of(self.model, names)
+        self.legs = legs_of(self.model, names, robot=self.description.name)
         self.chains = [Chain(self.model, leg) for leg in self.legs]
         self.contacts = Contacts(self.model, [leg.frame_id for leg in self.legs], self.footholds)
         self.joints = tuple(n for leg in self.legs for n in leg.joints)

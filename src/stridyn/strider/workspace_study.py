@@ -27,8 +27,43 @@ FILES = {"map": "strider_workspace_map.npz", "figure": "strider_workspace_slice.
 SELF_MOTION_CHECKS = 3
 
 
+#: Axes that are angles: their values on the command line are radians, or degrees with ``deg``.
+ANGLE_AXES = ("roll", "pitch", "yaw")
+
+
+def _axis_value(name: str, text: str, what: str) -> float:
+    """A value of axis ``name`` from the command line: [m] for x, y, z; an angle for roll, pitch, yaw
+    (radians, or degrees with a ``deg`` suffix: ``10deg``)."""
+    from stridyn.cli._common import parse_angle
+
+    if name in ANGLE_AXES:
+        return parse_angle(text, what)
+    try:
+        return float(text.removesuffix("m"))
+    except ValueError:
+        raise InputError(f"{what} must be a number [m], got {text!r}", text) from None
+
+
+def parse_fixed(items) -> dict[str, float]:
+    """``["z=1.5", "roll=10deg"]`` -> ``{"z": 1.5, "roll": 0.1745...}`` ([m], [rad]).
+
+    Raises:
+        InputError: not of the form AXIS=VALUE with a known axis and a number (an angle may say ``deg``).
+    """
+    from stridyn.strider.workspace import AXES
+
+    fixed = {}
+    for item in items or []:
+        name, sep, value = str(item).partition("=")
+        if not sep or name not in AXES:
+            raise InputError(f"--fix expects AXIS=VALUE with AXIS one of {', '.join(AXES)}, got {item!r}", item)
+        fixed[name] = _axis_value(name, value, f"--fix {name}")
+    return fixed
+
+
 def parse_slice(items) -> dict[str, tuple[float, float, int]]:
-    """``["x=-0.4:0.4:41", "y=..."]`` -> ``{"x": (-0.4, 0.4, 41), ...}`` (start, stop [m or rad], count).
+    """``["x=-0.4:0.4:41", "roll=-10deg:10deg:21"]`` -> ``{"x": (-0.4, 0.4, 41), ...}`` (start, stop
+    [m or rad], count); an angle axis takes radians, or degrees with ``deg``.
 
     Raises:
         InputError: not two items of the form AXIS=START:STOP:N with a known axis and N >= 2.
@@ -43,8 +78,9 @@ def parse_slice(items) -> dict[str, tuple[float, float, int]]:
             raise InputError(f"--slice expects AXIS=START:STOP:N with AXIS one of {', '.join(AXES)}, got {item!r}",
                              item)
         try:
-            a, b, n = float(parts[0]), float(parts[1]), int(parts[2])
-        except ValueError:
+            n = int(parts[2])
+            a, b = (_axis_value(name, v, f"--slice {item!r}") for v in parts[:2])
+        except (ValueError, InputError):
             raise InputError(f"--slice {item!r}: START and STOP must be numbers and N an integer", item) from None
         if n < 2 or not np.isfinite([a, b]).all() or a == b:
             raise InputError(f"--slice {item!r}: need N >= 2 and START != STOP", item)
@@ -157,33 +193,39 @@ def _jsonable(value):
     return jsonable(value)
 
 
+def _changes(report: dict, kind: str) -> str:
+    """How n_real changes across the crossings of one kind of curve: ``"by 2 at 5 crossings, by 0 at 1"``
+    (the size of the change, both sides solved; its sign only says which way the step went)."""
+    sizes = [abs(c["change"]) for c in report["crossings"] if c["kind"] == kind and min(c["n_minus"], c["n_plus"]) >= 0]
+    if not sizes:
+        return "no crossing stepped"
+    counts = {k: sizes.count(k) for k in sorted(set(sizes), reverse=True)}
+    return ", ".join(f"by {k} at {n} crossing{'s' if n != 1 else ''}" for k, n in counts.items())
+
+
 def format_report(report: dict) -> str:
     """A few lines for the terminal."""
     s = report["map"]
     lines = [f"slice {report['slice']} at {report['fixed']}, unsensed {report['unsensed']}, elbow {report['elbow']}",
              f"  {s['poses']} poses, {s['reachable']} reachable, {s['stable']} stable; real assembly modes "
              f"{s['n_real']} ({report['map_seconds']:.2f} s)",
-             f"  {len(report['singular_curves'])} singular curve(s) (σ_min = 0): n_real changes across them "
-             f"{report['singular_changes']}; {len(report['mode_curves'])} mode boundary curve(s): changes "
-             f"{report['mode_changes']}; all even: {report['changes_even']}",
+             f"  {len(report['mode_curves'])} mode boundary curve(s), where two real solutions meet: n_real changes "
+             f"{_changes(report, 'modes')}",
+             f"  {len(report['singular_curves'])} singular curve(s) of the pose itself (σ_min = 0): n_real changes "
+             f"{_changes(report, 'singular')} (the pose's own fold keeps the count); every change even: "
+             f"{report['changes_even']}",
              f"  {report['infinite_solutions']}"]
     lines += [f"  wrote {k}: {v}" for k, v in report["files"].items()]
     return "\n".join(lines)
 
 
 def _run(args) -> int:
+    from stridyn.cli._common import connected_scheduler, output_dir, progress_on
     from stridyn.strider import PAPER_FEET, Strider
 
+    out = output_dir(args.output, "--output")  # the one output rule: before any work
     slice_axes = parse_slice(args.slice or [f"{k}={a}:{b}:{n}" for k, (a, b, n) in DEFAULT_SLICE.items()])
-    fixed = {}
-    for item in args.fix or []:
-        name, sep, value = item.partition("=")
-        try:
-            fixed[name] = float(value)
-        except ValueError:
-            raise InputError(f"--fix expects AXIS=VALUE, got {item!r}", item) from None
-        if not sep:
-            raise InputError(f"--fix expects AXIS=VALUE, got {item!r}", item)
+    fixed = parse_fixed(args.fix)
     unsensed = None
     if args.unsensed:
         try:
@@ -191,10 +233,12 @@ def _run(args) -> int:
         except ValueError:
             raise InputError(f"--unsensed expects LEG,JOINT pairs such as 1,2, got {args.unsensed!r}",
                              args.unsensed) from None
-    from stridyn.cli._common import output_dir
-
-    report = study(Strider(), PAPER_FEET, slice_axes, fixed=fixed, unsensed=unsensed, elbow=args.elbow,
-                   scheduler=args.scheduler, out_dir=output_dir(args.output, "--output"), progress=args.progress)
+    n = int(np.prod([c for _, _, c in slice_axes.values()]))
+    print(f"mapping {n} poses ({' x '.join(f'{k} {c}' for k, (_, _, c) in slice_axes.items())}) on "
+          f"{args.scheduler}, then stepping across the curves; writes {out}/", flush=True)
+    with connected_scheduler(args) as scheduler:
+        report = study(Strider(), PAPER_FEET, slice_axes, fixed=fixed, unsensed=unsensed, elbow=args.elbow,
+                       scheduler=scheduler, out_dir=out, progress=progress_on(args))
     print(format_report(report))
     return 0
 
@@ -206,21 +250,22 @@ def register_study(subparsers) -> argparse.ArgumentParser:
         description="Map a 2-D slice of STriDER body poses on the paper's footholds (Table 4): reach, "
                     "forward singularity, real assembly modes and stability; singular curves and a figure.")
     p.add_argument("--slice", action="append", metavar="AXIS=START:STOP:N",
-                   help="a varied axis (x, y, z [m]; roll, pitch, yaw [rad]); give it twice "
-                        "(default: x=-0.4:0.4:41 and y=-0.4:0.4:41)")
+                   help="a varied axis: x, y, z in m; roll, pitch, yaw in rad, or in degrees with a deg suffix "
+                        "(roll=-10deg:10deg:21); give it twice (default: x=-0.4:0.4:41 and y=-0.4:0.4:41)")
     p.add_argument("--fix", action="append", metavar="AXIS=VALUE",
-                   help="value of an axis that is not varied (default: the paper's Table 3 pose, "
-                        "z=1.6 m, roll=10 deg, pitch=5 deg)")
+                   help="value of an axis that is not varied: x, y, z in m; roll, pitch, yaw in rad, or in "
+                        "degrees with a deg suffix (--fix roll=10deg) (default: the paper's Table 3 pose, "
+                        "x=0, y=0, z=1.6 m, roll=0.1745 rad (10deg), pitch=0.08727 rad (5deg), yaw=0)")
     p.add_argument("--unsensed", nargs="+", metavar="LEG,JOINT",
                    help="unsensed joints of the sensing pattern (default: 1,2 2,3 3,4, the paper's 2-2-2)")
     p.add_argument("--elbow", choices=("down", "up"), default="down", help="leg branch (default: down)")
-    p.add_argument("--scheduler", metavar="ADDRESS", default="local",
-                   help="where the map runs: 'local' (default: an embedded loopback Dask cluster, one worker per "
-                        "core), 'serial' (in this process) or a Dask scheduler address tcp://host:port")
-    p.add_argument("--progress", action="store_true", help="show the sweep's progress bar (default: off)")
-    from stridyn.cli._common import default_output  # the one output rule of every command
+    from stridyn.cli._common import add_progress_argument, add_scheduler_argument, default_output
+
+    add_scheduler_argument(p)
+    add_progress_argument(p)
 
     out = default_output("studies", "strider-workspace")
-    p.add_argument("-o", "--output", metavar="DIR", default=out, help=f"output folder (default {out})")
+    p.add_argument("-o", "--output", metavar="DIR", default=out,
+                   help=f"output folder, created if missing (default {out})")
     p.set_defaults(func=_run)
     return p

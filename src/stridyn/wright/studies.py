@@ -313,20 +313,16 @@ def demo(out_dir: Path, figures_dir: Path, *, quick: bool) -> tuple[dict, str]:
 
 # --------------------------------------------------------------------------------------------- CLI
 def _add_common(p, name: str) -> None:
-    from stridyn.cli._common import default_output  # the one output rule of every command
+    from stridyn.cli._common import add_progress_argument, add_scheduler_argument, default_output
 
     out = default_output("studies", f"{name}.npz")
-    p.add_argument("--scheduler", metavar="ADDRESS", default=None,
-                   help="Dask scheduler address (tcp://host:port) or 'serial'; default: an embedded loopback "
-                        "cluster with one worker per core")
+    add_scheduler_argument(p)
     p.add_argument("-o", "--output", metavar="FILE", default=out,
                    help=f"sweep result (.npz), its folder created if missing; a path ending in / is a folder to "
                         f"write {name}.npz into (default {out})")
     p.add_argument("--figure", metavar="FILE", default=None,
                    help="figure (.png), as for -o; default the output path with .png")
-    p.add_argument("--connect-timeout", type=float, default=10.0, metavar="S",
-                   help="seconds to wait for a scheduler address to answer (default 10)")
-    p.add_argument("--no-progress", action="store_true", help="no progress bar (default: shown)")
+    add_progress_argument(p)
 
 
 def _floats(text: str, what: str) -> list[float]:
@@ -353,10 +349,14 @@ def _write(res: sweep.SweepResult, paths: tuple[Path, Path], figure) -> str:
 
 
 def _run_control(args) -> int:
+    from stridyn.cli._common import connected_scheduler, progress_on, sweep_scheduler
+
     paths = _outputs(args, "wright-control")
-    res = control_study(models=tuple(args.models.split(",")), scales=_floats(args.scales, "--scales"),
-                        frequencies=_floats(args.frequencies, "--frequencies"), t_final=args.t_final,
-                        scheduler=args.scheduler, progress=not args.no_progress, connect_timeout=args.connect_timeout)
+    with connected_scheduler(args) as scheduler:
+        res = control_study(models=tuple(args.models.split(",")), scales=_floats(args.scales, "--scales"),
+                            frequencies=_floats(args.frequencies, "--frequencies"), t_final=args.t_final,
+                            scheduler=sweep_scheduler(scheduler), progress=progress_on(args),
+                            connect_timeout=args.connect_timeout)
     print(control_table(res))
     print(_write(res, paths, control_figure))
     return 0
@@ -365,8 +365,12 @@ def _run_control(args) -> int:
 def _run_design(args) -> int:
     axes = dict(parse_axis(s) for s in (args.grid or ["L2=0.3:0.5:9", "L3=0.3:0.5:9"]))
     paths = _outputs(args, "wright-design")
-    res = design_study(axes, samples=args.samples, sagittal=not args.full_body, scheduler=args.scheduler,
-                       progress=not args.no_progress, connect_timeout=args.connect_timeout)
+    from stridyn.cli._common import connected_scheduler, progress_on, sweep_scheduler
+
+    with connected_scheduler(args) as scheduler:
+        res = design_study(axes, samples=args.samples, sagittal=not args.full_body,
+                           scheduler=sweep_scheduler(scheduler), progress=progress_on(args),
+                           connect_timeout=args.connect_timeout)
     print(design_table(res))
     print(_write(res, paths, design_figure))
     return 0
