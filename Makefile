@@ -1,29 +1,45 @@
 # Set-up is part of every target: a fresh clone needs only python3 (3.10+) with venv and pip.
+# `make demo` installs stridyn alone; `make test` adds the test extras (pytest, hypothesis, mujoco,
+# playwright, ...). Both compile the numba kernels first (`stridyn warmup`), so that no call inside
+# pays a first-call compilation; the caches live beside the sources and in the venv's cache folder.
 VENV   ?= .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.stridyn-installed
+TEST_STAMP := $(VENV)/.stridyn-test-installed
+# The generated equations' cache (stridyn.symbolic) inside the venv, unless the caller chose one.
+export STRIDYN_CACHE_DIR ?= $(abspath $(VENV))/cache/stridyn
+# Two pytest workers (pytest-xdist) on the 2-core machines this project runs on; PYTEST_ARGS=-n0 for one.
+PYTEST_WORKERS ?= 2
 PYTEST_ARGS ?=
 
-.PHONY: demo test bench thorough errata clean
+.PHONY: demo test warmup bench thorough errata clean
 
 $(PY):
 	python3 -m venv $(VENV)
 
 $(STAMP): $(PY) pyproject.toml
 	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet -e '.[test]'
+	$(PY) -m pip install --quiet -e .
 	touch $(STAMP)
 
-demo: $(STAMP)  ## reproduce both papers on the bundled robots (figures -> docs/figures, scenes -> stridyn-out/)
+$(TEST_STAMP): $(STAMP)
+	$(PY) -m pip install --quiet -e '.[test]'
+	touch $(TEST_STAMP)
+
+warmup: $(STAMP)  ## compile and cache the numba kernels (a fresh environment: minutes; then seconds)
+	$(VENV)/bin/stridyn warmup
+
+demo: warmup  ## reproduce both papers on the bundled robots (figures -> docs/figures, scenes -> stridyn-out/)
 	$(VENV)/bin/stridyn reproduce --figures docs/figures
 
-test: $(STAMP)  ## the test suite (CI runs this)
-	$(PY) -m pytest $(PYTEST_ARGS)
+test: $(TEST_STAMP) warmup  ## the test suite (CI runs this)
+	$(PY) -m pytest -n $(PYTEST_WORKERS) $(PYTEST_ARGS)
 
-thorough: $(STAMP)  ## property-based tests with >= 10 000 examples per property
+thorough: $(TEST_STAMP) warmup  ## property-based tests with >= 10 000 examples per property
 	$(PY) -m pytest tests --hypothesis-profile=thorough -q $(PYTEST_ARGS)
 
-bench: $(STAMP)  ## full benchmark run; results in benchmarks/results.json
+bench: $(STAMP) warmup  ## full benchmark run; results in benchmarks/results.json and results_scaling.png
+	$(PY) -m pip install --quiet -e '.[peers]'
 	$(VENV)/bin/stridyn bench --json benchmarks/results.json
 
 errata: $(STAMP)  ## regenerate docs/errata/

@@ -162,3 +162,39 @@ def test_json_writes_non_finite_numbers_as_null(tmp_path):
                    "n_total": np.array([16, 16])})
     assert doc == {"recall": None, "rows": [[1.0, None], [2.5, 3]], "n_total": [16, 16]}
     json.dumps(doc, allow_nan=False)
+
+
+def _target_suite(judged_quick: bool) -> Suite:
+    def judge(results):
+        return Verdict("not met" if results["toy.fast"].extra["poses"] < 200 else "met", "recall over few poses")
+
+    def setup():
+        return None
+
+    cases = [Case("toy.fast", "fast", setup=setup, run=lambda _s: None, collect=lambda _s: {"poses": 5})]
+    target = Target("toy.recall", "recall over >= 200 poses", ("toy.fast",), judge, quick=judged_quick,
+                    not_quick="needs >= 200 poses; a quick run measures 5")
+    return Suite("toy", "toy", lambda: cases, targets=lambda: [target])
+
+
+@pytest.mark.parametrize("quick", [False, True])
+def test_a_target_a_quick_run_cannot_judge_says_so_instead_of_a_verdict(quick):
+    from stridyn.bench import report as fmt
+    from stridyn.bench.harness import NOT_JUDGED_QUICK
+    from stridyn.bench.runner import run as run_plan
+
+    rep = run_plan(plan(None, quick=quick, suites=[_target_suite(judged_quick=False)]), quick=quick, progress=False)
+    (target, verdict), = rep.verdicts
+    if quick:
+        assert verdict.status == NOT_JUDGED_QUICK and "200 poses" in verdict.detail
+        assert "[NOT JUDGED (QUICK)]" in fmt.format_report(rep)
+    else:  # the full run judges it, by its own rule
+        assert verdict.status == "not met"
+    judged = run_plan(plan(None, quick=True, suites=[_target_suite(judged_quick=True)]), quick=True, progress=False)
+    assert judged.verdicts[0][1].status == "not met"  # a target a quick run can judge is judged there
+
+
+def test_the_recall_targets_are_not_judged_in_a_quick_run():
+    names = {t.name: t for t in plan(quick=True).targets}
+    for name in ("stance.solo12.broken2", "strider.fd.2-2-2", "strider.fd12.3-2-1.torus"):
+        assert name in names and not names[name].quick and names[name].not_quick, name

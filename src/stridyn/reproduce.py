@@ -225,6 +225,18 @@ def _demo_steps() -> dict[str, Callable]:
     return out
 
 
+def written_since(start: float, *folders: Path) -> list[Path]:
+    """Every file under ``folders`` modified at or after ``start`` (``time.time()`` [s]), each once,
+    sorted: what a run wrote, whichever step wrote it (the demos write their own files)."""
+    seen: dict[Path, None] = {}
+    for folder in folders:
+        for f in sorted(Path(folder).rglob("*")):
+            # 1 s slack: some file systems keep modification times to the second
+            if f.is_file() and f.stat().st_mtime >= start - 1.0:
+                seen.setdefault(f, None)
+    return sorted(seen)
+
+
 def reproduce(out_dir: str | Path = "stridyn-out", figures_dir: str | Path = "stridyn-out/figures", *,
               quick: bool = False, progress: bool = True, echo: Callable[[str], None] | None = print) -> dict:
     """Run every step; print each result as it comes (through ``echo``); return the report.
@@ -257,8 +269,10 @@ def reproduce(out_dir: str | Path = "stridyn-out", figures_dir: str | Path = "st
                               "timings_s": {}}
     demos = _demo_steps()
     steps = ["models", "table5", "table6", "errata wright", "errata strider", "figures", "scenes", *demos]
+    say(f"reproduce: {len(steps)} steps ({', '.join(steps)}), errata on {n_samples} samples per entry; "
+        f"figures -> {figures_dir}/, scenes and the demos' files -> {out_dir}/\n")
     bar = tqdm(total=len(steps), desc="reproduce", unit="step", disable=not progress, leave=False)
-    t_all = time.perf_counter()
+    t_all, wall_start = time.perf_counter(), time.time()
 
     def step(name: str):
         bar.set_postfix_str(name)
@@ -337,6 +351,8 @@ def reproduce(out_dir: str | Path = "stridyn-out", figures_dir: str | Path = "st
     report["summary"] = {"items": items, "matched": sum(i["matched"] for i in items),
                          "total": sum(i["total"] for i in items)}
     report["timings_s"]["total"] = time.perf_counter() - t_all
+    report["files"] = [str(f) for f in written_since(wall_start, out_dir, figures_dir)]
     say(format_summary(items))
+    say(f"Files written ({len(report['files'])}):\n" + "\n".join(f"  {f}" for f in report["files"]))
     say(f"(done in {report['timings_s']['total']:.1f} s)")
     return jsonable(report)

@@ -5,7 +5,9 @@ timed, and how many units of work one call does). :func:`measure` times it with
 ``time.perf_counter_ns``: warm-up calls, a calibrated number of calls per sample so that one sample
 lasts long enough for the clock, the garbage collector paused, repeats until a time budget is spent.
 A :class:`Ratio` divides a baseline's time per unit by a case's, both measured in the same run; a
-:class:`Target` turns results into a verdict ("met" / "not met"), never a test assertion.
+:class:`Target` turns results into a verdict ("met" / "not met"), never a test assertion; a target that
+a ``--quick`` run measures too little for (a recall over a handful of poses, a count that needs 200
+stances) says "not judged (quick)" there instead of a verdict it has no evidence for.
 """
 
 from __future__ import annotations
@@ -286,9 +288,14 @@ class Ratio:
                 "value": value, "low": low, "high": high}
 
 
+#: The verdict of a target a ``--quick`` run cannot judge.
+NOT_JUDGED_QUICK = "not judged (quick)"
+
+
 @dataclass(frozen=True)
 class Verdict:
-    """A target's outcome: ``"met"``, ``"not met"`` or ``"unavailable"``, with the measured evidence."""
+    """A target's outcome: ``"met"``, ``"not met"``, ``"unavailable"`` or ``"not judged (quick)"``, with
+    the measured evidence."""
 
     status: str
     detail: str
@@ -303,18 +310,27 @@ class Target:
         description: the goal in words.
         needs: cases it reads (added to a run that selects any of them).
         judge: ``judge(results) -> Verdict``; only called when every needed case ran ok.
+        quick: whether a ``--quick`` run can judge it; ``False`` for a target whose evidence needs the full
+            run's sample (then :attr:`not_quick` says why, and the quick verdict is "not judged (quick)").
+        not_quick: why a quick run cannot judge it (shown with the verdict).
     """
 
     name: str
     description: str
     needs: tuple[str, ...]
     judge: Callable[[Mapping[str, Result]], Verdict]
+    quick: bool = True
+    not_quick: str = ""
 
-    def evaluate(self, results: Mapping[str, Result]) -> Verdict | None:
-        """The verdict; ``None`` if none of ``needs`` was selected; "unavailable" if one did not run ok."""
+    def evaluate(self, results: Mapping[str, Result], *, quick: bool = False) -> Verdict | None:
+        """The verdict; ``None`` if none of ``needs`` was selected; "unavailable" if one did not run ok;
+        "not judged (quick)" in a quick run (``quick``) for a target that needs the full run."""
         present = [results.get(n) for n in self.needs]
         if all(r is None for r in present):
             return None
+        if quick and not self.quick:
+            return Verdict(NOT_JUDGED_QUICK, self.not_quick or "a quick run measures too little for it; run it "
+                                                                "without --quick")
         bad = [n for n, r in zip(self.needs, present) if r is None or not r.ok]
         if bad:
             reasons = "; ".join(f"{n}: {results[n].status} ({results[n].reason})" if n in results else f"{n}: not run"

@@ -71,7 +71,8 @@ def format_report(report) -> str:
         out += _grid(["ratio", "value", "range", "meaning"], rrows, {1})
     if report.verdicts:
         out += ["", "Targets"]
-        out += [f"  [{v.status.upper():^11}] {t.description}: {v.detail}" for t, v in report.verdicts]
+        width = max(11, *(len(v.status) for _, v in report.verdicts))
+        out += [f"  [{v.status.upper():^{width}}] {t.description}: {v.detail}" for t, v in report.verdicts]
     for table in report.tables:
         out += ["", table.title]
         out += _grid(list(table.columns), [[_cell(x) for x in row] for row in table.rows],

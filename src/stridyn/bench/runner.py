@@ -180,7 +180,7 @@ def run(the_plan: Plan, *, quick: bool = False, progress: bool = True, argv: lis
             ratios.append(value)
     verdicts = []
     for t in the_plan.targets:
-        v = t.evaluate(results)
+        v = t.evaluate(results, quick=quick)
         if v is not None:
             verdicts.append((t, v))
     tables = []

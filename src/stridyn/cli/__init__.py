@@ -20,7 +20,7 @@ from collections.abc import Callable
 from stridyn.errors import StridynError
 
 #: Sub-command modules, in the order ``stridyn --help`` lists them.
-COMMANDS = ("urdf", "errata", "reproduce", "view", "bench", "generate", "stance", "study")
+COMMANDS = ("urdf", "errata", "reproduce", "view", "bench", "generate", "stance", "study", "warmup")
 
 #: Exit status of a command stopped because its standard output was closed (a shell reports a
 #: process killed by SIGPIPE the same way).

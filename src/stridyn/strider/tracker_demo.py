@@ -91,7 +91,7 @@ def demo(out_dir: Path, figures_dir: Path, *, quick: bool) -> tuple[dict, str]:
             f"{report['max_error_mm']['after']:.3f} mm after; within the 3σ bound in "
             f"{report['within_3sigma']}/{n} cycles; branch lost {report['branch_lost']} times; "
             f"{tracker.full_solves} full solves\n"
-            f"  figure: {FIGURE}")
+            f"  wrote figure: {Path(figures_dir) / FIGURE}")
     # the time per update varies with the machine: printed, not put in the (reproducible) report
     text += f"\n  median update {1e3 * float(np.median(times[1:])):.2f} ms (this machine, now)"
     return report, text

@@ -41,5 +41,6 @@ def demo(out_dir: Path, figures_dir: Path, *, quick: bool) -> tuple[dict, str]:
                   "page": str(posture_page(robot, path, Path(out_dir) / FILES["page"]))}}
     text = format_report(report) + "\n" + (
         f"posture change to body centre {list(PUSH_GOAL)} m: "
-        + ("feasible" if f is None else f"stops at t = {f.t:.3g} (sample {f.index}/{PUSH_STEPS}): {f.check}, {f.detail}"))
+        + ("feasible" if f is None else f"stops at t = {f.t:.3g} (sample {f.index}/{PUSH_STEPS}): {f.check}, {f.detail}")
+        + "".join(f"\n  wrote {k}: {v}" for k, v in report["posture_change"]["files"].items()))
     return report, text

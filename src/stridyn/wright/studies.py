@@ -70,17 +70,45 @@ def control_study(params: LegParameters | None = None, *, models: Sequence[str] 
     Raises:
         UnknownOptionError: an unknown model. InputError: bad scales or frequencies.
     """
-    from stridyn._validation import check_option
-
     params = params or LegParameters.example()
-    for m in models:
-        check_option(m, "model", MODELS)
-    if any(not np.isfinite(f) or f <= 0 for f in frequencies):
-        raise InputError(f"frequencies must be > 0 [Hz], got {list(frequencies)}", list(frequencies))
+    _check_control_grid(models, frequencies)
     points = sweep.grid(model=list(models), scale=list(scales), frequency=list(frequencies))
     fn = functools.partial(control_point, params=params, t_final=t_final)
     return sweep.run(fn, points, scheduler=scheduler, progress=progress, desc="wright-control",
                      connect_timeout=connect_timeout)
+
+
+def _check_control_grid(models: Sequence[str], frequencies: Sequence[float]) -> None:
+    from stridyn._validation import check_option
+
+    for m in models:
+        check_option(m, "model", MODELS)
+    if any(not np.isfinite(f) or f <= 0 for f in frequencies):
+        raise InputError(f"frequencies must be > 0 [Hz], got {list(frequencies)}", list(frequencies))
+
+
+def control_estimate(params: LegParameters | None = None, *, models: Sequence[str] = MODELS,
+                     scales: Sequence[float] = CONTROL_SCALES, frequencies: Sequence[float] = CONTROL_FREQUENCIES,
+                     t_final: float | None = None, probe_s: float = 0.05) -> tuple[float, float]:
+    """How long :func:`control_study` will take, measured: a short run of its costliest point (highest
+    frequency and scale) gives the wall time per simulated second on this machine, now.
+
+    Args:
+        params, models, scales, frequencies, t_final: as :func:`control_study`.
+        probe_s: simulated time of the probe run [s].
+
+    Returns:
+        (total simulated time of the study [s], estimated wall time on one worker [s]); divide the
+        second by the number of workers for a cluster.
+    """
+    params = params or LegParameters.example()
+    _check_control_grid(models, frequencies)
+    simulated = len(models) * len(scales) * sum(t_final if t_final is not None else 1.0 / f for f in frequencies)
+    point = {"model": "corrected", "scale": max(scales), "frequency": max(frequencies)}
+    control_point(point, params=params, t_final=probe_s / 10, samples=3)  # imports, caches
+    t0 = time.perf_counter()
+    control_point(point, params=params, t_final=probe_s, samples=3)
+    return simulated, simulated * (time.perf_counter() - t0) / probe_s
 
 
 def control_table(res: sweep.SweepResult) -> str:
@@ -351,11 +379,21 @@ def _write(res: sweep.SweepResult, paths: tuple[Path, Path], figure) -> str:
 def _run_control(args) -> int:
     from stridyn.cli._common import connected_scheduler, progress_on, sweep_scheduler
 
+    import os
+
     paths = _outputs(args, "wright-control")
+    grid = dict(models=tuple(args.models.split(",")), scales=_floats(args.scales, "--scales"),
+                frequencies=_floats(args.frequencies, "--frequencies"), t_final=args.t_final)
+    n = len(grid["models"]) * len(grid["scales"]) * len(grid["frequencies"])
+    simulated, one_worker = control_estimate(**grid)
+    workers = {"serial": 1, "local": os.cpu_count() or 1}.get(args.scheduler)
+    when = (f"about {one_worker / workers / 60:.1f} min on {workers} worker(s)" if workers
+            else f"about {one_worker / 60:.1f} worker-minutes on the cluster")
+    print(f"wright-control: {n} runs ({len(grid['models'])} models x {len(grid['scales'])} scales x "
+          f"{len(grid['frequencies'])} frequencies), {simulated:.3g} s simulated in all; estimated {when} "
+          f"(measured now by a short run); writes {paths[0]} and {paths[1]}", flush=True)
     with connected_scheduler(args) as scheduler:
-        res = control_study(models=tuple(args.models.split(",")), scales=_floats(args.scales, "--scales"),
-                            frequencies=_floats(args.frequencies, "--frequencies"), t_final=args.t_final,
-                            scheduler=sweep_scheduler(scheduler), progress=progress_on(args),
+        res = control_study(**grid, scheduler=sweep_scheduler(scheduler), progress=progress_on(args),
                             connect_timeout=args.connect_timeout)
     print(control_table(res))
     print(_write(res, paths, control_figure))

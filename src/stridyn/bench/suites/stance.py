@@ -232,7 +232,8 @@ def targets() -> list[Target]:
     """Issue 15: solo12, 4 feet, 2 broken: the true pose found, recall >= 0.99 over >= 200 stances."""
     return [Target("stance.solo12.broken2", "solo12 4 feet 2 broken: true pose always found, recall >= 0.99 vs a "
                    f"{DENSE}x denser multistart over >= 200 stances",
-                   ("stance.solo12.broken2", "stance.solo12.broken2.dense"), _judge)]
+                   ("stance.solo12.broken2", "stance.solo12.broken2.dense"), _judge, quick=False,
+                   not_quick=f"needs >= 200 stances; a quick run solves {STANCES[1]}")]
 
 
 def tables(results) -> list[Table]:

@@ -376,10 +376,17 @@ def targets() -> list[Target]:
     """Issue 5's 2-2-2 speed target, judged for the per-pose and the batched analytic paths."""
     goal = f"<= {TARGET_MS:g} ms median per pose and >= {TARGET_SPEEDUP:g}x faster than numeric at equal recall"
     return [Target("strider.fd.2-2-2", f"analytic 2-2-2 (per pose, Pinocchio-verified) {goal}",
-                   ("strider.fd.2-2-2.analytic", "strider.fd.2-2-2.numeric"), _judge_222("strider.fd.2-2-2.analytic")),
+                   ("strider.fd.2-2-2.analytic", "strider.fd.2-2-2.numeric"), _judge_222("strider.fd.2-2-2.analytic"),
+                   quick=False, not_quick=NOT_QUICK_RECALL),
             Target("strider.fd.2-2-2.batch", f"batched analytic 2-2-2 (N=100, kinematic verification) {goal}",
-                   ("strider.fd.2-2-2.batch.n100", "strider.fd.2-2-2.numeric"), _judge_222("strider.fd.2-2-2.batch.n100"))
+                   ("strider.fd.2-2-2.batch.n100", "strider.fd.2-2-2.numeric"), _judge_222("strider.fd.2-2-2.batch.n100"),
+                   quick=False, not_quick=NOT_QUICK_RECALL)
             ] + issue12_targets()
+
+
+#: Why the recall targets are not judged in a quick run.
+NOT_QUICK_RECALL = (f"recall against the numeric method over {POSES['numeric'][1]} poses means nothing; the full run "
+                    f"compares {POSES['analytic'][0]} / {POSES['numeric'][0]} poses")
 
 
 def _judge_ms(case: str, limit_ms: float, *, numeric: str | None = None):
@@ -406,7 +413,8 @@ def issue12_targets() -> list[Target]:
         limit = TARGET_222_MS if p == "2-2-2" else CASE_TARGET_MS
         out.append(Target(f"strider.fd12.{p}", f"analytic {p} per pose, Pinocchio-verified, <= {limit:g} ms median",
                           (f"strider.fd.{p}.analytic", f"strider.fd.{p}.numeric"),
-                          _judge_ms(f"strider.fd.{p}.analytic", limit, numeric=f"strider.fd.{p}.numeric")))
+                          _judge_ms(f"strider.fd.{p}.analytic", limit, numeric=f"strider.fd.{p}.numeric"),
+                          quick=False, not_quick=NOT_QUICK_RECALL))
     out.append(Target("strider.fd12.batch", f"batched 2-2-2 at N=1000 <= {BATCH_TARGET_MS:g} ms per pose",
                       ("strider.fd.2-2-2.batch.n1000",), _judge_ms("strider.fd.2-2-2.batch.n1000", BATCH_TARGET_MS)))
     out.append(Target("strider.tracker", f"PoseTracker.update 2-2-2, nearby poses, <= {TRACK_TARGET_MS:g} ms median",
