@@ -81,8 +81,8 @@ def register(sub) -> None:
                                    "every STriDER forward-displacement case, so that the first public call of a new "
                                    "environment loads machine code instead of compiling it. make demo, make test "
                                    "and CI run it first; a second run only loads the caches.")
-    p.add_argument("--only", nargs="+", choices=tuple(PARTS), metavar="PART", default=list(PARTS),
-                   help=f"the parts to warm, of {', '.join(PARTS)} (default: {' '.join(PARTS)})")
+    p.add_argument("--only", nargs="+", choices=tuple(PARTS), metavar="PART", default=None,
+                   help=f"the parts to warm, of {', '.join(PARTS)} (default: all of them)")
     add_progress_argument(p)
     p.set_defaults(func=run)
 
@@ -91,8 +91,9 @@ def run(args) -> int:
     """Run every step of the chosen parts, timing each; prints one line per step."""
     from tqdm import tqdm
 
-    steps = [step for part in args.only for step in PARTS[part]()]
-    print(f"warmup: {len(steps)} steps ({', '.join(args.only)}); each compiles its kernels once and caches them "
+    parts = args.only or list(PARTS)
+    steps = [step for part in parts for step in PARTS[part]()]
+    print(f"warmup: {len(steps)} steps ({', '.join(parts)}); each compiles its kernels once and caches them "
           f"on disk (a fresh environment: about a minute per part on 2 cores; cached: seconds)", flush=True)
     total = time.perf_counter()
     bar = tqdm(steps, desc="warmup", unit="step", file=sys.stderr, disable=not progress_on(args), leave=False)
