@@ -3,7 +3,7 @@ equations of motion of a leg, and a hand-derived table checked against them (exi
 
 from __future__ import annotations
 
-from stridyn.cli._common import output_file, output_name
+from stridyn.cli._common import add_progress_argument, output_file, output_name, progress_on
 
 
 def register(sub) -> None:
@@ -12,7 +12,9 @@ def register(sub) -> None:
                        description="Derive H, B, G, A and d of the chain from the body (root) to a tip frame in "
                                    "closed form, compile them, compare with Pinocchio at random states (body "
                                    "moving and tilted) and print the joints, the generation time, the entry count "
-                                   "and the largest relative error.")
+                                   "and the largest relative error. A new chain costs its derivation and numba "
+                                   "compilation once (measured on 2 cores: Wright's leg 1 s + 16 s, up to minutes "
+                                   "for a 6-joint arm); both are cached on disk, so a second run takes seconds.")
     p.add_argument("source", help="bundled robot (wright, strider), example-robot-data robot (solo12, anymal, ...) "
                                   "or URDF/Xacro path")
     p.add_argument("--tip", required=True, metavar="FRAME", help="frame at the end of the leg (required)")
@@ -26,6 +28,7 @@ def register(sub) -> None:
                    help="write every entry as a LaTeX line here, as for -o (SOURCE_TIP.tex) (default: none)")
     p.add_argument("--samples", type=int, default=20, metavar="N",
                    help="random states compared with Pinocchio (default: 20)")
+    add_progress_argument(p)
     p.set_defaults(func=run_generate)
 
     c = sub.add_parser("check-eom", help="check a hand-derived table of equation-of-motion entries",
@@ -49,6 +52,7 @@ def register(sub) -> None:
 
 def run_generate(args) -> int:
     """Derive, compile, compare; print the summary."""
+    import sys
     import time
 
     from stridyn.errors import InputError
@@ -63,15 +67,27 @@ def run_generate(args) -> int:
                    if args.output else None)
     latex_path = (output_file(args.latex, "--latex", default_name=output_name(args.source, ".tex", args.tip))
                   if args.latex else None)
+    from tqdm import tqdm
+
+    print(f"generate: derive {args.source} to {args.tip} ({args.parameters} parameters), compile, compare with "
+          f"Pinocchio at {args.samples} states (a chain seen before loads from the cache)", flush=True)
+    bar = tqdm(total=3, desc="generate", unit="step", file=sys.stderr, disable=not progress_on(args), leave=False)
+    bar.set_postfix_str("derive (sympy)")
     der = derive(args.source, args.tip, root=args.root, parameters=args.parameters)
     entries = der.entries()
     nonzero = sum(1 for v in entries.values() if v != 0)
+    bar.update()
+    bar.set_postfix_str("compile (numba)")
     t0 = time.perf_counter()
     f = der.compile()
     q, qd, base = random_states(der, args.samples, 0)
     out = f(q, qd, base)
     first = time.perf_counter() - t0
+    bar.update()
+    bar.set_postfix_str("compare with Pinocchio")
     errors = relative_errors(out, reference(der.chain, q, qd, base))
+    bar.update()
+    bar.close()
     print(f"{der.chain.description.name}: {der.chain.root} -> {der.chain.tip}, {der.n} joints "
           f"({', '.join(f'{j.name} ({j.kind})' for j in der.chain.joints)})")
     print(f"generation: {der.seconds:.2f} s ({args.parameters} parameters); compile or load + first call: {first:.2f} s")

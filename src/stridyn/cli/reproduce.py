@@ -14,7 +14,9 @@ def register(sub) -> None:
                        description="Reproduce both papers on the bundled robots: model summaries, Table 5 and "
                                    "Table 6 next to the printed values, the errata of both papers, the figures "
                                    "and static HTML scenes, and a summary of what matched and what did not. "
-                                   "Figures are reproducible byte for byte.")
+                                   "Figures are reproducible byte for byte. Measured on the 2-core machine: 78 s "
+                                   "with warm caches (after stridyn warmup), 183 s in a fresh environment; --quick "
+                                   "saves little (81 s: only the errata sample is smaller).")
     p.add_argument("--out", default=default_output(), metavar="DIR",
                    help="folder for the HTML scenes and the demos' outputs, created if missing "
                         "(default: %(default)s)")
@@ -25,7 +27,8 @@ def register(sub) -> None:
                    help="also write everything machine-readably to FILE, or to standard output with - "
                         "(the text report then goes to standard error) (default: no JSON)")
     p.add_argument("--quick", action="store_true",
-                   help="fewer errata samples: a smoke run with the same checks (default: off, full samples)")
+                   help="20 errata samples per entry instead of 200: the same checks, a smoke run (saves a few "
+                        "seconds, the rest of the run is unchanged) (default: off, full samples)")
     add_progress_argument(p)
     p.set_defaults(func=run, keeps_working=lambda args: True)
 

@@ -5,8 +5,9 @@ STriDER inverse and forward displacement, analytic against numeric. ``engine``: 
 CRBA / RNEA / ABA per call, for context. ``scaling``: time against batch size for every batched path.
 ``peers``: the generated leg equations against Pinocchio and MuJoCo. ``sweep``: a Wright design sweep
 through ``stridyn.sweep``, 1 vs 2 Dask workers. ``workspace``: STriDER pose maps through
-``stridyn.sweep``. ``stance``: the general stance solver (solo12, anymal) against STriDER's numeric method.
+``stridyn.sweep``. ``stance``: the general stance solver (solo12, anymal) against STriDER's numeric method. ``cold``: the
+first public calls of fresh processes, with empty caches and after ``stridyn warmup`` (full run only).
 """
 
 #: Suite modules in run order.
-NAMES = ("engine", "wright", "strider", "scaling", "peers", "sweep", "workspace", "stance")
+NAMES = ("engine", "wright", "strider", "scaling", "peers", "sweep", "workspace", "stance", "cold")

@@ -1,0 +1,83 @@
+"""The calls that compile stridyn's numba kernels, for ``stridyn warmup`` and the cold-start benchmark.
+
+stridyn's hot paths are numba kernels compiled on first call and cached on disk (``cache=True``:
+numba's machine code beside the sources, in ``__pycache__``, or under ``$NUMBA_CACHE_DIR``; the
+generated equations under ``$STRIDYN_CACHE_DIR``, else ``~/.cache/stridyn``). :func:`steps` lists one
+public call per kernel path (Wright's generated leg, every STriDER forward-displacement case, the
+batched 2-2-2): ``stridyn warmup`` runs them all once so that no later call compiles, and
+``stridyn bench --only cold`` times each in a fresh process, with empty caches and with warm ones.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+#: STriDER sensing cases warmed: each kernel path of the analytic forward displacement (unsensed joints).
+STRIDER_CASES = {
+    "2-2-2": ((1, 2), (2, 3), (3, 4)),
+    "3-2-1": ((2, 4), (3, 2), (3, 4)),
+    "3-3-1": ((3, 2), (3, 3)),
+    "3-2-2": ((2, 4), (3, 4)),
+    "3-3-2": ((3, 4),),
+    "3-3-3": (),
+}
+
+
+def _strider_steps() -> list[tuple[str, Callable[[], None]]]:
+    def case(unsensed):
+        def run():
+            from stridyn.strider import PAPER_FEET, PAPER_POSE, Strider, forward_displacement
+            from stridyn.strider import inverse_displacement, sensed_from_angles
+
+            robot = Strider()
+            th = inverse_displacement(robot, PAPER_POSE, PAPER_FEET)
+            forward_displacement(robot, sensed_from_angles(th, unsensed), PAPER_FEET)
+        return run
+
+    def batch():
+        import numpy as np
+
+        from stridyn.strider import PAPER_FEET, PAPER_POSE, Strider, forward_displacement_batch
+        from stridyn.strider import inverse_displacement, sensed_from_angles
+
+        robot = Strider()
+        th = inverse_displacement(robot, PAPER_POSE, PAPER_FEET)
+        keep = {k: np.array([v]) for k, v in sensed_from_angles(th, STRIDER_CASES["2-2-2"]).items()}
+        forward_displacement_batch(robot, keep, PAPER_FEET)
+
+    return [*((f"strider forward {name}", case(u)) for name, u in STRIDER_CASES.items()),
+            ("strider forward batch 2-2-2", batch)]
+
+
+def _wright_steps() -> list[tuple[str, Callable[[], None]]]:
+    def eom():
+        import numpy as np
+
+        from stridyn import wright
+
+        p = wright.LegParameters.example()
+        q, qd = np.array([0.1, 0.4, -0.8, 0.3]), np.array([0.5, -0.2, 0.3, 0.1])
+        for form in ("corrected", "published"):
+            wright.eom(p, q, qd, form=form)
+            wright.eom(p, np.tile(q, (2, 1)), np.tile(qd, (2, 1)), form=form)
+
+    return [("wright eom (generated leg)", eom)]
+
+
+#: part name -> its steps (label, call), in the order they run.
+PARTS: dict[str, Callable[[], list[tuple[str, Callable[[], None]]]]] = {
+    "wright": _wright_steps, "strider": _strider_steps}
+
+
+def steps(parts=None) -> list[tuple[str, Callable[[], None]]]:
+    """The (label, call) steps of ``parts`` (default every part), in run order."""
+    return [step for part in (parts or PARTS) for step in PARTS[part]()]
+
+
+def run_step(label: str) -> None:
+    """Run the step called ``label`` (for a fresh process: ``python -c`` of the cold-start benchmark).
+
+    Raises:
+        KeyError: no such step.
+    """
+    dict(steps())[label]()
