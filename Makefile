@@ -8,7 +8,9 @@ STAMP  := $(VENV)/.stridyn-installed
 TEST_STAMP := $(VENV)/.stridyn-test-installed
 # The generated equations' cache (stridyn.symbolic) inside the venv, unless the caller chose one.
 export STRIDYN_CACHE_DIR ?= $(abspath $(VENV))/cache/stridyn
-# Two pytest workers (pytest-xdist) on the 2-core machines this project runs on; PYTEST_ARGS=-n0 for one.
+# Two pytest workers (pytest-xdist) on the 2-core machines this project runs on (PYTEST_WORKERS=0: one
+# process); --dist loadfile keeps each test file on one worker, so a module's shared fixtures (a
+# regenerated demo, a loaded robot) are built once, not once per worker.
 PYTEST_WORKERS ?= 2
 PYTEST_ARGS ?=
 
@@ -33,7 +35,7 @@ demo: warmup  ## reproduce both papers on the bundled robots (figures -> docs/fi
 	$(VENV)/bin/stridyn reproduce --figures docs/figures
 
 test: $(TEST_STAMP) warmup  ## the test suite (CI runs this)
-	$(PY) -m pytest -n $(PYTEST_WORKERS) $(PYTEST_ARGS)
+	$(PY) -m pytest -n $(PYTEST_WORKERS) --dist loadfile $(PYTEST_ARGS)
 
 thorough: $(TEST_STAMP) warmup  ## property-based tests with >= 10 000 examples per property
 	$(PY) -m pytest tests --hypothesis-profile=thorough -q $(PYTEST_ARGS)

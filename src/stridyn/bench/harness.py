@@ -98,7 +98,8 @@ class Budget:
     quick: bool = False
 
 
-QUICK = Budget(min_sample_s=0.002, time_s=0.25, min_repeats=5, max_repeats=15, warmup_calls=1, quick=True)
+#: ``--quick``: a smoke run of every suite in about two minutes on 2 cores, its times rough (3-7 samples).
+QUICK = Budget(min_sample_s=0.001, time_s=0.1, min_repeats=3, max_repeats=7, warmup_calls=1, quick=True)
 FULL = Budget(min_sample_s=0.01, time_s=2.0, min_repeats=7, max_repeats=40, warmup_calls=3)
 
 

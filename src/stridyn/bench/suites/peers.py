@@ -269,7 +269,7 @@ def cases() -> list[Case]:
                  _mujoco_setup(leg), _call, unit="config", params={"leg": leg}, collect=_collect_mujoco),
             Case(f"peers.{leg}.cold_start.numeric", f"derive + compile + first call, then from the disk cache, {leg}",
                  _cold_setup(leg, "numeric"), _cold_run, unit="run", params={"leg": leg}, calls_per_sample=1,
-                 repeats=1, collect=_collect_cold, quick=leg == "wright"),
+                 repeats=1, collect=_collect_cold, quick=False),  # a cold start is not quick: full run
         ]
     out.append(Case("peers.wright.cold_start.symbolic", "symbolic-parameter derivation of Wright's leg, cold start",
                     _cold_setup("wright", "symbolic"), _cold_run, unit="run", params={"leg": "wright"},

@@ -20,7 +20,7 @@ from stridyn.bench.suite import Suite, Table
 
 SOLO_FEET = ("FL_FOOT", "FR_FOOT", "HL_FOOT", "HR_FOOT")
 #: Stances (full run, quick run).
-STANCES = (200, 12)
+STANCES = (200, 4)
 STRIDER_STANCES = (60, 5)
 DENSE = 10          # the recall reference: DENSE x the default number of starts
 RECALL_TARGET = 0.99

@@ -18,7 +18,7 @@ import numpy as np
 from stridyn.bench.harness import Case, Ratio, Target, Verdict, require
 from stridyn.bench.suite import Suite, Table
 
-QUICK_N = 20_000
+QUICK_N = 4_000
 FULL_N = 100_000
 SAMPLES = 16
 TARGET_SPEEDUP = 1.6

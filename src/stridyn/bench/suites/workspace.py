@@ -5,7 +5,7 @@ Every case maps a grid of body poses around Table 3 on Table 4's footholds with
 solution and its stability). ``workspace.map.serial`` runs in this process (no Dask), the ``w1`` /
 ``w2`` cases on an embedded loopback :class:`distributed.LocalCluster` of one and two single-threaded
 worker processes, started in the untimed setup (and warmed up: imports and robot built on each worker);
-``workspace.map.big`` maps >= 10^6 poses on two workers (full run only; 10^4 in ``--quick``). The
+``workspace.map.big`` maps >= 10^6 poses on two workers (full run only; 2000 in ``--quick``). The
 target: 2 workers >= 1.6x one. On a machine shared with other jobs the ratio is noisy (say so).
 """
 
@@ -17,8 +17,8 @@ from stridyn.bench.harness import Case, Ratio, Target, Unavailable, Verdict, req
 from stridyn.bench.suite import Suite, Table
 
 #: Poses of the scaling cases (full, quick) and of the big map (full, quick).
-SCALING_POSES = {"full": 20_000, "quick": 1_500}
-BIG_POSES = {"full": 1_000_000, "quick": 10_000}
+SCALING_POSES = {"full": 20_000, "quick": 1_000}
+BIG_POSES = {"full": 1_000_000, "quick": 2_000}
 TARGET_SCALING = 1.6
 _AXES_COUNT = 6
 
