@@ -4,9 +4,7 @@ computing the same thing, as ratios against baselines measured in the same run."
 from __future__ import annotations
 
 import sys
-from pathlib import Path
-
-from stridyn.cli._common import output_file
+from stridyn.cli._common import add_progress_argument, output_file, progress_on
 
 
 def register(sub) -> None:
@@ -21,14 +19,14 @@ def register(sub) -> None:
                    help="case names, dotted prefixes (wright, wright.eom) or globs ('*.n10000'); the baselines "
                         "of their ratios are added (default: every case)")
     p.add_argument("--json", metavar="FILE", default=None,
-                   help="write the results as JSON to FILE, its folder created if missing (default: none; "
+                   help="write the results as JSON to FILE, its folder created if missing; a path ending in / is a "
+                        "folder to write results.json into (default: none; "
                         "make bench writes benchmarks/results.json)")
     p.add_argument("--plot", metavar="FILE", default=None,
                    help="write the scaling plot to FILE (default: with --json, <FILE stem>_scaling.png beside "
                         "it; else none)")
     p.add_argument("--list", action="store_true", help="list the cases and exit (default: off, run them)")
-    p.add_argument("--no-progress", action="store_true",
-                   help="no progress bar (default: a bar on standard error)")
+    add_progress_argument(p)
     p.set_defaults(func=run, keeps_working=lambda args: bool(args.json or args.plot) and not args.list)
 
 
@@ -47,19 +45,18 @@ def run(args) -> int:
         for c in the_plan.cases:
             print(f"{c.name:48s} {'quick' if c.quick else 'full '}  {c.description}")
         return 0
-    plot = args.plot
-    if plot is None and args.json:
-        plot = str(Path(args.json).with_name(Path(args.json).stem + "_scaling.png"))
-    for path, option in ((args.json, "--json"), (plot, "--plot")):
-        if path is not None:
-            output_file(path, option)  # folders made (and files refused) before the long run
+    # the one output rule: folders made (and folders given as files refused) before the long run
+    json_path = output_file(args.json, "--json", default_name="results.json") if args.json else None
+    plot = output_file(args.plot, "--plot", default_name="results_scaling.png") if args.plot else None
+    if plot is None and json_path is not None:
+        plot = json_path.with_name(json_path.stem + "_scaling.png")
     argv = ["stridyn", "bench", *(["--quick"] if args.quick else []), *(["--only", *args.only] if args.only else []),
-            *(["--json", args.json] if args.json else [])]
-    rep = run_plan(the_plan, quick=args.quick, progress=not args.no_progress, argv=argv)
+            *(["--json", str(json_path)] if json_path else [])]
+    rep = run_plan(the_plan, quick=args.quick, progress=progress_on(args), argv=argv)
     print(fmt.format_report(rep))
-    if args.json:
-        fmt.write_json(rep, args.json)
-        print(f"\nwrote {args.json}", file=sys.stderr)
+    if json_path is not None:
+        fmt.write_json(rep, json_path)
+        print(f"\nwrote {json_path}", file=sys.stderr)
     if plot and rep.scaling():
         fmt.plot_scaling(rep, plot)
         print(f"wrote {plot}", file=sys.stderr)

@@ -3,7 +3,7 @@ equations of motion of a leg, and a hand-derived table checked against them (exi
 
 from __future__ import annotations
 
-from pathlib import Path
+from stridyn.cli._common import add_progress_argument, output_file, output_name, progress_on
 
 from stridyn.cli._common import XACRO_NOTE
 
@@ -14,17 +14,23 @@ def register(sub) -> None:
                        description="Derive H, B, G, A and d of the chain from the body (root) to a tip frame in "
                                    "closed form, compile them, compare with Pinocchio at random states (body "
                                    "moving and tilted) and print the joints, the generation time, the entry count "
-                                   "and the largest relative error.")
+                                   "and the largest relative error. A new chain costs its derivation and numba "
+                                   "compilation once (measured on 2 cores: Wright's leg 1 s + 16 s, up to minutes "
+                                   "for a 6-joint arm); both are cached on disk, so a second run takes seconds.")
     p.add_argument("source", help="bundled robot (wright, strider), example-robot-data robot (solo12, anymal, ...) "
                                   f"or URDF/Xacro path; {XACRO_NOTE}")
     p.add_argument("--tip", required=True, metavar="FRAME", help="frame at the end of the leg (required)")
     p.add_argument("--root", metavar="FRAME", help="frame whose motion is prescribed (default: the free-flyer body)")
     p.add_argument("--parameters", choices=("numeric", "symbolic"), default="numeric",
                    help="substitute the description's numbers, or keep them as symbols (default: numeric)")
-    p.add_argument("-o", "--output", metavar="FILE", help="write a standalone Python module here (default: none)")
-    p.add_argument("--latex", metavar="FILE", help="write every entry as a LaTeX line here (default: none)")
+    p.add_argument("-o", "--output", metavar="FILE",
+                   help="write a standalone Python module here, its folder created if missing; a path ending in "
+                        "/ is a folder to write SOURCE_TIP.py into (default: none)")
+    p.add_argument("--latex", metavar="FILE",
+                   help="write every entry as a LaTeX line here, as for -o (SOURCE_TIP.tex) (default: none)")
     p.add_argument("--samples", type=int, default=20, metavar="N",
                    help="random states compared with Pinocchio (default: 20)")
+    add_progress_argument(p)
     p.set_defaults(func=run_generate)
 
     c = sub.add_parser("check-eom", help="check a hand-derived table of equation-of-motion entries",
@@ -41,12 +47,15 @@ def register(sub) -> None:
     c.add_argument("--root", metavar="FRAME", help="root frame (default: the free-flyer body)")
     c.add_argument("--samples", type=int, default=20, metavar="N", help="random states (default: 20)")
     c.add_argument("--seed", type=int, default=0, help="random seed (default: 0)")
-    c.add_argument("--json", metavar="FILE", help="also write the records as JSON here (default: none)")
+    c.add_argument("--json", metavar="FILE",
+                   help="also write the records as JSON here, its folder created if missing; a path ending in / "
+                        "is a folder to write TABLE.json into (default: none)")
     c.set_defaults(func=run_check)
 
 
 def run_generate(args) -> int:
     """Derive, compile, compare; print the summary."""
+    import sys
     import time
 
     from stridyn.errors import InputError
@@ -56,15 +65,32 @@ def run_generate(args) -> int:
 
     if args.samples < 1:
         raise InputError(f"--samples must be >= 1, got {args.samples}", args.samples)
+    # the one output rule: paths resolved and folders made before the derivation (which can take minutes)
+    python_path = (output_file(args.output, "--output", default_name=output_name(args.source, ".py", args.tip))
+                   if args.output else None)
+    latex_path = (output_file(args.latex, "--latex", default_name=output_name(args.source, ".tex", args.tip))
+                  if args.latex else None)
+    from tqdm import tqdm
+
+    print(f"generate: derive {args.source} to {args.tip} ({args.parameters} parameters), compile, compare with "
+          f"Pinocchio at {args.samples} states (a chain seen before loads from the cache)", flush=True)
+    bar = tqdm(total=3, desc="generate", unit="step", file=sys.stderr, disable=not progress_on(args), leave=False)
+    bar.set_postfix_str("derive (sympy)")
     der = derive(args.source, args.tip, root=args.root, parameters=args.parameters)
     entries = der.entries()
     nonzero = sum(1 for v in entries.values() if v != 0)
+    bar.update()
+    bar.set_postfix_str("compile (numba)")
     t0 = time.perf_counter()
     f = der.compile()
     q, qd, base = random_states(der, args.samples, 0)
     out = f(q, qd, base)
     first = time.perf_counter() - t0
+    bar.update()
+    bar.set_postfix_str("compare with Pinocchio")
     errors = relative_errors(out, reference(der.chain, q, qd, base))
+    bar.update()
+    bar.close()
     print(f"{der.chain.description.name}: {der.chain.root} -> {der.chain.tip}, {der.n} joints "
           f"({', '.join(f'{j.name} ({j.kind})' for j in der.chain.joints)})")
     print(f"generation: {der.seconds:.2f} s ({args.parameters} parameters); compile or load + first call: {first:.2f} s")
@@ -74,11 +100,11 @@ def run_generate(args) -> int:
     worst = max(errors, key=errors.get)
     print(f"max relative error vs Pinocchio over {args.samples} states (body moving and tilted): "
           f"{errors[worst]:.2e} ({worst})")
-    if args.output:
-        print(f"wrote {der.to_python(Path(args.output))}")
-    if args.latex:
-        Path(args.latex).write_text(der.to_latex())
-        print(f"wrote {args.latex}")
+    if python_path is not None:
+        print(f"wrote {der.to_python(python_path)}")
+    if latex_path is not None:
+        latex_path.write_text(der.to_latex())
+        print(f"wrote {latex_path}")
     return 0
 
 
@@ -89,12 +115,14 @@ def run_check(args) -> int:
     from stridyn.errata import format_table, summary
     from stridyn.symbolic.check import check, read_table
 
+    json_path = (output_file(args.json, "--json", default_name=output_name(args.table, ".json"))
+                 if args.json else None)
     entries, definitions = read_table(args.table)
     records = check(entries, args.source, args.tip, root=args.root, definitions=definitions, samples=args.samples,
                     seed=args.seed)
     print(format_table(records))
-    if args.json:
-        Path(args.json).write_text(json.dumps({"summary": summary(records), "records": [r.to_dict() for r in records]},
+    if json_path is not None:
+        json_path.write_text(json.dumps({"summary": summary(records), "records": [r.to_dict() for r in records]},
                                               indent=2) + "\n")
-        print(f"wrote {args.json}")
+        print(f"wrote {json_path}")
     return 1 if any(r.status != "ok" for r in records) else 0

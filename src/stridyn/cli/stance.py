@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from stridyn.cli._common import XACRO_NOTE
+from stridyn.cli._common import XACRO_NOTE, parse_angle
 from stridyn.errors import InputError
 
 
@@ -30,10 +30,12 @@ def register(sub) -> None:
                         "--pose the coordinates may be left out: the foot is then put where the reference "
                         "posture at that pose places it (no default: at least one --foot is required)")
     p.add_argument("--sensed", action="append", default=[], metavar="JOINT=RAD",
-                   help="a working encoder's reading [rad]; repeat per joint (default: none)")
+                   help="a working encoder's reading in rad, or in degrees with a deg suffix (KFE=-90deg); "
+                        "repeat per joint (default: none)")
     p.add_argument("--pose", metavar="x,y,z,roll,pitch,yaw",
-                   help="make the readings up from this body pose ([m], [rad], roll-pitch-yaw about fixed "
-                        "x, y, z) by inverse displacement (default: not used, give --sensed)")
+                   help="make the readings up from this body pose by inverse displacement: x, y, z in m; roll, "
+                        "pitch, yaw about the fixed x, y, z axes in rad, or in degrees with a deg suffix "
+                        "(0,0,0.25,0,0,10deg) (default: not used, give --sensed)")
     p.add_argument("--broken", action="append", default=[], metavar="JOINT",
                    help="with --pose: a joint whose encoder is broken (dropped from the readings); repeat "
                         "(default: none)")
@@ -47,8 +49,9 @@ def register(sub) -> None:
                    help="comma-separated criteria of the stability verdict: com (centre of mass over the "
                         "support polygon), body (body origin over it), height (body origin above the plane "
                         "through the footholds); the STriDER paper uses height,body,com (default: com)")
-    p.add_argument("--html", metavar="FILE", help="also write a meshcat page of every solution side by side "
-                                                  "(default: none)")
+    p.add_argument("--html", metavar="FILE",
+                   help="also write a meshcat page of every solution side by side, its folder created if missing; "
+                        "a path ending in / is a folder to write SOURCE_stance.html into (default: none)")
     p.set_defaults(func=run)
 
 
@@ -94,15 +97,19 @@ def parse_sensed(items: list[str]) -> dict:
             raise InputError(f"--sensed expects JOINT=RAD, got {item!r}", item)
         if name in out:
             raise InputError(f"--sensed {name!r} given twice", name)
-        out[name] = float(_floats(value, 1, f"--sensed {name}")[0])
+        out[name] = parse_angle(value, f"--sensed {name}")
     return out
 
 
 def _rpy_pose(text: str):
     import pinocchio as pin
 
-    v = _floats(text, 6, "--pose")
-    return pin.SE3(pin.rpy.rpyToMatrix(*v[3:]), v[:3])
+    parts = text.split(",")
+    if len(parts) != 6:
+        raise InputError(f"--pose must be 6 comma-separated values x,y,z,roll,pitch,yaw, got {text!r}", text)
+    xyz = _floats(",".join(parts[:3]), 3, "--pose x,y,z")
+    rpy = [parse_angle(a, f"--pose {n}") for a, n in zip(parts[3:], ("roll", "pitch", "yaw"))]
+    return pin.SE3(pin.rpy.rpyToMatrix(*rpy), xyz)
 
 
 def _criteria(text: str) -> tuple[str, ...]:
@@ -161,6 +168,10 @@ def format_solution(k: int, stance, sol, unsensed, mark: str = "") -> str:
 
 
 def run(args) -> int:
+    from stridyn.cli._common import output_file, output_name
+
+    html = output_file(args.html, "--html", default_name=output_name(args.source, ".html", "stance")) \
+        if args.html else None  # before the solve: the one output rule
     stance, sensed, pose = _readings(args)
     res = stance.forward_displacement(sensed, residual_tol=args.residual_tol, starts=args.starts)
     print(f"{stance.description.name}: {len(stance.legs)} feet down ({', '.join(l.foot for l in stance.legs)}), "
@@ -173,11 +184,11 @@ def run(args) -> int:
                 and np.abs(sol.pose.rotation - pose.rotation).max() < 1e-8:
             mark = "  <- the given pose"
         print(format_solution(k, stance, sol, res.unsensed, mark))
-    if args.html and res.solutions:
+    if html is not None and res.solutions:
         from stridyn.viz.meshcat_viewer import Scene
         from stridyn.viz.stance_view import show_stance_solutions
 
         scene = Scene()
         show_stance_solutions(scene, stance, res)
-        print(f"wrote {scene.save_html(args.html)}")
+        print(f"wrote {scene.save_html(html)}")
     return 0

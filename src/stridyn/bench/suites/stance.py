@@ -20,7 +20,7 @@ from stridyn.bench.suite import Suite, Table
 
 SOLO_FEET = ("FL_FOOT", "FR_FOOT", "HL_FOOT", "HR_FOOT")
 #: Stances (full run, quick run).
-STANCES = (200, 12)
+STANCES = (200, 4)
 STRIDER_STANCES = (60, 5)
 DENSE = 10          # the recall reference: DENSE x the default number of starts
 RECALL_TARGET = 0.99
@@ -232,7 +232,8 @@ def targets() -> list[Target]:
     """Issue 15: solo12, 4 feet, 2 broken: the true pose found, recall >= 0.99 over >= 200 stances."""
     return [Target("stance.solo12.broken2", "solo12 4 feet 2 broken: true pose always found, recall >= 0.99 vs a "
                    f"{DENSE}x denser multistart over >= 200 stances",
-                   ("stance.solo12.broken2", "stance.solo12.broken2.dense"), _judge)]
+                   ("stance.solo12.broken2", "stance.solo12.broken2.dense"), _judge, quick=False,
+                   not_quick=f"needs >= 200 stances; a quick run solves {STANCES[1]}")]
 
 
 def tables(results) -> list[Table]:
