@@ -1,7 +1,7 @@
-"""``stridyn stance SOURCE --foot FRAME=X,Y,Z ... (--sensed JOINT=RAD ... | --pose x,y,z,roll,pitch,yaw
-[--broken JOINT ...])``.
+"""``stridyn stance SOURCE --foot FRAME=X,Y,Z[,ROLL,PITCH,YAW] ... [--contact point|flat] (--sensed
+JOINT=RAD ... | --pose x,y,z,roll,pitch,yaw [--broken JOINT ...])``.
 
-Prints every body pose (and unsensed joint set) of a robot standing on point feet, from the joints
+Prints every body pose (and unsensed joint set) of a robot standing on point or flat feet, from the joints
 whose encoders work. With ``--sensed`` the readings are given; with ``--pose`` they are made up: the
 inverse displacement at that pose gives every stance joint (default branch) and the ``--broken``
 joints are dropped, so the printed solutions must contain the given pose. ``--html`` writes a meshcat
@@ -17,17 +17,21 @@ from stridyn.errors import InputError
 
 def register(sub) -> None:
     p = sub.add_parser("stance", help="body pose of a legged robot from the joint encoders that work",
-                       description="Forward displacement of any legged robot with point feet on the ground: every "
+                       description="Forward displacement of any legged robot with point or flat feet on the ground: every "
                                    "body pose and unsensed joint set closing all contacts, with singularity and "
                                    "static stability (centre of mass over the support polygon; optionally the "
                                    "body over it and above the ground).")
     p.add_argument("source", metavar="SOURCE",
                    help="robot: bundled name (strider), example-robot-data name (solo12, anymal, ...) or a "
                         "URDF/Xacro path")
-    p.add_argument("--foot", action="append", required=True, metavar="FRAME[=X,Y,Z]",
-                   help="a stance foot frame and its foothold in the ground frame [m]; repeat per foot. With "
-                        "--pose the coordinates may be left out: the foot is then put where the reference "
+    p.add_argument("--foot", action="append", required=True, metavar="FRAME[=X,Y,Z[,ROLL,PITCH,YAW]]",
+                   help="a stance foot frame and its foothold in the ground frame [m]; a flat foot also needs "
+                        "its sole's orientation [rad] (roll-pitch-yaw about fixed x, y, z); repeat per foot. "
+                        "With --pose the coordinates may be left out: the foot is then put where the reference "
                         "posture at that pose places it (no default: at least one --foot is required)")
+    p.add_argument("--contact", default="point", metavar="MODEL",
+                   help="contact model of every foot: point (3-D, position held) or flat (6-D, the sole held "
+                        "flat: position and orientation); per foot FRAME=MODEL,... (default: point)")
     p.add_argument("--sensed", action="append", default=[], metavar="JOINT=RAD",
                    help="a working encoder's reading [rad]; repeat per joint (default: none)")
     p.add_argument("--pose", metavar="x,y,z,roll,pitch,yaw",
@@ -62,10 +66,12 @@ def _floats(text: str, n: int, what: str) -> np.ndarray:
 
 
 def parse_feet(items: list[str], need_coordinates: bool) -> dict:
-    """``["FL_FOOT=0.2,0.1,0", "FR_FOOT"]`` -> ``{frame: foothold (3,) or None}``.
+    """``["FL_FOOT=0.2,0.1,0", "L=0,0.1,0,0,0,0.2", "FR_FOOT"]`` -> ``{frame: foothold (3,) [m], pin.SE3
+    (position [m], roll-pitch-yaw [rad]) or None}``.
 
     Raises:
-        InputError: malformed coordinates, a repeated frame, or a bare frame without ``--pose``.
+        InputError: malformed coordinates (not 3 or 6 numbers), a repeated frame, or a bare frame
+            without ``--pose``.
     """
     out: dict = {}
     for item in items:
@@ -76,8 +82,38 @@ def parse_feet(items: list[str], need_coordinates: bool) -> dict:
             raise InputError(f"--foot {name!r} given twice", name)
         if not sep and need_coordinates:
             raise InputError(f"--foot {item!r} has no foothold: give FRAME=X,Y,Z (bare frames only with --pose)", item)
-        out[name] = _floats(coords, 3, f"--foot {name} foothold") if sep else None
+        if not sep:
+            out[name] = None
+        elif len(coords.split(",")) == 6:
+            v = _floats(coords, 6, f"--foot {name} foothold")
+            out[name] = _pose(v)
+        else:
+            out[name] = _floats(coords, 3, f"--foot {name} foothold (X,Y,Z or X,Y,Z,ROLL,PITCH,YAW)")
     return out
+
+
+def parse_contact(text: str):
+    """``"flat"`` -> ``"flat"``; ``"L=flat,R=point"`` -> ``{"L": "flat", "R": "point"}`` (the models are
+    checked by :class:`stridyn.Stance`).
+
+    Raises:
+        InputError: a per-foot item not of the form FRAME=MODEL.
+    """
+    if "=" not in text:
+        return text
+    out = {}
+    for item in text.split(","):
+        name, sep, model = item.partition("=")
+        if not sep or not name:
+            raise InputError(f"--contact expects MODEL or FRAME=MODEL,..., got {item!r}", item)
+        out[name] = model
+    return out
+
+
+def _pose(v: np.ndarray):
+    import pinocchio as pin
+
+    return pin.SE3(pin.rpy.rpyToMatrix(*v[3:]), v[:3])
 
 
 def parse_sensed(items: list[str]) -> dict:
@@ -98,10 +134,7 @@ def parse_sensed(items: list[str]) -> dict:
 
 
 def _rpy_pose(text: str):
-    import pinocchio as pin
-
-    v = _floats(text, 6, "--pose")
-    return pin.SE3(pin.rpy.rpyToMatrix(*v[3:]), v[:3])
+    return _pose(_floats(text, 6, "--pose"))
 
 
 def _criteria(text: str) -> tuple[str, ...]:
@@ -120,8 +153,9 @@ def _readings(args):
     if args.pose is not None and args.sensed:
         raise InputError(f"give --sensed or --pose, not both (got --sensed {args.sensed[0]!r})", args.sensed)
     feet = parse_feet(args.foot, args.pose is None)
+    contact = parse_contact(args.contact)
     if args.pose is None:
-        stance = Stance(args.source, feet, stability=_criteria(args.stability))
+        stance = Stance(args.source, feet, contact=contact, stability=_criteria(args.stability))
         return stance, parse_sensed(args.sensed), None
     pose = _rpy_pose(args.pose)
     robot = load(args.source)
@@ -130,8 +164,8 @@ def _readings(args):
         model, data = probe.model, probe.model.createData()
         q = probe.configuration(pose, {})
         pin.framesForwardKinematics(model, data, q)
-        feet = {f: data.oMf[model.getFrameId(f)].translation.copy() if v is None else v for f, v in feet.items()}
-    stance = Stance(robot, feet, stability=_criteria(args.stability))
+        feet = {f: data.oMf[model.getFrameId(f)].copy() if v is None else v for f, v in feet.items()}
+    stance = Stance(robot, feet, contact=contact, stability=_criteria(args.stability))
     inv = stance.inverse_displacement(pose)
     for name in args.broken:
         if name not in inv.angles:

@@ -79,6 +79,7 @@ class Chain:
         foot = model.frames[leg.frame_id]
         # a frame may hang off a fixed joint further down: its placement is relative to parentJoint
         self.foot = np.asarray(foot.placement.translation, dtype=float).copy()
+        self.foot_rotation = np.asarray(foot.placement.rotation, dtype=float).copy()
 
     def kinematics(self, values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Foot and its derivatives for a batch of joint-value sets.
@@ -88,6 +89,21 @@ class Chain:
 
         Returns:
             ``(foot (S, 3) [m], dfoot (S, dof, 3))`` in the body frame: ``dfoot[:, k]`` = d foot / d value_k.
+        """
+        foot, _, dfoot, _ = self.frame_kinematics(values)
+        return foot, dfoot
+
+    def frame_kinematics(self, values: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Foot frame (position and orientation) and its derivatives for a batch of joint-value sets.
+
+        Args:
+            values: (S, dof) joint values, base to foot ([rad] revolute, [m] prismatic).
+
+        Returns:
+            ``(foot (S, 3) [m], rotation (S, 3, 3), dfoot (S, dof, 3), omega (S, dof, 3))`` in the body
+            frame: ``dfoot[:, k]`` = d foot / d value_k, ``omega[:, k]`` the foot frame's angular velocity
+            per unit rate of joint k (its axis for a revolute joint, 0 for a prismatic one), so
+            d rotation / d value_k = [omega_k]x rotation.
         """
         S = values.shape[0]
         R = np.broadcast_to(np.eye(3), (S, 3, 3))
@@ -107,7 +123,8 @@ class Chain:
                 p = p + dirs[:, k] * values[:, k, None]
         foot = p + R @ self.foot
         dfoot = np.where(self.revolute[None, :, None], np.cross(dirs, foot[:, None] - origins), dirs)
-        return foot, dfoot
+        omega = np.where(self.revolute[None, :, None], dirs, 0.0)
+        return foot, R @ self.foot_rotation, dfoot, omega
 
     def feet(self, values: np.ndarray) -> np.ndarray:
         """(S, 3) foot positions in the body frame [m] for (S, dof) joint values."""

@@ -1,10 +1,13 @@
-"""Feet held on their footholds: one Pinocchio 3-D point-anchor constraint per stance foot.
+"""Feet held on their footholds: one Pinocchio anchor constraint per stance foot, 3-D or 6-D.
 
-Each contact is a Pinocchio 4 ``PointAnchorConstraintModel`` between the world (anchor at the
-foothold) and the foot frame, so its position error is ``foot - foothold`` in the ground frame [m] and
-``getConstraintsJacobian`` gives d(error)/dv (v: Pinocchio velocity, free flyer in the base frame).
-This is the generalisation of STriDER's tripod to any number of feet and any robot; every solution of
-:class:`~stridyn.stance.Stance` is polished and verified on it.
+A point foot is a Pinocchio 4 ``PointAnchorConstraintModel`` between the world (anchor at the
+foothold) and the foot frame: its position error is ``foot - foothold`` in the ground frame [m]. A flat
+foot (a sole held flat on the ground: position and orientation) is a ``FrameAnchorConstraintModel``,
+the 6-D contact (Pinocchio's ``CONTACT_6D``): its error is ``log6(foothold^-1 foot)``, linear [m] then
+angular [rad], in the foothold frame. ``getConstraintsJacobian`` (after each constraint's ``calc``)
+stacks d(error)/dv of every contact (v: Pinocchio velocity, free flyer in the base frame), 3 rows
+per point foot and 6 per flat one. This is the generalisation of STriDER's tripod to any number of
+feet and any robot; every solution of :class:`~stridyn.stance.Stance` is polished and verified on it.
 """
 
 from __future__ import annotations
@@ -14,25 +17,37 @@ import pinocchio as pin
 
 
 class Contacts:
-    """Point contacts of the feet ``frame_ids`` on ``footholds``.
+    """Contacts of the feet ``frame_ids`` on ``footholds``: point feet, or flat feet where ``flat``.
 
     Args:
         model: free-flyer Pinocchio model (a private ``data`` is created).
         frame_ids: foot frame ids.
         footholds: (k, 3) footholds in the ground frame [m], one per foot.
+        rotations: (k, 3, 3) orientation of each flat foot's foothold (its sole frame) in the ground
+            frame; default identity (only the flat feet's are used).
+        flat: (k,) True for a 6-D (flat-foot) contact; default all point contacts.
+
+    Attributes:
+        dims: (k,) constraint rows of each contact (3 point, 6 flat); ``dim`` their sum.
     """
 
-    def __init__(self, model: pin.Model, frame_ids, footholds: np.ndarray):
+    def __init__(self, model: pin.Model, frame_ids, footholds: np.ndarray, rotations=None, flat=None):
         self.model = model
         self.data = model.createData()
         self.footholds = np.array(footholds, dtype=float).reshape(-1, 3)
         self.k = len(self.footholds)
+        self.rotations = (np.tile(np.eye(3), (self.k, 1, 1)) if rotations is None
+                          else np.array(rotations, dtype=float).reshape(self.k, 3, 3))
+        self.flat = np.zeros(self.k, dtype=bool) if flat is None else np.array(flat, dtype=bool).reshape(self.k)
+        self.dims = np.where(self.flat, 6, 3)
+        self.dim = int(self.dims.sum())
         self.constraint_models = pin.StdVec_ConstraintModel()
         self.constraint_datas = pin.StdVec_ConstraintData()
-        for fid, point in zip(frame_ids, self.footholds):
+        for fid, point, rot, flat_foot in zip(frame_ids, self.footholds, self.rotations, self.flat):
             frame = model.frames[fid]
-            anchor = pin.PointAnchorConstraintModel(model, 0, pin.SE3(np.eye(3), point), frame.parentJoint,
-                                                    frame.placement)
+            kind = pin.FrameAnchorConstraintModel if flat_foot else pin.PointAnchorConstraintModel
+            anchor = kind(model, 0, pin.SE3(rot if flat_foot else np.eye(3), point), frame.parentJoint,
+                          frame.placement)
             self.constraint_models.append(pin.ConstraintModel(anchor))
         for cm in self.constraint_models:
             self.constraint_datas.append(cm.createData())
@@ -51,26 +66,31 @@ class Contacts:
             cm.calc(model, data, cd)
 
     def errors(self, q) -> np.ndarray:
-        """(k, 3) constraint errors, row i = foot i - foothold i in the ground frame [m]."""
+        """(rows, 3) constraint errors: per point foot one row, foot - foothold in the ground frame [m];
+        per flat foot two, the linear [m] and angular [rad] parts of ``log6(foothold^-1 foot)`` (foothold
+        frame)."""
         self._calc(np.asarray(q, dtype=float), False)
-        return np.array([a.constraint_position_error for a in self._anchors])
+        return np.concatenate([a.constraint_position_error for a in self._anchors]).reshape(-1, 3)
 
     def residual(self, q) -> float:
-        """Largest distance [m] of a foot from its foothold at configuration ``q``."""
+        """Largest distance [m] of a foot from its foothold at configuration ``q`` (for a flat foot also its
+        sole's rotation angle [rad] from the foothold orientation)."""
         return float(np.linalg.norm(self.errors(q), axis=1).max())
 
     def errors_and_jacobian(self, q) -> tuple[np.ndarray, np.ndarray]:
-        """Stacked errors (3k,) [m] and the constraint Jacobian (3k, nv) (d error / dv) at ``q``."""
-        e, J = np.empty(3 * self.k), np.empty((3 * self.k, self.model.nv))
+        """Stacked errors (dim,) ([m], [rad] for flat feet) and the constraint Jacobian (dim, nv) at ``q``."""
+        e, J = np.empty(self.dim), np.empty((self.dim, self.model.nv))
         self.errors_and_jacobian_into(np.asarray(q, dtype=float), e, J)
         return e, J
 
     def errors_and_jacobian_into(self, q: np.ndarray, e: np.ndarray, J: np.ndarray) -> None:
-        """:meth:`errors_and_jacobian` written into ``e`` (3k,) [m] and ``J`` (3k, nv) (a verification
+        """:meth:`errors_and_jacobian` written into ``e`` (dim,) and ``J`` (dim, nv) (a verification
         loop's preallocated rows; ``q`` a float64 (nq,) array, not validated)."""
         self._calc(q, True)
-        for i, a in enumerate(self._anchors):
-            e[3 * i:3 * i + 3] = a.constraint_position_error
+        i = 0
+        for a, d in zip(self._anchors, self.dims):
+            e[i:i + d] = a.constraint_position_error
+            i += d
         J[:] = pin.getConstraintsJacobian(self.model, self.data, self.constraint_models, self.constraint_datas)
 
     def center_of_mass(self, q) -> np.ndarray:

@@ -1,5 +1,7 @@
-"""A legged robot standing on k point feet: inverse and forward displacement on its closed chains.
+"""A legged robot standing on k feet: inverse and forward displacement on its closed chains.
 
+Each foot is a point foot (its position held on a foothold: 3 constraints) or a flat foot (its sole
+held flat: position and orientation, 6 constraints, as a humanoid's or a quadruped's with ankles).
 With k feet planted, the robot is a parallel mechanism: the ground, the body and k legs. The
 inverse displacement gives each leg's joints from a body pose (every branch of every leg); the
 forward displacement gives every body pose (and the unsensed joints) from whichever joint encoders
@@ -9,7 +11,10 @@ Forward displacement recall strategy: the unknowns are the body pose and the uns
 are a scrambled Sobol sequence (fixed seed, so deterministic) over the unsensed joints' ranges (the
 URDF limits where they are narrower than a turn, else (-pi, pi]), :data:`STARTS` of them by the number
 of unsensed joints, plus the reference posture; each start's pose is the least-squares fit of its
-body-frame feet onto the footholds. Levenberg-Marquardt moves all starts at once
+body-frame feet onto the footholds (a flat foot counts as its origin and three points
+:data:`SOLE_SCALE` along its axes). A flat foot's orientation enters the numpy solver as the three
+columns of its rotation matrix, each a unit vector that turns with the foot like a point without
+translation, so its error and derivatives are those of a point foot's. Levenberg-Marquardt moves all starts at once
 (:mod:`~stridyn.stance.newton`, numpy kinematics of the model's own chains); converged ends within
 1e-6 (pose [m] + [rad], wrapped angles) are one candidate. Each candidate is polished and verified by
 Gauss-Newton on the Pinocchio point contacts (residual <= 1e-10 m). Joint-space twins (one pose,
@@ -37,11 +42,15 @@ from stridyn.stance.mobility import Mobility, analyse
 from stridyn.stance.reference import reference_posture
 from stridyn.stance.results import ForwardResult, InverseResult, LegBranches, Solution
 from stridyn.stance.sensitivity import sensitivity
+from stridyn.stance.soles import sole_of
 from stridyn.stance.support import SupportReport, check_criteria, ground_plane, report
 
-CONTACTS = ("point",)
-#: A solution is accepted when every foot is within this of its foothold on the Pinocchio contacts [m].
+CONTACTS = ("point", "flat")
+#: A solution is accepted when every foot is within this of its foothold on the Pinocchio contacts [m]
+#: (and every flat foot's sole within this of its foothold orientation [rad]).
 RESIDUAL_TOL = 1e-10
+#: Lever [m] of the three axis points of a flat foot in the rigid fit of a start's pose.
+SOLE_SCALE = 0.1
 #: Forward multi-start points by number of unsensed joints (more: :data:`MAX_STARTS`).
 STARTS = {0: 1, 1: 24, 2: 96, 3: 384, 4: 768}
 MAX_STARTS = 1536
@@ -83,6 +92,69 @@ def as_pose(pose) -> tuple[np.ndarray, np.ndarray]:
     return R, p
 
 
+def _flat_feet(contact, names: list) -> np.ndarray:
+    """(k,) True for the flat feet of ``contact`` (one model for every foot, or ``{frame: model}``).
+
+    Raises:
+        UnknownOptionError: a model not in :data:`CONTACTS`.
+        InputError: a mapping naming a frame that is not one of the feet.
+    """
+    if isinstance(contact, Mapping):
+        for frame, kind in contact.items():
+            if frame not in names:
+                raise InputError(f"contact names {frame!r}, which is not a foot; feet: {', '.join(map(str, names))}",
+                                 frame)
+            check_option(kind, f"contact of {frame!r}", CONTACTS)
+        return np.array([contact.get(n, "point") == "flat" for n in names])
+    check_option(contact, "contact", CONTACTS)
+    return np.full(len(names), contact == "flat")
+
+
+def _footholds(feet: Mapping, names: list, flat: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Foothold positions (k, 3) [m] and orientations (k, 3, 3) (identity for point feet) from ``feet``.
+
+    Raises:
+        InputError: a malformed foothold, or a flat foot given a position only (its name in the message).
+    """
+    pos, rot = [], []
+    for n, fl in zip(names, flat):
+        v = feet[n]
+        posed = isinstance(v, pin.SE3) or hasattr(v, "rotation") or (isinstance(v, (tuple, list)) and len(v) == 2) \
+            or np.shape(v) == (4, 4)
+        if fl and not posed:
+            raise InputError(f"flat foot {n!r} needs the pose of its sole on the ground (pin.SE3, a 4x4 matrix or "
+                             f"(R, p [m])), got {v!r}", v)
+        if posed:
+            try:
+                R, p = as_pose(v)
+            except InputError as err:
+                raise InputError(f"foothold of {n!r}: {err}", v) from None
+        else:
+            R, p = np.eye(3), as_float_array(v, f"foothold of {n!r}", (3,))
+        pos.append(p)
+        rot.append(R if fl else np.eye(3))
+    return np.array(pos, dtype=float), np.array(rot, dtype=float)
+
+
+def _soles(model: pin.Model, collision, legs, flat: np.ndarray, sole) -> dict:
+    """``{flat foot: (4, 3) sole corners in the foot frame [m]}`` (:func:`~stridyn.stance.soles.sole_of`).
+
+    Raises:
+        InputError: a ``sole`` mapping naming a frame that is not a flat foot, or see ``sole_of``.
+    """
+    feet = [leg.foot for leg, fl in zip(legs, flat) if fl]
+    if isinstance(sole, Mapping):
+        for frame in sole:
+            if frame not in feet:
+                raise InputError(f"sole names {frame!r}, which is not a flat foot; flat feet: "
+                                 f"{', '.join(feet) or 'none'}", frame)
+        sizes = dict(sole)
+    else:
+        sizes = {f: sole for f in feet}
+    return {leg.foot: sole_of(model, collision, leg.frame_id, sizes.get(leg.foot))
+            for leg, fl in zip(legs, flat) if fl}
+
+
 def _sobol(n: int, lower: np.ndarray, upper: np.ndarray, seed: int = 0) -> np.ndarray:
     """``n`` scrambled Sobol points (n, d) in the box [lower, upper] (deterministic for a seed)."""
     import scipy.stats.qmc  # a heavy import: only when a solver runs
@@ -120,15 +192,21 @@ def _rotation_angle(Ra: np.ndarray, Rb: np.ndarray) -> np.ndarray:
 
 
 class Stance:
-    """A robot with its feet on the ground: point contacts of named foot frames on footholds.
+    """A robot with its feet on the ground: point or flat contacts of named foot frames on footholds.
 
     Args:
         source: a bundled robot name, an example-robot-data name (``"solo12"``, ``"anymal"``), a
             :class:`~stridyn.descriptions.RobotDescription`, or a URDF/Xacro path (via :func:`stridyn.load`).
-        feet: ``{foot frame name: foothold (3,) in the ground frame [m]}``; each frame must end its own
-            leg chain (the joints between the free-flyer base and it).
-        contact: contact model; ``"point"`` (a 3-D point contact per foot, Pinocchio
-            ``PointAnchorConstraintModel``) is the only one.
+        feet: ``{foot frame name: foothold}`` in the ground frame; each frame must end its own leg chain
+            (the joints between the free-flyer base and it). A point foot's foothold is its position (3,)
+            [m] (a pose's translation is taken); a flat foot's is the pose of its foot frame on the
+            ground (``pin.SE3``, a 4x4 matrix or ``(R, p [m])``).
+        contact: ``"point"`` (a 3-D point contact, Pinocchio ``PointAnchorConstraintModel``) or
+            ``"flat"`` (a 6-D sole contact, ``FrameAnchorConstraintModel``, Pinocchio's ``CONTACT_6D``),
+            for every foot, or ``{foot frame: "point" | "flat"}`` per foot (feet left out are point feet).
+        sole: the sole of flat feet (:mod:`~stridyn.stance.soles`): ``(length, width)`` [m] centred on the
+            foot frame, for every flat foot or ``{foot frame: (length, width)}``; default (and feet left
+            out) read from the collision geometry of the foot's link. Ignored for point feet.
         reference: the reference posture, where the default branches are chosen and the joints off the
             stance legs sit: ``{joint name: value}`` over the reference, or a configuration (nq,);
             default :func:`~stridyn.stance.reference.reference_posture` (the SRDF ``standing`` state of
@@ -144,6 +222,12 @@ class Stance:
         description, model: the robot and its Pinocchio model (free-flyer root).
         legs: the :class:`~stridyn.stance.legs.Leg` of each foot, in the order of ``feet``.
         footholds: (k, 3) footholds in the ground frame [m].
+        flat: (k,) True for a flat foot.
+        foothold_rotations: (k, 3, 3) orientation of each flat foot's frame in the ground frame
+            (identity for point feet).
+        soles: ``{flat foot frame: (4, 3) sole corners in the foot frame [m]}``.
+        support_points: (n, 3) the points the robot stands on, in the ground frame [m]: point footholds
+            and the sole corners of flat feet (the support polygon is their convex hull).
         contacts: the Pinocchio :class:`~stridyn.stance.contacts.Contacts`.
         joints: every stance-leg joint name, leg by leg, base to foot.
         reference: the reference configuration (nq,).
@@ -154,26 +238,42 @@ class Stance:
         InputError: ``feet`` empty or malformed, an unknown frame, a frame not on a leg chain (named), an
             unknown stability criterion, a non-finite ``ground_height``.
         UnreachableError: two footholds farther apart than their legs can span (both named).
-        UnknownOptionError: ``contact`` not ``"point"``.
+        UnknownOptionError: a ``contact`` not ``"point"`` or ``"flat"``.
+        InputError: also a flat foot given a position only, a ``contact`` or ``sole`` mapping naming a
+            frame that is not a foot, a sole size not two positive lengths, a flat foot without sole size
+            or collision geometry.
         DescriptionError, UnknownRobotError: as :func:`stridyn.load`, or a leg joint that is not 1-DoF.
     """
 
-    def __init__(self, source, feet: Mapping, *, contact: str = "point", reference=None, stability=("com",),
-                 ground_height: float | None = None):
-        check_option(contact, "contact", CONTACTS)
-        self.contact = contact
+    def __init__(self, source, feet: Mapping, *, contact="point", reference=None, stability=("com",),
+                 ground_height: float | None = None, sole=None):
         self.stability = check_criteria(stability)
         if ground_height is not None:
             ground_height = float(as_float_array(ground_height, "ground_height", ()))
         if not isinstance(feet, Mapping) or not feet:
             raise InputError(f"feet must be a non-empty mapping {{foot frame: foothold (3,) [m]}}, got {feet!r}", feet)
+        names = list(feet)
+        self.contact = contact
+        self.flat = _flat_feet(contact, names)
         self.description = load(source)
         self.model: pin.Model = self.description.model
-        names = list(feet)
-        self.footholds = np.array([as_float_array(feet[n], f"foothold of {n!r}", (3,)) for n in names])
+        self.footholds, self.foothold_rotations = _footholds(feet, names, self.flat)
         self.legs = legs_of(self.model, names)
         self.chains = [Chain(self.model, leg) for leg in self.legs]
-        self.contacts = Contacts(self.model, [leg.frame_id for leg in self.legs], self.footholds)
+        self.contacts = Contacts(self.model, [leg.frame_id for leg in self.legs], self.footholds,
+                                 self.foothold_rotations, self.flat)
+        self.soles = _soles(self.model, self.description.collision_model, self.legs, self.flat, sole)
+        self.support_points = np.vstack([self.soles[leg.foot] @ self.foothold_rotations[l].T + self.footholds[l]
+                                         if self.flat[l] else self.footholds[l][None]
+                                         for l, leg in enumerate(self.legs)])
+        # rows of the numpy solver: a foot's position, then a flat foot's three rotation columns
+        self._nrows = np.where(self.flat, 4, 1)
+        ends = np.cumsum(self._nrows)
+        self._row_slices = [slice(int(e - n), int(e)) for e, n in zip(ends, self._nrows)]
+        self._is_position = np.zeros(int(ends[-1]), dtype=bool)
+        self._is_position[ends - self._nrows] = True
+        self._targets = np.vstack([np.vstack([F[None], Rf.T]) if fl else F[None]
+                                   for F, Rf, fl in zip(self.footholds, self.foothold_rotations, self.flat)])
         self.joints = tuple(n for leg in self.legs for n in leg.joints)
         self._slices = []
         start = 0
@@ -188,8 +288,18 @@ class Stance:
     # -- set-up ----------------------------------------------------------------------------------
     @property
     def feet(self) -> dict:
-        """``{foot frame: foothold (3,) [m]}`` in the ground frame."""
-        return {leg.foot: self.footholds[i].copy() for i, leg in enumerate(self.legs)}
+        """``{foot frame: foothold}`` in the ground frame: (3,) [m] for a point foot, ``pin.SE3`` for a
+        flat one."""
+        return {leg.foot: pin.SE3(self.foothold_rotations[i], self.footholds[i]) if self.flat[i]
+                else self.footholds[i].copy() for i, leg in enumerate(self.legs)}
+
+    def _contact_words(self) -> str:
+        n_flat = int(self.flat.sum())
+        if n_flat == 0:
+            return f"{len(self.legs)} point contact(s)"
+        if n_flat == len(self.legs):
+            return f"{n_flat} flat-foot contact(s)"
+        return f"{len(self.legs) - n_flat} point and {n_flat} flat-foot contact(s)"
 
     def _reference(self, reference) -> np.ndarray:
         model = self.model
@@ -247,16 +357,35 @@ class Stance:
         return q
 
     # -- one leg ---------------------------------------------------------------------------------
+    def _leg_rows(self, l: int, values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Solver rows of leg ``l`` in the body frame for joint values (S, dof): ``(rows (S, r, 3),
+        d rows / d values (S, dof, r, 3))``; row 0 the foot [m], a flat foot's rows 1-3 its rotation's
+        columns (d column / d value_k = omega_k x column)."""
+        foot, Rf, dfoot, omega = self.chains[l].frame_kinematics(values)
+        if not self.flat[l]:
+            return foot[:, None], dfoot[:, :, None]
+        cols = np.swapaxes(Rf, 1, 2)
+        dcols = np.cross(omega[:, :, None, :], cols[:, None, :, :])
+        return np.concatenate([foot[:, None], cols], axis=1), np.concatenate([dfoot[:, :, None], dcols], axis=2)
+
+    def _leg_target(self, l: int, R: np.ndarray, p: np.ndarray) -> np.ndarray:
+        """Leg ``l``'s target rows (r, 3) in the body frame of pose ``(R, p [m])`` (:meth:`_leg_rows`)."""
+        position = R.T @ (self.footholds[l] - p)
+        if not self.flat[l]:
+            return position[None]
+        return np.vstack([position[None], (R.T @ self.foothold_rotations[l]).T])
+
     def _leg_solve(self, l: int, values: np.ndarray, cols: list[int], targets: np.ndarray):
         """Levenberg-Marquardt on one leg: joints ``cols`` of (m, dof) ``values`` move until the foot is on
-        the body-frame ``targets`` (m, 3) [m]. Returns ``(values, error (m,) [m])``."""
-        chain = self.chains[l]
+        the body-frame ``targets`` (m, r, 3) (:meth:`_leg_target`). Returns ``(values, error (m,))``
+        ([m]; a flat foot's rotation columns count as [rad])."""
         cols = list(cols)
 
         def fun(state):
             v, t = state
-            foot, dfoot = chain.kinematics(v)
-            return (foot - t)[:, None], np.swapaxes(dfoot[:, cols], 1, 2)
+            rows, drows = self._leg_rows(l, v)
+            J = np.moveaxis(drows[:, cols], 1, -1)
+            return rows - t, J.reshape(len(v), -1, len(cols))
 
         def retract(state, dx):
             v, t = state
@@ -274,7 +403,7 @@ class Stance:
         n = LEG_STARTS.get(len(cols), 128)
         starts = np.tile(fixed, (n + 1, 1))
         starts[1:, cols] = _sobol(n, leg.lower[cols], leg.upper[cols], seed=l + 1)
-        v, err = self._leg_solve(l, starts, cols, np.tile(target, (n + 1, 1)))
+        v, err = self._leg_solve(l, starts, cols, np.tile(target, (n + 1, 1, 1)))
         ok = err < 1e-10
         if not ok.any():
             return np.zeros((0, leg.dof))
@@ -309,16 +438,16 @@ class Stance:
         ref = self._values(self.reference)
         legs, default = {}, np.empty(len(self.joints))
         for l, leg in enumerate(self.legs):
-            target = R.T @ (self.footholds[l] - p)
+            target = self._leg_target(l, R, p)
             fixed = ref[self._slices[l]]
-            redundant = leg.dof > 3
+            redundant = leg.dof > self.contacts.dims[l]
             if redundant:
                 v, err = self._leg_solve(l, fixed[None].copy(), list(range(leg.dof)), target[None])
                 branches = wrap(v, leg.periodic)[err < 1e-10]
             else:
                 branches = self._leg_branches(l, target, fixed, list(range(leg.dof)))
             if len(branches) == 0:
-                miss = float(np.linalg.norm(target - self.chains[l].hip())) - self.chains[l].reach()
+                miss = float(np.linalg.norm(target[0] - self.chains[l].hip())) - self.chains[l].reach()
                 raise UnreachableError(f"leg of {leg.foot!r} cannot reach its foothold {self.footholds[l].tolist()} "
                                        f"from this pose" + (f" (beyond its reach by {miss:.4g} m)" if miss > 0 else
                                                             " within its joint limits"), leg.foot)
@@ -434,11 +563,11 @@ class Stance:
 
     def _underdetermined(self, mob: Mobility, unknown: list[int]) -> str:
         head = (f"under-determined sensing: {mob.n_unknowns} unknowns (6 body + {len(unknown)} unsensed joints: "
-                f"{', '.join(self.joints[i] for i in unknown) or 'none'}) but the {3 * len(self.legs)} contact "
+                f"{', '.join(self.joints[i] for i in unknown) or 'none'}) but the {self.contacts.dim} contact "
                 f"constraints fix only {mob.rank}")
         if not mob.suggestion:
-            return (head + f"; no choice of sensed joints determines the pose with {len(self.legs)} point "
-                    "contact(s) (the body can move with every joint locked)")
+            return (head + f"; no choice of sensed joints determines the pose with {self._contact_words()} "
+                    "(the body can move with every joint locked)")
         return (head + f"; sense {mob.missing} more joint{'s' if mob.missing > 1 else ''}, e.g. "
                 f"{', '.join(mob.suggestion)} (joints that help: {', '.join(mob.helpful)})")
 
@@ -481,22 +610,29 @@ class Stance:
             return (f"no solution from the {len(ends)} starts, though refining the best of them closes the contacts "
                     f"to {miss[l]:.2g} m: more starts (starts=...) should find it")
         hint = ""
-        if mob.n_unknowns < 3 * len(self.legs):
+        if mob.n_unknowns < self.contacts.dim:
             # twice the miss, one significant digit: above it whichever way it rounds
-            hint = (f"; the sensing is redundant ({mob.n_unknowns} unknowns, {3 * len(self.legs)} constraints): "
+            hint = (f"; the sensing is redundant ({mob.n_unknowns} unknowns, {self.contacts.dim} constraints): "
                     f"residual_tol={2 * miss[l]:.1g} returns this least-squares pose")
         return (f"the sensed angles are inconsistent by {miss[l]:.3g} m: the footholds are reachable, but the "
                 f"least-squares pose for these sensed angles leaves foot {self.legs[l].foot!r} that far from its "
                 f"foothold{hint}")
 
     def _feet_body(self, values: np.ndarray) -> tuple[np.ndarray, list]:
-        """Body-frame feet (S, k, 3) [m] and per-leg derivatives for joint values (S, n)."""
-        feet, derivs = [], []
-        for chain, sl in zip(self.chains, self._slices):
-            f, d = chain.kinematics(values[:, sl])
-            feet.append(f)
+        """Body-frame solver rows of every leg (S, r, 3) (:meth:`_leg_rows`: positions [m], flat feet's
+        rotation columns) and per-leg derivatives (S, dof, r_l, 3) for joint values (S, n)."""
+        rows, derivs = [], []
+        for l, sl in enumerate(self._slices):
+            f, d = self._leg_rows(l, values[:, sl])
+            rows.append(f)
             derivs.append(d)
-        return np.stack(feet, axis=1), derivs
+        return np.concatenate(rows, axis=1), derivs
+
+    def _fit_points(self, rows: np.ndarray) -> np.ndarray:
+        """Points (..., n, 3) of solver rows (..., r, 3) for a rigid fit: each position, and a flat foot's
+        three rotation columns as points :data:`SOLE_SCALE` from its position."""
+        pos = np.repeat(rows[..., self._is_position, :], self._nrows, axis=-2)
+        return np.where(self._is_position[:, None], rows, pos + SOLE_SCALE * rows)
 
     def _lm(self, values0: np.ndarray, unknown: list[int], U: np.ndarray, *, tol: float, stall: bool,
             max_iter: int = 80) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -507,7 +643,7 @@ class Stance:
             ``(u (S, n), R (S, 3, 3), p (S, 3) [m], error (S,) [m])``: the end states and each one's
             largest foot error.
         """
-        k = len(self.legs)
+        r = len(self._is_position)
         nu = len(unknown)
         where = []   # per unknown: (leg index, column inside the leg)
         for i in unknown:
@@ -516,24 +652,24 @@ class Stance:
         values = np.tile(values0, (len(U), 1))
         values[:, unknown] = U
         body, _ = self._feet_body(values)
-        R, p = rigid_fit(body, np.broadcast_to(self.footholds, body.shape))
-        F = self.footholds
+        R, p = rigid_fit(self._fit_points(body), np.broadcast_to(self._fit_points(self._targets), body.shape))
+        F, pos = self._targets, self._is_position
 
         def fun(state):
             u, R, p = state
             v = np.tile(values0, (len(u), 1))
             v[:, unknown] = u
             body, derivs = self._feet_body(v)
-            w = np.einsum("sij,skj->ski", R, body)                          # R b_k (S, k, 3)
-            e = w + p[:, None] - F
-            J = np.zeros((len(u), k, 3, 6 + nu))
-            J[:, :, :, :3] = np.eye(3)
+            w = np.einsum("sij,skj->ski", R, body)                          # R b_k (S, r, 3)
+            e = w + pos[:, None] * p[:, None] - F                           # rotation columns: no p
+            J = np.zeros((len(u), r, 3, 6 + nu))
+            J[:, pos, :, :3] = np.eye(3)
             J[:, :, 0, 4], J[:, :, 0, 5] = w[..., 2], -w[..., 1]            # -[w]x: d(w)/d(omega)
             J[:, :, 1, 3], J[:, :, 1, 5] = -w[..., 2], w[..., 0]
             J[:, :, 2, 3], J[:, :, 2, 4] = w[..., 1], -w[..., 0]
             for c, (l, j) in enumerate(where):
-                J[:, l, :, 6 + c] = np.einsum("sij,sj->si", R, derivs[l][:, j])
-            return e, J.reshape(len(u), 3 * k, 6 + nu)
+                J[:, self._row_slices[l], :, 6 + c] = np.einsum("sij,skj->ski", R, derivs[l][:, j])
+            return e, J.reshape(len(u), 3 * r, 6 + nu)
 
         def retract(state, dx):
             u, R, p = state
@@ -544,11 +680,14 @@ class Stance:
 
     def _foot_misses(self, values0: np.ndarray, unknown: list[int], u: np.ndarray, R: np.ndarray,
                      p: np.ndarray) -> np.ndarray:
-        """(S, k) distance [m] of each foot from its foothold for end states of :meth:`_lm`."""
+        """(S, k) distance [m] of each foot from its foothold for end states of :meth:`_lm` (a flat foot's:
+        the largest of that and its rotation columns' misses, ~[rad])."""
         v = np.tile(values0, (len(u), 1))
         v[:, unknown] = u
         body, _ = self._feet_body(v)
-        return np.linalg.norm(np.einsum("sij,skj->ski", R, body) + p[:, None] - self.footholds, axis=-1)
+        w = np.einsum("sij,skj->ski", R, body) + self._is_position[:, None] * p[:, None]
+        miss = np.linalg.norm(w - self._targets, axis=-1)
+        return np.stack([miss[:, sl].max(axis=1) for sl in self._row_slices], axis=1)
 
     def _multistart(self, values0: np.ndarray, unknown: list[int], U: np.ndarray, exact: bool,
                     residual_tol: float) -> tuple[list[tuple[np.ndarray, np.ndarray, np.ndarray]], np.ndarray]:
@@ -644,8 +783,7 @@ class Stance:
             cols = [i - sl.start for i in unknown if sl.start <= i < sl.stop]
             if len(cols) < 2:
                 continue
-            target = R.T @ (self.footholds[l] - p)
-            alts = self._leg_branches(l, target, values[sl], cols)
+            alts = self._leg_branches(l, self._leg_target(l, R, p), values[sl], cols)
             if len(alts) > 1:
                 per_leg.append((sl, alts))
         if not per_leg:
@@ -661,10 +799,11 @@ class Stance:
     # -- evaluation --------------------------------------------------------------------------------------
     def support(self, q) -> SupportReport:
         """Static stability of configuration ``q`` (nq,) on the footholds: centre of mass (Pinocchio
-        ``centerOfMass``) projected along gravity (-Z) on the support polygon, with its margin [m], and
+        ``centerOfMass``) projected along gravity (-Z) on the support polygon (hull of
+        :attr:`support_points`: point footholds and flat feet's sole corners), with its margin [m], and
         the body origin's margin and height above :attr:`ground`; the verdict checks :attr:`stability`."""
         q = as_float_array(q, "q", (self.model.nq,))
-        return report(self.contacts.center_of_mass(q), self.footholds, body=q[:3], ground=self.ground,
+        return report(self.contacts.center_of_mass(q), self.support_points, body=q[:3], ground=self.ground,
                       criteria=self.stability)
 
     def residual(self, q) -> float:
@@ -685,5 +824,7 @@ class Stance:
         return q
 
     def __repr__(self) -> str:
-        return (f"Stance({self.description.name!r}, feet={ {k: v.tolist() for k, v in self.feet.items()} }, "
-                f"contact={self.contact!r}, stability={self.stability!r})")
+        feet = {k: (np.round(v.homogeneous, 6).tolist() if isinstance(v, pin.SE3) else v.tolist())
+                for k, v in self.feet.items()}
+        return (f"Stance({self.description.name!r}, feet={feet}, contact={self.contact!r}, "
+                f"stability={self.stability!r})")

@@ -95,7 +95,8 @@ class PoseTracker:
         readings' noise, most where the pose is least observed, near a singularity)."""
         return self._q[-1].copy()
 
-    def _full(self, sensed: Mapping, near: np.ndarray | None) -> tuple[Solution, list[Solution]]:
+    def _full(self, sensed: Mapping, near: np.ndarray | None,
+              pose_only: bool = False) -> tuple[Solution, list[Solution]]:
         from stridyn.strider.forward import forward_displacement
 
         self.full_solves += 1
@@ -105,8 +106,10 @@ class PoseTracker:
             raise SolverError(f"no pose fits these readings: {res.reason}", res.reason)
         if near is None:
             return res.solutions[0], res.solutions
-        d = [_distance(self.robot, s.q, near) for s in res.solutions]
-        return res.solutions[int(np.argmin(d))], sorted(res.solutions, key=lambda s: _distance(self.robot, s.q, near))
+        # the initial guess is a pose only (its angles are placeholders): compare the body poses then
+        dist = (lambda s: _distance(self.robot, s.q, near, 6)) if pose_only else (lambda s: _distance(self.robot, s.q, near))
+        ranked = sorted(res.solutions, key=dist)
+        return ranked[0], ranked
 
     def update(self, sensed: Mapping) -> Solution:
         """The estimate for new readings, continuous with the previous one.
@@ -131,7 +134,7 @@ class PoseTracker:
             near = None
             if self.initial is not None:
                 near = self.robot.q_from(self.initial, np.zeros((3, 3)))
-            sol, alls = self._full(sensed, near)
+            sol, alls = self._full(sensed, near, pose_only=True)
             how = "nearest to the initial pose" if near is not None else "the first (pass initial= to choose)"
             self.status = f"{note}started on {how} of {len(alls)} solutions"
             return self._accept(sol, reset=True)
@@ -210,9 +213,10 @@ class PoseTracker:
         return f"PoseTracker(case={self.pattern.case!r}, status={self.status!r})"
 
 
-def _distance(robot, q1: np.ndarray, q2: np.ndarray) -> float:
-    """Distance of two configurations: |Δ pose twist| + |Δ angles| ([m] + [rad])."""
-    return float(np.linalg.norm(pin.difference(robot.model, q1, q2)))
+def _distance(robot, q1: np.ndarray, q2: np.ndarray, n: int | None = None) -> float:
+    """Distance of two configurations: |Δ pose twist| + |Δ angles| ([m] + [rad]); the first ``n``
+    tangent components only (6: the body pose) when given."""
+    return float(np.linalg.norm(pin.difference(robot.model, q1, q2)[:n]))
 
 
 __all__ = ["PoseTracker", "TRACK_SINGULAR_TOL"]
