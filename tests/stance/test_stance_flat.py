@@ -144,7 +144,7 @@ def test_sole_read_from_the_collision_mesh_lies_under_the_foot():
         assert np.ptp(sole[:, 0]) > 0.1 and np.ptp(sole[:, 1]) > 0.05   # a humanoid's sole, not a point
 
 
-def test_bad_flat_feet_input_names_the_value():
+def test_bad_flat_feet_input_names_the_value(tmp_path):
     d = description("talos")
     with pytest.raises(InputError, match="left_sole_link"):
         stridyn.Stance(d, {"left_sole_link": [0, 0.1, 0], "right_sole_link": pin.SE3.Identity()}, contact="flat")
@@ -154,7 +154,9 @@ def test_bad_flat_feet_input_names_the_value():
         stridyn.Stance(d, {f: pin.SE3.Identity() for f in TALOS}, contact={"left_foot": "flat"})
     with pytest.raises(InputError, match="-0.1"):
         stridyn.Stance(d, {f: pin.SE3.Identity() for f in TALOS}, contact="flat", sole=(0.2, -0.1))
-    tele = stridyn.load(tele_urdf())
+    path = tmp_path / "tele.urdf"
+    path.write_text(tele_urdf())
+    tele = stridyn.load(str(path))
     with pytest.raises(InputError, match="collision geometry"):
         stridyn.Stance(tele, {f: pin.SE3.Identity() for f in TELE_FEET}, contact="flat")
 

@@ -17,6 +17,8 @@ STUDIES = {
     "wright-control": "stridyn.wright.studies:register_control",
     "wright-design": "stridyn.wright.studies:register_design",
     "strider-workspace": "stridyn.strider.workspace_study:register_study",
+    "mujoco-strider": "stridyn.studies.mujoco_strider:register",
+    "mujoco-solo": "stridyn.studies.mujoco_solo:register",
 }
 
 

@@ -37,15 +37,21 @@ FEET = ("FL_FOOT", "FR_FOOT", "HL_FOOT", "HR_FOOT")
 BROKEN = ("FL_KFE", "HR_HAA")
 #: The foot pushed to slip, and the push: force [N] (ground frame), start and duration [s].
 SLIP_FOOT = "FR_FOOT"
-PUSH = (0.0, -25.0, 0.0)
-PUSH_AT, PUSH_FOR = 1.0, 0.15
+PUSH = (0.0, -8.0, 0.0)
+PUSH_AT, PUSH_FOR = 1.0, 0.05
+#: A re-anchored foothold must be this close [m] to the ground plane of the other footholds (a foot
+#: still in the air is not a foothold: wait for the next estimate).
+LANDED = 3e-3
 #: Accepted least-squares residual of the forward displacement [m] (noise and rolling: below 1 mm).
 RESIDUAL_TOL = 3e-3
-#: Foothold uncertainty per axis [m] in the predicted σ (sphere rolling, ground compliance).
-FOOTHOLD_SIGMA = 5e-4
+#: Foothold uncertainty per axis [m] in the predicted σ: a sphere foot of radius r rolling by the shank's
+#: swing (~0.07 rad in this sway) moves its centre by ~r x 0.07 = 1 mm; ground compliance adds less.
+FOOTHOLD_SIGMA = 1e-3
 NOISE_DEG, COUNTS = 0.01, 2 ** 16
 KP, KD = 6.0, 0.2
-TIMESTEP, CONTROL_DT, ESTIMATE_DT = 5e-4, 1e-3, 2e-2
+TIMESTEP, CONTROL_DT, ESTIMATE_DT = 5e-4, 1e-3, 5e-2
+#: Multi-start points of each forward displacement (the library's default for two unsensed joints is 96).
+STARTS = 24
 SETTLE, DURATION = 0.3, 2.0
 #: Body sway: amplitudes [m] (x, y) and [rad] (roll, pitch), period [s].
 SWAY, TILT, PERIOD = (0.02, 0.03), (0.05, 0.04), 2.0
@@ -85,7 +91,7 @@ class SoloRun:
         residual: least-squares residual of the estimate [m] (NaN without one).
         slip: MuJoCo's distance [m] of :data:`SLIP_FOOT` from its original foothold.
         reasons: ``(t, reason)`` of every estimate without a pose.
-        reanchored: ``(t, foot, old foothold, new foothold)`` of every re-anchoring.
+        reanchored: ``(t, foot, old foothold, new foothold, MuJoCo's foot then)`` of every re-anchoring [m].
         solve_s: time per forward displacement [s] (this machine).
     """
 
@@ -116,33 +122,50 @@ class SoloRun:
                 "slip_mm": 1e3 * float(self.slip.max()),
                 "refused": [(round(t, 3), r) for t, r in self.reasons[:3]],
                 "reanchored": [(round(t, 3), f, np.round(o, 4).tolist(), np.round(n, 4).tolist())
-                               for t, f, o, n in self.reanchored],
+                               for t, f, o, n, _ in self.reanchored],
                 "median_solve_ms": 1e3 * float(np.median(self.solve_s))}
 
 
-def find_slipped(robot, footholds: dict, sensed: dict, residual_tol: float):
-    """The foot whose removal lets the other feet close their contacts on these readings.
+def find_slipped(robot, footholds: dict, sensed: dict, residual_tol: float, previous: pin.SE3):
+    """The foot whose removal lets the other feet close their contacts best on these readings.
+
+    Each foot is left out in turn and the others' forward displacement solved (still redundant: 9
+    constraints for 7-8 unknowns); the foot whose removal leaves the smallest least-squares residual is
+    the one that moved, and of that stance's poses the one nearest ``previous`` (the last estimate) is
+    taken (a three-foot stance may have several).
 
     Returns:
-        ``(foot, solution on the other feet)`` or ``(None, None)`` when no single foot explains it.
+        ``(foot, solution on the other feet)`` or ``(None, None)`` when no three feet fit.
     """
-    found = []
+    best = None
     for foot in footholds:
         others = {f: p for f, p in footholds.items() if f != foot}
         st = Stance(robot, others)
         legs = set(st.joints)
-        res = st.forward_displacement({n: v for n, v in sensed.items() if n in legs}, residual_tol=residual_tol)
-        if res.solutions:
-            found.append((foot, st, res.solutions[0]))
-    if len(found) != 1:
-        return None, None
-    return found[0][0], found[0][2]
+        res = st.forward_displacement({n: v for n, v in sensed.items() if n in legs}, residual_tol=residual_tol,
+                                      starts=STARTS)
+        if res.solutions and (best is None or min(s.residual for s in res.solutions) < best[0]):
+            near = min(res.solutions, key=lambda s: np.linalg.norm(pin.log6(previous.inverse() * s.pose).vector))
+            best = (min(s.residual for s in res.solutions), foot, near)
+    return (None, None) if best is None else best[1:]
 
 
-def run(*, duration: float = DURATION, push_at: float = PUSH_AT, noise_deg: float = NOISE_DEG, seed: int = 0,
-        contact: Contact = Contact(radius=0.015, timeconst=0.002)) -> SoloRun:
+def run(*, duration: float = DURATION, push_at: float = PUSH_AT, settle: float = SETTLE, noise_deg: float = NOISE_DEG, seed: int = 0,
+        contact: Contact = Contact(radius=0.015, friction=(1.0, 0.05, 0.05), timeconst=0.002,
+                                     noslip_iterations=20)) -> SoloRun:
     """Simulate the sway with a push on :data:`SLIP_FOOT` at ``push_at`` [s]; estimate every
-    :data:`ESTIMATE_DT`. Returns the :class:`SoloRun`."""
+    :data:`ESTIMATE_DT`.
+
+    Args:
+        duration: the sway's duration [s] (after ``settle`` [s] of standing).
+        push_at: time of the push [s] (beyond ``duration``: no slip).
+        noise_deg: encoder noise σ [deg].
+        seed: noise seed.
+        contact: the feet's MuJoCo contact.
+
+    Returns:
+        The :class:`SoloRun`.
+    """
     robot = load("solo12")
     model = robot.model
     data = model.createData()
@@ -176,11 +199,12 @@ def run(*, duration: float = DURATION, push_at: float = PUSH_AT, noise_deg: floa
     estimate = plan[0].copy()
     prev = estimate.copy()
     anchored = dict(footholds)
+    last_pose = start
     slip_origin = footholds[SLIP_FOOT].copy()
     rows, reasons, reanchored, solve_s = [], [], [], []
-    n_cycles = int(round((SETTLE + duration) / CONTROL_DT))
+    n_cycles = int(round((settle + duration) / CONTROL_DT))
     for k in range(n_cycles):
-        t = k * CONTROL_DT - SETTLE
+        t = k * CONTROL_DT - settle
         reading = enc.read(plant.joint_positions(names))
         angles = estimate.copy()
         angles[sensed_idx] = reading[sensed_idx]
@@ -195,7 +219,7 @@ def run(*, duration: float = DURATION, push_at: float = PUSH_AT, noise_deg: floa
         if t >= 0.0 and k % every == 0:
             sensed = {n: float(reading[names.index(n)]) for n in sensed_names}
             t0 = time.perf_counter()
-            res = stance.forward_displacement(sensed, residual_tol=RESIDUAL_TOL)
+            res = stance.forward_displacement(sensed, residual_tol=RESIDUAL_TOL, starts=STARTS)
             solve_s.append(time.perf_counter() - t0)
             slip = float(np.linalg.norm(plant.foot_positions()[FEET.index(SLIP_FOOT)] - slip_origin))
             true = plant.body_pose()
@@ -206,11 +230,12 @@ def run(*, duration: float = DURATION, push_at: float = PUSH_AT, noise_deg: floa
                 cov = sol.covariance(enc.effective_sigma) + foothold_covariance(stance, sol, FOOTHOLD_SIGMA)
                 sp, sr = sigma_bounds(cov)
                 estimate = np.array([sol.angles[n] for n in names])
+                last_pose = sol.pose
                 rows.append((t, np.linalg.norm(e[:3]), np.linalg.norm(e[3:]), sp, sr, sol.residual, slip))
             else:
                 reasons.append((t, res.reason))
                 rows.append((t, np.nan, np.nan, np.nan, np.nan, np.nan, slip))
-                foot, sol3 = find_slipped(robot, anchored, sensed, RESIDUAL_TOL)
+                foot, sol3 = find_slipped(robot, anchored, sensed, RESIDUAL_TOL, last_pose)
                 if foot is not None:
                     q = sol3.q.copy()
                     for n in names:           # the slipped leg's joints: readings, else the last estimate
@@ -219,9 +244,12 @@ def run(*, duration: float = DURATION, push_at: float = PUSH_AT, noise_deg: floa
                             q[j.idx_q] = sensed.get(n, estimate[names.index(n)])
                     pin.framesForwardKinematics(model, data, q)
                     new = data.oMf[model.getFrameId(foot)].translation.copy()
-                    reanchored.append((t, foot, anchored[foot].copy(), new))
-                    anchored[foot] = new
-                    stance = Stance(robot, anchored)
+                    ground = np.mean([p[2] for f, p in anchored.items() if f != foot])
+                    if abs(new[2] - ground) <= LANDED:
+                        reanchored.append((t, foot, anchored[foot].copy(), new,
+                                           plant.foot_positions()[FEET.index(foot)]))
+                        anchored[foot] = new
+                        stance = Stance(robot, anchored)
         plant.step(per_cycle)
     a = np.array(rows, dtype=float)
     return SoloRun(a[:, 0], a[:, 1], a[:, 2], a[:, 3], a[:, 4], a[:, 5], a[:, 6], reasons, reanchored,

@@ -121,7 +121,7 @@ class StriderRun:
                 "median_update_ms": 1e3 * float(np.median(self.update_s[1:]))}
 
 
-def run(*, goal=GOAL, move: float = MOVE, unsensed=UNSENSED, noise_deg: float = NOISE_DEG, counts: int = COUNTS, seed: int = 0,
+def run(*, goal=GOAL, move: float = MOVE, settle: float = SETTLE, hold: float = HOLD, unsensed=UNSENSED, noise_deg: float = NOISE_DEG, counts: int = COUNTS, seed: int = 0,
         contact: Contact = Contact(pivot=True, radius=0.02, timeconst=0.002)) -> StriderRun:
     """Simulate the posture change in MuJoCo and track it.
 
@@ -129,6 +129,7 @@ def run(*, goal=GOAL, move: float = MOVE, unsensed=UNSENSED, noise_deg: float = 
         goal: goal body position [m] (orientation of paper Table 3 kept).
         unsensed: the (leg, joint) pairs without encoder (default :data:`UNSENSED`).
         move: duration of the posture change [s].
+        settle, hold: standing still before (the feet settle, then the footholds are surveyed) and after it [s].
         noise_deg: encoder noise σ [deg].
         counts: encoder counts per turn.
         seed: noise seed.
@@ -184,10 +185,10 @@ def run(*, goal=GOAL, move: float = MOVE, unsensed=UNSENSED, noise_deg: float = 
             plant.step()
     tracker = None
     rows, failures = [], []
-    t_total = SETTLE + move + HOLD
+    t_total = settle + move + hold
     n_cycles = int(round(t_total / CONTROL_DT))
     for k in range(n_cycles):
-        t = k * CONTROL_DT - SETTLE
+        t = k * CONTROL_DT - settle
         reading = enc.read(plant.joint_positions(names))
         target, tau_ff = desired(max(t, 0.0))
         if t >= 0.0:

@@ -26,6 +26,7 @@ import numpy as np
 
 from stridyn.bench.harness import Case, Ratio, Target, Unavailable, Verdict
 from stridyn.bench.suite import Suite, Table
+from stridyn.studies.mujoco_plant import mujoco_urdf  # the one MuJoCo loader of these URDFs
 
 #: leg id -> (source, tip)
 LEGS = {"wright": ("wright", "foot"), "solo12_fl": ("solo12", "FL_FOOT")}
@@ -122,15 +123,6 @@ def _pinocchio_setup(leg: str):
 
 
 # --- MuJoCo -----------------------------------------------------------------------------------------
-
-def mujoco_urdf(urdf: str) -> str:
-    """The URDF as MuJoCo should load it: the compiler element injected (inertias from the file, not the
-    collision shapes; no visuals; fixed links kept as bodies) and geometry removed."""
-    text = re.sub(r"<visual\b.*?</visual>|<collision\b.*?</collision>", "", urdf, flags=re.S)
-    text = re.sub(r"<\?xml.*?\?>", "", text)
-    return re.sub(r"(<robot\b[^>]*>)", r'\1<mujoco><compiler inertiafromgeom="false" discardvisual="true" '
-                                       r'fusestatic="false" balanceinertia="false"/></mujoco>', text, count=1)
-
 
 def _mujoco_setup(leg: str):
     def setup():
