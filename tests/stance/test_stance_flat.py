@@ -20,14 +20,14 @@ BOLT = ("FL_FOOT", "FR_FOOT")
 
 
 def rigid_6d_error(model, q, foot, foothold: pin.SE3) -> float:
-    """Largest |linear| [m] / |angular| [rad] part of Pinocchio's CONTACT_6D placement error."""
+    """Largest |linear| [m] / |angular| [rad] part of Pinocchio's CONTACT_6D placement error, log6(c1Mc2)."""
     frame = model.frames[model.getFrameId(foot)]
     cm = pin.RigidConstraintModel(pin.ContactType.CONTACT_6D, model, frame.parentJoint, frame.placement, 0,
                                   foothold, pin.ReferenceFrame.LOCAL)
     data, cd = model.createData(), cm.createData()
     pin.forwardKinematics(model, data, q)
     cm.calc(model, data, cd)
-    e = np.asarray(cd.contact_placement_error.vector)
+    e = np.asarray(pin.log6(cd.c1Mc2).vector)   # calc fills c1Mc2, not the error
     return float(max(np.linalg.norm(e[:3]), np.linalg.norm(e[3:])))
 
 
@@ -175,9 +175,21 @@ def test_cli_flat_footholds_given_as_poses(capsys):
     q, poses = random_stance(d, TALOS, np.random.default_rng(11), poses=True, clip=True)
     stance = stridyn.Stance(d, poses, contact="flat")
     sensed = {n: v for n, v in values_of(d.model, q, stance.joints).items() if n != "leg_right_3_joint"}
-    feet = [f"--foot={f}={','.join(map(repr, [*p.translation, *pin.rpy.matrixToRpy(p.rotation)]))}"
+    feet = [f"--foot={f}={','.join(repr(float(x)) for x in [*p.translation, *pin.rpy.matrixToRpy(p.rotation)])}"
             for f, p in poses.items()]
     assert main(["stance", "talos", "--contact", "flat", *feet, *[f"--sensed={k}={v!r}" for k, v in sensed.items()]]) == 0
     out = capsys.readouterr().out
     n = len(stance.forward_displacement(sensed).solutions)
     assert f"{n} solution" in out and f"leg_right_3_joint={values_of(d.model, q, ['leg_right_3_joint'])['leg_right_3_joint']:+.6f}" in out
+
+
+def test_the_6d_check_sees_a_sole_off_its_foothold():
+    """The reference check itself: a sole 2 mm and 0.01 rad off its foothold is reported as such."""
+    d = description("talos")
+    q = pin.neutral(d.model)
+    data = d.model.createData()
+    pin.framesForwardKinematics(d.model, data, q)
+    at = data.oMf[d.model.getFrameId("left_sole_link")]
+    off = at * pin.SE3(pin.exp3(np.array([0.01, 0.0, 0.0])), np.array([0.002, 0.0, 0.0]))
+    assert rigid_6d_error(d.model, q, "left_sole_link", at) < 1e-12
+    assert rigid_6d_error(d.model, q, "left_sole_link", off) == pytest.approx(0.01, rel=1e-3)

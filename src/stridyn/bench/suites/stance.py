@@ -7,6 +7,10 @@ multi-start, and recall is the share of the dense run's distinct poses the defau
 A harder recall study (full runs): solo12 on three feet with three broken encoders, 2-6 poses per
 stance, default against dense. For scale, STriDER's 2-2-2 is solved on the same STriDER stances by the general solver (through the
 URDF) and by ``stridyn.strider.forward_displacement(method="numeric")``.
+Flat feet (issue 23): talos on its two soles (6-D contacts) with two random broken encoders, 200
+random stances (joints inside their limits): the true pose must be among the solutions in >= 99 %,
+and every solution is checked on Pinocchio's own ``RigidConstraintModel(CONTACT_6D)`` (not the
+solver's constraints) to 1e-10: a solution failing it is a wrong solution.
 """
 
 from __future__ import annotations
@@ -36,6 +40,11 @@ FEET = {"solo12": SOLO_FEET, "anymal": ("LF_FOOT", "LH_FOOT", "RF_FOOT", "RH_FOO
 CONTEXT = {("solo12", 4): (50, 4), ("anymal", 2): (50, 4)}
 
 
+#: Flat feet: robot -> soles, (stances full, quick); the target's share of stances with the true pose found.
+FLAT = {"talos": ("left_sole_link", "right_sole_link")}
+FLAT_STANCES = (200, 3)
+FLAT_TARGET = 0.99
+
 #: A harder recall study (full runs only): solo12 on three feet with three broken encoders, exactly as many
 #: constraints as unknowns, so several poses (2-6) per stance; (stances full, quick).
 THREE_FEET = SOLO_FEET[:3]
@@ -43,9 +52,11 @@ THREE_FEET_STANCES = (60, 3)
 
 
 @functools.lru_cache(maxsize=4)
-def _solo_stances(n: int, seed: int = 15, robot_name: str = "solo12", n_broken: int = 2, feet=None):
+def _solo_stances(n: int, seed: int = 15, robot_name: str = "solo12", n_broken: int = 2, feet=None,
+                  contact: str = "point"):
     """``n`` stances of ``robot_name`` with ``n_broken`` random broken encoders (redrawn while they leave
-    the pose under-determined): (Stance, true q, sensed readings, broken joints)."""
+    the pose under-determined): (Stance, true q, sensed readings, broken joints). Flat feet stand on
+    their soles' poses, joints kept inside their limits."""
     Stance = _stance_api()
     from stridyn import load
     from stridyn.stance.sampling import random_stance
@@ -54,8 +65,9 @@ def _solo_stances(n: int, seed: int = 15, robot_name: str = "solo12", n_broken: 
     rng = np.random.default_rng(seed)
     out = []
     for _ in range(n):
-        q, footholds = random_stance(robot, feet or FEET[robot_name], rng)
-        stance = Stance(robot, footholds)
+        flat = contact == "flat"
+        q, footholds = random_stance(robot, feet or FEET[robot_name], rng, poses=flat, clip=flat)
+        stance = Stance(robot, footholds, contact=contact)
         while True:
             broken = tuple(rng.choice(stance.joints, n_broken, replace=False))
             if stance.mobility([j for j in stance.joints if j not in broken]).determined:
@@ -80,11 +92,12 @@ def _close(a, b) -> bool:
     return float(np.abs(a - b).max()) < SAME_POSE_TOL
 
 
-def _solo_setup(dense: bool, robot: str = "solo12", n_broken: int = 2, n: int = max(STANCES), feet=None):
+def _solo_setup(dense: bool, robot: str = "solo12", n_broken: int = 2, n: int = max(STANCES), feet=None,
+                contact: str = "point"):
     def setup():
         from stridyn.stance.stance import MAX_STARTS, STARTS
 
-        stances = _solo_stances(n, 15, robot, n_broken, feet)
+        stances = _solo_stances(n, 15, robot, n_broken, feet, contact)
         starts = DENSE * STARTS.get(n_broken, MAX_STARTS) if dense else None
         stance, _, sensed, _ = stances[-1]
         stance.forward_displacement(sensed, starts=starts)   # untimed warm-up
@@ -106,6 +119,34 @@ def _collect(state) -> dict:
     closed = all(s.residual <= 1e-10 for r in state["found"].values() for s in r.solutions)
     return {"stances": len(found), "true_pose_found": int(truth), "all_closed": bool(closed),
             "solutions": [len(found[i]) for i in sorted(found)], "_found": found}
+
+
+def rigid_6d_residual(stance, q) -> float:
+    """Largest linear [m] / angular [rad] CONTACT_6D placement error of ``q`` over the stance's flat feet,
+    on Pinocchio's ``RigidConstraintModel`` (independent of the solver's ``FrameAnchorConstraintModel``)."""
+    import pinocchio as pin
+
+    model = stance.model
+    data = model.createData()
+    pin.forwardKinematics(model, data, q)
+    worst = 0.0
+    for leg, foothold in stance.feet.items():
+        frame = model.frames[model.getFrameId(leg)]
+        cm = pin.RigidConstraintModel(pin.ContactType.CONTACT_6D, model, frame.parentJoint, frame.placement, 0,
+                                      foothold, pin.ReferenceFrame.LOCAL)
+        cd = cm.createData()
+        cm.calc(model, data, cd)
+        e = np.asarray(pin.log6(cd.c1Mc2).vector)   # calc fills c1Mc2, not the error
+        worst = max(worst, float(np.linalg.norm(e[:3])), float(np.linalg.norm(e[3:])))
+    return worst
+
+
+def _collect_flat(state) -> dict:
+    out = _collect(state)
+    errors = [rigid_6d_residual(state["stances"][i][0], s.q) for i, r in state["found"].items() for s in r.solutions]
+    out["wrong_solutions"] = int(sum(e > 1e-10 for e in errors))
+    out["max_rigid_6d_residual"] = float(max(errors, default=0.0))
+    return out
 
 
 def recall(default: dict, dense: dict) -> dict:
@@ -189,7 +230,13 @@ def cases() -> list[Case]:
                      params={"robot": "solo12", "feet": 3, "broken": 3, "dense": DENSE if dense else 1},
                      calls_per_sample=1, repeats=n3, repeats_quick=q3, collect=_collect, quick=False)
                 for dense in (False, True)]
-    return context + [
+    ffull, fquick = FLAT_STANCES
+    flat = [Case(f"stance.{robot}.flat.broken2", f"Stance.forward_displacement, {robot} on 2 flat feet (6-D), 2 random "
+                 "broken encoders, one stance", _solo_setup(False, robot, 2, ffull, soles, "flat"), _run,
+                 unit="stance", params={"robot": robot, "contact": "flat", "broken": 2}, calls_per_sample=1,
+                 repeats=ffull, repeats_quick=fquick, collect=_collect_flat)
+            for robot, soles in FLAT.items()]
+    return context + flat + [
         Case("stance.solo12.broken2", "Stance.forward_displacement, solo12 4 feet, 2 random broken encoders, one stance",
              _solo_setup(False), _run, unit="stance", params={"robot": "solo12", "broken": 2},
              calls_per_sample=1, repeats=full, repeats_quick=quick, collect=_collect),
@@ -228,9 +275,23 @@ def _judge(results) -> Verdict:
                    f"{a.per_unit.median * 1e3:.3g} ms median per stance")
 
 
+def _judge_flat(results) -> Verdict:
+    a = results["stance.talos.flat.broken2"]
+    n, found, wrong = a.extra["stances"], a.extra["true_pose_found"], a.extra["wrong_solutions"]
+    ok = n >= 200 and found >= FLAT_TARGET * n and wrong == 0
+    return Verdict("met" if ok else "not met",
+                   f"true pose found in {found}/{n} stances (need >= {FLAT_TARGET:.0%} of >= 200), {wrong} wrong "
+                   f"solutions (largest CONTACT_6D error {a.extra['max_rigid_6d_residual']:.2g}), "
+                   f"{a.per_unit.median * 1e3:.3g} ms median per stance")
+
+
 def targets() -> list[Target]:
-    """Issue 15: solo12, 4 feet, 2 broken: the true pose found, recall >= 0.99 over >= 200 stances."""
-    return [Target("stance.solo12.broken2", "solo12 4 feet 2 broken: true pose always found, recall >= 0.99 vs a "
+    """Issue 15: solo12, 4 feet, 2 broken: the true pose found, recall >= 0.99 over >= 200 stances. Issue 23:
+    talos on 2 flat feet, 2 broken: the true pose in >= 99 % of >= 200 stances, no wrong solution."""
+    return [Target("stance.talos.flat.broken2", "talos on 2 flat feet, 2 broken: true pose in >= 99 % of >= 200 "
+                   "stances, no solution failing Pinocchio's CONTACT_6D check", ("stance.talos.flat.broken2",),
+                   _judge_flat),
+            Target("stance.solo12.broken2", "solo12 4 feet 2 broken: true pose always found, recall >= 0.99 vs a "
                    f"{DENSE}x denser multistart over >= 200 stances",
                    ("stance.solo12.broken2", "stance.solo12.broken2.dense"), _judge)]
 
@@ -240,6 +301,7 @@ def tables(results) -> list[Table]:
     rows = []
     names = [f"stance.{robot}.broken{nb}" for robot, nb in CONTEXT]
     names += ["stance.solo12.3feet.broken3", "stance.solo12.3feet.broken3.dense"]
+    names += [f"stance.{robot}.flat.broken2" for robot in FLAT]
     for name in ("stance.solo12.broken2", "stance.solo12.broken2.dense", *names, "stance.strider.2-2-2.general",
                  "stance.strider.2-2-2.strider_numeric"):
         r = results.get(name)
