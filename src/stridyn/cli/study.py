@@ -17,6 +17,8 @@ STUDIES = {
     "wright-control": "stridyn.studies.wright:register_control",
     "wright-design": "stridyn.studies.wright:register_design",
     "strider-workspace": "stridyn.studies.strider_workspace:register_study",
+    "mujoco-strider": "stridyn.studies.mujoco_strider:register",
+    "mujoco-solo": "stridyn.studies.mujoco_solo:register",
 }
 
 
