@@ -12,6 +12,7 @@ import pytest
 
 from stridyn import descriptions
 from stridyn.cli import main
+from stridyn.errors import DescriptionError
 
 EXAMPLES = ["solo12", "anymal", "go2"]
 
@@ -106,3 +107,77 @@ def test_example_catalogue_covers_every_shipped_urdf():
 def test_load_passes_a_loaded_description_through():
     robot = descriptions.load("wright")
     assert descriptions.load(robot) is robot
+
+
+def _same_model(a, b) -> None:
+    """Two Pinocchio models are the same kinematic and inertial description: joints, placements,
+    bodies, frames and limits."""
+    assert (a.nq, a.nv, a.njoints, a.nframes) == (b.nq, b.nv, b.njoints, b.nframes)
+    assert list(a.names) == list(b.names) and list(a.parents) == list(b.parents)
+    for i in range(a.njoints):
+        assert a.joints[i].shortname() == b.joints[i].shortname()
+        np.testing.assert_array_equal(a.jointPlacements[i].homogeneous, b.jointPlacements[i].homogeneous)
+        np.testing.assert_array_equal(a.inertias[i].toDynamicParameters(), b.inertias[i].toDynamicParameters())
+    for fa, fb in zip(a.frames, b.frames):
+        assert (fa.name, fa.type, fa.parentJoint) == (fb.name, fb.type, fb.parentJoint)
+        np.testing.assert_array_equal(fa.placement.homogeneous, fb.placement.homogeneous)
+    np.testing.assert_array_equal(a.lowerPositionLimit, b.lowerPositionLimit)
+    np.testing.assert_array_equal(a.upperPositionLimit, b.upperPositionLimit)
+
+
+@pytest.mark.parametrize("name", ["solo12", "talos", "wright"])
+def test_meshes_false_gives_the_same_model_and_no_geometry(name):
+    with_meshes = descriptions.load(name)
+    without = descriptions.load(name, meshes=False)
+    _same_model(without.model, with_meshes.model)
+    assert without.visual_model.ngeoms == 0 and without.collision_model.ngeoms == 0
+    assert with_meshes.visual_model.ngeoms > 0  # the reference really has geometry
+
+
+def test_geometry_on_first_access_equals_the_eager_build():
+    """The geometry built lazily is the one :func:`build_models` builds at once: same objects on the same
+    joints and frames at the same placements."""
+    robot = descriptions.load("solo12")
+    _, visual, collision = descriptions.build_models(robot.urdf, package_dirs=robot.package_dirs, name="solo12")
+    for lazy, eager in ((robot.visual_model, visual), (robot.collision_model, collision)):
+        assert lazy.ngeoms == eager.ngeoms > 0
+        for ga, gb in zip(lazy.geometryObjects, eager.geometryObjects):
+            assert (ga.name, ga.parentJoint, ga.parentFrame, ga.meshPath) == (gb.name, gb.parentJoint, gb.parentFrame,
+                                                                             gb.meshPath)
+            np.testing.assert_array_equal(ga.placement.homogeneous, gb.placement.homogeneous)
+    assert robot.visual_model is robot.visual_model  # built once
+
+
+@pytest.fixture
+def no_mesh_reading(monkeypatch):
+    """Pinocchio's geometry builder replaced by one that fails: whatever runs under it never reads meshes."""
+    import pinocchio as pin
+
+    def refuse(*args, **kwargs):
+        raise RuntimeError("a mesh was read")
+
+    monkeypatch.setattr(pin, "buildGeomFromUrdfString", refuse)
+
+
+def test_geometry_errors_surface_on_first_access(no_mesh_reading):
+    robot = descriptions.load("solo12")  # loads: the geometry is not built yet
+    assert robot.model.nq == 19
+    with pytest.raises(DescriptionError, match="visual geometry of 'solo12'.*a mesh was read"):
+        robot.visual_model
+    assert descriptions.load("solo12", meshes=False).visual_model.ngeoms == 0
+
+
+def test_non_visual_paths_never_read_meshes(no_mesh_reading):
+    """Equation generation's chain, a stance, the STriDER and Wright models load without geometry."""
+    from stridyn.stance import Stance
+    from stridyn.strider.robot import Strider
+    from stridyn.symbolic import load_chain
+    from stridyn.wright.model import wright_model
+    from stridyn.wright.params import LegParameters
+
+    assert load_chain("go1", "FL_foot").names == ("FL_hip_joint", "FL_thigh_joint", "FL_calf_joint")
+    feet = ("FL_FOOT", "FR_FOOT", "HL_FOOT", "HR_FOOT")
+    stance = Stance("solo12", {f: [0.2 * (-1) ** (i // 2), 0.15 * (-1) ** i, 0.0] for i, f in enumerate(feet)})
+    assert len(stance.joints) == 12
+    assert Strider().model.nq == 16
+    assert wright_model(LegParameters.example()).model.nq > 7

@@ -5,6 +5,11 @@ path), then built into a Pinocchio ``Model`` whose root is a ``JointModelFreeFly
 base: ``q[:7]`` = position [m] of the base frame in the world frame and its unit quaternion
 ``(x, y, z, w)``; ``v[:6]`` = linear and angular velocity of the base in the base frame), plus its
 visual and collision ``GeometryModel``\\ s and, on demand, the yourdfpy model of the same text.
+
+The geometry is built on first access of ``visual_model`` / ``collision_model``, not at load: reading
+the meshes is nearly all of a load's cost (go1's visual meshes take seconds, its kinematic model
+milliseconds), and dynamics, equation generation and stances never look at them. ``meshes=False``
+loads no geometry at all (empty geometry models), for a description whose mesh files are absent.
 """
 
 from __future__ import annotations
@@ -14,7 +19,6 @@ import io
 import math
 import xml.dom.minidom
 from collections.abc import Mapping
-from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -190,7 +194,6 @@ def expand_xacro(name_or_path: str | Path, overrides: Mapping[str, Any] | None =
     return doc.toprettyxml(indent="  ")
 
 
-@dataclass
 class RobotDescription:
     """A robot loaded into Pinocchio.
 
@@ -198,19 +201,47 @@ class RobotDescription:
         name: robot name.
         urdf: the URDF text the models were built from.
         model: Pinocchio kinematic/inertial model (free-flyer root unless loaded fixed).
-        visual_model: visual geometry.
-        collision_model: collision geometry.
+        visual_model: visual geometry, built from :attr:`urdf` on first access (reading the meshes);
+            empty when loaded with ``meshes=False``.
+        collision_model: collision geometry, likewise.
         package_dirs: folders used to resolve ``package://`` mesh paths.
         overrides: the xacro arguments that were set (bundled robots only).
+        meshes: whether geometry is built (``False``: the geometry models are empty).
     """
 
-    name: str
-    urdf: str
-    model: pin.Model
-    visual_model: pin.GeometryModel
-    collision_model: pin.GeometryModel
-    package_dirs: list[str] = field(default_factory=list)
-    overrides: dict[str, Any] = field(default_factory=dict)
+    def __init__(self, name: str, urdf: str, model: pin.Model, visual_model: pin.GeometryModel | None = None,
+                 collision_model: pin.GeometryModel | None = None, package_dirs: list[str] | None = None,
+                 overrides: dict[str, Any] | None = None, *, meshes: bool = True):
+        self.name, self.urdf, self.model = name, urdf, model
+        self.package_dirs = list(package_dirs or [])
+        self.overrides = dict(overrides or {})
+        self.meshes = bool(meshes)
+        # None = not built yet; a geometry handed in (or built once) is kept
+        self._geometry = {pin.GeometryType.VISUAL: visual_model, pin.GeometryType.COLLISION: collision_model}
+
+    def _geometry_model(self, kind: pin.GeometryType) -> pin.GeometryModel:
+        if self._geometry[kind] is None:
+            self._geometry[kind] = (build_geometry(self.model, self.urdf, kind, self.package_dirs, self.name)
+                                    if self.meshes else pin.GeometryModel())
+        return self._geometry[kind]
+
+    @property
+    def visual_model(self) -> pin.GeometryModel:
+        """Visual geometry (built on first access).
+
+        Raises:
+            DescriptionError: Pinocchio cannot build it (e.g. a mesh file is missing).
+        """
+        return self._geometry_model(pin.GeometryType.VISUAL)
+
+    @property
+    def collision_model(self) -> pin.GeometryModel:
+        """Collision geometry (built on first access).
+
+        Raises:
+            DescriptionError: Pinocchio cannot build it (e.g. a mesh file is missing).
+        """
+        return self._geometry_model(pin.GeometryType.COLLISION)
 
     def yourdfpy(self):
         """The same URDF as a :class:`yourdfpy.URDF` (meshes not loaded), for validation and FK."""
@@ -223,26 +254,53 @@ class RobotDescription:
         """A fresh ``pin.Data`` for :attr:`model`."""
         return self.model.createData()
 
+    def __repr__(self) -> str:
+        return f"RobotDescription({self.name!r}, nq={self.model.nq}, nv={self.model.nv}, meshes={self.meshes})"
 
-def build_models(urdf: str, *, free_flyer: bool = True, package_dirs: list[str] | None = None,
-                 name: str = "robot") -> tuple[pin.Model, pin.GeometryModel, pin.GeometryModel]:
-    """Build Pinocchio model, visual and collision geometry from URDF text.
+
+def build_model(urdf: str, *, free_flyer: bool = True, name: str = "robot") -> pin.Model:
+    """Build the Pinocchio kinematic/inertial model (no geometry) from URDF text.
 
     Raises:
-        DescriptionError: Pinocchio cannot parse the URDF.
+        DescriptionError: Pinocchio cannot parse the URDF, or a body is not physical.
     """
     try:
         if free_flyer:
             model = pin.buildModelFromXML(urdf, pin.JointModelFreeFlyer(), "root_joint")
         else:
             model = pin.buildModelFromXML(urdf)
-        dirs = list(package_dirs or [])
-        visual = pin.buildGeomFromUrdfString(model, urdf, pin.GeometryType.VISUAL, package_dirs=dirs)
-        collision = pin.buildGeomFromUrdfString(model, urdf, pin.GeometryType.COLLISION, package_dirs=dirs)
     except Exception as exc:  # noqa: BLE001 - Pinocchio raises plain RuntimeError/ValueError
         raise DescriptionError(f"Pinocchio cannot build {name!r} from its URDF: {exc}", name) from exc
     _check_inertias(model, name)
-    return model, visual, collision
+    return model
+
+
+def build_geometry(model: pin.Model, urdf: str, kind: pin.GeometryType, package_dirs: list[str] | None = None,
+                   name: str = "robot") -> pin.GeometryModel:
+    """Build the visual or collision geometry (``kind``) of ``model`` from the same URDF text, reading
+    the meshes it names (``package://`` paths resolved against ``package_dirs``).
+
+    Raises:
+        DescriptionError: Pinocchio cannot build it (e.g. a mesh file is missing).
+    """
+    try:
+        return pin.buildGeomFromUrdfString(model, urdf, kind, package_dirs=list(package_dirs or []))
+    except Exception as exc:  # noqa: BLE001 - Pinocchio raises plain RuntimeError/ValueError
+        raise DescriptionError(f"Pinocchio cannot build the {str(kind).split('.')[-1].lower()} geometry of "
+                               f"{name!r}: {exc}", name) from exc
+
+
+def build_models(urdf: str, *, free_flyer: bool = True, package_dirs: list[str] | None = None,
+                 name: str = "robot") -> tuple[pin.Model, pin.GeometryModel, pin.GeometryModel]:
+    """Build Pinocchio model, visual and collision geometry from URDF text (all at once; :func:`load`
+    builds the geometry only when it is first used).
+
+    Raises:
+        DescriptionError: Pinocchio cannot parse the URDF.
+    """
+    model = build_model(urdf, free_flyer=free_flyer, name=name)
+    return (model, build_geometry(model, urdf, pin.GeometryType.VISUAL, package_dirs, name),
+            build_geometry(model, urdf, pin.GeometryType.COLLISION, package_dirs, name))
 
 
 def _check_inertias(model: pin.Model, name: str) -> None:
@@ -265,7 +323,7 @@ def _check_inertias(model: pin.Model, name: str) -> None:
 
 
 def load(source: str | Path | RobotDescription, overrides: Mapping[str, Any] | None = None, *,
-         free_flyer: bool = True) -> RobotDescription:
+         free_flyer: bool = True, meshes: bool = True) -> RobotDescription:
     """Load a robot description into Pinocchio: a bundled Xacro robot, any robot example-robot-data
     ships, or a Xacro/URDF file.
 
@@ -275,6 +333,8 @@ def load(source: str | Path | RobotDescription, overrides: Mapping[str, Any] | N
             already loaded :class:`RobotDescription` (returned as it is).
         overrides: xacro argument values (see :func:`expand_xacro`); Xacro sources only.
         free_flyer: root the model on a ``JointModelFreeFlyer`` (default) instead of fixing it.
+        meshes: build the visual and collision geometry when first used (default), or never
+            (``False``: empty geometry models; the kinematic and inertial model is the same).
 
     Returns:
         The :class:`RobotDescription`.
@@ -292,7 +352,7 @@ def load(source: str | Path | RobotDescription, overrides: Mapping[str, Any] | N
         if overrides:
             raise XacroArgumentError(f"overrides {dict(overrides)} given for the example-robot-data URDF "
                                      f"{source!r}", overrides)
-        return load_example_robot(source, free_flyer=free_flyer)
+        return load_example_robot(source, free_flyer=free_flyer, meshes=meshes)
     if not isinstance(source, (str, Path)):
         raise DescriptionError(f"a robot source is a name, a path or a RobotDescription, got "
                                f"{type(source).__name__}", source)
@@ -304,8 +364,8 @@ def load(source: str | Path | RobotDescription, overrides: Mapping[str, Any] | N
             raise XacroArgumentError(f"overrides {dict(overrides)} given for a plain URDF {path.name}", overrides)
         urdf = path.read_text()
     name = source if isinstance(source, str) and source in BUNDLED else path.name.split(".")[0]
-    model, visual, collision = build_models(urdf, free_flyer=free_flyer, package_dirs=[str(path.parent)], name=name)
-    return RobotDescription(name, urdf, model, visual, collision, [str(path.parent)], dict(overrides or {}))
+    model = build_model(urdf, free_flyer=free_flyer, name=name)
+    return RobotDescription(name, urdf, model, None, None, [str(path.parent)], dict(overrides or {}), meshes=meshes)
 
 
 def robot_names() -> tuple[str, ...]:
@@ -364,7 +424,7 @@ def example_robots() -> tuple[str, ...]:
     return tuple(_example_catalogue())
 
 
-def load_example_robot(name: str, *, free_flyer: bool = True) -> RobotDescription:
+def load_example_robot(name: str, *, free_flyer: bool = True, meshes: bool = True) -> RobotDescription:
     """Load a robot shipped by the ``example-robot-data`` package, without ROS.
 
     Args:
@@ -373,6 +433,7 @@ def load_example_robot(name: str, *, free_flyer: bool = True) -> RobotDescriptio
             (``"talos_full_v2"``), a description folder's name (``"panda"``), or ``folder/stem``
             where a stem alone would be ambiguous (``"ur/ur3"``).
         free_flyer: root the model on a free-flyer joint (default).
+        meshes: build the geometry when first used (default) or never (see :func:`load`).
 
     Raises:
         UnknownRobotError: ``name`` is not shipped by the installed example-robot-data.
@@ -390,5 +451,5 @@ def load_example_robot(name: str, *, free_flyer: bool = True) -> RobotDescriptio
     urdf = path.read_text()
     # package://<folder>/... resolves against share/example-robot-data/robots
     dirs = [str(share / "example-robot-data" / "robots"), str(share)]
-    model, visual, collision = build_models(urdf, free_flyer=free_flyer, package_dirs=dirs, name=name)
-    return RobotDescription(name, urdf, model, visual, collision, dirs)
+    return RobotDescription(name, urdf, build_model(urdf, free_flyer=free_flyer, name=name), None, None, dirs,
+                            meshes=meshes)
