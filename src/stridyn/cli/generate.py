@@ -16,7 +16,12 @@ def register(sub) -> None:
     p.add_argument("source", help="bundled robot (wright, strider), example-robot-data robot (solo12, anymal, ...) "
                                   "or URDF/Xacro path")
     p.add_argument("--tip", required=True, metavar="FRAME", help="frame at the end of the leg (required)")
-    p.add_argument("--root", metavar="FRAME", help="frame whose motion is prescribed (default: the free-flyer body)")
+    p.add_argument("--root", metavar="FRAME", help="frame whose motion is prescribed, any frame above the tip "
+                                                   "(default: the free-flyer body)")
+    p.add_argument("--hold", action="append", default=[], metavar="JOINT=VALUE",
+                   help="hold a joint on a branch off the chain (fingers, a wrist beyond the tip) at VALUE, in rad "
+                        "(revolute, continuous) or m (prismatic); repeatable; held joints not named sit at 0 "
+                        "(the model's neutral) and their bodies are lumped into the chain's")
     p.add_argument("--parameters", choices=("numeric", "symbolic"), default="numeric",
                    help="substitute the description's numbers, or keep them as symbols (default: numeric)")
     p.add_argument("-o", "--output", metavar="FILE", help="write a standalone Python module here (default: none)")
@@ -53,7 +58,7 @@ def run_generate(args) -> int:
 
     if args.samples < 1:
         raise InputError(f"--samples must be >= 1, got {args.samples}", args.samples)
-    der = derive(args.source, args.tip, root=args.root, parameters=args.parameters)
+    der = derive(args.source, args.tip, root=args.root, parameters=args.parameters, hold=parse_hold(args.hold))
     entries = der.entries()
     nonzero = sum(1 for v in entries.values() if v != 0)
     t0 = time.perf_counter()
@@ -64,6 +69,8 @@ def run_generate(args) -> int:
     errors = relative_errors(out, reference(der.chain, q, qd, base))
     print(f"{der.chain.description.name}: {der.chain.root} -> {der.chain.tip}, {der.n} joints "
           f"({', '.join(f'{j.name} ({j.kind})' for j in der.chain.joints)})")
+    if der.chain.hold:
+        print(f"held: {', '.join(f'{k} = {v:g}' for k, v in der.chain.hold.items())} (rad or m)")
     print(f"generation: {der.seconds:.2f} s ({args.parameters} parameters); compile or load + first call: {first:.2f} s")
     print(f"entries: {len(entries)} ({nonzero} non-zero) in H, B ({len(der.products)} velocity products), G, A, d")
     if der.parameters:
@@ -77,6 +84,32 @@ def run_generate(args) -> int:
         Path(args.latex).write_text(der.to_latex())
         print(f"wrote {args.latex}")
     return 0
+
+
+def parse_hold(items: list[str]) -> dict[str, float]:
+    """``["JOINT=VALUE", ...]`` -> ``{joint: value}``; the value is a plain decimal number.
+
+    Raises:
+        InputError: an item without ``=``, a value that is not a finite number, a joint given twice.
+    """
+    import math
+
+    from stridyn.errors import InputError
+
+    out: dict[str, float] = {}
+    for item in items:
+        name, sep, text = item.partition("=")
+        name = name.strip()
+        try:
+            value = float(text)
+        except ValueError:
+            value = math.nan
+        if not sep or not name or not math.isfinite(value):
+            raise InputError(f"--hold takes JOINT=VALUE with VALUE a finite number in rad or m, got {item!r}", item)
+        if name in out:
+            raise InputError(f"--hold names joint {name!r} twice", name)
+        out[name] = value
+    return out
 
 
 def run_check(args) -> int:

@@ -225,13 +225,16 @@ class _Params:
 
 
 def derive(source: str | Path | descriptions.RobotDescription, tip: str, *, root: str | None = None,
-           parameters: str = "numeric") -> Derivation:
+           parameters: str = "numeric", hold: dict[str, float] | None = None) -> Derivation:
     """Derive H, B, G, A and d of the leg from ``root`` to ``tip`` in closed form.
 
     Args:
         source: bundled name, example-robot-data name, URDF/Xacro path or ``RobotDescription``.
         tip: frame at the end of the leg (force point of A).
-        root: frame whose motion is prescribed (body); default: the free-flyer body.
+        root: frame whose motion is prescribed (body, or any frame above ``tip``); default: the
+            free-flyer body.
+        hold: values of the joints on branches off the chain, name -> [rad or m] (default: neutral);
+            see :func:`~stridyn.symbolic.chain.load_chain`.
         parameters: ``"numeric"`` (the description's numbers substituted) or ``"symbolic"`` (every
             non-zero number of :func:`parameter_table` kept as a symbol of that name; zeros of the
             description are structure and stay 0).
@@ -241,11 +244,11 @@ def derive(source: str | Path | descriptions.RobotDescription, tip: str, *, root
 
     Raises:
         UnknownOptionError: ``parameters`` is not ``"numeric"`` or ``"symbolic"``.
-        InputError: as :func:`stridyn.symbolic.chain.load_chain` (unknown frame, unsupported joint).
+        InputError: as :func:`stridyn.symbolic.chain.load_chain` (unknown frame, unsupported joint, bad hold).
     """
     mode = check_option(parameters, "parameters", PARAMETER_MODES)
     t0 = time.perf_counter()
-    chain = load_chain(source, tip, root=root)
+    chain = load_chain(source, tip, root=root, hold=hold)
     P = _Params(chain, mode == "symbolic")
     n = len(chain.joints)
     q = tuple(sp.Symbol(f"q{k + 1}", real=True) for k in range(n))
@@ -355,11 +358,11 @@ def derive(source: str | Path | descriptions.RobotDescription, tip: str, *, root
 
 
 def generated(source, tip: str, *, root: str | None = None, parameters: str = "numeric",
-              backend: str = "numba") -> compiled.CompiledEOM:
+              backend: str = "numba", hold: dict[str, float] | None = None) -> compiled.CompiledEOM:
     """The compiled equations of a leg, derived only if no cached module exists for these inputs.
 
     Args:
-        source, tip, root, parameters: as :func:`stridyn.symbolic.derive`.
+        source, tip, root, parameters, hold: as :func:`stridyn.symbolic.derive`.
         backend: ``"numba"`` or ``"numpy"``.
 
     Returns:
@@ -370,8 +373,9 @@ def generated(source, tip: str, *, root: str | None = None, parameters: str = "n
     """
     backend = check_option(backend, "backend", compiled.BACKENDS)
     mode = check_option(parameters, "parameters", PARAMETER_MODES)
-    chain = load_chain(source, tip, root=root)
+    chain = load_chain(source, tip, root=root, hold=hold)
     path = compiled.cache_dir() / f"{compiled.module_key(chain, mode)}.py"
     if path.exists():
         return compiled.CompiledEOM(path, backend)
-    return compiled.compile_derivation(derive(chain.description, tip, root=chain.root, parameters=mode), backend)
+    return compiled.compile_derivation(derive(chain.description, tip, root=chain.root, parameters=mode,
+                                              hold=chain.hold), backend)

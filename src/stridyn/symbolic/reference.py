@@ -2,7 +2,9 @@
 
 The root's prescribed motion becomes the free-flyer state: attitude, angular velocity and
 acceleration, and a linear velocity that keeps the root frame origin still (the leg's dynamics do not
-depend on it), so Pinocchio's spatial acceleration of the body is the classical one. Then H is the
+depend on it), so Pinocchio's spatial acceleration of the body is the classical one. Joints off the
+leg sit at the chain's ``q_hold`` (held branches at their held values) with zero rates; for a root
+part way along a limb the joints above it are rigid there too, so the root moves as prescribed. Then H is the
 leg block of CRBA; gravity the leg part of RNEA at rest; coriolis the leg part of RNEA(q, [0, q̇], 0)
 minus gravity; d minus the change of the leg part of RNEA when the body moves; A the transposed
 linear part of the tip-frame Jacobian; G the leg x body-linear block of the mass matrix.
@@ -27,17 +29,15 @@ def pinocchio_state(chain: Chain, q: np.ndarray, qd: np.ndarray, base: BaseState
     """Full Pinocchio ``q, v, a`` for leg joints ``q`` [rad or m], rates ``qd`` and state ``k`` of ``base``.
 
     Raises:
-        InputError: the root is not on the free-flyer joint (the reference moves the body through it).
+        InputError: the root is not carried by the free-flyer joint (the reference moves the body through it).
     """
     model = chain.description.model
-    if chain.root_joint != 1 or model.joints[1].shortname() != "JointModelFreeFlyer":
-        raise InputError(f"the Pinocchio reference needs the root {chain.root!r} on the free-flyer joint", chain.root)
-    R_br, p_br = chain.root_placement.rotation, chain.root_placement.translation
+    R_br, p_br = _root_in_free_flyer(chain)
     R = base.rotation[k]
     w, al, ac = R_br @ base.omega[k], R_br @ base.alpha[k], R_br @ base.accel[k]
     v_lin = -_cross(w, p_br)  # the root origin stays still
     a_cl = ac + _cross(al, -p_br) + _cross(w, _cross(w, -p_br))
-    qf, v, a = pin.neutral(model), np.zeros(model.nv), np.zeros(model.nv)
+    qf, v, a = np.array(chain.q_hold), np.zeros(model.nv), np.zeros(model.nv)
     qf[:3] = 0.0
     qf[3:7] = pin.Quaternion(R @ R_br.T).coeffs()
     v[:3], v[3:6] = v_lin, w
@@ -49,6 +49,22 @@ def pinocchio_state(chain: Chain, q: np.ndarray, qd: np.ndarray, base: BaseState
             qf[jt.idx_q] = q[j]
         v[jt.idx_v] = qd[j]
     return qf, v, a
+
+
+def _root_in_free_flyer(chain: Chain) -> tuple[np.ndarray, np.ndarray]:
+    """Rotation and origin [m] of the root frame in the free-flyer joint's frame, at ``q_hold``."""
+    model = chain.description.model
+    if model.njoints < 2 or model.joints[1].shortname() != "JointModelFreeFlyer" or chain.root_joint == 0:
+        raise InputError(f"the Pinocchio reference needs the root {chain.root!r} carried by the free-flyer joint",
+                         chain.root)
+    if chain.root_joint == 1:
+        return chain.root_placement.rotation, chain.root_placement.translation
+    data = model.createData()
+    q = np.array(chain.q_hold)
+    q[:7] = 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0  # free flyer at the identity: oMf is the placement in it
+    pin.framesForwardKinematics(model, data, q)
+    M = data.oMi[chain.root_joint] * chain.root_placement
+    return M.rotation.copy(), M.translation.copy()
 
 
 def reference(chain: Chain, q, qd, base: BaseState | None = None, *, with_B: bool = False) -> Dynamics:
@@ -72,8 +88,8 @@ def reference(chain: Chain, q, qd, base: BaseState | None = None, *, with_B: boo
     pairs = [(j, k) for j in range(n) for k in range(j, n)]
     out = {k: np.zeros(s) for k, s in (("H", (N, n, n)), ("coriolis", (N, n)), ("gravity", (N, n)), ("A", (N, n, 3)),
                                        ("d", (N, n)), ("B", (N, n, len(pairs))), ("G", (N, n, 3)))}
-    fid = model.getFrameId(chain.tip)
-    R_br = chain.root_placement.rotation
+    fid = chain.tip_frame
+    R_br = _root_in_free_flyer(chain)[0]
     for i in range(N):
         kb = i if base.size > 1 else 0
         qf, v, a = pinocchio_state(chain, q[i], qd[i], base, kb)
