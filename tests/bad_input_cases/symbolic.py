@@ -42,8 +42,16 @@ CASES = [
     Case("symbolic.derive.planar-joint-in-chain", lambda: derive(SKEW, "hand"), InputError, "arm_planar"),
     Case("symbolic.derive.floating-joint-in-chain", lambda: derive(SKEW, "rotor"), InputError, "drone_float"),
     Case("symbolic.derive.spherical-joint-in-chain", lambda: derive(_ball_leg(), "toe"), InputError, "ball_hip"),
-    Case("symbolic.derive.chain-carries-another-branch", lambda: derive(SKEW, "foot", root="universe"),
-         InputError, "other_hip"),
+    Case("symbolic.derive.free-flyer-in-chain", lambda: derive(SKEW, "foot", root="universe"), InputError,
+         "root_joint"),
+    Case("symbolic.derive.hold-a-chain-joint", lambda: derive("solo12", "FL_FOOT", hold={"FL_KFE": 0.1}),
+         InputError, "FL_KFE"),
+    Case("symbolic.derive.hold-off-the-chain", lambda: derive("solo12", "FL_FOOT", hold={"HR_KFE": 0.1}),
+         InputError, "HR_KFE"),
+    Case("symbolic.derive.hold-outside-limits", lambda: derive("ur5", "wrist_2_link", hold={"wrist_3_joint": 90.0}),
+         InputError, "90.0"),
+    Case("symbolic.derive.hold-nan", lambda: derive("ur5", "wrist_2_link", hold={"wrist_3_joint": np.nan}),
+         InputError, "nan"),
     Case("symbolic.derive.unknown-parameters-mode", lambda: derive("solo12", "FL_FOOT", parameters="half"),
          UnknownOptionError, "half"),
     Case("symbolic.compiled.q-nan", lambda: _solo()(np.array([0.0, np.nan, 0.0]), Q3), InputError, "nan"),
@@ -69,6 +77,8 @@ CASES = [
 
 CASES += [
     CliCase("cli.generate.unknown-tip", ("generate", "solo12", "--tip", "FL_TOE"), "FL_TOE"),
+    CliCase("cli.generate.hold-without-value", ("generate", "ur5", "--tip", "wrist_2_link", "--hold", "wrist_3_joint"),
+            "wrist_3_joint"),
     CliCase("cli.check-eom.missing-table", ("check-eom", "no_such_table.txt", "--source", "solo12", "--tip",
                                             "FL_FOOT"), "no_such_table.txt"),
 ]

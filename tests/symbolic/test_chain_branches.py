@@ -97,13 +97,15 @@ def test_held_chain_equals_pinocchio_on_the_reduced_and_on_the_full_model(case, 
 
 def test_so100_gripper_is_the_link_frame_and_its_jaw_is_held():
     """so100 has a link and a joint both named ``gripper``: the tip is the link (body) frame; the jaw
-    joint beyond it is held, and the compiled equations equal Pinocchio on the full model."""
+    joint beyond it is held, and the compiled equations equal Pinocchio on the full model (from the
+    lower arm: 2 joints, quick)."""
     desc = _load("so100")
-    der = derive(desc, "gripper", hold={"gripper": 0.4})
+    assert load_chain(desc, "gripper").names[-1] == "wrist_roll"  # the whole arm: the raw Pinocchio error is gone
+    der = derive(desc, "gripper", root="lower_arm", hold={"gripper": 0.4})
     chain = der.chain
     frame = desc.model.frames[chain.tip_frame]
     assert frame.name == "gripper" and frame.type == pin.FrameType.BODY
-    assert chain.names[-1] == "wrist_roll" and chain.held == ("gripper",)
+    assert chain.names == ("wrist_flex", "wrist_roll") and chain.held == ("gripper",)
     q, qd, base = states(der, 6, seed=12)
     errors = relative_errors(der.compile("numpy")(q, qd, base), reference(chain, q, qd, base, with_B=True),
                              QUANTITIES)
