@@ -170,7 +170,7 @@ def test_geometry_errors_surface_on_first_access(no_mesh_reading):
 def test_non_visual_paths_never_read_meshes(no_mesh_reading):
     """Equation generation's chain, a stance, the STriDER and Wright models load without geometry."""
     from stridyn.stance import Stance
-    from stridyn.strider.robot import Strider
+    from stridyn.strider.model.robot import Strider
     from stridyn.symbolic import load_chain
     from stridyn.wright.model import wright_model
     from stridyn.wright.params import LegParameters

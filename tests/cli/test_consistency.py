@@ -85,7 +85,7 @@ def test_the_workspace_defaults_in_the_help_are_the_radians_it_uses():
 
 
 def test_workspace_fix_and_slice_take_degrees_with_deg():
-    from stridyn.strider.workspace_study import parse_fixed, parse_slice
+    from stridyn.studies.strider_workspace import parse_fixed, parse_slice
 
     assert parse_fixed(["roll=10deg", "z=1.5"]) == pytest.approx({"roll": np.radians(10.0), "z": 1.5})
     assert parse_fixed(["pitch=0.1"]) == {"pitch": 0.1}
@@ -107,7 +107,7 @@ def test_stance_pose_and_readings_take_degrees_with_deg():
 
 
 def test_workspace_crossing_changes_are_reported_by_size():
-    from stridyn.strider.workspace_study import _changes
+    from stridyn.studies.strider_workspace import _changes
 
     crossings = [{"kind": "modes", "change": 2, "n_minus": 8, "n_plus": 6},
                  {"kind": "modes", "change": -2, "n_minus": 4, "n_plus": 6},

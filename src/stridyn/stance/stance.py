@@ -136,8 +136,9 @@ def _footholds(feet: Mapping, names: list, flat: np.ndarray) -> tuple[np.ndarray
     return np.array(pos, dtype=float), np.array(rot, dtype=float)
 
 
-def _soles(model: pin.Model, collision, legs, flat: np.ndarray, sole) -> dict:
-    """``{flat foot: (4, 3) sole corners in the foot frame [m]}`` (:func:`~stridyn.stance.soles.sole_of`).
+def _soles(model: pin.Model, description, legs, flat: np.ndarray, sole) -> dict:
+    """``{flat foot: (4, 3) sole corners in the foot frame [m]}`` (:func:`~stridyn.stance.soles.sole_of`);
+    the collision geometry (meshes) is read only when a flat foot needs it.
 
     Raises:
         InputError: a ``sole`` mapping naming a frame that is not a flat foot, or see ``sole_of``.
@@ -151,7 +152,7 @@ def _soles(model: pin.Model, collision, legs, flat: np.ndarray, sole) -> dict:
         sizes = dict(sole)
     else:
         sizes = {f: sole for f in feet}
-    return {leg.foot: sole_of(model, collision, leg.frame_id, sizes.get(leg.foot))
+    return {leg.foot: sole_of(model, description.collision_model, leg.frame_id, sizes.get(leg.foot))
             for leg, fl in zip(legs, flat) if fl}
 
 
@@ -262,7 +263,7 @@ class Stance:
         self.chains = [Chain(self.model, leg) for leg in self.legs]
         self.contacts = Contacts(self.model, [leg.frame_id for leg in self.legs], self.footholds,
                                  self.foothold_rotations, self.flat)
-        self.soles = _soles(self.model, self.description.collision_model, self.legs, self.flat, sole)
+        self.soles = _soles(self.model, self.description, self.legs, self.flat, sole)
         self.support_points = np.vstack([self.soles[leg.foot] @ self.foothold_rotations[l].T + self.footholds[l]
                                          if self.flat[l] else self.footholds[l][None]
                                          for l, leg in enumerate(self.legs)])
