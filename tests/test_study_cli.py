@@ -27,7 +27,7 @@ def _study_parser(monkeypatch, studies):
 def test_registry_adds_every_study(monkeypatch):
     parser = _study_parser(monkeypatch, dict(study.STUDIES))
     assert _names(parser) == {"wright-control", "wright-design", "strider-workspace", "mujoco-strider",
-                                "mujoco-solo"} == set(study.STUDIES)
+                                "mujoco-solo", "mujoco-wright"} == set(study.STUDIES)
 
 
 def test_a_missing_study_module_fails_loudly(monkeypatch):

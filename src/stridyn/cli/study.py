@@ -19,6 +19,7 @@ STUDIES = {
     "strider-workspace": "stridyn.strider.workspace_study:register_study",
     "mujoco-strider": "stridyn.studies.mujoco_strider:register",
     "mujoco-solo": "stridyn.studies.mujoco_solo:register",
+    "mujoco-wright": "stridyn.studies.mujoco_wright:register",
 }
 
 
