@@ -1,7 +1,7 @@
 """Any legged robot with its feet on the ground: body pose from whichever joint encoders still work.
 
 :class:`Stance` holds a robot (any :func:`stridyn.load` source) with named foot frames on footholds, one
-Pinocchio point contact per foot. :meth:`Stance.inverse_displacement` gives every leg's joints for a
+Pinocchio contact per foot: a 3-D point contact, or a 6-D flat-foot (sole) contact. :meth:`Stance.inverse_displacement` gives every leg's joints for a
 body pose; :meth:`Stance.forward_displacement` every body pose (and unsensed joint set) from the sensed
 joints, after a rank check that the sensing determines it. STriDER's tripod is the case of three feet.
 """
