@@ -117,7 +117,10 @@ class Plant:
                 eq.solref = [contact.timeconst, contact.dampratio]
         for j in spec.joints:
             if j.type != mujoco.mjtJoint.mjJNT_FREE:
-                j.damping = [damping, 0.0, 0.0]   # (linear, higher-order terms)
+                try:
+                    j.damping = damping                   # MuJoCo 3: a number
+                except TypeError:
+                    j.damping = [damping, 0.0, 0.0]       # MuJoCo 4: (linear, higher-order terms)
                 j.frictionloss = frictionloss
         self.model = spec.compile()
         self.data = mujoco.MjData(self.model)
