@@ -24,8 +24,8 @@ def register(sub) -> None:
                                                    "(default: the free-flyer body)")
     p.add_argument("--hold", action="append", default=[], metavar="JOINT=VALUE",
                    help="hold a joint on a branch off the chain (fingers, a wrist beyond the tip) at VALUE, in rad "
-                        "(revolute, continuous) or m (prismatic); repeatable; held joints not named sit at 0 "
-                        "(the model's neutral) and their bodies are lumped into the chain's")
+                        "(revolute, continuous) or m (prismatic); repeatable; their bodies are lumped into the "
+                        "chain's (default: every held joint at the model's neutral, 0)")
     p.add_argument("--parameters", choices=("numeric", "symbolic"), default="numeric",
                    help="substitute the description's numbers, or keep them as symbols (default: numeric)")
     p.add_argument("-o", "--output", metavar="FILE",

@@ -1,4 +1,4 @@
-"""STriDER in MuJoCo: a posture change observed by :class:`~stridyn.strider.PoseTracker` from noisy encoders.
+"""STriDER in MuJoCo: a posture change observed by the PoseTracker (:class:`~stridyn.strider.PoseTracker`) from noisy encoders.
 
 STriDER (its Xacro, as Pinocchio reads it) stands on its three feet in MuJoCo: by default each foot
 a ball joint on the ground (a MuJoCo ``connect`` equality, the paper's 3-SRRR), or (``contact``) a
@@ -234,7 +234,7 @@ def write_figure(res: StriderRun, path) -> str:
 def register(subparsers) -> None:
     """Add ``mujoco-strider`` to ``stridyn study``'s sub-commands."""
     p = subparsers.add_parser("mujoco-strider", help="STriDER posture change in MuJoCo, PoseTracker vs truth",
-                              description=__doc__.split("\n\n")[0])
+                              description="STriDER in MuJoCo: a posture change observed by PoseTracker from noisy encoders.")
     p.add_argument("--move", type=float, default=MOVE, metavar="S",
                    help=f"duration of the posture change [s] (default {MOVE})")
     p.add_argument("--noise-deg", type=float, default=NOISE_DEG, metavar="DEG",
