@@ -73,3 +73,12 @@ class ServerError(StridynError):
 
 class SchedulerError(StridynError):
     """A Dask scheduler cannot be reached, has no workers, or the cluster failed (not the swept function)."""
+
+
+class GenerationError(StridynError):
+    """The equation generator could not write, check or build the code of a chain (non-finite numbers,
+    a compile failure, a generated module whose structure is not the one meant)."""
+
+
+class CacheError(StridynError):
+    """The cache of generated modules cannot be trusted (a folder writable by others) or written."""

@@ -13,7 +13,7 @@ from .conftest import derivation, states
 QUANTITIES = ("H", "coriolis", "gravity", "A", "d", "B", "G")
 
 
-@pytest.mark.parametrize("backend", ["numba", "numpy"])
+@pytest.mark.parametrize("backend", ["c", "numba", "numpy"])
 def test_compiled_equals_pinocchio_body_moving_and_tilted(leg, backend):
     q, qd, base = states(leg, 12, seed=1)
     got = leg.compile(backend)(q, qd, base)

@@ -1,19 +1,31 @@
 """The generated equations as a callable: ``f(q, qd, base=None)`` -> H, coriolis, gravity, A, d, B, G.
 
-A derivation's module (:func:`stridyn.symbolic.emit.module_source`) is written once to the user
-cache folder under a name made of a hash of what it was generated from (the chain's names and numbers,
-parameter mode, generator version), and imported from there; numba caches its machine code next to
-it (``__pycache__``), so a later process neither re-derives nor re-compiles. The folder is
-``$STRIDYN_CACHE_DIR/symbolic``, else ``$XDG_CACHE_HOME/stridyn/symbolic``, else
-``~/.cache/stridyn/symbolic``.
+A derivation's code is written once to the user cache folder under a name made of a hash of what it
+was generated from (the chain's names and numbers, parameter mode, generator version): the Python
+module (:func:`stridyn.symbolic.emit.module_source`; numba caches its machine code next to it) and,
+for the default ``backend="c"``, the C extension built from the same program
+(:mod:`stridyn.symbolic.ckernel`). A later process neither re-derives nor re-compiles.
+
+The cache is content-addressed and verified: a stamp file ``<name>.json`` beside the code holds the
+sha256 of each file; code whose digest does not match its stamp (planted, truncated, edited) is never
+run: :func:`generated` and :meth:`~stridyn.symbolic.derive.Derivation.compile` build it again,
+:class:`CompiledEOM` refuses it. Folders are created 0700, and a cache folder (or the
+``STRIDYN_CACHE_DIR`` above it) writable by group or others is refused (:class:`~stridyn.errors.CacheError`).
+A build that fails (non-finite numbers, a compiler error) leaves no file in the cache and no module
+in ``sys.modules``. The folder is ``$STRIDYN_CACHE_DIR/symbolic``, else
+``$XDG_CACHE_HOME/stridyn/symbolic``, else ``~/.cache/stridyn/symbolic``.
 """
 
 from __future__ import annotations
 
 import functools
 import hashlib
+import importlib.machinery
 import importlib.util
+import json
 import os
+import shutil
+import stat
 import sys
 import tempfile
 from pathlib import Path
@@ -22,11 +34,12 @@ from typing import NamedTuple
 import numpy as np
 
 from stridyn._validation import check_option
-from stridyn.errors import InputError
+from stridyn.errors import CacheError, GenerationError, InputError
 from stridyn.symbolic.base import BaseState
 from stridyn.symbolic.emit import module_source
 
-BACKENDS = ("numba", "numpy")
+#: "c": the C extension (default); "numba": the Python module compiled by numba; "numpy": vectorised numpy
+BACKENDS = ("c", "numba", "numpy")
 
 
 class Dynamics(NamedTuple):
@@ -66,7 +79,7 @@ def cache_dir() -> Path:
 def _generator_version() -> str:
     here = Path(__file__).resolve().parent
     h = hashlib.sha256()
-    for name in ("chain.py", "derive.py", "emit.py"):
+    for name in ("chain.py", "derive.py", "emit.py", "recursion.py", "ckernel.py"):
         h.update((here / name).read_bytes())
     return h.hexdigest()[:12]
 
@@ -84,23 +97,134 @@ def module_key(chain, mode: str) -> str:
     return "eom_" + hashlib.sha256("\n".join(parts).encode()).hexdigest()[:24]
 
 
-def _import(path: Path):
-    name = f"stridyn_generated_{path.stem}"
+def _unsafe(path: Path) -> bool:
+    return bool(path.stat().st_mode & (stat.S_IWGRP | stat.S_IWOTH))
+
+
+def secure_cache_dir() -> Path:
+    """:func:`cache_dir`, created 0700 where missing, after checking that neither it nor the
+    ``STRIDYN_CACHE_DIR`` above it is writable by group or others (where anyone could plant code).
+
+    Raises:
+        CacheError: such a folder, named with the fix; or a folder that cannot be created.
+    """
+    folder = cache_dir()
+    for p in (folder.parent, folder):
+        if p.exists() and p.is_dir() and _unsafe(p):
+            raise CacheError(f"the equation cache folder {str(p)!r} is writable by group or others, so anyone could "
+                             f"plant code in it: run `chmod go-w {p}` or set STRIDYN_CACHE_DIR to a private folder", str(p))
+    try:
+        folder.parent.mkdir(mode=0o700, parents=True, exist_ok=True)
+        folder.mkdir(mode=0o700, exist_ok=True)
+    except OSError as exc:
+        raise CacheError(f"cannot create the equation cache folder {str(folder)!r}: {exc}", str(folder)) from None
+    return folder
+
+
+def _digest(path: Path) -> str:
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def _stamp(py_path: Path) -> dict:
+    """The stamp beside a module: {file suffix: sha256}; empty when missing or unreadable."""
+    try:
+        data = json.loads(py_path.with_suffix(".json").read_text())
+    except (OSError, ValueError):
+        return {}
+    return data.get("sha256", {}) if isinstance(data, dict) and isinstance(data.get("sha256"), dict) else {}
+
+
+def verified(py_path: Path, backend: str) -> bool:
+    """True when the module (and, for ``backend="c"``, its extension) exist and match their stamp."""
+    stamp = _stamp(py_path)
+    suffixes = (".py", ".so") if backend == "c" else (".py",)
+    for suffix in suffixes:
+        f = py_path.with_suffix(suffix)
+        if suffix not in stamp or not f.is_file() or _digest(f) != stamp[suffix]:
+            return False
+    return True
+
+
+def _module_name(py_path: Path, use_numba: bool) -> str:
+    return f"stridyn_generated_{py_path.stem}" + ("" if use_numba else "_numpy")
+
+
+def _import_python(py_path: Path, use_numba: bool):
+    """Run the module from the bytes whose digest was checked (not a second read of the file)."""
+    name = _module_name(py_path, use_numba)
     if name in sys.modules:
         return sys.modules[name]
-    spec = importlib.util.spec_from_file_location(name, path)
+    source = py_path.read_bytes()
+    if hashlib.sha256(source).hexdigest() != _stamp(py_path).get(".py"):
+        raise CacheError(f"generated module {str(py_path)!r} does not match its stamp: not run", str(py_path))
+    spec = importlib.util.spec_from_file_location(name, py_path)
     mod = importlib.util.module_from_spec(spec)
+    mod._USE_NUMBA = use_numba
     sys.modules[name] = mod
-    spec.loader.exec_module(mod)
+    try:
+        # the source the stridyn generator wrote, verified above against the digest stored apart
+        exec(compile(source, str(py_path), "exec"), mod.__dict__)  # noqa: S102
+    except Exception as exc:
+        sys.modules.pop(name, None)
+        raise GenerationError(f"generated module {py_path.name} failed to build: {type(exc).__name__}: "
+                              f"{str(exc)[:2000]}", py_path.name) from None
     return mod
 
 
-def _write(path: Path, text: str) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".tmp")
-    with os.fdopen(fd, "w") as fh:
-        fh.write(text)
-    os.replace(tmp, path)  # atomic: parallel processes never import a half-written file
+def _import_extension(py_path: Path):
+    so = py_path.with_suffix(".so")
+    name = py_path.stem
+    if name in sys.modules:
+        return sys.modules[name]
+    if _digest(so) != _stamp(py_path).get(".so"):
+        raise CacheError(f"generated extension {str(so)!r} does not match its stamp: not loaded", str(so))
+    loader = importlib.machinery.ExtensionFileLoader(name, str(so))
+    spec = importlib.util.spec_from_file_location(name, so, loader=loader)
+    mod = importlib.util.module_from_spec(spec)
+    loader.exec_module(mod)
+    sys.modules[name] = mod
+    return mod
+
+
+def _publish(folder: Path, key: str, der, backend: str) -> Path:
+    """Write (and for "c" compile) ``der``'s code in a private scratch folder, then move it in place,
+    stamp last; nothing is left behind when any step fails."""
+    from stridyn.symbolic import ckernel
+
+    py_path = folder / f"{key}.py"
+    tmp = Path(tempfile.mkdtemp(dir=folder, prefix=".build-"))
+    moved: list[Path] = []
+    try:
+        files = {".py": tmp / f"{key}.py"}
+        files[".py"].write_text(module_source(der))
+        if backend == "c":
+            files[".so"] = tmp / f"{key}.so"
+            ckernel.build(ckernel.c_source(der, key), tmp / f"{key}.c", files[".so"])
+        stamp = _stamp(py_path) if verified(py_path, "numba") else {}
+        stamp.update({suffix: _digest(f) for suffix, f in files.items()})
+        (tmp / f"{key}.json").write_text(json.dumps({"key": key, "sha256": stamp}, indent=1))
+        for suffix in (*files, ".json"):  # atomic renames: a parallel process never reads a half-written file
+            target = py_path.with_suffix(suffix)
+            os.replace(tmp / f"{key}{suffix}", target)
+            moved.append(target)
+    except BaseException:
+        for f in moved:
+            f.unlink(missing_ok=True)
+        raise
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+    return py_path
+
+
+def _discard(py_path: Path) -> None:
+    """Remove a module's files, stamp and loaded modules (after a failed build or load)."""
+    for suffix in (".py", ".so", ".json", ".c"):
+        py_path.with_suffix(suffix).unlink(missing_ok=True)
+    for name in (_module_name(py_path, True), _module_name(py_path, False), py_path.stem):
+        sys.modules.pop(name, None)
+    shutil.rmtree(py_path.parent / "__pycache__" / py_path.stem, ignore_errors=True)
+    for f in (py_path.parent / "__pycache__").glob(f"{py_path.stem}*"):
+        f.unlink(missing_ok=True)
 
 
 class _Scratch(Dynamics):
@@ -118,26 +242,37 @@ class CompiledEOM:
         parameters: default parameter vector (the description's values; empty when numeric).
         parameter_names: names of its entries.
         gravity: default gravity vector, world components [m/s^2] (the description's).
-        backend: ``"numba"`` or ``"numpy"``.
+        backend: ``"c"``, ``"numba"`` or ``"numpy"``.
+
+    Raises:
+        CacheError: the code at ``path`` does not match its stamp (it is not run).
+        GenerationError: the module failed to build (e.g. a numba error; nothing stays in ``sys.modules``).
     """
 
-    def __init__(self, path: Path, backend: str = "numba"):
+    def __init__(self, path: Path, backend: str = "c"):
         self.backend = check_option(backend, "backend", BACKENDS)
         self.path = Path(path)
-        self.module = _import(self.path)
+        if not verified(self.path, self.backend):
+            raise CacheError(f"generated code {str(self.path)!r} is missing or does not match its stamp "
+                             f"{str(self.path.with_suffix('.json'))!r}: not run (derive and compile again)",
+                             str(self.path))
+        self.module = _import_python(self.path, self.backend == "numba")
         m = self.module
         self.joints, self.products, self.n = tuple(m.JOINTS), tuple(m.PRODUCTS), int(m.N_JOINTS)
         self.parameter_names = tuple(p[0] for p in m.PARAMETERS)
         self.parameters = np.array([p[1] for p in m.PARAMETERS], dtype=float)
         self.gravity = np.array(m.GRAVITY, dtype=float)
         self._gp = np.concatenate([self.gravity, self.parameters])
-        self._one_flat = m.evaluate_one_flat if self.backend == "numba" else None
+        self._one_flat = self._one_new = None
         if self.backend == "numpy":
             self._into = m.evaluate_numpy_into
             self._one_into = lambda q, qd, base, gp, *o: m.evaluate_numpy_into(q[None], qd[None], base, gp,
                                                                               *(x[None] for x in o))
+        elif self.backend == "numba":
+            self._into, self._one_into, self._one_flat = m.evaluate_into, m.evaluate_one_into, m.evaluate_one_flat
         else:
-            self._into, self._one_into = m.evaluate_into, m.evaluate_one_into
+            ext = _import_extension(self.path)
+            self._into, self._one_into, self._one_flat, self._one_new = ext.rows, ext.one_into, ext.one_flat, ext.one_new
         self._rest = BaseState()
         self._shapes = ((self.n, self.n), (self.n,), (self.n,), (self.n, 3), (self.n,), (self.n, len(self.products)),
                         (self.n, 3))
@@ -203,6 +338,8 @@ class CompiledEOM:
                     return out
                 if q.ndim == 1:
                     if out is None:
+                        if self._one_new is not None:
+                            return Dynamics._make(self._one_new(q, qd, (base or self._rest).packed, self._gp))
                         out = Dynamics(*[np.zeros(s) for s in self._shapes])
                     self._one_into(q, qd, (base or self._rest).packed, self._gp, *out)
                     return out
@@ -261,12 +398,36 @@ def _array(x, name: str) -> np.ndarray:
     return a
 
 
-def compile_derivation(der, backend: str = "numba") -> CompiledEOM:
-    """Write ``der``'s module (a :class:`~stridyn.symbolic.derive.Derivation`) to the cache folder (if not
-    there) and load it."""
+def load(chain, mode: str, backend: str = "c") -> CompiledEOM | None:
+    """The cached code of a chain (:class:`~stridyn.symbolic.chain.Chain`) and parameter mode, or None
+    when there is none that matches its stamp (then derive and :func:`compile_derivation`).
+
+    Raises:
+        CacheError: an unsafe cache folder (see :func:`secure_cache_dir`).
+    """
     backend = check_option(backend, "backend", BACKENDS)
-    ch = der.chain
-    path = cache_dir() / f"{module_key(ch, der.mode)}.py"
-    if not path.exists():
-        _write(path, module_source(der))
-    return CompiledEOM(path, backend)
+    path = secure_cache_dir() / f"{module_key(chain, mode)}.py"
+    return CompiledEOM(path, backend) if verified(path, backend) else None
+
+
+def compile_derivation(der, backend: str = "c") -> CompiledEOM:
+    """Write ``der``'s code (a :class:`~stridyn.symbolic.derive.Derivation`) to the cache folder unless a
+    copy matching its stamp is there, and load it.
+
+    Raises:
+        CacheError: an unsafe cache folder.
+        GenerationError: non-finite numbers, a compiler or numba failure (nothing is left in the cache).
+    """
+    backend = check_option(backend, "backend", BACKENDS)
+    folder = secure_cache_dir()
+    key = module_key(der.chain, der.mode)
+    path = folder / f"{key}.py"
+    if not verified(path, backend):
+        for name in (_module_name(path, True), _module_name(path, False), key):
+            sys.modules.pop(name, None)  # a stale module of the same name must not be reused
+        _publish(folder, key, der, backend)
+    try:
+        return CompiledEOM(path, backend)
+    except GenerationError:
+        _discard(path)
+        raise

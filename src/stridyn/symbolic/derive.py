@@ -1,13 +1,13 @@
-"""Closed-form equations of motion of one leg on a moving body, derived with sympy.
+"""Equations of motion of one leg on a moving body, generated from the recursive algorithms with sympy.
 
-For the chain of :mod:`stridyn.symbolic.chain` the generator writes, in root-frame components, every
-joint axis z_j, joint origin o_j, link centre of mass r_l and the tip, then the paper's quantities
-of ``H q̈ + B·products + gravity = A F + d + τ`` from the link Jacobians (columns z_j × (x - o_j) or
-z_j) and their closed-form derivatives (∂J_j/∂q_k = z_j × (z_k × (x - o_k)) for k ≥ j, etc.), so no
-expression is differentiated symbolically and none needs simplifying. The body motion enters only
-through d (Newton-Euler of each link in the moving root frame: transport, centripetal and Coriolis
-accelerations of its centre of mass, Euler and gyroscopic torques); gravity through G. See
-``docs/symbolic.md`` for the convention.
+For the chain of :mod:`stridyn.symbolic.chain`, :func:`derive` runs the composite-rigid-body and
+Newton–Euler recursions once on symbols (:mod:`stridyn.symbolic.recursion`): every intermediate
+element that is neither zero nor a number becomes a temporary, shared wherever it recurs, so the cost
+grows with the operation count of the algorithms (SYMORO, RobCoGen) instead of the size of the expanded
+entries. The code is written from those temporaries (:mod:`stridyn.symbolic.emit`); the closed-form
+entries of ``H q̈ + B·products + gravity = A F + d + τ`` (:attr:`Derivation.H` ...) are the temporaries
+substituted back, built only when asked. The body motion enters only through d, gravity through G.
+See ``docs/symbolic.md`` for the convention.
 """
 
 from __future__ import annotations
@@ -21,21 +21,22 @@ import sympy as sp
 
 from stridyn import descriptions
 from stridyn._validation import check_option
-from stridyn.symbolic import compiled, emit
+from stridyn.symbolic import compiled, emit, recursion
 from stridyn.symbolic.chain import Chain, load_chain
 
 PARAMETER_MODES = ("numeric", "symbolic")
+_QUARTER = 1e-9  # a rotation entry this close to 0 or ±1 is a multiple of π/2 (URDF angles to 11 digits)
 _SNAP = 1e-12
 
 
 def _exact(x: float) -> sp.Expr:
-    """A rotation or axis entry as an exact number: within 1e-12 of 0, ±1/2, ±1 or ±√2/2, ±√3/2 it is
-    snapped (URDF rpy of ±π/2 leave 6e-17 residues that would otherwise become terms)."""
-    for v, e in ((0.0, sp.S.Zero), (1.0, sp.S.One), (0.5, sp.Rational(1, 2)), (np.sqrt(0.5), sp.sqrt(2) / 2),
-                 (np.sqrt(0.75), sp.sqrt(3) / 2)):
-        if abs(x - v) < _SNAP:
+    """A rotation or axis entry as an exact number: within 1e-9 of 0 or ±1 (a multiple of π/2: hyq's URDF
+    writes its angles to 11 digits), within 1e-12 of ±1/2, ±√2/2 or ±√3/2, it is snapped; else a float."""
+    for v, e, tol in ((0.0, sp.S.Zero, _QUARTER), (1.0, sp.S.One, _QUARTER), (0.5, sp.Rational(1, 2), _SNAP),
+                      (np.sqrt(0.5), sp.sqrt(2) / 2, _SNAP), (np.sqrt(0.75), sp.sqrt(3) / 2, _SNAP)):
+        if abs(x - v) < tol:
             return e
-        if abs(x + v) < _SNAP:
+        if abs(x + v) < tol:
             return -e
     return sp.Float(x)
 
@@ -44,26 +45,13 @@ def _number(x: float) -> sp.Expr:
     return sp.S.Zero if x == 0.0 else (sp.Integer(int(x)) if float(x).is_integer() else sp.Float(float(x)))
 
 
-def _cross(a: sp.Matrix, b: sp.Matrix) -> sp.Matrix:
-    return sp.Matrix([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
-
-
-def _dot(a: sp.Matrix, b: sp.Matrix) -> sp.Expr:
-    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-
-
-def _rotation(axis: sp.Matrix, c: sp.Expr, s: sp.Expr) -> sp.Matrix:
-    """Rotation by the angle with cosine c and sine s about the unit ``axis`` (Rodrigues)."""
-    x, y, z = axis
-    K = sp.Matrix([[0, -z, y], [z, 0, -x], [-y, x, 0]])
-    return sp.eye(3) + s * K + (1 - c) * (K * K)
-
-
 @dataclass
 class Derivation:
     """A leg's equations of motion in closed form (sympy), with the chain they came from.
 
-    ``H q̈ + B·products + gravity = A F + d + τ`` with, for n joints (root to tip):
+    ``H q̈ + B·products + gravity = A F + d + τ`` with, for n joints (root to tip) — H, B, G, A, d,
+    gravity and coriolis are sympy matrices in closed form, built from :attr:`tape` on first access
+    (seconds for a 7-joint chain with generic frames; the generated code never needs them):
 
     Attributes:
         chain: the :class:`~stridyn.symbolic.chain.Chain`.
@@ -94,15 +82,8 @@ class Derivation:
     joints: tuple[str, ...]
     q: tuple[sp.Symbol, ...]
     qd: tuple[sp.Symbol, ...]
-    H: sp.Matrix
     products: tuple[tuple[int, int], ...]
     product_terms: tuple[sp.Expr, ...]
-    B: sp.Matrix
-    G: sp.Matrix
-    A: sp.Matrix
-    d: sp.Matrix
-    gravity: sp.Matrix
-    coriolis: sp.Matrix
     omega: tuple[sp.Symbol, ...]
     alpha: tuple[sp.Symbol, ...]
     accel: tuple[sp.Symbol, ...]
@@ -112,6 +93,42 @@ class Derivation:
     parameter_names: dict[str, str] = field(default_factory=dict)
     mode: str = "numeric"
     seconds: float = 0.0
+    #: the recursion's straight-line program and its outputs (nested lists of tape values), see
+    #: :mod:`stridyn.symbolic.recursion`; the matrices below are these expanded
+    tape: recursion.Tape = field(default=None, repr=False)
+    outputs: dict = field(default_factory=dict, repr=False)
+    _closed: dict = field(default_factory=dict, repr=False)
+
+    def _matrix(self, name: str) -> sp.Matrix:
+        """The closed form of output ``name``: its temporaries substituted back (built once, on first use)."""
+        if name not in self._closed:
+            rows = self.outputs[name]
+            if rows and isinstance(rows[0], list):
+                flat = self.tape.expand([x for r in rows for x in r])
+                self._closed[name] = sp.Matrix(len(rows), len(rows[0]), flat)
+            else:
+                self._closed[name] = sp.Matrix(self.tape.expand(rows))
+        return self._closed[name]
+
+    H = property(lambda self: self._matrix("H"), doc="(n, n) mass matrix, closed form.")
+    B = property(lambda self: self._matrix("B"), doc="(n, n(n+1)/2) velocity-product matrix, closed form.")
+    G = property(lambda self: self._matrix("G"), doc="(n, 3) gravity torque per unit gravity, closed form.")
+    A = property(lambda self: self._matrix("A"), doc="(n, 3) tip-force transmission, closed form.")
+    d = property(lambda self: self._matrix("d"), doc="(n,) body-motion torque, closed form.")
+    gravity = property(lambda self: self._matrix("gravity"), doc="(n,) gravity torque, closed form.")
+    coriolis = property(lambda self: self._matrix("coriolis"), doc="(n,) velocity-product torque, closed form.")
+
+    def structure(self) -> dict[str, sp.Expr]:
+        """Every entry as :meth:`entries` names them, but as the recursion's value (a number, a symbol or a
+        temporary of :attr:`tape`) instead of the closed form: cheap at any size; zero where the entry is
+        structurally zero."""
+        out = self.outputs
+        n = self.n
+        res = {f"H[{i + 1},{j + 1}]": out["H"][i][j] for i in range(n) for j in range(i, n)}
+        for name in ("B", "G", "A"):
+            res.update({f"{name}[{i + 1},{j + 1}]": v for i, row in enumerate(out[name]) for j, v in enumerate(row)})
+        res.update({f"d[{i + 1}]": v for i, v in enumerate(out["d"])})
+        return res
 
     @property
     def n(self) -> int:
@@ -164,10 +181,11 @@ class Derivation:
         """Every entry as a LaTeX equation line (``H_{1,1} = ...``); see :func:`stridyn.symbolic.emit.latex`."""
         return emit.latex(self)
 
-    def compile(self, backend: str = "numba"):
+    def compile(self, backend: str = "c"):
         """The callable ``f(q, qd, base=None, *, parameters=None)`` (see
-        :class:`stridyn.symbolic.compiled.CompiledEOM`); ``backend="numpy"`` is the readable
-        vectorised path, ``"numba"`` the compiled one (cached on disk)."""
+        :class:`stridyn.symbolic.compiled.CompiledEOM`); ``backend="c"`` (default) is the C extension
+        built with the machine's compiler, ``"numba"`` the Python module compiled by numba,
+        ``"numpy"`` the readable vectorised path (all cached on disk, verified by digest)."""
         return compiled.compile_derivation(self, backend=backend)
 
     def to_python(self, path: str | Path) -> Path:
@@ -250,117 +268,25 @@ def derive(source: str | Path | descriptions.RobotDescription, tip: str, *, root
     n = len(chain.joints)
     q = tuple(sp.Symbol(f"q{k + 1}", real=True) for k in range(n))
     qd = tuple(sp.Symbol(f"qd{k + 1}", real=True) for k in range(n))
-
-    # --- kinematics in root components: axes z, joint origins o, CoM r, body inertia I ----------------
-    R, p = sp.eye(3), sp.zeros(3, 1)
-    z, o, rc, Ib, revolute = [], [], [], [], []
-    for k, jt in enumerate(chain.joints):
-        kk = k + 1
-        t = sp.Matrix([P(f"p{a}{kk}") for a in "xyz"])
-        p = p + R * t
-        R = R * sp.Matrix(3, 3, [_exact(x) for x in jt.rotation.ravel()])
-        axis = sp.Matrix([_exact(x) for x in jt.axis])
-        zk = R * axis
-        z.append(zk)
-        revolute.append(jt.kind == "revolute")
-        if jt.kind == "revolute":
-            R = R * _rotation(axis, sp.cos(q[k]), sp.sin(q[k]))
-        else:
-            p = p + zk * q[k]
-        o.append(p)
-        c = sp.Matrix([P(f"c{a}{kk}") for a in "xyz"])
-        m = P(f"m{kk}")
-        Iv = {nm: P(f"I{nm}{kk}") for nm in _INERTIA}
-        Il = sp.Matrix([[Iv["xx"], Iv["xy"], Iv["xz"]], [Iv["xy"], Iv["yy"], Iv["yz"]],
-                        [Iv["xz"], Iv["yz"], Iv["zz"]]])
-        rc.append((m, p + R * c))
-        Ib.append(R * Il * R.T)
-    t_tip = sp.Matrix([P(f"p{a}_tip") for a in "xyz"])
-    x_tip = p + R * t_tip
-    R_tip = R * sp.Matrix(3, 3, [_exact(x) for x in chain.tip_rotation.ravel()])
-    zero = sp.zeros(3, 1)
-
-    def jv(j: int, x: sp.Matrix) -> sp.Matrix:  # column j of the Jacobian of point x
-        return _cross(z[j], x - o[j]) if revolute[j] else z[j]
-
-    def jw(j: int) -> sp.Matrix:
-        return z[j] if revolute[j] else zero
-
-    def djv(j: int, k: int, x: sp.Matrix) -> sp.Matrix:  # ∂(column j)/∂q_k for a point x distal of both
-        if revolute[j] and revolute[k]:
-            return _cross(z[j], _cross(z[k], x - o[k])) if k >= j else _cross(z[k], _cross(z[j], x - o[j]))
-        if revolute[j]:  # k prismatic: x slides along z_k if k is distal
-            return _cross(z[j], z[k]) if k > j else zero
-        if revolute[k]:  # j prismatic: its axis turns with a proximal k
-            return _cross(z[k], z[j]) if k < j else zero
-        return zero
-
-    pairs = tuple((j, k) for j in range(n) for k in range(j, n))
-    Jv = [[jv(j, r) if j <= l else zero for j in range(n)] for l, (_, r) in enumerate(rc)]
-
-    # --- H, B, G ----------------------------------------------------------------------------------------
-    H = sp.zeros(n, n)
-    for i in range(n):
-        for j in range(i, n):
-            s = sp.S.Zero
-            for l in range(j, n):
-                m = rc[l][0]
-                s += m * _dot(Jv[l][i], Jv[l][j]) + _dot(jw(i), Ib[l] * jw(j))
-            H[i, j] = H[j, i] = s
-    B = sp.zeros(n, len(pairs))
-    for c, (j, k) in enumerate(pairs):
-        for l in range(k, n):
-            m, r = rc[l]
-            acc = djv(j, j, r) if j == k else djv(j, k, r) + djv(k, j, r)
-            wdot = _cross(z[j], z[k]) if (j != k and revolute[j] and revolute[k]) else zero
-            gyro = _cross(jw(j), Ib[l] * jw(j)) if j == k else (_cross(jw(j), Ib[l] * jw(k))
-                                                                 + _cross(jw(k), Ib[l] * jw(j)))
-            torque = Ib[l] * wdot + gyro
-            for i in range(l + 1):
-                B[i, c] += m * _dot(Jv[l][i], acc) + _dot(jw(i), torque)
-    G = sp.zeros(n, 3)
-    for i in range(n):
-        for l in range(i, n):
-            G[i, :] -= rc[l][0] * Jv[l][i].T
-
-    # --- A: tip Jacobian (linear part) in tip-frame components, transposed -----------------------------
-    A = sp.zeros(n, 3)
-    for i in range(n):
-        A[i, :] = (R_tip.T * jv(i, x_tip)).T
-
-    # --- d: the body's motion in each link's Newton-Euler equation --------------------------------------
-    omega = sp.Matrix(sp.symbols("omega_x omega_y omega_z", real=True))
-    alpha = sp.Matrix(sp.symbols("alpha_x alpha_y alpha_z", real=True))
-    accel = sp.Matrix(sp.symbols("accel_x accel_y accel_z", real=True))
-    d = sp.zeros(n, 1)
-    for l in range(n):
-        m, r = rc[l]
-        u = sum((Jv[l][j] * qd[j] for j in range(l + 1)), zero)  # CM velocity relative to the root
-        W = sum((jw(j) * qd[j] for j in range(l + 1)), zero)  # link angular velocity relative to the root
-        f = m * (accel + _cross(alpha, r) + _cross(omega, _cross(omega, r)) + 2 * _cross(omega, u))
-        tau = (Ib[l] * (alpha + _cross(omega, W)) + _cross(omega, Ib[l] * (omega + W))
-               + _cross(W, Ib[l] * omega))
-        for i in range(l + 1):
-            d[i] -= _dot(Jv[l][i], f) + _dot(jw(i), tau)
-
+    omega = tuple(sp.symbols("omega_x omega_y omega_z", real=True))
+    alpha = tuple(sp.symbols("alpha_x alpha_y alpha_z", real=True))
+    accel = tuple(sp.symbols("accel_x accel_y accel_z", real=True))
     rotation = sp.Matrix(3, 3, sp.symbols("R11 R12 R13 R21 R22 R23 R31 R32 R33", real=True))
-    g_world = sp.Matrix(sp.symbols("gx gy gz", real=True))
-    g_body = rotation.T * g_world
-    gravity = G * g_body
+    g_world = tuple(sp.symbols("gx gy gz", real=True))
+    tape, outputs = recursion.unroll(chain, P, q, qd, omega, alpha, accel, rotation, g_world, _exact)
+    pairs = tuple((j, k) for j in range(n) for k in range(j, n))
     terms = tuple(qd[j] * qd[k] for j, k in pairs)
-    coriolis = B * sp.Matrix(terms)
-    return Derivation(chain, chain.names, q, qd, H, tuple((j + 1, k + 1) for j, k in pairs), terms, B, G, A, d,
-                      gravity, coriolis, tuple(omega), tuple(alpha), tuple(accel), rotation, tuple(g_world),
-                      P.values, P.names, mode, time.perf_counter() - t0)
+    return Derivation(chain, chain.names, q, qd, tuple((j + 1, k + 1) for j, k in pairs), terms, omega, alpha,
+                      accel, rotation, g_world, P.values, P.names, mode, time.perf_counter() - t0, tape, outputs)
 
 
 def generated(source, tip: str, *, root: str | None = None, parameters: str = "numeric",
-              backend: str = "numba") -> compiled.CompiledEOM:
+              backend: str = "c") -> compiled.CompiledEOM:
     """The compiled equations of a leg, derived only if no cached module exists for these inputs.
 
     Args:
         source, tip, root, parameters: as :func:`stridyn.symbolic.derive`.
-        backend: ``"numba"`` or ``"numpy"``.
+        backend: ``"c"``, ``"numba"`` or ``"numpy"``.
 
     Returns:
         :class:`CompiledEOM`.
@@ -371,7 +297,7 @@ def generated(source, tip: str, *, root: str | None = None, parameters: str = "n
     backend = check_option(backend, "backend", compiled.BACKENDS)
     mode = check_option(parameters, "parameters", PARAMETER_MODES)
     chain = load_chain(source, tip, root=root)
-    path = compiled.cache_dir() / f"{compiled.module_key(chain, mode)}.py"
-    if path.exists():
-        return compiled.CompiledEOM(path, backend)
+    cached = compiled.load(chain, mode, backend)
+    if cached is not None:
+        return cached
     return compiled.compile_derivation(derive(chain.description, tip, root=chain.root, parameters=mode), backend)

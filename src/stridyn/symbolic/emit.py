@@ -1,15 +1,20 @@
 """Emitters: one derivation written out as readable entries, LaTeX, or a standalone Python module.
 
-The module is one common-subexpression-eliminated body (``sympy.cse`` over every output at once)
-placed three times: in a vectorised numpy function (each variable a column of the batch), in a row
-loop that numba compiles (``njit(cache=True)``; without numba the module falls back to numpy), and in
-a single-state function numba compiles too. The body text is the same in all three, so the compiled
-code is the readable reference code; the single-state copy exists because a one-row batch pays ~0.6 µs
-for the row machinery, more than the arithmetic itself, which decides whether one call beats Pinocchio.
+The module's body is the recursion's straight-line program (:mod:`stridyn.symbolic.recursion`: one
+temporary per non-zero, non-constant element, shared across the passes; those no output needs are
+dropped), written twice: once in one row-indexed kernel that numba compiles a single time (the batch
+loop and the single-state entry points are small functions calling it), once in a vectorised numpy
+function (each variable a column of the batch), the readable reference and the fallback without numba.
+
+Names read from the description (robot, root, tip, joints) are data: they enter the source only as
+``repr()`` string literals on assignments of their own, and :func:`module_source` parses what it wrote
+(``ast``) and checks that the module's top level is exactly the statements it meant, with those literals
+equal to the names, before anyone can import it (:class:`~stridyn.errors.GenerationError` otherwise).
 """
 
 from __future__ import annotations
 
+import ast
 import textwrap
 
 import numpy as np
@@ -42,72 +47,45 @@ def latex(der) -> str:
     return "\n".join(lines) + "\n"
 
 
+_OUTPUTS = ("H", "coriolis", "gravity", "A", "d", "B", "G")
+
+
 def _outputs(der) -> list[tuple[str, tuple[int, ...], sp.Expr]]:
-    """(array, index, expression) of every non-zero output; H upper triangle (mirrored on write)."""
-    out = []
+    """(array, index, tape value) of every non-zero output; H upper triangle (mirrored on write)."""
+    o = der.outputs
     n = der.n
-    for i in range(n):
-        for j in range(i, n):
-            out.append(("H", (i, j), der.H[i, j]))
+    out = [("H", (i, j), o["H"][i][j]) for i in range(n) for j in range(i, n)]
     for name in ("B", "G", "A"):
-        M = getattr(der, name)
-        out += [(name, (i, j), M[i, j]) for i in range(M.rows) for j in range(M.cols)]
+        out += [(name, (i, j), v) for i, row in enumerate(o[name]) for j, v in enumerate(row)]
     for name in ("d", "gravity", "coriolis"):
-        M = getattr(der, name)
-        out += [(name, (i,), M[i]) for i in range(n)]
-    return [o for o in out if o[2] != 0]
+        out += [(name, (i,), v) for i, v in enumerate(o[name])]
+    return [x for x in out if x[2] != 0]
 
 
-def _body(der) -> tuple[list[str], list[tuple[str, tuple[int, ...], str]]]:
-    outs = _outputs(der)
-    temps, reduced = sp.cse([o[2] for o in outs], symbols=sp.numbered_symbols("x"), order="none")
-    pr = _Printer()
-    lines = [f"{s} = {pr.doprint(e)}" for s, e in temps]
-    return lines, [(a, idx, pr.doprint(e)) for (a, idx, _), e in zip(outs, reduced)]
+def body(der) -> tuple[list[str], list[tuple[str, tuple[int, ...], str]]]:
+    """The straight-line program as source lines ``x12 = ...`` (only what an output needs) and the outputs
+    as (array, index, source of the value).
 
-
-def module_source(der) -> str:
-    """The standalone module: ``evaluate(q, qd, base, gp)`` over a batch and ``evaluate_one`` for a
-    single state, both also as ``*_into`` writing into given output arrays (numba-compiled when
-    numba is importable, else numpy).
-
-    Args:
-        der: the derivation.
-
-    Returns:
-        Python source text (no stridyn import).
+    Raises:
+        GenerationError: a number of the program is not finite (a description with inf or NaN in it).
     """
+    outs = _outputs(der)
+    defs = der.tape.used([o[2] for o in outs])
+    pr = _Printer()
+    bad = [e for _, e in defs if any(not np.isfinite(float(a)) for a in e.atoms(sp.Number))]
+    bad += [o[2] for o in outs if any(not np.isfinite(float(a)) for a in sp.sympify(o[2]).atoms(sp.Number))]
+    if bad:
+        from stridyn.errors import GenerationError
+
+        raise GenerationError(f"the equations of {der.chain!r} contain non-finite numbers, e.g. {bad[0]}: check "
+                              "the description's masses, inertias and origins", str(bad[0]))
+    lines = [f"{s} = {pr.doprint(e)}" for s, e in defs]
+    return lines, [(a, idx, pr.doprint(e)) for a, idx, e in outs]
+
+
+def _docstring(der) -> str:
     n, npairs = der.n, len(der.products)
-    lines, outs = _body(der)
-    params = list(der.parameters)
-    head = [f"{s.name} = gp[{k}]" for k, s in enumerate(der.gravity_world)]
-    head += [f"{s.name} = gp[{k + 3}]" for k, s in enumerate(params)]
-
-    def bind(row: str | None, b: str) -> list[str]:  # row None: one state, no leading axis
-        r = "" if row is None else f"{row}, "
-        out = [f"{s.name} = q[{r}{k}]" for k, s in enumerate(der.q)]
-        out += [f"{s.name} = qd[{r}{k}]" for k, s in enumerate(der.qd)]
-        syms = [*der.rotation, *der.omega, *der.alpha, *der.accel]
-        return out + [f"{s.name} = base[{b}, {k}]" for k, s in enumerate(syms)]
-
-    def store(row: str | None) -> list[str]:
-        r = "" if row is None else f"{row}, "
-        st = []
-        for arr, idx, e in outs:
-            st.append(f"{arr}[{r}{', '.join(map(str, idx))}] = {e}")
-            if arr == "H" and idx[0] != idx[1]:
-                st.append(f"H[{r}{idx[1]}, {idx[0]}] = H[{r}{idx[0]}, {idx[1]}]")
-        return st
-
-    ind = "    "
-    vec = textwrap.indent("\n".join(head + bind(":", ":") + lines + store(":")), ind)
-    loop = textwrap.indent("\n".join(bind("i", "b") + lines + store("i")), ind * 2)
-    one = textwrap.indent("\n".join(head + bind(None, "0") + lines + store(None)), ind)
-    headers = textwrap.indent("\n".join(head), ind)
-    ch = der.chain
-    param_rows = "".join(f"    ({s.name!r}, {der.parameters[s]!r}, {der.parameter_names[s.name]!r}),\n"
-                         for s in params)
-    return f'''"""Closed-form equations of motion of {ch.description.name!r}, root {ch.root!r} -> tip {ch.tip!r}.
+    return f"""Equations of motion of one leg (robot, root and tip names: ROBOT, ROOT, TIP below).
 
 Generated by stridyn.symbolic ({der.mode} parameters); standalone: numpy, and numba when installed.
 
@@ -123,24 +101,140 @@ by the PARAMETERS values. Outputs: H (N, n, n); coriolis = B @ products (N, n); 
 torque per unit gravity component in root-frame components.
 """
 
+
+def _data(der) -> dict[str, object]:
+    """The module's data constants: every value that came from the description, by constant name."""
+    ch = der.chain
+    params = list(der.parameters)
+    return {"ROBOT": str(ch.description.name), "ROOT": str(ch.root), "TIP": str(ch.tip),
+            "JOINTS": tuple(str(j) for j in der.joints), "PRODUCTS": tuple(der.products),
+            "GRAVITY": tuple(float(x) for x in ch.gravity),
+            "PARAMETERS": tuple((s.name, float(der.parameters[s]), str(der.parameter_names[s.name])) for s in params),
+            "N_JOINTS": der.n, "N_PRODUCTS": len(der.products)}
+
+
+#: the module's top level, in order: (kind, name); "const" lines are the data of _data()
+_LAYOUT = (("doc", None), ("import", "numpy"), ("from", "numpy"), *(("const", k) for k in (
+    "ROBOT", "ROOT", "TIP", "JOINTS", "PRODUCTS", "GRAVITY", "PARAMETERS", "N_JOINTS", "N_PRODUCTS")),
+    ("def", "allocate"), ("def", "_finite"), ("def", "_kernel"), ("def", "evaluate_numpy_into"),
+    ("def", "_evaluate_rows_into"), ("assign", "_BIG"), ("def", "_evaluate_one_into"), ("assign", "SIZES"),
+    ("assign", "OFFSETS"), ("def", "allocate_flat"), ("def", "_evaluate_one_flat"), ("assign", "_SIG_KERNEL"),
+    ("assign", "_SIG_ROWS"), ("assign", "_FASTMATH"), ("assign", "_SIG_ONE"), ("assign", "_USE_NUMBA"),
+    ("assign", "numba"), ("if", None), ("if", None),
+    ("assign", "evaluate_one_into"), ("assign", "evaluate_one_flat"), ("def", "evaluate"), ("def", "evaluate_one"))
+
+
+def _kind(node: ast.stmt) -> tuple[str, str | None]:
+    if isinstance(node, ast.Expr) and isinstance(node.value, ast.Constant) and isinstance(node.value.value, str):
+        return ("doc", None)
+    if isinstance(node, ast.Import) and len(node.names) == 1:
+        return ("import", node.names[0].name)
+    if isinstance(node, ast.ImportFrom):
+        return ("from", node.module)
+    if isinstance(node, ast.Assign) and len(node.targets) == 1 and isinstance(node.targets[0], ast.Name):
+        return ("assign", node.targets[0].id)
+    if isinstance(node, ast.FunctionDef):
+        return ("def", node.name)
+    if isinstance(node, ast.If):
+        return ("if", None)
+    return (type(node).__name__, None)
+
+
+def check_source(source: str, der) -> None:
+    """Parse a generated module (without running it) and check that its top level is exactly
+    :data:`_LAYOUT`, that its docstring is the one meant and that every data constant is a literal equal
+    to the value it was written from: a name that escaped its string literal changes one of these.
+
+    Raises:
+        GenerationError: the source does not parse, or its structure or data differ (names the statement).
+    """
+    from stridyn.errors import GenerationError
+
+    try:
+        tree = ast.parse(source)
+    except SyntaxError as exc:
+        raise GenerationError(f"generated source does not parse: {exc}", str(exc)) from None
+    kinds = [_kind(node) for node in tree.body]
+    want = [("assign", k) if kind == "const" else (kind, k) for kind, k in _LAYOUT]
+    if kinds != want:
+        first = next((i for i, (a, b) in enumerate(zip(kinds, want)) if a != b), min(len(kinds), len(want)))
+        raise GenerationError(f"generated module has an unexpected top-level statement #{first}: "
+                              f"{kinds[first:first + 1]} instead of {want[first:first + 1]}", kinds[first:first + 1])
+    if ast.get_docstring(tree, clean=False) != _docstring(der):
+        raise GenerationError("generated module's docstring is not the one written", "docstring")
+    data = _data(der)
+    for node in tree.body:
+        kind, name = _kind(node)
+        if kind == "assign" and name in data:
+            try:
+                value = ast.literal_eval(node.value)
+            except ValueError:
+                raise GenerationError(f"generated constant {name} is not a literal", name) from None
+            if value != data[name]:
+                raise GenerationError(f"generated constant {name} is {value!r}, not {data[name]!r}", name)
+
+
+def module_source(der) -> str:
+    """The standalone module: ``evaluate(q, qd, base, gp)`` over a batch and ``evaluate_one`` for a
+    single state, both also as ``*_into`` writing into given output arrays (numba-compiled when
+    numba is importable, else numpy), checked by :func:`check_source` before it is returned.
+
+    Args:
+        der: the derivation.
+
+    Returns:
+        Python source text (no stridyn import).
+
+    Raises:
+        GenerationError: non-finite numbers in the equations, or a source that fails the check.
+    """
+    n, npairs = der.n, len(der.products)
+    lines, outs = body(der)
+    params = list(der.parameters)
+    ngp = 3 + len(params)
+    head = [f"{s.name} = gp[{k}]" for k, s in enumerate(der.gravity_world)]
+    head += [f"{s.name} = gp[{k + 3}]" for k, s in enumerate(params)]
+
+    def bind(row: str, b: str) -> list[str]:
+        out = [f"{s.name} = q[{row}, {k}]" for k, s in enumerate(der.q)]
+        out += [f"{s.name} = qd[{row}, {k}]" for k, s in enumerate(der.qd)]
+        syms = [*der.rotation, *der.omega, *der.alpha, *der.accel]
+        return out + [f"{s.name} = base[{b}, {k}]" for k, s in enumerate(syms)]
+
+    def store(row: str) -> list[str]:
+        st = []
+        for arr, idx, e in outs:
+            st.append(f"{arr}[{row}, {', '.join(map(str, idx))}] = {e}")
+            if arr == "H" and idx[0] != idx[1]:
+                st.append(f"H[{row}, {idx[1]}, {idx[0]}] = H[{row}, {idx[0]}, {idx[1]}]")
+        return st
+
+    ind = "    "
+    kernel = textwrap.indent("\n".join(head + bind("i", "b") + lines + store("i")), ind)
+    vec = textwrap.indent("\n".join(head + bind(":", ":") + lines + store(":")), ind)
+    data = _data(der)
+    consts = "\n".join(f"{k} = {v!r}" for k, v in data.items() if k != "PARAMETERS")
+    param_rows = "".join(f"    {p!r},\n" for p in data["PARAMETERS"])
+    sizes = (n * n, n, n, 3 * n, n, n * npairs, 3 * n)
+    offsets = tuple(int(x) for x in np.cumsum((0,) + sizes[:-1]))
+    total = sum(sizes)
+    outs7 = "H, coriolis, gravity, A, d, B, G"
+    lines_consts = consts.split("\n")
+    pre, post = "\n".join(lines_consts[:6]), "\n".join(lines_consts[6:])
+    source = f'''"""{_docstring(der)}"""
+
 import numpy as np
 from numpy import cos, sin, sqrt
 
-ROBOT = {ch.description.name!r}
-ROOT = {ch.root!r}
-TIP = {ch.tip!r}
-JOINTS = {tuple(der.joints)!r}
-PRODUCTS = {der.products!r}
-GRAVITY = {tuple(float(x) for x in ch.gravity)!r}
+{pre}
 #: (name, description value, meaning) of each parameter, in the order of gp[3:]
 PARAMETERS = (
 {param_rows})
-N_JOINTS = {n}
-N_PRODUCTS = {npairs}
+{post}
 
 
 def allocate(N):
-    """Zeroed outputs for N states: (H, coriolis, gravity, A, d, B, G)."""
+    """Zeroed outputs for N states: ({outs7})."""
     return (np.zeros((N, {n}, {n})), np.zeros((N, {n})), np.zeros((N, {n})), np.zeros((N, {n}, 3)),
             np.zeros((N, {n})), np.zeros((N, {n}, {npairs})), np.zeros((N, {n}, 3)))
 
@@ -149,18 +243,23 @@ def _finite(q, qd, base, gp):
     return np.isfinite(q).all() and np.isfinite(qd).all() and np.isfinite(base).all() and np.isfinite(gp).all()
 
 
-def evaluate_numpy_into(q, qd, base, gp, H, coriolis, gravity, A, d, B, G):
+def _kernel(q, qd, base, gp, i, b, {outs7}):
+    """Row i of the batch (base row b) into zeroed outputs: the one compiled body."""
+{kernel}
+
+
+def evaluate_numpy_into(q, qd, base, gp, {outs7}):
     """Vectorised over the batch, into zeroed outputs (see allocate)."""
     if not _finite(q, qd, base, gp):
         raise ValueError("non-finite input")
 {vec}
 
 
-def _evaluate_rows_into(q, qd, base, gp, H, coriolis, gravity, A, d, B, G):
-    """One row at a time (what numba compiles), into zeroed outputs (see allocate)."""
+def _evaluate_rows_into(q, qd, base, gp, {outs7}):
+    """The batch, one row at a time, into zeroed outputs (see allocate)."""
     N = q.shape[0]
     if (q.shape[1] != {n} or qd.shape[0] != N or qd.shape[1] != {n} or base.shape[1] != 18
-            or (base.shape[0] != 1 and base.shape[0] != N) or gp.shape[0] != {3 + len(params)}):
+            or (base.shape[0] != 1 and base.shape[0] != N) or gp.shape[0] != {ngp}):
         raise ValueError("input shapes")
     if (H.shape[0] != N or H.shape[1] != {n} or H.shape[2] != {n} or coriolis.shape[0] != N or coriolis.shape[1] != {n}
             or gravity.shape[0] != N or gravity.shape[1] != {n} or A.shape[0] != N or A.shape[1] != {n}
@@ -170,19 +269,17 @@ def _evaluate_rows_into(q, qd, base, gp, H, coriolis, gravity, A, d, B, G):
     if not _finite(q, qd, base, gp):
         raise ValueError("non-finite input")
     batched = base.shape[0] > 1
-{headers}
     for i in range(N):
-        b = i if batched else 0
-{loop}
+        _kernel(q, qd, base, gp, i, i if batched else 0, {outs7})
 
 
 _BIG = 1.7976931348623157e308  # the largest finite float: |x| <= _BIG is False for inf and NaN
 
 
-def _evaluate_one_into(q, qd, base, gp, H, coriolis, gravity, A, d, B, G):
+def _evaluate_one_into(q, qd, base, gp, {outs7}):
     """A single state: q, qd (n,), base (1, 18); outputs without the leading axis, zeroed (see allocate)."""
     if (q.shape[0] != {n} or qd.shape[0] != {n} or base.shape[0] != 1 or base.shape[1] != 18
-            or gp.shape[0] != {3 + len(params)}):
+            or gp.shape[0] != {ngp}):
         raise ValueError("input shapes")
     if (H.shape[0] != {n} or H.shape[1] != {n} or coriolis.shape[0] != {n} or gravity.shape[0] != {n}
             or A.shape[0] != {n} or A.shape[1] != 3 or d.shape[0] != {n} or B.shape[0] != {n} or B.shape[1] != {npairs}
@@ -195,21 +292,23 @@ def _evaluate_one_into(q, qd, base, gp, H, coriolis, gravity, A, d, B, G):
         ok &= (abs(q[k]) <= _BIG) & (abs(qd[k]) <= _BIG)
     for k in range(18):
         ok &= abs(base[0, k]) <= _BIG
-    for k in range({3 + len(params)}):
+    for k in range({ngp}):
         ok &= abs(gp[k]) <= _BIG
     if not ok:
         raise ValueError("non-finite input")
-{one}
+    _kernel(q.reshape((1, {n})), qd.reshape((1, {n})), base, gp, 0, 0, H.reshape((1, {n}, {n})),
+            coriolis.reshape((1, {n})), gravity.reshape((1, {n})), A.reshape((1, {n}, 3)), d.reshape((1, {n})),
+            B.reshape((1, {n}, {npairs})), G.reshape((1, {n}, 3)))
 
 
-#: sizes of (H, coriolis, gravity, A, d, B, G) for one state, and their offsets in a flat buffer
-SIZES = ({n * n}, {n}, {n}, {3 * n}, {n}, {n * npairs}, {3 * n})
-OFFSETS = {tuple(int(x) for x in np.cumsum([0, n * n, n, n, 3 * n, n, n * npairs]))!r}
+#: sizes of ({outs7}) for one state, and their offsets in a flat buffer
+SIZES = {sizes!r}
+OFFSETS = {offsets!r}
 
 
 def allocate_flat():
-    """One state's zeroed outputs as views of one flat buffer: (buffer, (H, coriolis, gravity, A, d, B, G))."""
-    buf = np.zeros({sum([n * n, n, n, 3 * n, n, n * npairs, 3 * n])})
+    """One state's zeroed outputs as views of one flat buffer: (buffer, ({outs7}))."""
+    buf = np.zeros({total})
     o = OFFSETS
     return buf, (buf[o[0]:o[1]].reshape(({n}, {n})), buf[o[1]:o[2]], buf[o[2]:o[3]], buf[o[3]:o[4]].reshape(({n}, 3)),
                  buf[o[4]:o[5]], buf[o[5]:o[6]].reshape(({n}, {npairs})), buf[o[6]:].reshape(({n}, 3)))
@@ -217,7 +316,7 @@ def allocate_flat():
 
 def _evaluate_one_flat(q, qd, base, gp, buf):
     """A single state into the buffer of allocate_flat (fewer arguments to pass than seven arrays)."""
-    if buf.shape[0] != {sum([n * n, n, n, 3 * n, n, n * npairs, 3 * n])}:
+    if buf.shape[0] != {total}:
         raise ValueError("output shapes")
     o = OFFSETS
     _evaluate_one_into(q, qd, base, gp, buf[o[0]:o[1]].reshape(({n}, {n})), buf[o[1]:o[2]], buf[o[2]:o[3]],
@@ -226,22 +325,30 @@ def _evaluate_one_flat(q, qd, base, gp, buf):
 
 
 #: numba signatures (C-contiguous float64 only, so no other type is ever compiled)
+_SIG_KERNEL = ("void(f8[:, ::1], f8[:, ::1], f8[:, ::1], f8[::1], i8, i8, f8[:, :, ::1], f8[:, ::1], f8[:, ::1], "
+               "f8[:, :, ::1], f8[:, ::1], f8[:, :, ::1], f8[:, :, ::1])")
 _SIG_ROWS = ("void(f8[:, ::1], f8[:, ::1], f8[:, ::1], f8[::1], f8[:, :, ::1], f8[:, ::1], f8[:, ::1], "
              "f8[:, :, ::1], f8[:, ::1], f8[:, :, ::1], f8[:, :, ::1])")
 _FASTMATH = {{"contract", "reassoc", "nsz", "arcp"}}
 _SIG_ONE = ("void(f8[::1], f8[::1], f8[:, ::1], f8[::1], f8[:, ::1], f8[::1], f8[::1], f8[:, ::1], f8[::1], "
             "f8[:, ::1], f8[:, ::1])")
 
-try:
-    import numba
-except ImportError:  # numpy only
+# an importer may set _USE_NUMBA = False in the module's namespace before running it (stridyn's C backend)
+_USE_NUMBA = globals().get("_USE_NUMBA", True)
+numba = None
+if _USE_NUMBA:
+    try:
+        import numba
+    except ImportError:  # numpy only
+        numba = None
+if numba is None:
     evaluate_into = evaluate_numpy_into
-else:  # compiled on first call, cached next to this file (__pycache__)
+else:  # compiled on first call, cached next to this file (__pycache__); the body once, in _kernel
     _finite = numba.njit(cache=True)(_finite)
     # fast-math without the no-NaN/no-inf assumptions, so the finiteness check keeps its meaning
-    evaluate_into = numba.njit(_SIG_ROWS, cache=True, fastmath=_FASTMATH)(_evaluate_rows_into)
-    # the same fast-math flags as the batch: one state gives the batch's numbers bit for bit
-    _evaluate_one_into = numba.njit(_SIG_ONE, cache=True, fastmath=_FASTMATH)(_evaluate_one_into)
+    _kernel = numba.njit(_SIG_KERNEL, cache=True, fastmath=_FASTMATH, inline="never")(_kernel)
+    evaluate_into = numba.njit(_SIG_ROWS, cache=True)(_evaluate_rows_into)
+    _evaluate_one_into = numba.njit(_SIG_ONE, cache=True)(_evaluate_one_into)
     _evaluate_one_flat = numba.njit("void(f8[::1], f8[::1], f8[:, ::1], f8[::1], f8[::1])", cache=True)(
         _evaluate_one_flat)
 evaluate_one_into = _evaluate_one_into
@@ -249,15 +356,17 @@ evaluate_one_flat = _evaluate_one_flat
 
 
 def evaluate(q, qd, base, gp):
-    """(H, coriolis, gravity, A, d, B, G) for a batch q, qd (N, n); base (M, 18), M = 1 or N."""
+    """({outs7}) for a batch q, qd (N, n); base (M, 18), M = 1 or N."""
     out = allocate(q.shape[0])
     evaluate_into(q, qd, base, gp, *out)
     return out
 
 
 def evaluate_one(q, qd, base, gp):
-    """(H, coriolis, gravity, A, d, B, G) for one state q, qd (n,); base (1, 18)."""
+    """({outs7}) for one state q, qd (n,); base (1, 18)."""
     out = tuple(x[0] for x in allocate(1))
     evaluate_one_into(q, qd, base, gp, *out)
     return out
 '''
+    check_source(source, der)
+    return source
