@@ -54,7 +54,7 @@ def run_generate(args) -> int:
     if args.samples < 1:
         raise InputError(f"--samples must be >= 1, got {args.samples}", args.samples)
     der = derive(args.source, args.tip, root=args.root, parameters=args.parameters)
-    entries = der.entries()
+    entries = der.structure()  # entry -> recursion value: zeros known without building closed forms
     nonzero = sum(1 for v in entries.values() if v != 0)
     t0 = time.perf_counter()
     f = der.compile()

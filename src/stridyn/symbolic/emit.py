@@ -62,6 +62,12 @@ def _outputs(der) -> list[tuple[str, tuple[int, ...], sp.Expr]]:
     return [x for x in out if x[2] != 0]
 
 
+def _non_finite(e) -> bool:
+    """An infinity, NaN or a float beyond the double range in ``e`` (a description with inf, NaN or 1e300s)."""
+    e = sp.sympify(e)
+    return bool(e.has(sp.oo, -sp.oo, sp.zoo, sp.nan)) or any(not np.isfinite(float(a)) for a in e.atoms(sp.Float))
+
+
 def body(der) -> tuple[list[str], list[tuple[str, tuple[int, ...], str]]]:
     """The straight-line program as source lines ``x12 = ...`` (only what an output needs) and the outputs
     as (array, index, source of the value).
@@ -72,8 +78,7 @@ def body(der) -> tuple[list[str], list[tuple[str, tuple[int, ...], str]]]:
     outs = _outputs(der)
     defs = der.tape.used([o[2] for o in outs])
     pr = _Printer()
-    bad = [e for _, e in defs if any(not np.isfinite(float(a)) for a in e.atoms(sp.Number))]
-    bad += [o[2] for o in outs if any(not np.isfinite(float(a)) for a in sp.sympify(o[2]).atoms(sp.Number))]
+    bad = [e for e in [d[1] for d in defs] + [o[2] for o in outs] if _non_finite(e)]
     if bad:
         from stridyn.errors import GenerationError
 
