@@ -24,6 +24,7 @@ import numpy as np
 
 from stridyn.bench.harness import Case, Ratio, Target, Verdict
 from stridyn.bench.suite import Suite, Table
+from stridyn.bench.suites.peers import _call
 
 #: chain id -> (source, tip, joints); "generic<n>" sources are built by generic_chain_urdf
 CHAINS = {"solo12_fl": ("solo12", "FL_FOOT", 3), "generic3": ("generic3", "tip", 3), "ur5": ("ur5", "tool0", 6),
@@ -43,7 +44,7 @@ def generic_chain_urdf(n: int, seed: int = 0) -> str:
         return " ".join(f"{x:.6f}" for x in rng.uniform(-scale, scale, 3))
 
     def inertial():
-        d = rng.uniform(0.002, 0.02, 3)
+        d = rng.uniform(0.01, 0.02, 3)  # principal moments within a factor 2: the triangle inequality holds
         off = rng.uniform(-0.0005, 0.0005, 3)
         return (f'<inertial><origin xyz="{vec(0.05)}" rpy="{vec(1.0)}"/><mass value="{rng.uniform(0.5, 3):.4f}"/>'
                 f'<inertia ixx="{d[0]:.6f}" ixy="{off[0]:.6f}" ixz="{off[1]:.6f}" iyy="{d[1]:.6f}" iyz="{off[2]:.6f}" '
@@ -101,22 +102,13 @@ def _chain(chain_id: str):
     return f, chain, q, qd, base, one
 
 
-def _call(state):
-    i = state["i"]
-    state["i"] = (i + 1) % _POOL
-    state["f"](i)
-
-
 def _generated_setup(chain_id: str, mode: str):
+    """mode "reuse": one state into reused outputs; "fresh": one state, new arrays; "batch": N states."""
     def setup():
         f, chain, q, qd, base, one = _chain(chain_id)
-        if mode == "batch":
-            out = f.allocate(TARGET_N)
-            return {"f": lambda i: f(q, qd, base, out=out), "i": 0, "id": chain_id}
-        if mode == "reuse":
-            out = f.allocate()
-            return {"f": lambda i: f(q[i], qd[i], one[i], out=out), "i": 0, "id": chain_id}
-        return {"f": lambda i: f(q[i], qd[i], one[i]), "i": 0, "id": chain_id}
+        out = None if mode == "fresh" else f.allocate(TARGET_N if mode == "batch" else None)
+        call = (lambda i: f(q, qd, base, out=out)) if mode == "batch" else (lambda i: f(q[i], qd[i], one[i], out=out))
+        return {"f": call, "i": 0, "id": chain_id}
     return setup
 
 
@@ -178,7 +170,7 @@ _COLD = textwrap.dedent("""
     t0 = time.perf_counter()
     import numpy as np
     from stridyn.symbolic import derive
-    from stridyn.symbolic import ckernel, emit
+    from stridyn.symbolic import emit
     source, tip = sys.argv[1:3]
     t1 = time.perf_counter()
     der = derive(source, tip)
@@ -190,8 +182,7 @@ _COLD = textwrap.dedent("""
     t4 = time.perf_counter()
     lines, outs = emit.body(der)
     print(json.dumps({"import_s": t1 - t0, "derive_s": t2 - t1, "compile_s": t3 - t2, "first_call_s": t4 - t3,
-                      "temporaries": len(lines), "c_bytes": f.path.with_suffix(".c").stat().st_size
-                      if f.path.with_suffix(".c").exists() else None,
+                      "temporaries": len(lines), "so_bytes": f.path.with_suffix(".so").stat().st_size,
                       "python_bytes": f.path.stat().st_size, "n": der.n}))
 """)
 
@@ -310,7 +301,7 @@ def rows(results) -> list[dict]:
         cold = results.get(f"chains.{cid}.cold")
         if cold is not None and cold.ok:
             rec.update({k: cold.extra[k] for k in ("derive_s", "compile_s", "first_call_s", "temporaries",
-                                                     "c_bytes", "python_bytes")})
+                                                     "so_bytes", "python_bytes")})
         base = results.get(f"chains.{cid}.pinocchio.single")
         for key, case in (("scalar", "generated.single"), ("fresh", "generated.single_fresh"),
                           ("batched", f"generated.n{TARGET_N}")):
@@ -329,10 +320,10 @@ def tables(results) -> list[Table]:
         return "" if x is None else round(x, d)
 
     body = tuple((r["chain"], r["n"], fmt(r.get("derive_s"), 2), fmt(r.get("compile_s"), 2),
-                  fmt(r.get("first_call_s"), 4), r.get("temporaries", ""), r.get("c_bytes", ""),
+                  fmt(r.get("first_call_s"), 4), r.get("temporaries", ""), r.get("python_bytes", ""),
                   fmt(r.get("scalar")), fmt(r.get("fresh")), fmt(r.get("batched"))) for r in rs)
     return [Table("chains: cost against chain length", ("chain", "n", "derive s", "compile s", "first call s",
-                                                        "temporaries", "C bytes", "scalar x", "fresh x", "batched x"),
+                                                        "temporaries", "module bytes", "scalar x", "fresh x", "batched x"),
                   body, "ratios: generated per config / Pinocchio bare calls on the chain-only model, same run")]
 
 
