@@ -12,7 +12,7 @@ from stridyn.symbolic import derive
 from stridyn.symbolic.recursion import Tape
 from stridyn.symbolic.reference import reference, relative_errors
 
-from .conftest import states
+from .conftest import derivation, states
 
 QUANTITIES = ("H", "coriolis", "gravity", "A", "d", "B", "G")
 
@@ -39,8 +39,11 @@ def test_generic_frame_chains_equal_pinocchio(tmp_path, n):
     assert max(errors.values()) <= 1e-9, errors
 
 
-def test_closed_forms_equal_the_compiled_code(leg):
-    """The lazily expanded entries (what check and the symbolic proofs read) are the same functions."""
+@pytest.mark.parametrize("source, tip, root", [("wright", "foot", "e0"), ("solo12", "FL_FOOT", None)])
+def test_closed_forms_equal_the_compiled_code(source, tip, root):
+    """The lazily expanded entries (what check and the symbolic proofs read) are the same functions (on
+    axis-aligned legs: a generic chain's closed forms are printed as trees, far larger than the program)."""
+    leg = derivation(source, tip, root)
     q, qd, base = states(leg, 3, seed=4)
     got = leg.compile("numpy")(q, qd, base)
     args = [*leg.q, *leg.qd, *leg.omega, *leg.alpha, *leg.accel, *leg.rotation, *leg.gravity_world]
