@@ -1,9 +1,10 @@
 """Closed-form equations of motion for any leg of a robot description.
 
 ``derive(source, tip)`` reads the chain from the body (root) to ``tip`` out of the description and
-writes ``H q̈ + B·products + gravity = A F + d + τ`` in closed form with sympy (:mod:`.derive`);
-``.compile()`` turns it into a numba-compiled callable (:mod:`.compiled`), ``.to_python(path)`` into a
-standalone module (:mod:`.emit`); :func:`check` compares a hand-derived entry table with it and
+generates ``H q̈ + B·products + gravity = A F + d + τ`` by unrolling the recursive algorithms on symbols
+(:mod:`.recursion`, :mod:`.derive`; closed forms on request); ``.compile()`` turns it into a compiled
+callable (a C extension by default, :mod:`.ckernel`; numba or numpy, :mod:`.compiled`), ``.to_python(path)``
+into a standalone module (:mod:`.emit`); :func:`check` compares a hand-derived entry table with it and
 returns errata records (:mod:`.check`). See ``docs/symbolic.md``.
 """
 
