@@ -82,7 +82,7 @@ def run_generate(args) -> int:
     bar = tqdm(total=3, desc="generate", unit="step", file=sys.stderr, disable=not progress_on(args), leave=False)
     bar.set_postfix_str("derive (sympy)")
     der = derive(args.source, args.tip, root=args.root, parameters=args.parameters, hold=parse_hold(args.hold))
-    entries = der.entries()
+    entries = der.structure()  # entry -> recursion value: zeros known without building closed forms
     nonzero = sum(1 for v in entries.values() if v != 0)
     bar.update()
     bar.set_postfix_str("compile (numba)")
