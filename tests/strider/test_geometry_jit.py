@@ -135,6 +135,34 @@ def test_min_singular_values_match_lapack():
                        rtol=1e-10, atol=0)
 
 
+@pytest.mark.parametrize("exponent", [-200, -160, 160, 200])
+def test_min_singular_values_of_badly_scaled_matrices(exponent):
+    """Matrices times 10^±160 and 10^±200 (squares of their entries under- or overflow): σ_min is
+    LAPACK's times the factor to 1e-10 relative, never NaN and never 0 (the review found all NaN at
+    1e200 and relative error 1.0 at 1e-200)."""
+    rng = np.random.default_rng(24)
+    A = rng.normal(size=(20, 9, 9))
+    got = min_singular_values(A * 10.0 ** exponent, np.arange(9)) / 10.0 ** exponent
+    ref = np.linalg.svd(A, compute_uv=False).min(axis=1)
+    assert np.all(np.isfinite(got))
+    assert np.abs(got / ref - 1).max() < 1e-10
+
+
+@pytest.mark.parametrize("multiplicity", [2, 5, 9])
+def test_min_singular_values_multiple(multiplicity):
+    """An m-fold smallest singular value (Newton alone stalled at 2.6e-11 relative for m = 9, at its
+    iteration cap): converged to 1e-13 relative, as LAPACK's SVD."""
+    rng = np.random.default_rng(25)
+    U, _ = np.linalg.qr(rng.normal(size=(9, 9)))
+    V, _ = np.linalg.qr(rng.normal(size=(9, 9)))
+    s = np.linspace(2.0, 3.0, 9)
+    s[9 - multiplicity:] = 0.5
+    A = (U * s) @ V.T
+    got = min_singular_values(A[None], np.arange(9))[0]
+    ref = np.linalg.svd(A, compute_uv=False)[-1]
+    assert abs(got - 0.5) <= 1e-13 and abs(ref - 0.5) <= 1e-13
+
+
 def test_foot_jacobians_are_derivatives(robot):
     chains = leg_chains(robot)
     rng = np.random.default_rng(9)

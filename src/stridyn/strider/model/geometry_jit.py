@@ -20,7 +20,7 @@ functions they serve, which stay the documented entry points and validate their 
 - :func:`select_candidates`: the pose groups, representatives and solution order of
   :func:`stridyn.strider.forward.solution.select` (the rules of ``representatives``);
 - :func:`foot_jacobians`: d(feet)/d(body twist, joints) from the leg kinematics
-  (:func:`stridyn.strider.forward.analytic.batch.foot_jacobian`);
+  (:meth:`stridyn.strider.model.chains.LegChains.foot_jacobian`, the one tripod Jacobian);
 - :func:`support_margins`: the stability margins
   (:func:`stridyn.strider.model.stability.support_plane_height`, ``triangle_margin``);
 - :func:`min_singular_values`: the smallest singular value of many small matrices, as accurate as
@@ -39,6 +39,7 @@ import numpy as np
 from numba import njit
 
 _JIT = dict(cache=True, nogil=True, error_model="numpy")
+_ULP = np.finfo(np.float64).eps
 
 
 @njit(**_JIT)
@@ -413,8 +414,8 @@ def select_candidates(angles, R, p, owner, idx, n_stances, tol):
 def foot_jacobians(feet, points, dirs):
     """d(feet)/d(body twist, Θ2..Θ4 of legs 1-3) (M, 9, 15) from :func:`leg_kinematics`' outputs
     (body frame): rows the feet, columns the twist (linear, angular, body frame; Pinocchio's
-    free-flyer velocity) then the nine joints, as
-    :func:`stridyn.strider.forward.analytic.batch.foot_jacobian`."""
+    free-flyer velocity) then the nine joints: the one tripod Jacobian
+    (:meth:`stridyn.strider.model.chains.LegChains.foot_jacobian`)."""
     M = feet.shape[0]
     J = np.zeros((M, 9, 15))
     for m in range(M):
@@ -529,34 +530,54 @@ def _bidiagonal(A, d, e):
 
 
 @njit(**_JIT)
-def _log_derivative(b2, x):
-    """p'(x) / p(x) of p(x) = det(T - x I), T the zero-diagonal symmetric tridiagonal matrix with
-    squared off-diagonals b2 (from its LDL^T pivots: the sum of pivot'/pivot)."""
-    q = -x
-    dq = -1.0
-    acc = dq / q
+def _log_derivatives(b2, x):
+    """(p'/p, (p'/p)') at x of p(x) = det(T - x I), T the zero-diagonal symmetric tridiagonal matrix
+    with squared off-diagonals b2 (from its LDL^T pivots q_i: p'/p = sum q_i'/q_i)."""
+    q, dq, d2q = -x, -1.0, 0.0
+    acc, dacc = dq / q, -(dq / q) ** 2
     for i in range(b2.size):
         if q == 0.0:
             q = -1e-300
-        dq = -1.0 + b2[i] * dq / (q * q)
+        q2 = q * q
+        d2q = b2[i] * (d2q * q - 2.0 * dq * dq) / (q2 * q)
+        dq = -1.0 + b2[i] * dq / q2
         q = -x - b2[i] / q
         if q == 0.0:
             q = -1e-300
         acc += dq / q
-    return acc
+        dacc += (d2q * q - dq * dq) / (q * q)
+    return acc, dacc
 
 
 @njit(**_JIT)
 def _min_singular_value(A, d, e, b2):
     """Smallest singular value of A (r, c), r >= c (A destroyed).
 
-    Bidiagonalise (B, same singular values), then Newton on q(y) = det(B^T B - y I) = prod(σ_i² - y)
-    from below: starting at y = 1 / ||B^-1||_F² <= σ_min² (the harmonic mean bound), each step
-    ``y += 1 / sum 1 / (σ_i² - y)`` stays below σ_min² and converges to it (quadratically at the end).
-    The sum is evaluated through the Golub-Kahan matrix (zero diagonal, off-diagonals d0, e0, d1, ...,
-    eigenvalues ±σ_i), whose pivots keep the small singular values' relative accuracy.
+    A is first scaled by a power of two to a largest entry in [0.5, 1) (exact; squares of entries of
+    1e±200 would over- or underflow). Bidiagonalise (B, same singular values), then Laguerre's
+    iteration on q(y) = det(B^T B - y I) = prod(σ_i² - y) from below: starting at
+    y = 1 / ||B^-1||_F² <= σ_min² (the harmonic mean bound), every step stays below σ_min² (all roots
+    real) and converges to it, cubically for a simple σ_min and in one step for a c-fold one (Newton
+    alone crawls at (m-1)/m per step on an m-fold σ_min). The sums sum 1/(σ_i² - y) and
+    sum 1/(σ_i² - y)² come from the Golub-Kahan matrix (zero diagonal, off-diagonals d0, e0, d1, ...,
+    eigenvalues ±σ_i), whose pivots keep the small singular values' relative accuracy. Stops when a
+    step is below 4 ulp of y; LAPACK's SVD answers if that takes more than 100 steps or the scaled
+    matrix is too close to singular for the squares (||B^-1||_F² overflows).
     """
-    c = A.shape[1]
+    r, c = A.shape
+    big = 0.0
+    for i in range(r):
+        for k in range(c):
+            big = max(big, abs(A[i, k]))
+    if big == 0.0:
+        return 0.0
+    if not np.isfinite(big):
+        return np.nan
+    s = math.ldexp(1.0, math.frexp(big)[1])
+    for i in range(r):
+        for k in range(c):
+            A[i, k] /= s
+    ref = A.copy()
     _bidiagonal(A, d, e)
     for k in range(c):
         if d[k] == 0.0:
@@ -569,21 +590,28 @@ def _min_singular_value(A, d, e, b2):
         for i in range(j - 1, -1, -1):
             x = -e[i] * x / d[i]
             frob += x * x
+    if not (np.isfinite(frob) and frob > 0.0):
+        return np.linalg.svd(ref)[1][-1] * s
     y = 1.0 / frob
     for k in range(c):
         b2[2 * k] = d[k] * d[k]
         if k < c - 1:
             b2[2 * k + 1] = e[k] * e[k]
-    for it in range(200):
+    for _it in range(100):
         x = math.sqrt(y)
-        g = _log_derivative(b2, x)                           # = -2x sum 1 / (σ_i² - y)
-        if not g < 0.0:
-            break                                            # at σ_min to rounding
-        step = -2.0 * x / g
+        f, fp = _log_derivatives(b2, x)                      # f = -2x S1, S1 = sum 1 / (σ_i² - y)
+        if not f < 0.0:
+            return x * s                                     # at σ_min to rounding
+        s1 = -f / (2.0 * x)
+        s2 = (f / x - fp) / (4.0 * x * x)                    # sum 1 / (σ_i² - y)²
+        disc = (c - 1) * (c * s2 - s1 * s1)
+        step = c / (s1 + math.sqrt(disc)) if disc > 0.0 else c / s1
+        if not (step > 0.0 and np.isfinite(step)):
+            step = 1.0 / s1                                  # Newton's step, below σ_min² as well
         y += step
-        if step <= 1e-15 * y:
-            break
-    return math.sqrt(y)
+        if step <= 4.0 * _ULP * y:
+            return math.sqrt(y) * s
+    return np.linalg.svd(ref)[1][-1] * s
 
 
 @njit(**_JIT)

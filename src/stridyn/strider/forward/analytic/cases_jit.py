@@ -7,7 +7,7 @@ scalars: the DH chain of one leg from the cached rotator frame, the circle / sur
 the 3-point DFT of the foot, circle-circle as stationary angles of a quartic, the two-equation bilinear
 system by both resultant eliminations and Newton, and the polish over all candidates together. Two
 numerical kernels differ from the reference's LAPACK calls, not in what they compute: companion
-eigenvalues by :func:`.hessenberg_jit.hessenberg_eigvals` and the Gauss-Newton step by a small QR
+eigenvalues by :func:`.hessenberg_jit.polynomial_roots` and the Gauss-Newton step by a small QR
 (:func:`_least_squares`); so two roots of one polynomial may come in the other order. The numpy
 functions of :mod:`.cases`, :mod:`.trig` and :mod:`.loci` stay the readable reference
 (``solve(..., compiled=False)``; ``tests/strider/test_analytic_cases_jit.py`` compares the candidate sets).
@@ -24,7 +24,7 @@ from numba import njit
 
 from stridyn.strider.forward.analytic.trig import D_FIT, SAMPLE_ANGLES, T_EXP
 from stridyn.strider.forward.analytic.degree16_jit import _quadratic_roots, _to_exp
-from stridyn.strider.forward.analytic.hessenberg_jit import hessenberg_eigvals
+from stridyn.strider.forward.analytic.hessenberg_jit import polynomial_roots
 from stridyn.strider.forward.analytic.trig_jit import newton_pair
 
 _JIT = dict(cache=True, nogil=True, error_model="numpy")
@@ -162,7 +162,7 @@ def pmul(a, b):
 @njit(**_JIT)
 def roots(c, rel_tol):
     """:func:`.trig.roots`: finite roots of ascending coefficients, trimmed at ``rel_tol`` × the largest
-    (companion eigenvalues by :func:`.hessenberg_jit.hessenberg_eigvals`, not LAPACK's general driver)."""
+    (companion eigenvalues by :func:`.hessenberg_jit.polynomial_roots`, not LAPACK's general driver)."""
     scale = 0.0
     for x in c:
         scale = max(scale, abs(x))
@@ -177,12 +177,7 @@ def roots(c, rel_tol):
     n = hi - lo
     if n == 0:
         return np.zeros(0, np.complex128)
-    C = np.zeros((n, n), np.complex128)
-    for r in range(1, n):
-        C[r, r - 1] = 1.0
-    for r in range(n):
-        C[r, n - 1] = -c[lo + r] / c[hi]
-    return hessenberg_eigvals(C)
+    return polynomial_roots(c[lo:hi + 1])
 
 
 @njit(**_JIT)

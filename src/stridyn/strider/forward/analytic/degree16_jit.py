@@ -8,9 +8,9 @@ to ten times the distance from the real axis) and de-duplication at 1e-6 rad. On
 differently, with the same roots: the complex 16×16 companion eigenproblem (LAPACK zgeev, ~0.1 ms,
 most of the solve) becomes a real one. The loops are real for real angles, so the polynomial in z1
 rewritten in t = tan((θ1 - φ)/2) has real coefficients (the pole t = ∞ is put at the circle point
-where |p| is largest, never near a root), and the real companion matrix, balanced, goes through a
-compiled Francis double-shift QR (eigenvalues only, like LAPACK's dlahqr; a pose where it does not
-converge falls back to the reference). The roots come out in another order than zgeev's, so the
+where |p| is largest, never near a root), and the real companion matrix goes through
+:func:`.hessenberg_jit.real_polynomial_roots` (balancing and LAPACK's dlahqr compiled, its result
+checked by its backward error; LAPACK answers where the check fails). The roots come out in another order than zgeev's, so the
 64 starts do too; the accepted solutions are the same. Residuals of the starts are evaluated from
 z = e^{iθ} (no complex trigonometry) and only where they decide something (see the comments).
 :mod:`.degree16` stays the readable reference; ``tests/strider/test_analytic_jit.py`` compares the
@@ -24,7 +24,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from stridyn.strider.forward.analytic.hessenberg_jit import balance, real_hessenberg_eigvals
+from stridyn.strider.forward.analytic.hessenberg_jit import real_polynomial_roots
 from stridyn.strider.forward.analytic.trig import T_EXP
 from stridyn.strider.forward.analytic.trig_jit import bilinear as _loop_terms   # loop e's value and its two derivatives
 
@@ -344,15 +344,7 @@ def solve_loops_one(G, T, W, DFT, P, real_tol):
     q = _real_polynomial_in_tan(coeffs, pole, P)
     if q[16] == 0.0:
         return theta, real, real_theta, coeffs, 0, alias, False, np.zeros(64)
-    M = np.zeros((16, 16))
-    for i in range(15):
-        M[i + 1, i] = 1.0
-    for i in range(16):
-        M[i, 15] = -q[i] / q[16]
-    balance(M)
-    t, converged = real_hessenberg_eigvals(M)
-    if not converged:
-        return theta, real, real_theta, coeffs, 0, alias, False, np.zeros(64)
+    t, _ = real_polynomial_roots(q)          # balanced, checked, LAPACK's roots if ours fail the check
     z1 = np.zeros(16, np.complex128)
     for i in range(16):
         z1[i] = -pole * (1.0 + 1j * t[i]) / (1.0 - 1j * t[i])
