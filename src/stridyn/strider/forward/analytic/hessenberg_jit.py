@@ -178,6 +178,46 @@ def _prepare(H, out):
 
 
 @njit(**_JIT)
+def _clear_below_subdiagonal(H):
+    """Zero what lies below the subdiagonal of a Hessenberg H (xlahqr's "clear out the trash")."""
+    n = H.shape[0]
+    for j in range(n - 3):
+        H[j + 2, j] = 0.0
+        H[j + 3, j] = 0.0
+    if n >= 3:
+        H[n - 1, n - 3] = 0.0
+
+
+@njit(**_JIT)
+def _split_point(H, l, i, smlnum):
+    """The top of the active block l..i of H (real, or complex with a real subdiagonal): the largest
+    k > l whose subdiagonal entry H[k, k-1] is negligible, by xlahqr's test (below smlnum, or below ulp
+    times its diagonal neighbours and then Ahues & Tisseur's criterion on the 2×2 block around it);
+    l if none."""
+    n = H.shape[0]
+    k = i
+    while k > l:
+        if _cabs1(H[k, k - 1]) <= smlnum:
+            return k
+        tst = _cabs1(H[k - 1, k - 1]) + _cabs1(H[k, k])
+        if tst == 0.0:
+            if k - 2 >= 0:
+                tst += abs(H[k - 1, k - 2].real)
+            if k + 1 <= n - 1:
+                tst += abs(H[k + 1, k].real)
+        if abs(H[k, k - 1].real) <= _ULP * tst:
+            ab = max(_cabs1(H[k, k - 1]), _cabs1(H[k - 1, k]))
+            ba = min(_cabs1(H[k, k - 1]), _cabs1(H[k - 1, k]))
+            aa = max(_cabs1(H[k, k]), _cabs1(H[k - 1, k - 1] - H[k, k]))
+            bb = min(_cabs1(H[k, k]), _cabs1(H[k - 1, k - 1] - H[k, k]))
+            s = aa + ab
+            if ba * (ab / s) <= max(smlnum, _ULP * (bb * (aa / s))):
+                return k
+        k -= 1
+    return l
+
+
+@njit(**_JIT)
 def _zlarfg2(alpha, x):
     """LAPACK's zlarfg for a 2-vector (alpha, x): (beta, v, tau) with (I - tau [1 v]^H... ) mapping it to
     (beta, 0), beta real; rescaled when beta is tiny so nothing underflows."""
@@ -215,11 +255,7 @@ def hessenberg_qr(H, out, max_sweeps):
     n = H.shape[0]
     if n == 0:
         return True
-    for j in range(n - 3):                          # clear out the trash below the subdiagonal
-        H[j + 2, j] = 0.0
-        H[j + 3, j] = 0.0
-    if n >= 3:
-        H[n - 1, n - 3] = 0.0
+    _clear_below_subdiagonal(H)
     for i in range(1, n):                           # real subdiagonal (a diagonal unitary similarity)
         if H[i, i - 1].imag != 0.0:
             sc = H[i, i - 1] / _cabs1(H[i, i - 1])
@@ -236,26 +272,7 @@ def hessenberg_qr(H, out, max_sweeps):
         done = False
         kdefl = 0
         for _its in range(max_sweeps + 1):
-            k = i                                   # look for a single small subdiagonal element
-            while k > l:
-                if _cabs1(H[k, k - 1]) <= smlnum:
-                    break
-                tst = _cabs1(H[k - 1, k - 1]) + _cabs1(H[k, k])
-                if tst == 0.0:
-                    if k - 2 >= 0:
-                        tst += abs(H[k - 1, k - 2].real)
-                    if k + 1 <= n - 1:
-                        tst += abs(H[k + 1, k].real)
-                if abs(H[k, k - 1].real) <= _ULP * tst:     # Ahues & Tisseur's neighbour test
-                    ab = max(_cabs1(H[k, k - 1]), _cabs1(H[k - 1, k]))
-                    ba = min(_cabs1(H[k, k - 1]), _cabs1(H[k - 1, k]))
-                    aa = max(_cabs1(H[k, k]), _cabs1(H[k - 1, k - 1] - H[k, k]))
-                    bb = min(_cabs1(H[k, k]), _cabs1(H[k - 1, k - 1] - H[k, k]))
-                    s = aa + ab
-                    if ba * (ab / s) <= max(smlnum, _ULP * (bb * (aa / s))):
-                        break
-                k -= 1
-            l = k
+            l = _split_point(H, l, i, smlnum)
             if l > 0:
                 H[l, l - 1] = 0.0
             if l >= i:
@@ -422,11 +439,7 @@ def real_hessenberg_qr(H, wr, wi, max_sweeps):
     n = H.shape[0]
     if n == 0:
         return True
-    for j in range(n - 3):
-        H[j + 2, j] = 0.0
-        H[j + 3, j] = 0.0
-    if n >= 3:
-        H[n - 1, n - 3] = 0.0
+    _clear_below_subdiagonal(H)
     smlnum = _SAFMIN * (n / _ULP)
     i = n - 1
     while i >= 0:
@@ -434,26 +447,7 @@ def real_hessenberg_qr(H, wr, wi, max_sweeps):
         done = False
         kdefl = 0
         for _its in range(max_sweeps + 1):
-            k = i
-            while k > l:
-                if abs(H[k, k - 1]) <= smlnum:
-                    break
-                tst = abs(H[k - 1, k - 1]) + abs(H[k, k])
-                if tst == 0.0:
-                    if k - 2 >= 0:
-                        tst += abs(H[k - 1, k - 2])
-                    if k + 1 <= n - 1:
-                        tst += abs(H[k + 1, k])
-                if abs(H[k, k - 1]) <= _ULP * tst:          # Ahues & Tisseur's neighbour test
-                    ab = max(abs(H[k, k - 1]), abs(H[k - 1, k]))
-                    ba = min(abs(H[k, k - 1]), abs(H[k - 1, k]))
-                    aa = max(abs(H[k, k]), abs(H[k - 1, k - 1] - H[k, k]))
-                    bb = min(abs(H[k, k]), abs(H[k - 1, k - 1] - H[k, k]))
-                    s = aa + ab
-                    if ba * (ab / s) <= max(smlnum, _ULP * (bb * (aa / s))):
-                        break
-                k -= 1
-            l = k
+            l = _split_point(H, l, i, smlnum)
             if l > 0:
                 H[l, l - 1] = 0.0
             if l >= i - 1:
