@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from stridyn.strider import Strider, forward_displacement, forward_displacement_batch
-from stridyn.strider.forward.analytic.batch import foot_jacobian_singular_value
+from stridyn.strider.workspace.singularity import min_singular_value
 from stridyn.strider.model.tripod import Tripod
 from strider_poses import PATTERNS as ALL_PATTERNS, random_stance
 
@@ -67,7 +67,7 @@ def test_shared_feet_and_the_constraint_jacobian_singular_value(robot):
     for s in out[0].solutions:
         _, J = tripod.errors_and_jacobian(s.q)
         ref = np.linalg.svd(J[:, unknown_v], compute_uv=False).min()
-        assert foot_jacobian_singular_value(robot.geometry, s.angles[None], uns)[0] == pytest.approx(ref, rel=1e-9)
+        assert min_singular_value(robot, s.angles[None], uns)[0] == pytest.approx(ref, rel=1e-9)
 
 
 def test_joints_and_angle_matrix_form(robot):

@@ -43,3 +43,26 @@ def test_rejects_a_model_without_strider_legs():
                            foot_frame_ids=(0, 0, 0))
     with pytest.raises(DescriptionError, match="leg1_J2"):
         LegChains(fake)
+
+
+def test_foot_jacobian_is_pinocchios_tripod_jacobian_in_the_body_frame():
+    """The one tripod Jacobian (LegChains.foot_jacobian) is Pinocchio's constraint Jacobian of the
+    tripod with its rows rotated into the body frame (R^T per foot) and its joint columns in (leg, joint)
+    order; workspace.singularity.tripod_jacobian is its column subset."""
+    from stridyn.strider.model.tripod import Tripod
+    from stridyn.strider.workspace.singularity import tripod_jacobian
+    robot = Strider()
+    rng = np.random.default_rng(2404)
+    angles = rng.uniform(-0.6, 0.6, (4, 3, 3)) + np.array([0.0, 0.9, -1.2])
+    J = leg_chains(robot).foot_jacobian(angles)
+    for k in range(len(angles)):
+        pose = BodyPose(pin.rpy.rpyToMatrix(*rng.uniform(-0.2, 0.2, 3)), rng.normal(size=3))
+        q = robot.q_from(pose, angles[k])
+        feet = robot.feet_world(q)
+        ref = Tripod(robot, feet).jacobian(q)
+        cols = list(range(6)) + [int(robot.idx_v[leg, j]) for leg in range(3) for j in range(3)]
+        R = pose.rotation
+        body = np.kron(np.eye(3), R.T) @ ref[:, cols]
+        np.testing.assert_allclose(J[k], body, atol=1e-12)
+    uns = [(1, 2), (2, 3), (3, 4)]
+    np.testing.assert_array_equal(tripod_jacobian(robot, angles, uns), J[:, :, [0, 1, 2, 3, 4, 5, 6, 10, 14]])

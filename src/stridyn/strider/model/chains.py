@@ -13,7 +13,7 @@ import numpy as np
 import pinocchio as pin
 
 from stridyn.errors import DescriptionError
-from stridyn.strider.model.geometry_jit import body_coms, leg_kinematics
+from stridyn.strider.model.geometry_jit import body_coms, foot_jacobians, leg_kinematics
 
 _AXES = {"JointModelRX": (1.0, 0.0, 0.0), "JointModelRY": (0.0, 1.0, 0.0), "JointModelRZ": (0.0, 0.0, 1.0)}
 
@@ -141,6 +141,27 @@ class LegChains:
     def feet(self, angles: np.ndarray) -> np.ndarray:
         """(S, 3, 3) feet in the body frame [m] for (S, 3, 3) angles [rad]."""
         return self.kinematics(angles)[0]
+
+    def foot_jacobian(self, angles: np.ndarray) -> np.ndarray:
+        """The tripod Jacobian: d(feet)/d(body twist, Θ2..Θ4 of legs 1-3), compiled
+        (:func:`stridyn.strider.model.geometry_jit.foot_jacobians`).
+
+        The one tripod Jacobian of the package: the workspace's singularity measure
+        (:func:`stridyn.strider.workspace.singularity.tripod_jacobian`, a column subset) and the batch
+        verification read it. It is Pinocchio's tripod constraint Jacobian
+        (:meth:`stridyn.strider.model.tripod.Tripod.jacobian`) with its rows rotated into the body
+        frame, which changes neither its singular values nor its null space.
+
+        Args:
+            angles: (S, 3, 3) rows legs 1-3, columns Θ2, Θ3, Θ4 [rad] (not validated: hot path).
+
+        Returns:
+            (S, 9, 15): rows x, y, z of feet 1-3 in the body frame; columns the body twist (linear
+            [m/m], angular [m/rad], body frame, as Pinocchio's free-flyer velocity ``v[:6]``), then
+            Θ2..Θ4 of legs 1-3 [m/rad].
+        """
+        feet, points, dirs = self.kinematics(angles)
+        return foot_jacobians(feet, points, dirs)
 
 
 def leg_chains(robot) -> LegChains:

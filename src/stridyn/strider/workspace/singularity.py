@@ -47,10 +47,9 @@ def tripod_jacobian(robot, angles, unsensed) -> np.ndarray:
 
     Columns: the body twist (linear then angular velocity, in the body frame, as Pinocchio's
     free-flyer ``v[:6]``), then the unsensed joints in ``(leg, joint)`` order. Rows: feet 1-3, x/y/z.
-    It is the Pinocchio tripod constraint Jacobian (:meth:`stridyn.strider.model.tripod.Tripod.jacobian`
-    restricted to those columns) with its rows rotated into the body frame, which changes neither its
-    singular values nor its determinant; the kinematics are the Pinocchio model's
-    (:class:`~stridyn.strider.model.chains.LegChains`), evaluated for all poses at once.
+    It is the columns of the one tripod Jacobian (:meth:`stridyn.strider.model.chains.LegChains.foot_jacobian`:
+    Pinocchio's tripod constraint Jacobian with its rows rotated into the body frame, which changes
+    neither its singular values nor its determinant), evaluated for all poses at once.
 
     Args:
         robot: the :class:`~stridyn.strider.model.robot.Strider`.
@@ -66,19 +65,8 @@ def tripod_jacobian(robot, angles, unsensed) -> np.ndarray:
     unsensed = check_unsensed(unsensed)
     angles = as_float_array(angles, "angles", (3, 3), batch=True)
     shape = angles.shape[:-2]
-    A = angles.reshape(-1, 3, 3)
-    feet, points, dirs = leg_chains(robot).kinematics(A)
-    M = A.shape[0]
-    J = np.zeros((M, 3, 3, 6 + len(unsensed)))
-    J[:, :, :, :3] = np.eye(3)
-    f = feet
-    # d foot / d omega = omega x f -> -[f]x
-    J[:, :, 0, 4], J[:, :, 0, 5] = f[..., 2], -f[..., 1]
-    J[:, :, 1, 3], J[:, :, 1, 5] = -f[..., 2], f[..., 0]
-    J[:, :, 2, 3], J[:, :, 2, 4] = f[..., 1], -f[..., 0]
-    for c, (leg, joint) in enumerate(unsensed):
-        k = joint - 2
-        J[:, leg - 1, :, 6 + c] = np.cross(dirs[:, leg - 1, k], f[:, leg - 1] - points[:, leg - 1, k])
+    cols = list(range(6)) + [6 + 3 * (leg - 1) + joint - 2 for leg, joint in unsensed]
+    J = leg_chains(robot).foot_jacobian(angles.reshape(-1, 3, 3))[:, :, cols]
     return J.reshape(shape + (9, 6 + len(unsensed)))
 
 

@@ -20,7 +20,6 @@ import numpy as np
 
 from stridyn._validation import as_float_array, as_positive, check_option
 from stridyn.errors import InputError, SensingError
-from stridyn.strider.model import kinematics as kin
 from stridyn.strider.forward.analytic.cases import solve, two_two_two, wrap
 from stridyn.strider.model.chains import leg_chains
 from stridyn.strider.model.geometry_jit import accepted_solutions, candidate_poses, foot_jacobians, quaternions
@@ -60,43 +59,8 @@ def _sensed_arrays(sensed) -> tuple[dict, int]:
     return arrays, int(n)
 
 
-def foot_jacobian(geom, angles: np.ndarray) -> np.ndarray:
-    """d(feet)/d(body twist, all nine joint angles), batched over (M, 3, 3) angles -> (M, 9, 15).
-
-    Columns as :attr:`~stridyn.strider.forward.solution.Solution.jacobian` (body twist: linear, angular in the
-    body frame, as Pinocchio's free-flyer velocity; then Θ2..Θ4 of legs 1-3); rows the feet written in
-    the body frame. It is the tripod constraint Jacobian with its rows rotated into the body frame,
-    which changes neither its singular values nor its null space (so neither σ_min nor the covariance).
-    """
-    M = angles.shape[0]
-    J = np.zeros((M, 9, 15))
-    feet = kin.feet_in_body(geom, angles)
-    for leg in (1, 2, 3):
-        rows = slice(3 * (leg - 1), 3 * leg)
-        f = feet[:, leg - 1]
-        J[:, rows, :3] = np.eye(3)
-        skew = np.zeros((M, 3, 3))
-        skew[:, 0, 1], skew[:, 0, 2], skew[:, 1, 2] = -f[:, 2], f[:, 1], -f[:, 0]
-        skew[:, 1, 0], skew[:, 2, 0], skew[:, 2, 1] = f[:, 2], -f[:, 1], f[:, 0]
-        J[:, rows, 3:6] = -skew
-        pts, dirs = kin.joint_axes_in_body(geom, leg, angles[:, leg - 1])
-        for joint in (2, 3, 4):
-            J[:, rows, 6 + 3 * (leg - 1) + joint - 2] = np.cross(dirs[:, joint - 2], f - pts[:, joint - 2])
-    return J
-
-
 def _unknown_columns(unsensed: list) -> np.ndarray:
     return np.array(list(range(6)) + [6 + 3 * (leg - 1) + joint - 2 for leg, joint in unsensed], dtype=int)
-
-
-def foot_jacobian_singular_value(geom, angles: np.ndarray, unsensed: list) -> np.ndarray:
-    """Smallest singular value of d(feet)/d(body twist, unsensed angles), batched over (M, 3, 3) angles.
-
-    The body twist is (linear, angular) in the body frame, as Pinocchio's free-flyer velocity; the feet
-    are written in the body frame (a common rotation of all rows does not change singular values), so
-    this equals the tripod constraint Jacobian's value used by :func:`~stridyn.strider.forward.verify.finalize`.
-    """
-    return np.linalg.svd(foot_jacobian(geom, angles)[:, :, _unknown_columns(unsensed)], compute_uv=False)[:, -1]
 
 
 def explain(robot, pattern: SensingPattern, feet: np.ndarray, rejected: Rejected | None, n_total: int | None, *,
