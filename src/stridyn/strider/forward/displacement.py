@@ -19,6 +19,7 @@ from stridyn.errors import InputError, SensingError
 from stridyn.strider.forward import numeric
 from stridyn.strider.forward.analytic.batch import explain, forward_displacement_batch
 from stridyn.strider.forward.sensing import SensingPattern, classify
+from stridyn.strider.model.pose import triangle_frame
 from stridyn.strider.forward.solution import (DUPLICATE_TOL, RESIDUAL_TOL, SINGULAR_TOL, ForwardResult,  # noqa: F401
                                       Solution, representatives)
 from stridyn.strider.forward.verify import (LS_CANDIDATE_TOL, NOISE_TOL, finalize, finalize_batch,  # noqa: F401
@@ -86,7 +87,7 @@ def forward_displacement(robot, sensed, feet, *, method: str = "auto", residual_
         raise InputError(f"grid must be an integer >= 2 (starts per unsensed-angle axis), got {grid!r}", grid)
     pattern = classify(sensed)
     feet = as_float_array(feet, "feet", (3, 3))
-    tripod = tripod_for(robot, feet)                                   # rejects degenerate footholds
+    triangle_frame(feet)             # rejects degenerate footholds here, before any stage runs
     ls = is_redundant(pattern) if least_squares is None else bool(least_squares)
     if method == "auto":
         method = "3-3-3" if pattern.case == "3-3-3" else "analytic"
@@ -104,7 +105,7 @@ def forward_displacement(robot, sensed, feet, *, method: str = "auto", residual_
         accept = max(residual_tol, LS_CANDIDATE_TOL) if refine else residual_tol
         cands = numeric.find_roots(robot, pattern, feet, grid=grid, accept=accept)
         sols, rejected = verify_batch(robot, pattern, feet[None], cands, np.zeros(len(cands), dtype=int),
-                                      tripod=tripod, residual_tol=residual_tol, least_squares=refine,
+                                      tripod=tripod_for(robot, feet), residual_tol=residual_tol, least_squares=refine,
                                       noise_tol=noise_tol)
         if sols[0]:
             break
