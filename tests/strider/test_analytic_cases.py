@@ -8,11 +8,12 @@ import math
 from collections import defaultdict
 
 import numpy as np
+import pinocchio as pin
 from scipy.spatial.transform import Rotation
 import pytest
 
 from stridyn.errors import SingularityError
-from stridyn.strider import Strider, forward_displacement
+from stridyn.strider import BodyPose, Strider, forward_displacement
 from stridyn.strider.model import kinematics as kin
 from stridyn.strider.forward.analytic import cases, degree16, loci, solve
 from stridyn.strider.model.pose import pose_from_feet
@@ -282,3 +283,44 @@ def test_noisy_redundant_sensing_needs_a_tolerance_and_gets_the_least_squares_po
             cand = solve(GEOM, p, feet, tol=1e-3)
             sols = finalize(robot, p, feet, cand.angles, residual_tol=1e-3)
             assert any(s.pose.distance(pose) < 2e-3 for s in sols)
+
+
+def _collinear_331():
+    """Angles (3, 3) [rad] putting feet 1 and 2 on the vertical line through leg 3's sphere centre
+    (the J2-J3 intersection), by least squares on each leg's foot (independent of the solver)."""
+    from scipy.optimize import least_squares
+    geom = Strider().geometry
+    ang = np.zeros((3, 3))
+    ang[2] = [0.1, 0.8, -1.0]
+    pts, dirs = kin.joint_axes_in_body(geom, 3, ang[2][None])
+    centre = pts[0, 0] + (dirs[0, 0] @ (pts[0, 1] - pts[0, 0])) * dirs[0, 0]
+    for leg, depth in ((1, 0.9), (2, 1.6)):
+        target = centre - np.array([0.0, 0.0, depth])
+        fits = [least_squares(lambda x: kin.foot_in_body(geom, leg, x) - target, s, xtol=1e-15, ftol=1e-15, gtol=1e-15)
+                for s in np.random.default_rng(leg).uniform(-2, 2, (40, 3))]
+        ang[leg - 1] = min(fits, key=lambda r: r.cost).x
+    return ang, centre
+
+
+@pytest.mark.parametrize("compiled", [True, False])
+def test_331_continuum_is_a_singularity_error(compiled):
+    """Feet 1, 2 collinear with leg 3's sphere centre: the body turns about their line (a continuum of
+    poses), both paths said so by scattering or losing roots; now SingularityError names the locus.
+    Moved off the line, the same readings give finite solutions, the true pose among them."""
+    robot = Strider()
+    ang, centre = _collinear_331()
+    f1, f2 = (kin.foot_in_body(robot.geometry, leg, ang[leg - 1]) for leg in (1, 2))
+    assert np.linalg.norm(np.cross(f1 - centre, f2 - centre)) < 1e-12      # the construction is collinear
+    pose = BodyPose(pin.rpy.rpyToMatrix(0.05, -0.03, 0.2), np.array([0.1, 0.2, 1.5]))
+    unsensed = [(3, 2), (3, 3)]
+    feet = robot.feet_world(robot.q_from(pose, ang))
+    with pytest.raises(SingularityError, match="3-3-1 continuum.*sphere"):
+        solve(robot.geometry, classify(sensed_from_angles(ang, unsensed=unsensed)), feet, compiled=compiled)
+    with pytest.raises(SingularityError, match="continuum"):
+        forward_displacement(robot, sensed_from_angles(ang, unsensed=unsensed), feet)
+    off = ang.copy()
+    off[1, 0] += 0.05
+    feet = robot.feet_world(robot.q_from(pose, off))
+    res = forward_displacement(robot, sensed_from_angles(off, unsensed=unsensed), feet)
+    assert any(np.allclose(s.pose.rotation, pose.rotation, atol=1e-8) and
+               np.allclose(s.pose.translation, pose.translation, atol=1e-8) for s in res.solutions)

@@ -33,6 +33,9 @@ from stridyn.strider.forward.analytic.trig import (
 CANDIDATE_TOL = 1e-10
 #: Looser mismatch [m] that a root must meet before the final polish.
 ROOT_TOL = 1e-6
+#: 3-3-1: the two distance equations of the one-sensed leg's foot count as one (a continuum of poses)
+#: when their normalised coefficient vectors differ by less than this.
+CONTINUUM_TOL = 1e-9
 
 
 @dataclass
@@ -114,6 +117,34 @@ def _three_three_one(geom, A, legs_known, leg, joints, d, tol) -> list:
             B = _with_angle(A, leg, joints[0], ta)
             out.append(_with_angle(B, leg, joints[1], tb))
     return out
+
+
+def check_331_continuum(geom, A, pattern, feet) -> None:
+    """3-3-1: raise when the foot of the one-sensed leg k is held by one equation, not two.
+
+    Its distances to the two known feet i, j are two bilinear equations in k's unsensed angles; when
+    feet i, j are collinear with the centre of k's sphere (Θ2, Θ3 of k unsensed) the two are the same
+    equation and every point of a curve solves both: the body turns freely about the line through
+    feet i, j. Floating point then scatters the bilinear solver's roots (or loses them all), so the
+    case is named instead. The test is algebraic (the two coefficient vectors, normalised, agree to
+    :data:`CONTINUUM_TOL`), so it catches any subcase whose equations coincide.
+
+    Raises:
+        SingularityError: the equations coincide; the value is their normalised difference.
+    """
+    counts = pattern.counts
+    i, j = (leg for leg in (1, 2, 3) if counts[leg - 1] == 3)
+    k = next(leg for leg in (1, 2, 3) if counts[leg - 1] == 1)
+    d = _distances(feet)
+    samples = loci.surface_samples(geom, k, A[k - 1], tuple(pattern.unsensed[k]))
+    g = [loci.point_surface(kin.foot_in_body(geom, m, A[m - 1]), samples, d[m - 1, k - 1]).ravel() for m in (i, j)]
+    g1, g2 = (x / np.linalg.norm(x) for x in g)
+    gap = float(min(np.linalg.norm(g1 - g2), np.linalg.norm(g1 + g2)))
+    if gap <= CONTINUUM_TOL:
+        raise SingularityError(f"3-3-1 continuum: the distances of foot {k} to feet {i} and {j} are one equation "
+                               f"(feet {i}, {j} collinear with the centre of leg {k}'s {pattern.subcase}): the body "
+                               f"turns about the line through feet {i}, {j}, infinitely many poses; normalised "
+                               f"difference of the two equations {gap:.2g}", gap)
 
 
 def _first_loop(geom, A, full_leg, leg, joint, d) -> list:
@@ -287,7 +318,8 @@ def solve(geometry: kin.StriderGeometry, pattern, feet, *, tol: float = CANDIDAT
         :class:`Candidates` (angles [rad] in (-π, π]; the caller recovers poses and verifies).
 
     Raises:
-        SingularityError: a degenerate locus (foot on an unsensed axis, circle on a surface).
+        SingularityError: a degenerate locus (foot on an unsensed axis, circle on a surface, the 3-3-1
+            continuum of :func:`check_331_continuum`).
         SensingError: ``pattern`` is not a :class:`~stridyn.strider.forward.sensing.SensingPattern`.
         InputError: bad ``feet``.
     """
@@ -296,6 +328,8 @@ def solve(geometry: kin.StriderGeometry, pattern, feet, *, tol: float = CANDIDAT
     feet = as_float_array(feet, "feet", (3, 3))
     A = base_angles(pattern)
     root_tol = max(ROOT_TOL, tol)       # noisy redundant data: keep the least-squares roots too
+    if pattern.case == "3-3-1":
+        check_331_continuum(geometry, A, pattern, feet)
     if compiled and pattern.case in _CASE_CODES:
         return Candidates(_solve_compiled(geometry, pattern, A, feet, root_tol, tol))
     d = _distances(feet)
