@@ -2,7 +2,10 @@
 
 For Wright's leg and solo12's FL leg, every peer computes the same quantities at the same states:
 H, the coriolis and gravity torques, the tip Jacobian and (Pinocchio and generated code, body moving
-and tilted) the body-motion torque d. Pinocchio makes the bare calls (``crba``, three ``rnea`` —
+and tilted) the body-motion torque d, on like-for-like models: Pinocchio and MuJoCo get the chain's
+joints only (:func:`chain_model`: the other joints locked by ``pin.buildReducedModel``;
+:func:`chain_urdf`: the other branches removed), as the generated leg has them; the whole-robot
+Pinocchio time of solo12 is kept as context. Pinocchio makes the bare calls (``crba``, three ``rnea`` —
 gravity, body still, body moving — and one frame Jacobian); the generated code is timed as one scalar
 call (into reused outputs, as Pinocchio writes into its ``data``, and returning fresh arrays) and one
 batched call over N = 10^4; MuJoCo (``pip install stridyn[peers]``; body fixed, so no d) loads the URDF
@@ -92,17 +95,43 @@ def _collect_generated(state):
 
 # --- Pinocchio --------------------------------------------------------------------------------------
 
-def _pinocchio_setup(leg: str):
+def chain_model(chain):
+    """Pinocchio's model of the chain alone, like for like with the generated leg: the free flyer and the
+    chain's joints, every other joint locked at its neutral value (``pin.buildReducedModel``; solo12's
+    FL leg: nv = 9 instead of 18). Returns ``(model, q_index, v_index)``, the full model's q / v index of
+    each reduced coordinate."""
+    import pinocchio as pin
+
+    full = chain.description.model
+    keep = {1} | {full.getJointId(j.name) for j in chain.joints}
+    lock = [jid for jid in range(1, full.njoints) if jid not in keep]
+    model = pin.buildReducedModel(full, lock, pin.neutral(full)) if lock else full
+    q_index, v_index = np.zeros(model.nq, dtype=int), np.zeros(model.nv, dtype=int)
+    for jid in range(1, model.njoints):
+        jr, jf = model.joints[jid], full.joints[full.getJointId(model.names[jid])]
+        q_index[jr.idx_q:jr.idx_q + jr.nq] = np.arange(jf.idx_q, jf.idx_q + jf.nq)
+        v_index[jr.idx_v:jr.idx_v + jr.nv] = np.arange(jf.idx_v, jf.idx_v + jf.nv)
+    return model, q_index, v_index
+
+
+def _pinocchio_setup(leg: str, whole: bool = False):
     def setup():
         import pinocchio as pin
 
         from stridyn.symbolic.reference import pinocchio_state
 
         f, chain, q, qd, base, one = _leg(leg)
-        model = chain.description.model
+        if whole:
+            model = chain.description.model
+            q_index, v_index = np.arange(model.nq), np.arange(model.nv)
+        else:
+            model, q_index, v_index = chain_model(chain)
         data = model.createData()
         fid = model.getFrameId(chain.tip)
-        states = [pinocchio_state(chain, q[i], qd[i], one[i]) for i in range(_POOL)]
+        states = []
+        for i in range(_POOL):
+            qf, v, a = pinocchio_state(chain, q[i], qd[i], one[i])
+            states.append((qf[q_index], v[v_index], a[v_index]))
         still = []
         for qf, v, a in states:
             vs = np.zeros(model.nv)
@@ -117,8 +146,12 @@ def _pinocchio_setup(leg: str):
             pin.rnea(model, data, qf, still[i], z)  # + coriolis
             pin.rnea(model, data, qf, v, a)  # + body motion: d
             pin.computeFrameJacobian(model, data, qf, fid, pin.LOCAL)  # A
-        return {"f": run, "i": 0}
+        return {"f": run, "i": 0, "nv": model.nv}
     return setup
+
+
+def _collect_pinocchio(state):
+    return {"nv": state["nv"]}
 
 
 # --- MuJoCo -----------------------------------------------------------------------------------------
@@ -132,6 +165,36 @@ def mujoco_urdf(urdf: str) -> str:
                                        r'fusestatic="false" balanceinertia="false"/></mujoco>', text, count=1)
 
 
+def chain_urdf(urdf: str, joints) -> str:
+    """The URDF with every movable joint not in ``joints`` removed with the links it carries (fixed
+    attachments of kept links stay): MuJoCo's model of the chain alone, like for like with the generated
+    leg and :func:`chain_model`."""
+    import xml.etree.ElementTree as ET
+
+    root = ET.fromstring(re.sub(r"<\?xml.*?\?>", "", urdf))
+    below: dict[str, list] = {}
+    for j in root.findall("joint"):
+        below.setdefault(j.find("parent").get("link"), []).append(j)
+    drop_joints, drop_links = [], set()
+
+    def drop(link: str) -> None:
+        drop_links.add(link)
+        for j in below.get(link, []):
+            drop_joints.append(j)
+            drop(j.find("child").get("link"))
+
+    for j in root.findall("joint"):
+        if j.get("type") != "fixed" and j.get("name") not in joints:
+            drop_joints.append(j)
+            drop(j.find("child").get("link"))
+    for j in {id(j): j for j in drop_joints}.values():
+        root.remove(j)
+    for link in root.findall("link"):
+        if link.get("name") in drop_links:
+            root.remove(link)
+    return ET.tostring(root, encoding="unicode")
+
+
 def _mujoco_setup(leg: str):
     def setup():
         try:
@@ -139,7 +202,8 @@ def _mujoco_setup(leg: str):
         except ImportError:
             raise Unavailable("mujoco not installed (pip install stridyn[peers])") from None
         f, chain, q, qd, base, one = _leg(leg)
-        m = mujoco.MjModel.from_xml_string(mujoco_urdf(chain.description.urdf))
+        m = mujoco.MjModel.from_xml_string(mujoco_urdf(chain_urdf(chain.description.urdf,
+                                                                  {j.name for j in chain.joints})))
         d = mujoco.MjData(m)
         dof = np.array([m.jnt_dofadr[m.joint(j.name).id] for j in chain.joints])
         qadr = np.array([m.jnt_qposadr[m.joint(j.name).id] for j in chain.joints])
@@ -167,7 +231,7 @@ def _mujoco_setup(leg: str):
             return (M[np.ix_(dof, dof)], bias[dof] - grav[dof], grav[dof],
                     (d.xmat[body].reshape(3, 3).T @ jacp[:, dof]).T)
 
-        return {"f": run, "values": values, "i": 0, "leg": leg}
+        return {"f": run, "values": values, "i": 0, "leg": leg, "nv": m.nv}
     return setup
 
 
@@ -182,7 +246,8 @@ def _collect_mujoco(state):
         got = np.array([state["values"](i)[k] for i in range(16)])
         want = getattr(ref, name)
         err[name] = float(np.abs(got - want).max() / max(np.abs(want).max(), 1e-300))
-    return {"max_rel_error_vs_pinocchio": max(err.values()), "errors": err, "body": "fixed, at rest, level"}
+    return {"max_rel_error_vs_pinocchio": max(err.values()), "errors": err, "body": "fixed, at rest, level",
+            "nv": state["nv"]}
 
 
 # --- Wright's eom through the generated code -----------------------------------------------------------
@@ -255,8 +320,9 @@ def cases() -> list[Case]:
     out = []
     for leg in LEGS:
         out += [
-            Case(f"peers.{leg}.pinocchio.single", f"Pinocchio crba + 3 rnea + frame Jacobian, {leg}, body moving",
-                 _pinocchio_setup(leg), _call, unit="config", params={"leg": leg}),
+            Case(f"peers.{leg}.pinocchio.single",
+                 f"Pinocchio crba + 3 rnea + frame Jacobian, {leg}, body moving, the chain's joints only",
+                 _pinocchio_setup(leg), _call, unit="config", params={"leg": leg}, collect=_collect_pinocchio),
             Case(f"peers.{leg}.generated.single", f"generated code, one state into reused outputs, {leg}",
                  _generated_setup(leg, "reuse"), _call, unit="config", params={"leg": leg},
                  collect=_collect_generated),
@@ -265,12 +331,17 @@ def cases() -> list[Case]:
             Case(f"peers.{leg}.generated.n{TARGET_N}", f"generated code, one batched call over N={TARGET_N}, {leg}",
                  _generated_setup(leg, "batch"), _call, units=TARGET_N, unit="config",
                  params={"leg": leg, "N": TARGET_N}, repeats=5, repeats_quick=3),
-            Case(f"peers.{leg}.mujoco.single", f"MuJoCo fullM + 2 rne + body Jacobian, {leg}, body fixed",
+            Case(f"peers.{leg}.mujoco.single",
+                 f"MuJoCo fullM + 2 rne + body Jacobian, {leg}, body fixed, the chain's joints only",
                  _mujoco_setup(leg), _call, unit="config", params={"leg": leg}, collect=_collect_mujoco),
             Case(f"peers.{leg}.cold_start.numeric", f"derive + compile + first call, then from the disk cache, {leg}",
                  _cold_setup(leg, "numeric"), _cold_run, unit="run", params={"leg": leg}, calls_per_sample=1,
                  repeats=1, collect=_collect_cold, quick=leg == "wright"),
         ]
+    out.append(Case("peers.solo12_fl.pinocchio_whole.single",
+                    "Pinocchio crba + 3 rnea + frame Jacobian, solo12 whole robot (nv = 18), body moving: "
+                    "context only, no ratio uses it", _pinocchio_setup("solo12_fl", whole=True), _call,
+                    unit="config", params={"leg": "solo12_fl"}, collect=_collect_pinocchio))
     out.append(Case("peers.wright.cold_start.symbolic", "symbolic-parameter derivation of Wright's leg, cold start",
                     _cold_setup("wright", "symbolic"), _cold_run, unit="run", params={"leg": "wright"},
                     calls_per_sample=1, repeats=1, collect=_collect_cold, quick=False))
@@ -342,7 +413,7 @@ def tables(results) -> list[Table]:
     """Time per config next to the agreement with Pinocchio; cold start."""
     rows = []
     for leg in LEGS:
-        for peer in ("pinocchio.single", "generated.single", "generated.single_fresh", f"generated.n{TARGET_N}",
+        for peer in ("pinocchio.single", "pinocchio_whole.single", "generated.single", "generated.single_fresh", f"generated.n{TARGET_N}",
                      "mujoco.single"):
             r = results.get(f"peers.{leg}.{peer}")
             if r is None or not r.ok:

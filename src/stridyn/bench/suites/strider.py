@@ -205,7 +205,8 @@ def fd_case(pattern: str, method: str) -> Case:
     full, quick = POSES[method]
     return Case(f"strider.fd.{pattern}.{method}",
                 f"forward_displacement {pattern} (unsensed {', '.join(f'Θ{j}{l}' for l, j in PATTERNS[pattern]) or 'none'}),"
-                f" method={_method(pattern, method)!r}, one pose", _fd_setup(pattern, method), _fd_run, units=1, unit="pose",
+                f" method={_method(pattern, method)!r}, one pose, Pinocchio-verified", _fd_setup(pattern, method), _fd_run,
+                units=1, unit="pose",
                 params={"case": pattern.split(".")[0], "unsensed": [list(k) for k in PATTERNS[pattern]], "method": method},
                 calls_per_sample=1, repeats=full, repeats_quick=quick, collect=_fd_collect,
                 quick=pattern in ("3-3-3", "2-2-2") or method == "analytic")
@@ -228,17 +229,30 @@ def _fd_batch_run(state):
     state["out"] = state["f"]()
 
 
+def _fd_batch_read_run(state):
+    # a ForwardBatch builds its ForwardResult / Solution objects when first read: read them all
+    out = state["f"]()
+    for res in out:
+        for s in res.solutions:
+            s.pose
+    state["out"] = out
+
+
 def _fd_batch_collect(state) -> dict:
     # the solutions of the distinct poses of the last call, in the per-pose cases' format (for recall)
     state["found"] = dict(enumerate(state["out"][:state["n"]]))
     return _fd_collect(state)
 
 
-def fd_batch_case(n: int, *, name: str | None = None) -> Case:
-    """The batched analytic 2-2-2 entry point over ``n`` poses in one call (keeps the solutions for recall)."""
-    return Case(name or f"strider.fd.2-2-2.batch.n{n}",
-                f"forward_displacement_batch 2-2-2 (verify='kinematic'), one call over N={n} poses", _fd_batch_setup(n),
-                _fd_batch_run, units=n, unit="pose", params={"case": "2-2-2", "N": n, "batched": True},
+def fd_batch_case(n: int, *, name: str | None = None, read: bool = False) -> Case:
+    """The batched analytic 2-2-2 entry point over ``n`` poses in one call (keeps the solutions for recall);
+    ``read``: the timing includes reading every result (building the lazy ForwardResult and Solution
+    objects), as a caller that uses them pays."""
+    what = "every result read (Solution objects built)" if read else "results not read (arrays only)"
+    return Case(name or f"strider.fd.2-2-2.{'batch_read' if read else 'batch'}.n{n}",
+                f"forward_displacement_batch 2-2-2, verify='kinematic', one call over N={n} poses, {what}",
+                _fd_batch_setup(n), _fd_batch_read_run if read else _fd_batch_run, units=n, unit="pose",
+                params={"case": "2-2-2", "N": n, "batched": True, "verify": "kinematic", "read": read},
                 collect=_fd_batch_collect)
 
 
@@ -343,7 +357,7 @@ def cases() -> list[Case]:
     out = [inverse_case(None), inverse_case(100), inverse_case(10_000)]
     for pattern in PATTERNS:
         out += [fd_case(pattern, "analytic"), fd_case(pattern, "numeric")]
-    out += [fd_batch_case(100), fd_batch_case(1000), track_case(), cold_case()]
+    out += [fd_batch_case(100), fd_batch_case(1000), fd_batch_case(1000, read=True), track_case(), cold_case()]
     return out
 
 
@@ -354,7 +368,10 @@ def ratios() -> list[Ratio]:
     out += [Ratio(f"strider.fd.{p}.analytic_vs_numeric", f"strider.fd.{p}.analytic", f"strider.fd.{p}.numeric",
                   f"forward {p}: analytic vs numeric, median per pose") for p in PATTERNS]
     out += [Ratio("strider.fd.2-2-2.batched_vs_single.n100", "strider.fd.2-2-2.batch.n100", "strider.fd.2-2-2.analytic",
-                  "batched vs per-pose analytic 2-2-2, per pose")]
+                  "batched (kinematic verification, results not read) vs per-pose analytic 2-2-2 "
+                  "(Pinocchio-verified), per pose"),
+            Ratio("strider.fd.2-2-2.batch_read_vs_not.n1000", "strider.fd.2-2-2.batch_read.n1000",
+                  "strider.fd.2-2-2.batch.n1000", "batched 2-2-2 N=1000: results read vs not read, per pose")]
     return out
 
 
@@ -377,7 +394,8 @@ def targets() -> list[Target]:
     goal = f"<= {TARGET_MS:g} ms median per pose and >= {TARGET_SPEEDUP:g}x faster than numeric at equal recall"
     return [Target("strider.fd.2-2-2", f"analytic 2-2-2 (per pose, Pinocchio-verified) {goal}",
                    ("strider.fd.2-2-2.analytic", "strider.fd.2-2-2.numeric"), _judge_222("strider.fd.2-2-2.analytic")),
-            Target("strider.fd.2-2-2.batch", f"batched analytic 2-2-2 (N=100, kinematic verification) {goal}",
+            Target("strider.fd.2-2-2.batch",
+                   f"batched analytic 2-2-2 (N=100, kinematic verification, results not read) {goal}",
                    ("strider.fd.2-2-2.batch.n100", "strider.fd.2-2-2.numeric"), _judge_222("strider.fd.2-2-2.batch.n100"))
             ] + issue12_targets()
 
@@ -407,8 +425,13 @@ def issue12_targets() -> list[Target]:
         out.append(Target(f"strider.fd12.{p}", f"analytic {p} per pose, Pinocchio-verified, <= {limit:g} ms median",
                           (f"strider.fd.{p}.analytic", f"strider.fd.{p}.numeric"),
                           _judge_ms(f"strider.fd.{p}.analytic", limit, numeric=f"strider.fd.{p}.numeric")))
-    out.append(Target("strider.fd12.batch", f"batched 2-2-2 at N=1000 <= {BATCH_TARGET_MS:g} ms per pose",
+    out.append(Target("strider.fd12.batch", f"batched 2-2-2 at N=1000 (kinematic verification, results not read) "
+                                            f"<= {BATCH_TARGET_MS:g} ms per pose",
                       ("strider.fd.2-2-2.batch.n1000",), _judge_ms("strider.fd.2-2-2.batch.n1000", BATCH_TARGET_MS)))
+    out.append(Target("strider.fd12.batch_read", f"batched 2-2-2 at N=1000 (kinematic verification, every result "
+                                                 f"read) <= {BATCH_TARGET_MS:g} ms per pose",
+                      ("strider.fd.2-2-2.batch_read.n1000",),
+                      _judge_ms("strider.fd.2-2-2.batch_read.n1000", BATCH_TARGET_MS)))
     out.append(Target("strider.tracker", f"PoseTracker.update 2-2-2, nearby poses, <= {TRACK_TARGET_MS:g} ms median",
                       ("strider.tracker.2-2-2.update",), _judge_ms("strider.tracker.2-2-2.update", TRACK_TARGET_MS)))
     return out
@@ -434,12 +457,15 @@ def tables(results) -> list[Table]:
         a, n = results.get(f"strider.fd.{p}.analytic"), results.get(f"strider.fd.{p}.numeric")
         if a and a.ok:
             rows.append(_table_row(p, a, n))
-    batch = results.get("strider.fd.2-2-2.batch.n100")
-    if batch and batch.ok:
-        rows.append(_table_row("2-2-2 batch N=100", batch, results.get("strider.fd.2-2-2.numeric")))
+    for name, label in (("strider.fd.2-2-2.batch.n100", "2-2-2 batch N=100 (kinematic, not read)"),
+                        ("strider.fd.2-2-2.batch.n1000", "2-2-2 batch N=1000 (kinematic, not read)"),
+                        ("strider.fd.2-2-2.batch_read.n1000", "2-2-2 batch N=1000 (kinematic, read)")):
+        batch = results.get(name)
+        if batch and batch.ok:
+            rows.append(_table_row(label, batch, results.get("strider.fd.2-2-2.numeric")))
     if not rows:
         return []
-    return [Table("STriDER forward displacement: time per pose [ms] and solutions found",
+    return [Table("STriDER forward displacement: time per pose [ms] and solutions found (per pose: Pinocchio-verified)",
                   ("case", "poses", "analytic ms", "sols/pose", "truth found", "numeric ms", "sols/pose",
                    "truth found", "common poses", "union", "recall analytic", "recall numeric"),
                   tuple(rows), "recall = distinct solutions a method found / distinct solutions either found, "

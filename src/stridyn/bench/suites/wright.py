@@ -1,9 +1,10 @@
 """Wright leg: closed-form equations of motion (eq 18) and inverse kinematics (eq 43) against Pinocchio.
 
 The corrected closed form is timed as one scalar call and batched over N configurations (leading
-axis); the baseline is ``reference_eom`` (CRBA + RNEA + foot Jacobian on the Xacro model) called once
-per configuration from Python, which is how Pinocchio answers the same question. A second, stricter
-baseline makes the Pinocchio calls of one state directly (the coriolis vector rather than B column by column).
+axis). The target's baseline is the bare Pinocchio calls of one state (CRBA, gravity, NLE, foot
+Jacobian, RNEA with the body moving) in a Python loop over the configurations; ``reference_eom``
+(those calls plus B column by column by polarisation, and its wrapper: ~25x the bare calls) is timed
+as a context baseline beside it.
 Every call is made with a moving body so that the disturbance ``d`` (eqs 25-39) is computed too.
 """
 
@@ -223,19 +224,21 @@ def ratios() -> list[Ratio]:
 
 
 def _judge_eom(results) -> Verdict:
-    a, b = results[f"wright.eom.corrected.n{TARGET_N}"], results[f"wright.eom.pinocchio_loop.n{TARGET_N}"]
+    a, b = results[f"wright.eom.corrected.n{TARGET_N}"], results[f"wright.eom.pinocchio_raw.n{TARGET_N}"]
     ratio = b.per_unit.median / a.per_unit.median
     status = "met" if ratio >= TARGET_RATIO else "not met"
     return Verdict(status, f"{ratio:.3g}x (closed form {a.per_unit.median * 1e6:.3g} us/config, "
-                           f"Pinocchio loop {b.per_unit.median * 1e6:.3g} us/config; need >= {TARGET_RATIO:g}x)")
+                           f"bare Pinocchio calls {b.per_unit.median * 1e6:.3g} us/config; need >= {TARGET_RATIO:g}x)")
 
 
 def targets() -> list[Target]:
-    """Issue 7's Wright target: batched corrected eom >= 10x the Pinocchio loop at N=10^4."""
+    """Issue 7's Wright target: batched corrected eom >= 10x the Pinocchio per-configuration loop at
+    N=10^4, the loop being the bare Pinocchio calls (CRBA, gravity, NLE, foot Jacobian, RNEA), not
+    ``reference_eom`` (which adds B by polarisation and the wrapper, ~25x slower: issue 24)."""
     return [Target("wright.eom.batched_10x",
-                   f"batched corrected Wright eom >= {TARGET_RATIO:g}x the Pinocchio per-configuration loop at "
-                   f"N={TARGET_N}",
-                   (f"wright.eom.corrected.n{TARGET_N}", f"wright.eom.pinocchio_loop.n{TARGET_N}"), _judge_eom)]
+                   f"batched corrected Wright eom >= {TARGET_RATIO:g}x the bare Pinocchio calls per configuration "
+                   f"at N={TARGET_N}",
+                   (f"wright.eom.corrected.n{TARGET_N}", f"wright.eom.pinocchio_raw.n{TARGET_N}"), _judge_eom)]
 
 
 def scaling_paths() -> dict:
