@@ -88,20 +88,20 @@ class ErrataRecord:
         return d
 
 
+#: Most random samples one errata computation draws (each a few model evaluations).
+MAX_SAMPLES = 100_000
+
+
 def check_sampling(n_samples, seed) -> tuple[int, int]:
-    """``(n_samples, seed)`` of an errata computation as integers: n_samples >= 1, seed >= 0.
+    """``(n_samples, seed)`` of an errata computation as integers: 1 <= n_samples <= :data:`MAX_SAMPLES`,
+    seed >= 0.
 
     Raises:
         InputError: not integers, or out of range (the message names the value).
     """
-    from stridyn.errors import InputError
+    from stridyn._validation import as_count, as_int
 
-    for name, value, low in (("n_samples", n_samples, 1), ("seed", seed, 0)):
-        if isinstance(value, bool) or not isinstance(value, int) and not hasattr(value, "__index__"):
-            raise InputError(f"{name} must be an integer >= {low}, got {value!r}", value)
-        if int(value) < low:
-            raise InputError(f"{name} must be >= {low}, got {value!r}", value)
-    return int(n_samples), int(seed)
+    return as_count(n_samples, "n_samples", low=1, cap=MAX_SAMPLES, what="samples"), as_int(seed, "seed", low=0)
 
 
 def summary(records: Sequence[ErrataRecord]) -> dict[str, Any]:

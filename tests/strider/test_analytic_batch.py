@@ -139,3 +139,38 @@ def test_batch_noisy_redundant_sensing_with_a_residual_tolerance(robot):
             assert a.pose.distance(r.pose) < 1e-9 and abs(a.residual - r.residual) < 1e-12
             assert b.pose.distance(r.pose) < 1e-3 and b.residual <= 1e-3
         assert min(s.pose.distance(pose) for s in ref) < 2e-3
+
+
+@pytest.mark.parametrize("verify", ["kinematic", "pinocchio"])
+def test_a_long_batch_solved_in_chunks_equals_one_piece(robot, monkeypatch, verify):
+    """Chunking bounds the memory (issue 21) and changes nothing: every array, every pose's solutions
+    (q, twins, n_total, reason) equal the unchunked batch's, with chunks that do not divide N."""
+    import stridyn.strider.analytic.batch as batch_mod
+
+    stances = _stances(robot, 7, 21)
+    feet = np.array([f for _, f, _ in stances])
+    feet[3] *= 3.0                                      # one pose out of reach: an empty result with a reason
+    sensed = _batch_input(stances, PATTERNS["2-2-2"])
+    whole = forward_displacement_batch(robot, sensed, feet, verify=verify)
+    monkeypatch.setattr(batch_mod, "CHUNK", 3)
+    parts = forward_displacement_batch(robot, sensed, feet, verify=verify)
+    assert len(parts) == len(whole) == 7 and np.array_equal(parts.offsets, whole.offsets)
+    assert np.array_equal(parts.n_total, whole.n_total)
+    for name in ("angles", "rotations", "translations", "residual", "min_singular_value", "stable", "com_margin"):
+        assert np.array_equal(getattr(parts, name), getattr(whole, name)), name
+    for a, b in zip(parts, whole):
+        assert a.n_total == b.n_total and a.reason == b.reason and len(a.solutions) == len(b.solutions)
+        for s, t in zip(a.solutions, b.solutions):
+            assert np.array_equal(s.q, t.q) and np.array_equal(s.angles, t.angles) and s.margins == t.margins
+            assert len(s.twins) == len(t.twins)
+    assert whole[3].solutions == [] and "reach" in whole[3].reason
+    # q is the Pinocchio configuration of the pose: its quaternion rebuilds the solution's rotation
+    import pinocchio as pin
+    s = whole[0].solutions[0]
+    assert np.allclose(pin.Quaternion(s.q[3:7]).toRotationMatrix(), s.pose.rotation, atol=1e-12)
+
+
+def test_an_empty_batch_is_an_empty_result_of_the_right_shape(robot):
+    sensed = {k: np.zeros(0) for k in _batch_input(_stances(robot, 1, 3), PATTERNS["2-2-2"])}
+    res = forward_displacement_batch(robot, sensed, np.eye(3))
+    assert len(res) == 0 and res.angles.shape == (0, 3, 3) and res.offsets.tolist() == [0]

@@ -14,7 +14,7 @@ import dataclasses
 
 import numpy as np
 
-from stridyn._validation import as_float_array, as_positive, check_option
+from stridyn._validation import as_count, as_float_array, as_positive, check_option
 from stridyn.errors import InputError, SensingError
 from stridyn.strider import numeric
 from stridyn.strider.analytic.batch import explain, forward_displacement_batch
@@ -58,7 +58,8 @@ def forward_displacement(robot, sensed, feet, *, method: str = "auto", residual_
             (3-3-3, 3-3-2, 3-3-1, 3-2-2), where no pose fits every sensed angle exactly: the
             least-squares poses within it are then returned (with ``least_squares=False``).
         grid: numeric method only: starts per unsensed-angle axis (default
-            :data:`stridyn.strider.numeric.GRID`).
+            :data:`stridyn.strider.numeric.GRID`); ``grid ** n_unsensed`` may not exceed
+            :data:`stridyn.strider.numeric.MAX_STARTS` (10⁵).
         least_squares: with redundant sensing (more than six sensed joints, noisy readings have no
             exact pose) return the pose nearest to the readings: the configuration on the tripod
             constraints that changes the sensed angles least (``Solution.correction`` [rad]; the
@@ -77,7 +78,7 @@ def forward_displacement(robot, sensed, feet, *, method: str = "auto", residual_
         SensingError: invalid sensing (or a method that cannot handle the pattern).
         DegenerateGeometryError: coincident or collinear footholds.
         UnknownOptionError: bad ``method``.
-        InputError: ``residual_tol`` not > 0, ``grid`` not an integer >= 2, bad ``feet``.
+        InputError: ``residual_tol`` not > 0, ``grid`` not an integer >= 2 or above its cap, bad ``feet``.
     """
     check_option(method, "method", METHODS)
     residual_tol = as_positive(residual_tol, "residual_tol")
@@ -85,6 +86,12 @@ def forward_displacement(robot, sensed, feet, *, method: str = "auto", residual_
     if grid is not None and (isinstance(grid, bool) or not isinstance(grid, (int, np.integer)) or grid < 2):
         raise InputError(f"grid must be an integer >= 2 (starts per unsensed-angle axis), got {grid!r}", grid)
     pattern = classify(sensed)
+    if grid is not None and method == "numeric":
+        n_unknown = 9 - pattern.n_sensed                   # grid ** n_unknown starts, each a Newton solve
+        if n_unknown:
+            cap = numeric.max_grid(n_unknown)
+            as_count(grid, "grid", low=2, cap=cap, what=f"for {n_unknown} unsensed angles ({cap}**{n_unknown} <= "
+                                                       f"{numeric.MAX_STARTS} starts)")
     feet = as_float_array(feet, "feet", (3, 3))
     tripod = tripod_for(robot, feet)                                   # rejects degenerate footholds
     ls = is_redundant(pattern) if least_squares is None else bool(least_squares)

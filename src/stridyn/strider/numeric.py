@@ -20,6 +20,14 @@ from stridyn.strider.sensing import SensingPattern
 
 #: Starts per unsensed-angle count (grid points per axis ** n_unsensed).
 GRID = {0: 1, 1: 48, 2: 32, 3: 16}
+#: Most starts one numeric solve may take (``grid ** n_unsensed``): bounds its memory (~1 kB per start).
+MAX_STARTS = 100_000
+
+
+def max_grid(n_unknown: int) -> int:
+    """The largest ``grid`` whose ``grid ** n_unknown`` starts stay within :data:`MAX_STARTS`."""
+    m = int(round(MAX_STARTS ** (1.0 / n_unknown)))
+    return m if m ** n_unknown <= MAX_STARTS else m - 1
 #: A start has converged when every side-length equation is below this [m].
 ROOT_TOL = 1e-11
 #: Roots closer than this (max over unsensed angles) [rad] are one root.

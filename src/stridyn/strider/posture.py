@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from stridyn._validation import as_float_array, as_positive
+from stridyn._validation import as_count, as_float_array, as_positive
 from stridyn.errors import InputError
 from stridyn.strider.pose import BodyPose
 from stridyn.strider.stability import reports
@@ -24,6 +24,8 @@ from stridyn.strider.workspace import PAPER_UNSENSED, PoseMap, pose_arrays, pose
 #: Default conditioning threshold on σ_min (Jacobian units, [-] and [m]): the forward solver's own
 #: ``near_singular`` flag (:data:`stridyn.strider.forward.SINGULAR_TOL`).
 SIGMA_THRESHOLD = 1e-3
+#: Most path segments one call samples (each sample is an inverse and a forward displacement).
+MAX_STEPS = 100_000
 
 
 @dataclass(frozen=True)
@@ -119,7 +121,8 @@ def posture_path(robot, feet, start, goal, *, steps: int = 50, elbow: str = "dow
         robot: the :class:`~stridyn.strider.robot.Strider`.
         feet: (3, 3) footholds in the ground frame [m].
         start, goal: body poses (:class:`BodyPose` or (4, 4) transforms, ground frame, [m]).
-        steps: number of path segments (``steps + 1`` samples, both ends included), >= 1.
+        steps: number of path segments (``steps + 1`` samples, both ends included), in
+            [1, :data:`MAX_STEPS`] (10⁵).
         elbow: inverse displacement branch, ``"down"`` or ``"up"``.
         sensing: the unsensed ``(leg, joint)`` pairs of the sensing pattern whose conditioning is
             checked (default the paper's 2-2-2).
@@ -131,8 +134,7 @@ def posture_path(robot, feet, start, goal, *, steps: int = 50, elbow: str = "dow
     Raises:
         InputError: bad poses, feet, steps or threshold; SensingError: bad ``sensing``.
     """
-    if isinstance(steps, bool) or not isinstance(steps, (int, np.integer)) or steps < 1:
-        raise InputError(f"steps must be an integer >= 1 (path segments), got {steps!r}", steps)
+    steps = as_count(steps, "steps", low=1, cap=MAX_STEPS, what="path segments")
     sigma_threshold = as_positive(sigma_threshold, "sigma_threshold")
     start, goal = _as_pose(start, "start"), _as_pose(goal, "goal")
     t = np.linspace(0.0, 1.0, int(steps) + 1)

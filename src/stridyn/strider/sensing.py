@@ -14,7 +14,10 @@ import math
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 
-from stridyn.errors import SensingError
+import numpy as np
+
+from stridyn._validation import check_angles, current_angle_bound
+from stridyn.errors import InputError, SensingError
 
 LEGS = (1, 2, 3)
 JOINTS = (2, 3, 4)
@@ -101,33 +104,43 @@ def classify(sensed: Mapping) -> SensingPattern:
     """Validate a sensing map and name its case.
 
     Args:
-        sensed: ``{(leg, joint): angle}`` with leg in {1, 2, 3}, joint in {2, 3, 4}, angle [rad] finite.
+        sensed: ``{(leg, joint): angle}`` with leg in {1, 2, 3}, joint in {2, 3, 4}, angle [rad] a finite
+            real number within ±2π (``stridyn.multi_turn()`` lifts the bound).
 
     Returns:
         The :class:`SensingPattern`.
 
     Raises:
-        SensingError: not a mapping, bad keys, non-finite angles, fewer than 6 sensed joints, or a leg
+        SensingError: not a mapping, bad keys, angles that are not finite real numbers (``'0.5'``,
+            ``True``) or beyond ±2π (probably degrees), fewer than 6 sensed joints, or a leg
             with no sensed joint (the message names the offending key, value or leg).
     """
     if not isinstance(sensed, Mapping):
         raise SensingError(f"sensed must be a mapping {{(leg, joint): angle}}, got {type(sensed).__name__}: "
                            f"{sensed!r}", sensed)
     norm = {}
+    bound = current_angle_bound()
     for key, value in sensed.items():
         if type(key) is tuple and key in _VALID_KEYS and type(key[0]) is int and type(key[1]) is int:
             leg, joint = key                                   # the common case, checked cheaply
         else:
             leg, joint = _check_key(key)
-        if type(value) is float and math.isfinite(value):
+        if type(value) is float and math.isfinite(value) and abs(value) <= bound:
             angle = value
         else:
+            if isinstance(value, (str, bytes, bool, np.bool_)) or np.ndim(value) != 0:
+                raise SensingError(f"sensed angle for {key!r} must be a real number [rad], got "
+                                   f"{type(value).__name__} {value!r}", value)
             try:
                 angle = float(value)
             except (TypeError, ValueError):
                 raise SensingError(f"sensed angle for {key!r} must be a number [rad], got {value!r}", value) from None
-            if isinstance(value, bool) or not math.isfinite(angle):
+            if not math.isfinite(angle):
                 raise SensingError(f"sensed angle for {key!r} must be a finite number [rad], got {value!r}", value)
+            try:
+                check_angles(np.float64(angle), f"sensed angle for {key!r}", value)
+            except InputError as exc:
+                raise SensingError(str(exc), value) from None
         if (leg, joint) in norm:
             raise SensingError(f"sensed key {key!r} given twice", key)
         norm[(leg, joint)] = angle
@@ -138,32 +151,41 @@ def classify(sensed: Mapping) -> SensingPattern:
     return SensingPattern(case, counts, ordered, unsensed, subcase)
 
 
+def unsensed_pairs(unsensed) -> list[tuple[int, int]]:
+    """``unsensed`` as validated ``(leg, joint)`` pairs of integers (leg 1-3, joint 2-4), in order.
+
+    Raises:
+        SensingError: not an iterable of pairs, a non-integer entry (``(1.7, 2.2)`` is refused, not
+            truncated), or a leg / joint out of range.
+    """
+    from stridyn._validation import as_joint_pairs
+
+    if isinstance(unsensed, Mapping):
+        raise SensingError(f"unsensed must be an iterable of (leg, joint) pairs, got {unsensed!r}", unsensed)
+    return [_check_key(pair) for pair in as_joint_pairs(unsensed, "unsensed")]
+
+
 def sensed_from_angles(angles, unsensed) -> dict:
     """Build a sensing map from a full (3, 3) angle array [rad] by leaving out ``unsensed``.
 
     Args:
-        angles: (3, 3) rows legs 1-3, columns Θ2, Θ3, Θ4 [rad], finite.
+        angles: (3, 3) rows legs 1-3, columns Θ2, Θ3, Θ4 [rad], finite, within ±2π.
         unsensed: iterable of ``(leg, joint)`` pairs to leave out (leg 1-3, joint 2-4).
 
     Returns:
         ``{(leg, joint): angle}`` of the remaining joints.
 
     Raises:
-        InputError: ``angles`` is not a finite (3, 3) array (a batch: build the map per stance or
+        InputError: ``angles`` is not a finite real (3, 3) array, or holds an angle beyond ±2π (a batch: build the map per stance or
             pass (N,) arrays to :func:`stridyn.strider.forward_displacement_batch`).
         SensingError: ``unsensed`` is not an iterable of (leg, joint) pairs, or names a joint twice
             or one outside legs 1-3 / joints 2-4.
     """
-    from stridyn._validation import as_float_array
+    from stridyn._validation import as_angles
 
-    angles = as_float_array(angles, "angles", (3, 3))
-    if isinstance(unsensed, (str, bytes, Mapping)) or not isinstance(unsensed, Iterable):
-        raise SensingError(f"unsensed must be an iterable of (leg, joint) pairs, got {unsensed!r}", unsensed)
+    angles = as_angles(angles, "angles", (3, 3))
     drop = set()
-    for item in unsensed:
-        if isinstance(item, (str, bytes)) or not isinstance(item, Iterable):
-            raise SensingError(f"unsensed must hold (leg, joint) pairs, got {item!r} in {unsensed!r}", item)
-        key = _check_key(tuple(item))
+    for key in unsensed_pairs(unsensed):
         if key in drop:
             raise SensingError(f"unsensed joint {key} given twice in {unsensed!r}", key)
         drop.add(key)

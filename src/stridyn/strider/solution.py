@@ -160,6 +160,34 @@ class ForwardBatch(Sequence):
         """A batch of already built results (its arrays are stacked from them when first read)."""
         return cls(len(results), None, results=list(results))
 
+    @classmethod
+    def concatenate(cls, parts: Sequence[ForwardBatch]) -> ForwardBatch:
+        """One batch of the poses of ``parts``, in order (a long batch solved in chunks).
+
+        The arrays are concatenated field by field, each part's own arrays replaced by views of the
+        result as soon as a field is done: the peak memory is the result plus one field, not twice it.
+        """
+        parts = list(parts)
+        sizes = np.array([len(b) for b in parts], dtype=np.int64)
+        starts = np.concatenate([[0], np.cumsum(sizes)])
+        counts = [b.counts for b in parts]
+        rows = np.concatenate([[0], np.cumsum([int(c.sum()) for c in counts])])
+        offsets = np.concatenate([[0], np.cumsum(np.concatenate(counts) if counts else [])]).astype(np.int64)
+        n_total = np.concatenate([b.n_total for b in parts]) if parts else np.zeros(0, dtype=np.int64)
+        arrays = {}
+        for name in cls._FIELDS:
+            whole = np.concatenate([b._stacked()[name] for b in parts])
+            whole.flags.writeable = False
+            for b, lo, hi in zip(parts, rows[:-1], rows[1:]):
+                b._arrays[name] = whole[lo:hi]        # in place: the part's builder reads the same dict
+            arrays[name] = whole
+
+        def build(i: int) -> ForwardResult:
+            k = int(np.searchsorted(starts, i, side="right")) - 1
+            return parts[k][i - int(starts[k])]
+
+        return cls(int(starts[-1]), build, offsets=offsets, arrays=arrays, n_total=n_total)
+
     def __len__(self) -> int:
         return self._n
 

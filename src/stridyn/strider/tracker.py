@@ -20,7 +20,7 @@ from stridyn._validation import as_float_array, as_positive
 from stridyn.errors import InputError, SensingError, SolverError
 from stridyn.strider.inverse import wrap_angle
 from stridyn.strider.pose import BodyPose
-from stridyn.strider.sensing import classify
+from stridyn.strider.sensing import classify, unsensed_pairs
 from stridyn.strider.solution import RESIDUAL_TOL, Solution
 from stridyn.strider.tripod import Tripod
 from stridyn.strider.verify import NOISE_TOL, is_redundant, least_squares_step, pattern_constants, verified_solution
@@ -68,11 +68,7 @@ class PoseTracker:
         self.tripod = Tripod(robot, self.feet)
         self.residual_tol = as_positive(residual_tol, "residual_tol")
         self.noise_tol = as_positive(noise_tol, "noise_tol")
-        try:
-            unsensed = tuple((int(leg), int(j)) for leg, j in unsensed)
-        except (TypeError, ValueError, OverflowError) as exc:
-            raise SensingError(f"unsensed must be a sequence of (leg, joint) pairs, got {unsensed!r}",
-                               unsensed) from exc
+        unsensed = tuple(unsensed_pairs(unsensed))         # integers: (1.7, 2.2) is refused, not truncated
         self.pattern = classify({(leg, j): 0.0 for leg in (1, 2, 3) for j in (2, 3, 4) if (leg, j) not in unsensed})
         if initial is not None and not isinstance(initial, BodyPose):
             raise InputError(f"initial must be a BodyPose, got {type(initial).__name__}", initial)

@@ -18,6 +18,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from stridyn._validation import as_count as _as_count
 from stridyn._validation import as_float_array, as_positive, check_option
 from stridyn.errors import InputError, ParameterError, SingularityError, UnreachableError
 from stridyn.wright.equations import check_state
@@ -27,6 +28,8 @@ from stridyn.wright.params import BaseMotion, LegParameters
 
 #: Relative tolerance of the consistency checks (derivatives against central finite differences).
 CONSISTENCY_RTOL = 1e-6
+#: Most time samples one call takes (stride samples, check samples): bounds its memory and time.
+MAX_SAMPLES = 1_000_000
 
 
 # --------------------------------------------------------------------------------------------- channels
@@ -145,7 +148,7 @@ class Channel:
         span = as_float_array(check_span, "check_span", (2,))
         if not span[1] > span[0]:
             raise InputError(f"check_span must be (t0, t1) with t1 > t0, got {span.tolist()}", check_span)
-        t = np.linspace(span[0], span[1], max(2, int(check_samples)))
+        t = np.linspace(span[0], span[1], as_count(check_samples, "check_samples", 2))
         _check_derivative(self, t, name)
 
     def __call__(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -177,10 +180,9 @@ def _check_derivative(f: Callable, t: np.ndarray, name: str) -> None:
 
 
 def as_count(value, name: str, minimum: int) -> int:
-    """``value`` as an int if it is an integer (not a bool) >= ``minimum``, else :class:`InputError`."""
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < minimum:
-        raise InputError(f"{name} must be an integer >= {minimum}, got {value!r}", value)
-    return int(value)
+    """``value`` as an int if it is an integer (not a bool) in [``minimum``, :data:`MAX_SAMPLES`], else
+    :class:`InputError` (the shared :func:`stridyn._validation.as_count`)."""
+    return _as_count(value, name, low=minimum, cap=MAX_SAMPLES, what="samples")
 
 
 def check_foot_path(stride, name: str = "stride") -> None:

@@ -18,7 +18,7 @@ from collections.abc import Mapping
 
 import numpy as np
 
-from stridyn._validation import as_float_array, as_positive, check_option
+from stridyn._validation import as_angles, as_float_array, as_positive, check_angles, check_option
 from stridyn.errors import InputError, SensingError
 from stridyn.strider import kinematics as kin
 from stridyn.strider.analytic.cases import solve, two_two_two, wrap
@@ -33,24 +33,30 @@ from stridyn.strider.verify import (LS_CANDIDATE_TOL, NOISE_TOL, Rejected, empty
                                     out_of_reach, sensed_mask, verify_batch)
 
 VERIFY = ("pinocchio", "kinematic")
+#: Poses solved at once by :func:`forward_displacement_batch`; a longer batch runs in chunks of this size.
+CHUNK = 10_000
 
 
 def _sensed_arrays(sensed) -> tuple[dict, int]:
     if isinstance(sensed, tuple) and len(sensed) == 2 and not isinstance(sensed[0], (int, np.integer)):
         joints, angles = sensed                       # the (joints, angles (N, k)) form
         joints = [tuple(j) for j in joints]
-        angles = as_float_array(angles, "angles", (None, len(joints)))
+        angles = as_angles(angles, "angles", (None, len(joints)))
         sensed = {j: angles[:, c] for c, j in enumerate(joints)}
     if not isinstance(sensed, Mapping) or not sensed:
         raise SensingError(f"sensed must be a non-empty mapping {{(leg, joint): angles (N,)}}, got {sensed!r}", sensed)
     values = list(sensed.values())
     if all(type(v) is np.ndarray and v.dtype == np.float64 and v.ndim == 1 and v.shape == values[0].shape
            for v in values) and np.isfinite(values).all():
+        for key, v in sensed.items():
+            check_angles(v, f"sensed[{key!r}]")
         return dict(sensed), int(values[0].shape[0])       # already float (N,) arrays, finite: as is
     arrays = {}
     n = first = None
     for key, value in sensed.items():
-        arr = as_float_array(np.atleast_1d(value) if np.ndim(value) == 0 else value, f"sensed[{key!r}]", (None,))
+        if isinstance(value, (str, bytes)):
+            raise SensingError(f"sensed[{key!r}] must be angles (N,) [rad], got {value!r}", value)
+        arr = as_angles(np.atleast_1d(value) if np.ndim(value) == 0 else value, f"sensed[{key!r}]", (None,))
         if n is None:
             n, first = arr.shape[0], key
         elif arr.shape[0] != n:
@@ -153,6 +159,10 @@ def forward_displacement_batch(robot, sensed, feet, *, verify: str = "kinematic"
             ``Solution.covariance`` works (1 kB per solution; off by default for maps of many poses).
             Pinocchio verification always keeps it.
 
+    Poses are solved :data:`CHUNK` at a time, so the memory is that of the result (~1.3 kB a pose
+    with kinematic verification) whatever N; an empty batch (N = 0) gives an empty
+    :class:`~stridyn.strider.solution.ForwardBatch` (arrays with 0 rows).
+
     Returns:
         a :class:`~stridyn.strider.solution.ForwardBatch`: a sequence of N
         :class:`~stridyn.strider.solution.ForwardResult` (method ``"analytic"``) in input order, which
@@ -168,6 +178,21 @@ def forward_displacement_batch(robot, sensed, feet, *, verify: str = "kinematic"
     """
     robot = as_strider(robot)
     check_option(verify, "verify", VERIFY)
+    arrays, n = _sensed_arrays(sensed)
+    if n > CHUNK:
+        # in chunks of CHUNK poses: the candidates' intermediates (Jacobians, polynomials: ~20 kB a pose)
+        # exist for one chunk at a time, so the memory is the result's (~1.3 kB a pose) whatever N
+        feet_arr = as_float_array(feet, "feet", (3, 3), batch=True)
+        if feet_arr.ndim == 3 and feet_arr.shape[0] != n:
+            raise InputError(f"feet must be (3, 3) or (N, 3, 3) with N = {n}, got shape {feet_arr.shape}",
+                             feet_arr.shape)
+        parts = [forward_displacement_batch(robot, {k: v[a:a + CHUNK] for k, v in arrays.items()},
+                                            feet_arr if feet_arr.ndim == 2 else feet_arr[a:a + CHUNK], verify=verify,
+                                            residual_tol=residual_tol, tol=tol, least_squares=least_squares,
+                                            noise_tol=noise_tol, jacobians=jacobians)
+                 for a in range(0, n, CHUNK)]
+        return ForwardBatch.concatenate(parts)
+    sensed = arrays
     if least_squares is None and tol is None and verify == "pinocchio":
         # exact readings first (and unchanged); the least-squares pass only for the poses none fits
         arrays, n = _sensed_arrays(sensed)
@@ -297,8 +322,7 @@ def _kinematic_results(robot, pattern: SensingPattern, patterns_of, flat: np.nda
         ok, jac, _unknown_columns(unsensed), flat, R, p, owner, n,
         max(DUPLICATE_TOL, 10 * residual_tol), com, feet)
     twins = twins_of(flat, np.flatnonzero(ok), reps, rep_of)
-    q = np.zeros((len(reps), model.nq))
-    q[:, :3], q[:, 3:7], q[:, robot.idx_q] = p[reps], quat[reps], flat[reps]
+    nq, idx_q = model.nq, robot.idx_q          # q is built per solution when read (16 floats less per row)
     arrays = {"angles": flat[reps], "rotations": R[reps], "translations": p[reps], "residual": res[reps],
               "min_singular_value": smin[reps], "stable": (height > 0) & (body_margin > 0) & (com_margin > 0),
               "body_height": height, "body_margin": body_margin, "com_margin": com_margin}
@@ -310,23 +334,32 @@ def _kinematic_results(robot, pattern: SensingPattern, patterns_of, flat: np.nda
     row[reps] = np.arange(len(reps))
     twins_by_row = {int(row[k]): t for k, t in twins.items()}               # candidate -> solution row
 
+    # the best residual of each pose's candidates, for the reason of an empty result (not the (M,) arrays)
+    best_res = np.full(n, np.inf)
+    np.minimum.at(best_res, owner, res)
+    del height, body_margin, com_margin          # read from ``arrays`` (a concatenation may swap them for views)
+
     def build(i: int) -> ForwardResult:
         lo, hi = offsets[i], offsets[i + 1]
         sols = []
         for r in range(lo, hi):
             st = bool(arrays["stable"][r])
-            h, b, c = float(height[r]), float(body_margin[r]), float(com_margin[r])
+            h, b, c = (float(arrays[k][r]) for k in ("body_height", "body_margin", "com_margin"))
+            q = np.zeros(nq)
+            q[:3], q[idx_q] = arrays["translations"][r], arrays["angles"][r]
+            q[3:7] = quaternions(np.ascontiguousarray(arrays["rotations"][r:r + 1]))[0]
             sols.append(Solution(arrays["angles"][r].copy(), BodyPose._trusted(arrays["rotations"][r], arrays["translations"][r]),
                                  float(arrays["residual"][r]), float(arrays["min_singular_value"][r]), st,
-                                 [] if st else list(stability_reasons(h, b, c)), q[r].copy(),
+                                 [] if st else list(stability_reasons(h, b, c)), q,
                                  {"body_height": h, "body_margin": b, "com_margin": c}, twins_by_row.get(r, []),
                                  None if J is None else J[r].copy(), mask))
         reason = None
         if not sols and explain_empty is not None:
-            mine = np.flatnonzero(owner == i)
-            best = float(res[mine].min()) if mine.size else None
+            best = float(best_res[i]) if np.isfinite(best_res[i]) else None
             reason = explain_empty(i, None if best is None else Rejected(best, best, float("nan")))
-        return ForwardResult(pattern.case, pattern.subcase, sols, n_total[i], "analytic", patterns_of(i), reason)
+        count = int(n_total[i])
+        return ForwardResult(pattern.case, pattern.subcase, sols, None if count < 0 else count, "analytic",
+                             patterns_of(i), reason)
 
-    return ForwardBatch(n, build, offsets=offsets, arrays=arrays,
-                        n_total=np.array([-1 if t is None else t for t in n_total]))
+    n_total = np.array([-1 if t is None else t for t in n_total], dtype=np.int64)   # not a list of ints
+    return ForwardBatch(n, build, offsets=offsets, arrays=arrays, n_total=n_total)
