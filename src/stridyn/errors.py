@@ -73,3 +73,15 @@ class ServerError(StridynError):
 
 class SchedulerError(StridynError):
     """A Dask scheduler cannot be reached, has no workers, or the cluster failed (not the swept function)."""
+
+
+class SweepError(SchedulerError):
+    """A sweep could not finish on its cluster (every worker lost, the scheduler lost mid-run).
+
+    ``.result`` holds what completed: a :class:`stridyn.sweep.SweepResult` whose points that did not
+    run are failures (NaN rows), so the work done is never lost (``err.result.save(path)``).
+    """
+
+    def __init__(self, message: str, value: Any = None, result: Any = None):
+        super().__init__(message, value)
+        self.result = result

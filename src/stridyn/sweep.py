@@ -31,7 +31,8 @@ from typing import Any
 
 import numpy as np
 
-from stridyn.errors import InputError, SchedulerError, UnknownOptionError
+from stridyn._validation import as_flag, as_int, as_seconds
+from stridyn.errors import InputError, SchedulerError, SweepError, UnknownOptionError
 
 __all__ = ["Points", "Grid", "grid", "Failure", "SweepResult", "run", "default_chunk_size", "local_cluster"]
 
@@ -478,7 +479,7 @@ def default_chunk_size(n_points: int, workers: int, batch: bool) -> int:
 
 def run(fn: Callable, points: Any, *, scheduler: Any = None, batch: bool = False, chunk_size: int | None = None,
         progress: bool = True, desc: str | None = None, n_workers: int | None = None,
-        connect_timeout: float = 10.0, resubmits: int = 2) -> SweepResult:
+        connect_timeout: float = 10.0, resubmits: int = 2, worker_timeout: float = 60.0) -> SweepResult:
     """Evaluate ``fn`` at every point, on Dask, and gather the results in input order.
 
     Args:
@@ -501,9 +502,12 @@ def run(fn: Callable, points: Any, *, scheduler: Any = None, batch: bool = False
         n_workers: worker processes of the embedded cluster (default: number of cores); only with
             ``scheduler=None``.
         connect_timeout: how long to wait for a scheduler address to answer and have a worker [s].
-        resubmits: how many times a chunk whose workers kept dying (Dask's ``KilledWorker``, after the
-            scheduler's own ``allowed-failures`` retries) is submitted again before its points count
-            as failed.
+        resubmits: how many times (an integer >= 0) a chunk whose workers kept dying (Dask's
+            ``KilledWorker``, after the scheduler's own ``allowed-failures`` retries) is submitted
+            again before its points count as failed.
+        worker_timeout: how long [s] the sweep waits with no worker at all (every worker lost
+            mid-run, none coming back) before it gives up with :class:`~stridyn.errors.SweepError`;
+            also how long it waits for a scheduler that stopped answering mid-run.
 
     Returns:
         A :class:`SweepResult`; bad points are in ``.failures``, never silently dropped.
@@ -512,8 +516,12 @@ def run(fn: Callable, points: Any, *, scheduler: Any = None, batch: bool = False
         InputError: bad points, ``fn`` not callable, bad ``chunk_size``, or ``fn`` breaking its contract
             (not returning a dict, results of inconsistent keys or shapes, wrong leading axis).
         UnknownOptionError: ``scheduler`` is neither None, ``"serial"``, an address, a Client nor a cluster.
-        SchedulerError: the scheduler cannot be reached within ``connect_timeout`` or has no workers,
-            or the cluster failed in a way that is not a point's fault.
+        SchedulerError: the scheduler cannot be reached within ``connect_timeout`` (nothing listens,
+            a server that is not a Dask scheduler, a middlebox answering garbage) or has no workers,
+            or the cluster failed in a way that is not a point's fault; or the embedded cluster's
+            workers cannot start (a script without the ``if __name__ == "__main__":`` guard).
+        SweepError: (a SchedulerError) every worker lost for ``worker_timeout``, or the scheduler
+            lost mid-run; ``err.result`` is the :class:`SweepResult` of what completed.
     """
     t0 = time.perf_counter()
     if not callable(fn):
@@ -528,8 +536,14 @@ def run(fn: Callable, points: Any, *, scheduler: Any = None, batch: bool = False
     if n_workers is not None and scheduler is not None:
         raise InputError(f"n_workers applies to the embedded cluster only (scheduler=None), got scheduler="
                          f"{scheduler!r}", n_workers)
-    if not (isinstance(connect_timeout, (int, float)) and connect_timeout > 0):
-        raise InputError(f"connect_timeout must be > 0 [s], got {connect_timeout!r}", connect_timeout)
+    connect_timeout = as_seconds(connect_timeout, "connect_timeout")
+    worker_timeout = as_seconds(worker_timeout, "worker_timeout")
+    resubmits = as_int(resubmits, "resubmits", low=0)
+    as_flag(batch, "batch")
+    as_flag(progress, "progress")
+    if _in_spawned_bootstrap():
+        raise SchedulerError(_MAIN_GUARD + " (sweep.run was called while a Dask worker process was importing the "
+                             "script)", None)
 
     if isinstance(scheduler, str) and scheduler == "serial":
         size = int(chunk_size or default_chunk_size(len(pts), 1, batch))
@@ -544,8 +558,14 @@ def run(fn: Callable, points: Any, *, scheduler: Any = None, batch: bool = False
         nthreads = client.nthreads()  # worker address -> threads (all workers, unlike scheduler_info)
         workers = len(nthreads)
         size = int(chunk_size or default_chunk_size(len(pts), sum(nthreads.values()), batch))
-        outs = _run_distributed(client, fn, pts, batch, size, progress, desc, resubmits)
         address = client.scheduler.address if client.scheduler is not None else str(scheduler)
+        try:
+            outs = _run_distributed(client, fn, pts, batch, size, progress, desc, resubmits, worker_timeout, address)
+        except _Lost as lost:
+            partial = _partial(lost.outs, pts, size, time.perf_counter() - t0, workers, address, lost.why)
+            raise SweepError(f"{lost.message}; {len(pts) - len(partial.failures)} of {len(pts)} points completed "
+                             f"(err.result holds them, err.result.save(path) writes them)", address,
+                             partial) from None
     return _assemble(outs, pts, time.perf_counter() - t0, workers, address, size)
 
 
@@ -588,6 +608,145 @@ def _bar(total: int, progress: bool, desc: str | None):
     return tqdm(total=total, unit="pt", desc=desc or "sweep", disable=not progress, leave=False, smoothing=0.1)
 
 
+#: The sentence that fixes a script whose sweep starts the embedded cluster at import time.
+_MAIN_GUARD = ('put the code that calls sweep.run under  if __name__ == "__main__":  in your script: Dask starts '
+               "its worker processes with 'spawn', which imports the script again in each worker")
+
+
+def _in_spawned_bootstrap() -> bool:
+    """True while a process started by multiprocessing's spawn is still importing its parent's script."""
+    import multiprocessing
+
+    return bool(getattr(multiprocessing.current_process(), "_inheriting", False))
+
+
+def _script_main() -> bool:
+    """True when ``__main__`` is a script file (a spawned worker re-imports it), not a REPL or ``-c``."""
+    import sys
+
+    main = sys.modules.get("__main__")
+    return bool(getattr(main, "__file__", None)) and getattr(getattr(main, "__spec__", None), "name", None) is None
+
+
+#: Largest handshake frame accepted from an address [bytes] (a Dask scheduler's is ~60 bytes).
+_MAX_HANDSHAKE = 1 << 16
+
+
+def _probe(address: str, timeout: float) -> None:
+    """Check, within ``timeout`` [s], that a ``tcp://`` address is a Dask scheduler, before Dask connects.
+
+    ``distributed.Client`` reads the peer's handshake without a deadline and allocates whatever length
+    prefix it receives: a server that waits for a request (``python -m http.server``) hangs it, and a
+    middlebox answering garbage makes it allocate exabytes. A Dask scheduler sends its handshake (one
+    small msgpack dict with ``python`` and ``pickle-protocol``) as soon as a connection opens; read it
+    here with a deadline and a size cap. Other schemes (``tls://``, ``ws://``, ...) are left to Dask.
+    """
+    import socket
+    import struct
+
+    scheme, _, rest = address.rpartition("://")
+    if scheme not in ("", "tcp"):
+        return
+    host, _, port = rest.rpartition(":")
+    host = host.strip("[]")
+    try:
+        port_no = int(port)
+    except ValueError:
+        raise SchedulerError(f"the Dask scheduler address {address!r} has no port number", address) from None
+    deadline = time.monotonic() + timeout
+
+    def left() -> float:
+        t = deadline - time.monotonic()
+        if t <= 0:
+            raise TimeoutError(f"no Dask handshake within {timeout:g} s")
+        return t
+
+    def read(sock, n: int) -> bytes:
+        buf = b""
+        while len(buf) < n:
+            sock.settimeout(left())
+            part = sock.recv(n - len(buf))
+            if not part:
+                raise ConnectionError("the server closed the connection before a Dask handshake")
+            buf += part
+        return buf
+
+    what = f"the Dask scheduler at {address!r}"
+    try:
+        with socket.create_connection((host, port_no), timeout=left()) as sock:
+            (total,) = struct.unpack("<Q", read(sock, 8))
+            if not 16 <= total <= _MAX_HANDSHAKE:
+                raise SchedulerError(f"{what} is not a Dask scheduler: its first message announces {total} bytes "
+                                     f"(a Dask handshake is a few dozen; a middlebox or another protocol?)", address)
+            body = read(sock, total)
+    except SchedulerError:
+        raise
+    except (OSError, TimeoutError) as exc:
+        raise SchedulerError(f"cannot reach {what} within {timeout:g} s ({_describe(exc)}); is it a Dask scheduler?",
+                             address) from None
+    if not _is_handshake(body):
+        raise SchedulerError(f"{what} is not a Dask scheduler: its first message is not a Dask handshake "
+                             f"({body[:40]!r}...)", address)
+
+
+def _is_handshake(body: bytes) -> bool:
+    """Whether ``body`` (one framed message) is a Dask comm handshake: a msgpack dict naming python and pickle."""
+    import struct
+
+    import msgpack
+
+    try:
+        (n_frames,) = struct.unpack_from("<Q", body)
+        if not 1 <= n_frames <= 8:
+            return False
+        lengths = struct.unpack_from(f"<{n_frames}Q", body, 8)
+        first = 8 * (1 + n_frames)
+        if first + sum(lengths) > len(body):
+            return False
+        info = msgpack.unpackb(body[first:first + lengths[0]])
+    except Exception:  # noqa: BLE001 - anything unparsable is not a handshake
+        return False
+    return isinstance(info, dict) and "python" in info and "pickle-protocol" in info
+
+
+def _connect(target, timeout: float, what: str, value=None):
+    """``distributed.Client(target)``, given up after ``timeout`` [s] (plus a margin for Dask's own timeout).
+
+    The connection runs in a helper thread: whatever Dask does inside (a handshake that never comes,
+    a reconnect loop), this call returns within the deadline with a :class:`SchedulerError`.
+    """
+    import threading
+
+    import distributed
+
+    box: dict = {}
+    finished = threading.Event()
+
+    def connect():
+        try:
+            box["client"] = distributed.Client(target, timeout=timeout, set_as_default=False)
+        except BaseException as exc:  # noqa: BLE001 - handed to the caller below
+            box["error"] = exc
+        finally:
+            finished.set()
+
+    threading.Thread(target=connect, name="stridyn-sweep-connect", daemon=True).start()
+    if not finished.wait(timeout + 5.0):
+        # the thread stays blocked inside Dask; if it ever returns a client, close it
+        def close_late():
+            finished.wait()
+            if "client" in box:
+                box["client"].close()
+        threading.Thread(target=close_late, daemon=True).start()
+        raise SchedulerError(f"cannot connect to {what} within {timeout:g} s (Dask's connection did not return)",
+                             target if value is None else value)
+    if "error" in box:
+        exc = box["error"]
+        raise SchedulerError(f"cannot connect to {what} within {timeout:g} s ({_describe(exc)})",
+                             target if value is None else value) from None
+    return box["client"]
+
+
 class _client:
     """Context manager yielding a Client for ``scheduler``; closes only what it opened."""
 
@@ -608,25 +767,23 @@ class _client:
             return sched
         self.owned = True
         if hasattr(sched, "scheduler_address") and not isinstance(sched, str):  # a Cluster (LocalCluster, SLURM...)
-            try:
-                self.client = distributed.Client(sched, timeout=self.timeout, set_as_default=False)
-            except (OSError, TimeoutError) as exc:
-                raise SchedulerError(f"cannot connect to the cluster {sched!r} within {self.timeout:g} s "
-                                     f"({_describe(exc)})", sched) from None
+            self.client = _connect(sched, self.timeout, f"the cluster {sched!r}")
             return self.client
         if sched is None:
-            self.cluster = local_cluster(self.n_workers)
+            try:
+                self.cluster = local_cluster(self.n_workers)
+            except Exception as exc:  # noqa: BLE001 - Dask raises plain RuntimeErrors here
+                raise SchedulerError(f"the embedded Dask cluster could not start its workers ({_describe(exc)}). "
+                                     + (_MAIN_GUARD if _script_main() else "Check that worker processes can start "
+                                        "(memory, file descriptors, a writable temporary folder)"), None) from None
             self.client = distributed.Client(self.cluster, set_as_default=False)
             return self.client
         if not isinstance(sched, str) or not sched or sched.strip() != sched or ("://" not in sched and ":" not in sched):
             raise UnknownOptionError(
                 f"scheduler must be None (embedded loopback cluster), 'serial', a Dask scheduler address such as "
                 f"'tcp://127.0.0.1:8786', or a distributed.Client; got {sched!r}", sched)
-        try:
-            self.client = distributed.Client(sched, timeout=self.timeout, set_as_default=False)
-        except (OSError, TimeoutError, ValueError) as exc:
-            raise SchedulerError(f"cannot reach the Dask scheduler at {sched!r} within {self.timeout:g} s "
-                                 f"({_describe(exc)})", sched) from None
+        _probe(sched, self.timeout)
+        self.client = _connect(sched, self.timeout, f"the Dask scheduler at {sched!r}", sched)
         try:
             self.client.wait_for_workers(1, timeout=self.timeout)
         except (TimeoutError, OSError) as exc:
@@ -638,53 +795,139 @@ class _client:
     def __exit__(self, *exc):
         if self.owned:
             if self.client is not None:
-                self.client.close()
+                self.client.close(timeout=self.timeout)
             if self.cluster is not None:
                 self.cluster.close()
         return False
 
 
+class _Lost(Exception):
+    """The cluster went away mid-run: what completed so far, and why the rest did not run."""
+
+    def __init__(self, message: str, why: str, outs: list):
+        super().__init__(message)
+        self.message, self.why, self.outs = message, why, outs
+
+
+#: How long one wait for a finished chunk lasts before the sweep checks its cluster's health [s].
+_HEALTH_EVERY = 2.0
+
+
 def _run_distributed(client, fn, pts: Points, batch: bool, size: int, progress: bool, desc: str | None,
-                     resubmits: int) -> list[_ChunkOut]:
-    from distributed import as_completed
+                     resubmits: int, worker_timeout: float, address: str) -> list[_ChunkOut]:
+    import queue
+
     from distributed.scheduler import KilledWorker
 
     starts = list(range(0, len(pts), size))
+    finished: queue.Queue = queue.Queue()            # futures put here by Dask when done, failed or cancelled
 
     def submit(start):
         fut = client.submit(_run_chunk, fn, pts[start:start + size], batch, start, pure=False)
         futures[fut.key] = start
+        fut.add_done_callback(finished.put)
         return fut
 
     futures: dict[str, int] = {}
     tries = dict.fromkeys(starts, 0)
     outs: list[_ChunkOut] = []
-    queue = as_completed([submit(s) for s in starts], loop=client.loop)
+    pending = {submit(s) for s in starts}
+    no_workers_since = unreachable_since = None
     with _bar(len(pts), progress, desc) as bar:
-        for fut in queue:
-            start = futures.pop(fut.key)
-            exc = fut.exception()
-            if exc is None:
-                out = fut.result()
-            elif isinstance(exc, KilledWorker) and tries[start] < resubmits:
-                tries[start] += 1
-                queue.add(submit(start))
+        while pending:
+            # wait for the next finished chunk, at most _HEALTH_EVERY s: in between, the cluster's health
+            # is checked so that a sweep whose workers or scheduler are all gone ends instead of hanging
+            progressed = False
+            try:
+                done = [finished.get(timeout=_HEALTH_EVERY)]
+            except queue.Empty:
+                done = []
+            for fut in done:
+                if fut not in pending:
+                    continue
+                pending.discard(fut)
+                start = futures.pop(fut.key)
+                if fut.status == "cancelled":       # the scheduler forgot it: lost, not the point's fault
+                    raise _Lost(f"the Dask scheduler at {address} was lost mid-sweep (its tasks were cancelled)",
+                                "not computed: the scheduler was lost mid-sweep", outs)
+                try:
+                    if fut.status not in ("finished", "error"):
+                        raise TimeoutError
+                    exc = fut.exception(timeout=_HEALTH_EVERY)
+                    out = fut.result(timeout=_HEALTH_EVERY) if exc is None else None
+                except TimeoutError:
+                    # finished, but its data sat on a worker that died: Dask recomputes it when a worker
+                    # can; wait for it again (the health check below bounds the wait)
+                    pending.add(fut)
+                    futures[fut.key] = start
+                    fut.add_done_callback(finished.put)
+                    continue
+                if exc is None:
+                    pass
+                elif isinstance(exc, KilledWorker) and tries[start] < resubmits:
+                    tries[start] += 1
+                    pending.add(submit(start))
+                    continue
+                elif isinstance(exc, KilledWorker):
+                    chunk = pts[start:start + size]
+                    out = _ChunkOut(start, len(chunk), None,
+                                    {i: f"KilledWorker: the workers running this point's chunk died "
+                                        f"{tries[start] + 1} times ({exc})" for i in range(len(chunk))},
+                                    valueless=frozenset(range(len(chunk))))
+                else:
+                    for other in pending:
+                        other.cancel()
+                    raise SchedulerError(f"the sweep's chunk at point {start} failed on the cluster, not in fn: "
+                                         f"{_describe(exc)}", start) from exc
+                fut.release()
+                outs.append(out)
+                bar.update(out.n)
+                progressed = True
+            if progressed or not pending:
+                no_workers_since = unreachable_since = None
                 continue
-            elif isinstance(exc, KilledWorker):
-                chunk = pts[start:start + size]
-                out = _ChunkOut(start, len(chunk), None,
-                                {i: f"KilledWorker: the workers running this point's chunk died "
-                                    f"{tries[start] + 1} times ({exc})" for i in range(len(chunk))},
-                                valueless=frozenset(range(len(chunk))))
+            now = time.monotonic()
+            workers = _worker_count(client, min(_HEALTH_EVERY, worker_timeout))
+            if workers is None:                                   # the scheduler does not answer
+                unreachable_since = unreachable_since or now
+                if now - unreachable_since >= worker_timeout:
+                    raise _Lost(f"the Dask scheduler at {address} stopped answering mid-sweep (no answer for "
+                                f"{worker_timeout:g} s, worker_timeout)",
+                                "not computed: the scheduler was lost mid-sweep", outs)
+                continue
+            unreachable_since = None
+            if workers == 0:
+                no_workers_since = no_workers_since or now
+                if now - no_workers_since >= worker_timeout:
+                    for other in pending:
+                        other.cancel()
+                    raise _Lost(f"every worker of the Dask scheduler at {address} was lost mid-sweep and none "
+                                f"came back within {worker_timeout:g} s (worker_timeout)",
+                                "not computed: every worker was lost", outs)
             else:
-                for other in list(queue.futures):
-                    other.cancel()
-                raise SchedulerError(f"the sweep's chunk at point {start} failed on the cluster, not in fn: "
-                                     f"{_describe(exc)}", start) from exc
-            fut.release()
-            outs.append(out)
-            bar.update(out.n)
+                no_workers_since = None
     return outs
+
+
+def _worker_count(client, timeout: float) -> int | None:
+    """Number of workers the scheduler knows, or None if it does not answer within ``timeout`` [s]."""
+    if client.status not in ("running",):
+        return None
+    try:
+        info = client.sync(client.scheduler.identity, n_workers=0, callback_timeout=timeout)
+    except Exception:  # noqa: BLE001 - OSError, CommClosedError, TimeoutError: not answering
+        return None
+    return int(info.get("n_workers", len(info.get("workers", {}))))
+
+
+def _partial(outs: list[_ChunkOut], pts: Points, size: int, elapsed: float, workers: int, address: str,
+             why: str) -> SweepResult:
+    """The :class:`SweepResult` of the chunks that completed, the others' points failures saying ``why``."""
+    have = {o.start for o in outs}
+    missing = [_ChunkOut(s, min(size, len(pts) - s), None, dict.fromkeys(range(min(size, len(pts) - s)), why),
+                         valueless=frozenset(range(min(size, len(pts) - s))))
+               for s in range(0, len(pts), size) if s not in have]
+    return _assemble(outs + missing, pts, elapsed, workers, address, size)
 
 
 def _assemble(outs: list[_ChunkOut], pts: Points, elapsed: float, workers: int, scheduler: str,

@@ -16,7 +16,6 @@ import numpy as np
 import pinocchio as pin
 
 from stridyn._validation import as_count, as_float_array, as_positive
-from stridyn.errors import InputError
 from stridyn.strider.pose import BodyPose
 from stridyn.strider.stability import reports
 from stridyn.strider.workspace import PAPER_UNSENSED, PoseMap, pose_arrays, pose_map
