@@ -862,6 +862,11 @@ def _run_distributed(client, fn, pts: Points, batch: bool, size: int, progress: 
                     futures[fut.key] = start
                     fut.add_done_callback(finished.put)
                     continue
+                except BaseException as err:  # noqa: BLE001 - CommClosedError, CancelledError: not fn's fault
+                    if isinstance(err, (KeyboardInterrupt, SystemExit)):
+                        raise
+                    raise _Lost(f"the Dask scheduler at {address} was lost mid-sweep ({_describe(err)})",
+                                "not computed: the scheduler was lost mid-sweep", outs) from None
                 if exc is None:
                     pass
                 elif isinstance(exc, KilledWorker) and tries[start] < resubmits:

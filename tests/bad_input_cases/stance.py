@@ -111,3 +111,12 @@ CASES += [
     CliCase("cli.stance.broken-not-a-joint", ("stance", "solo12", "--foot", "FL_FOOT", "--foot", "FR_FOOT", "--foot",
                                               "HL_FOOT", "--pose", "0,0,0.25,0,0,0", "--broken", "HR_KFE"), "HR_KFE"),
 ]
+
+# issue 21/22: one validation layer — strings and booleans are not angles, degrees are caught
+CASES += [
+    Case("stance.forward.numeric-string", _forward({"FL_KFE": "0.5"}), SensingError, "'0.5'"),
+    Case("stance.forward.bool", _forward({"FL_KFE": True}), SensingError, "bool"),
+    Case("stance.forward.degrees", _forward({"FL_KFE": 90.0}), SensingError, "90.0 rad is beyond ±2π: degrees?"),
+    Case("stance.reference.numeric-string", _new(reference={"FL_KFE": "0.5"}), InputError, "'0.5'"),
+    Case("stance.reference.degrees", _new(reference={"FL_KFE": -120.0}), InputError, "-120.0 rad"),
+]

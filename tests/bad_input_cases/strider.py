@@ -190,3 +190,51 @@ def _bad_transforms():
     H = np.tile(np.eye(4), (2, 1, 1))
     H[1, 3, 0] = 1.0
     return H
+
+
+def _batch(sensed_map):
+    from stridyn.strider import PAPER_FEET, forward_displacement_batch
+
+    return lambda: forward_displacement_batch(_robot(), sensed_map, PAPER_FEET)
+
+
+def _tracker(unsensed):
+    from stridyn.strider import PAPER_FEET, PoseTracker
+
+    return lambda: PoseTracker(_robot(), PAPER_FEET, unsensed)
+
+
+# issue 21/22: types, sizes and units through the one validation layer (stridyn._validation)
+CASES += [
+    Case("strider.forward.numeric-string", lambda: _forward(sensed={**_sensed(), (1, 2): "0.5"})(), SensingError,
+         "'0.5'"),
+    Case("strider.forward.bool-angle", lambda: _forward(sensed={**_sensed(), (1, 2): True})(), SensingError, "bool"),
+    Case("strider.forward.degrees", lambda: _forward(sensed={k: float(np.degrees(v)) for k, v in _sensed().items()})(),
+         SensingError, "rad is beyond ±2π: degrees? use np.radians"),
+    Case("strider.forward.1e12", lambda: _forward(sensed={k: v + 1e12 for k, v in _sensed().items()})(), SensingError,
+         "rad is beyond ±2π"),
+    Case("strider.forward.grid-cap", lambda: _forward(sensed=_sensed(((1, 2), (2, 2), (3, 2))), method="numeric",
+                                                      grid=10**9)(), InputError,
+         "grid=1000000000 is above the cap of 46 for 3 unsensed angle(s)"),
+    Case("strider.forward.grid-float", _forward(method="numeric", grid=16.0), InputError, "grid"),
+    Case("strider.batch.1e12", lambda: _batch({k: np.array([v + 1e12]) for k, v in _sensed().items()})(), InputError,
+         "rad is beyond ±2π"),
+    Case("strider.batch.string-array", lambda: _batch({k: np.array([str(v)]) for k, v in _sensed().items()})(),
+         InputError, "<U"),
+    Case("strider.batch.bool-array", lambda: _batch({k: np.array([True]) for k in _sensed()})(), InputError, "bool"),
+    Case("strider.batch.text", lambda: _batch({k: "0.1" for k in _sensed()})(), SensingError, "'0.1'"),
+    Case("strider.sensed_from_angles.degrees", lambda: __import__("stridyn.strider", fromlist=["x"]).sensed_from_angles(
+        np.degrees(_angles()), [(1, 2), (2, 2), (3, 2)]), InputError, "degrees?"),
+    Case("strider.sensed_from_angles.float-pair", lambda: __import__("stridyn.strider", fromlist=["x"]).sensed_from_angles(
+        _angles(), [(1.7, 2.2)]), SensingError, "(1.7, 2.2)"),
+    Case("strider.tracker.float-pair", _tracker([(1.7, 2.2), (2, 2), (3, 2)]), SensingError,
+         "(1.7, 2.2) is not a (leg, joint) pair of integers"),
+    Case("strider.tracker.string-reading", lambda: __import__("stridyn.strider", fromlist=["x"]).PoseTracker(
+        _robot(), __import__("stridyn.strider", fromlist=["x"]).PAPER_FEET, [(1, 2), (2, 2), (3, 2)]).update(
+        {**_sensed(((1, 2), (2, 2), (3, 2))), (1, 3): "0.5"}), SensingError, "'0.5'"),
+    Case("strider.posture.steps-cap", lambda: _ws("posture_path")(_robot(), FAR, _paper_pose(), _paper_pose(),
+                                                                  steps=10**7), InputError,
+         "steps=10000000 is above the cap of 100000"),
+    Case("strider.feet_in_body.degrees", lambda: __import__("stridyn.strider", fromlist=["x"]).feet_in_body(
+        _robot().geometry, np.full((3, 3), 45.0)), InputError, "45.0 rad"),
+]

@@ -23,3 +23,15 @@ CASES = [
     Case("sweep.load.missing", lambda: sweep.SweepResult.load("/nonexistent-dir/s.npz"), InputError,
          "/nonexistent-dir/s.npz"),
 ]
+
+# issue 21: options of the right type
+CASES += [
+    Case("sweep.run.connect-timeout-bool", lambda: sweep.run(_fn, [{"x": 1.0}], scheduler="tcp://127.0.0.1:1",
+                                                             connect_timeout=True), InputError, "bool True"),
+    Case("sweep.run.resubmits-negative", lambda: sweep.run(_fn, [{"x": 1.0}], scheduler="serial", resubmits=-1),
+         InputError, "resubmits must be an integer >= 0, got -1"),
+    Case("sweep.run.worker-timeout-nan", lambda: sweep.run(_fn, [{"x": 1.0}], scheduler="serial",
+                                                           worker_timeout=float("nan")), InputError, "worker_timeout"),
+    Case("sweep.run.batch-not-bool", lambda: sweep.run(_fn, [{"x": 1.0}], scheduler="serial", batch="yes"),
+         InputError, "batch must be True or False, got str 'yes'"),
+]

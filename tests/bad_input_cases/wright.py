@@ -58,3 +58,19 @@ CASES += [
     Case("wright.errata.planted-unknown-symbol", lambda: errata(2, published={"B[4,5]": "m4*xC5"}), InputError,
          "xC5"),
 ]
+
+# issue 21/22: one validation layer — string and bool arrays refused, degrees caught
+CASES += [
+    Case("wright.eom.q-string-array", lambda: eom(P, np.array(["0.1", "0.2", "0.3", "0.4"]), Q), InputError, "<U3"),
+    Case("wright.eom.q-bool-array", lambda: eom(P, np.array([True, False, True, False]), Q), InputError, "bool"),
+    Case("wright.eom.q-degrees", lambda: eom(P, np.array([0.0, 90.0, -45.0, 0.0]), Q), InputError,
+         "q[1] = 90.0 rad is beyond ±2π: degrees?"),
+    Case("wright.eom.q-degrees-batch", lambda: eom(P, np.array([[0.0] * 4, [0.0, 0.0, 200.0, 0.0]]), np.zeros((2, 4))),
+         InputError, "q[1, 2] = 200.0 rad"),
+    Case("wright.params.string-lengths", lambda: _params(L=np.array(["0.1", "0.2", "0.3", "0.4"])), ParameterError,
+         "<U3"),
+    Case("wright.params.bool-masses", lambda: _params(m=[True, True, True, True]), ParameterError, "bool"),
+    Case("wright.base.euler-degrees", lambda: BaseMotion(euler=[0.0, 0.0, 30.0]), InputError, "30.0 rad"),
+    Case("wright.errata.n-samples-cap", lambda: errata(n_samples=10**9), InputError, "n_samples=1000000000 is above the cap"),
+    Case("wright.errata.n-samples-float", lambda: errata(n_samples=20.5), InputError, "float 20.5"),
+]

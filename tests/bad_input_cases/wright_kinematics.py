@@ -44,3 +44,11 @@ CASES = [
     Case("wright.ik.strict-type", lambda: __import__("stridyn.wright", fromlist=["x"]).inverse_kinematics(
         P, [0.2, 0.1, 0.7], 0.0, strict="no"), InputError, "'no'"),
 ]
+
+# issue 22: a foot angle in degrees, string angles
+CASES += [
+    Case("wright.ik.angle-degrees", lambda: inverse_kinematics(P, X, 90.0), InputError,
+         "foot_angle = 90.0 rad is beyond ±2π: degrees? use np.radians"),
+    Case("wright.ik.angle-string", lambda: inverse_kinematics(P, X, "0.5"), InputError, "'0.5'"),
+    Case("wright.foot_position.q-degrees", lambda: foot_position(P, [0.0, 30.0, 60.0, 0.0]), InputError, "q[2] = 60.0 rad"),
+]

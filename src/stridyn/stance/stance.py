@@ -26,7 +26,7 @@ from collections.abc import Mapping
 import numpy as np
 import pinocchio as pin
 
-from stridyn._validation import as_float_array, as_positive, check_option
+from stridyn._validation import as_angle, as_float_array, as_positive, check_option
 from stridyn.descriptions import load
 from stridyn.errors import InputError, SensingError, SolverError, UnreachableError
 from stridyn.stance import newton
@@ -134,9 +134,10 @@ class Stance:
             default :func:`~stridyn.stance.reference.reference_posture` (the SRDF ``standing`` state of
             example-robot-data robots, else Pinocchio's neutral configuration).
         stability: the criteria of each solution's stability verdict (:mod:`~stridyn.stance.support`):
-            ``"com"`` centre of mass projected inside the support polygon (the default), ``"body"`` body
-            origin projected inside it, ``"height"`` body origin above the ground. STriDER's paper
-            uses all three: ``("height", "body", "com")``.
+            ``"com"`` centre of mass projected inside the support polygon, ``"body"`` body origin
+            projected inside it, ``"height"`` body origin above the ground, ``"upright"`` body z axis
+            within 90° of the ground normal. Default ``"full"``: all four; ``"com"`` for the CoM-only
+            test. STriDER's paper uses ``("height", "body", "com")``.
         ground_height: the ground for ``"height"``: a horizontal plane at this z [m] in the ground frame;
             default the plane through the footholds (least squares for more than three, normal toward +Z).
 
@@ -158,7 +159,7 @@ class Stance:
         DescriptionError, UnknownRobotError: as :func:`stridyn.load`, or a leg joint that is not 1-DoF.
     """
 
-    def __init__(self, source, feet: Mapping, *, contact: str = "point", reference=None, stability=("com",),
+    def __init__(self, source, feet: Mapping, *, contact: str = "point", reference=None, stability="full",
                  ground_height: float | None = None):
         check_option(contact, "contact", CONTACTS)
         self.contact = contact
@@ -199,7 +200,7 @@ class Stance:
             q = reference_posture(model)
             for name, value in reference.items():
                 jid = self._joint_id(name, "reference")
-                self._set_joint(q, jid, float(as_float_array(value, f"reference value of {name!r}", ())))
+                self._set_joint(q, jid, self._joint_value(jid, value, f"reference value of {name!r}"))
             return q
         q = as_float_array(reference, "reference", (model.nq,)).copy()
         q[3:7] /= np.linalg.norm(q[3:7])
@@ -213,6 +214,18 @@ class Stance:
             raise InputError(f"unknown joint {name!r} in {what}; 1-DoF joints of {model.name!r}: "
                              f"{', '.join(known)}", name)
         return model.getJointId(name)
+
+    def _joint_value(self, jid: int, value, what: str, error=InputError) -> float:
+        """One joint value checked by the shared rules: a finite real number (not str, not bool), within
+        ±2π [rad] for a revolute joint (:func:`stridyn.multi_turn` lifts that); [m] for a prismatic one."""
+        try:
+            if self.model.joints[jid].shortname().startswith("JointModelR"):
+                return as_angle(value, what)
+            return float(as_float_array(value, what, ()))
+        except InputError as exc:
+            if isinstance(exc, error):
+                raise
+            raise error(str(exc), value) from None
 
     def _set_joint(self, q: np.ndarray, jid: int, value: float) -> None:
         """Write 1-DoF joint ``jid``'s value ([rad] or [m]) into ``q``; a continuous joint gets (cos, sin)."""
@@ -342,17 +355,8 @@ class Stance:
                                f"{type(sensed).__name__}: {sensed!r}", sensed)
         out = {}
         for name, value in sensed.items():
-            self._joint_id(name, "sensed")
-            if isinstance(value, bool):
-                raise SensingError(f"sensed value of {name!r} must be a finite number [rad], got {value!r}", value)
-            try:
-                x = float(value)
-            except (TypeError, ValueError):
-                raise SensingError(f"sensed value of {name!r} must be a finite number [rad], got {value!r}",
-                                   value) from None
-            if not np.isfinite(x):
-                raise SensingError(f"sensed value of {name!r} must be a finite number [rad], got {value!r}", value)
-            out[name] = x
+            jid = self._joint_id(name, "sensed")
+            out[name] = self._joint_value(jid, value, f"sensed value of {name!r}", SensingError)
         unknown = [i for i, n in enumerate(self.joints) if n not in out]
         return out, unknown
 
@@ -664,8 +668,9 @@ class Stance:
         ``centerOfMass``) projected along gravity (-Z) on the support polygon, with its margin [m], and
         the body origin's margin and height above :attr:`ground`; the verdict checks :attr:`stability`."""
         q = as_float_array(q, "q", (self.model.nq,))
+        body_z = pin.Quaternion(q[3:7] / np.linalg.norm(q[3:7])).toRotationMatrix()[:, 2]
         return report(self.contacts.center_of_mass(q), self.footholds, body=q[:3], ground=self.ground,
-                      criteria=self.stability)
+                      criteria=self.stability, body_z=body_z)
 
     def residual(self, q) -> float:
         """Largest foot-to-foothold distance [m] at configuration ``q`` (Pinocchio contacts)."""
@@ -681,7 +686,7 @@ class Stance:
         q = self._q(R, p, self._values(self.reference))
         for name, value in angles.items():
             jid = self._joint_id(name, "angles")
-            self._set_joint(q, jid, float(as_float_array(value, f"angle of {name!r}", ())))
+            self._set_joint(q, jid, self._joint_value(jid, value, f"angle of {name!r}"))
         return q
 
     def __repr__(self) -> str:

@@ -7,9 +7,11 @@ mass to the region's boundary: positive inside (distance to the nearest edge), n
 the distance to the region). With two feet (or collinear ones) the region is a segment, with one foot
 a point: the margin is then minus the distance to it and the stance is never strictly stable.
 
-The verdict checks a choice of :data:`CRITERIA`: ``"com"`` (the centre of mass projected inside, the
-default), ``"body"`` (the body origin projected inside) and ``"height"`` (the body origin above the
-ground). The ground is the plane through the footholds (a least-squares plane for more than three,
+The verdict checks a choice of :data:`CRITERIA`: ``"com"`` (the centre of mass projected inside),
+``"body"`` (the body origin projected inside), ``"height"`` (the body origin above the ground) and
+``"upright"`` (the body's z axis on the upper side of the ground plane: a robot lying on its back
+with its centre of mass over its feet is not standing); a :class:`~stridyn.stance.Stance` checks all
+four by default (:data:`FULL`), the CoM-only test on request (``stability="com"``). The ground is the plane through the footholds (a least-squares plane for more than three,
 horizontal through their mean height for fewer than three or collinear ones) with its normal toward
 +Z, or a horizontal plane at a given height. STriDER's paper calls a posture unstable when "the
 positions of the body are either below the ground or projected out of the range of base triangle":
@@ -26,7 +28,9 @@ from stridyn.errors import InputError
 
 
 #: The stability criteria a verdict can check.
-CRITERIA = ("com", "body", "height")
+CRITERIA = ("com", "body", "height", "upright")
+#: The full verdict (the default of :class:`~stridyn.stance.Stance`); ``"full"`` names it too.
+FULL = CRITERIA
 
 
 @dataclass(frozen=True)
@@ -43,6 +47,7 @@ class SupportReport:
         body_height: signed height [m] of the body origin (free-flyer frame) above the ground plane.
         body_margin: signed distance [m] of the body origin projected inside the support region.
         criteria: the criteria of the verdict (:data:`CRITERIA`).
+        body_tilt: angle [rad] between the body's z axis and the ground normal (upright below π/2).
     """
 
     stable: bool
@@ -53,6 +58,7 @@ class SupportReport:
     body_height: float = float("nan")
     body_margin: float = float("nan")
     criteria: tuple = ("com",)
+    body_tilt: float = float("nan")
 
 
 def convex_hull(points) -> np.ndarray:
@@ -103,11 +109,14 @@ def margin(points_xy, hull: np.ndarray) -> np.ndarray:
 
 
 def check_criteria(criteria) -> tuple[str, ...]:
-    """``criteria`` as a tuple of distinct members of :data:`CRITERIA` (a single name allowed).
+    """``criteria`` as a tuple of distinct members of :data:`CRITERIA` (a single name allowed;
+    ``"full"`` for all of them).
 
     Raises:
         InputError: empty, or an unknown criterion (named, with the known ones).
     """
+    if isinstance(criteria, str) and criteria == "full":
+        return FULL
     items = (criteria,) if isinstance(criteria, str) else (
         tuple(criteria) if isinstance(criteria, (tuple, list)) else None)
     if not items:
@@ -140,7 +149,7 @@ def ground_plane(footholds, height: float | None = None) -> tuple[np.ndarray, np
 
 
 def report(com, footholds, *, body=None, ground: tuple[np.ndarray, np.ndarray] | None = None,
-           criteria=("com",)) -> SupportReport:
+           criteria=("com",), body_z=None) -> SupportReport:
     """The :class:`SupportReport` of a configuration standing on ``footholds``.
 
     Args:
@@ -150,13 +159,17 @@ def report(com, footholds, *, body=None, ground: tuple[np.ndarray, np.ndarray] |
             ``"height"`` criteria (default: those margins are NaN).
         ground: ``(point, normal)`` of the ground plane (default :func:`ground_plane` of the footholds).
         criteria: the criteria of the verdict, a subset of :data:`CRITERIA`.
+        body_z: (3,) the body's z axis in the ground frame, needed by ``"upright"``.
 
     Raises:
-        InputError: an unknown criterion, or ``"body"`` / ``"height"`` without ``body``.
+        InputError: an unknown criterion, ``"body"`` / ``"height"`` without ``body``, ``"upright"``
+            without ``body_z``.
     """
     criteria = check_criteria(criteria)
     if body is None and {"body", "height"} & set(criteria):
         raise InputError(f"the criteria {criteria} need the body origin (body=...)", criteria)
+    if body_z is None and "upright" in criteria:
+        raise InputError(f"the criteria {criteria} need the body's z axis (body_z=...)", criteria)
     com = np.asarray(com, dtype=float)
     footholds = np.asarray(footholds, dtype=float)
     hull = convex_hull(footholds[:, :2])
@@ -169,7 +182,15 @@ def report(com, footholds, *, body=None, ground: tuple[np.ndarray, np.ndarray] |
         point, normal = ground if ground is not None else ground_plane(footholds)
         height = float((body - point) @ normal)
         body_m = float(margin(body[:2], hull))
+    tilt = float("nan")
+    if body_z is not None:
+        z = np.asarray(body_z, dtype=float)
+        normal = (ground if ground is not None else ground_plane(footholds))[1]
+        tilt = float(np.arccos(np.clip(z @ normal / np.linalg.norm(z), -1.0, 1.0)))
     reasons = []
+    if "upright" in criteria and not tilt < np.pi / 2:
+        reasons.append(f"body not upright: its z axis is {np.degrees(tilt):.4g} deg ({tilt:.4g} rad) from the ground "
+                       "normal (more than 90 deg: lying on its side or back)")
     if "height" in criteria and not height > 0:
         reasons.append(f"body below the ground: body origin {-height:.4g} m under the ground plane")
     if "body" in criteria and not body_m > 0:
@@ -181,4 +202,4 @@ def report(com, footholds, *, body=None, ground: tuple[np.ndarray, np.ndarray] |
     if reasons and len(hull) <= 2:
         reasons[-1] += (f" ({len(footholds)} foot{'hold' if len(footholds) == 1 else 'holds'} support only {shape}: "
                         "never strictly stable)")
-    return SupportReport(not reasons, m, com.copy(), hull, "; ".join(reasons), height, body_m, tuple(criteria))
+    return SupportReport(not reasons, m, com.copy(), hull, "; ".join(reasons), height, body_m, tuple(criteria), tilt)

@@ -87,11 +87,10 @@ def forward_displacement(robot, sensed, feet, *, method: str = "auto", residual_
         raise InputError(f"grid must be an integer >= 2 (starts per unsensed-angle axis), got {grid!r}", grid)
     pattern = classify(sensed)
     if grid is not None and method == "numeric":
-        n_unknown = 9 - pattern.n_sensed                   # grid ** n_unknown starts, each a Newton solve
-        if n_unknown:
-            cap = numeric.max_grid(n_unknown)
-            as_count(grid, "grid", low=2, cap=cap, what=f"for {n_unknown} unsensed angles ({cap}**{n_unknown} <= "
-                                                       f"{numeric.MAX_STARTS} starts)")
+        n_unknown = max(1, 9 - pattern.n_sensed)          # grid ** n_unknown starts, each a Newton solve
+        cap = numeric.max_grid(n_unknown)
+        as_count(grid, "grid", low=2, cap=cap, what=f"for {n_unknown} unsensed angle(s) ({cap}**{n_unknown} <= "
+                                                   f"{numeric.MAX_STARTS} starts)")
     feet = as_float_array(feet, "feet", (3, 3))
     tripod = tripod_for(robot, feet)                                   # rejects degenerate footholds
     ls = is_redundant(pattern) if least_squares is None else bool(least_squares)

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from stridyn._validation import as_float_array
+from stridyn._validation import as_angles, as_float_array
 from stridyn.errors import InputError, ParameterError
 
 LEGS = (1, 2, 3)
@@ -59,7 +59,7 @@ class StriderGeometry:
                                      value)
             object.__setattr__(self, name, x)
         try:
-            legs = as_float_array(self.leg_angles, "leg_angles", (3,))
+            legs = as_angles(self.leg_angles, "leg_angles", (3,))
         except InputError as exc:
             raise ParameterError(str(exc), self.leg_angles) from None
         object.__setattr__(self, "leg_angles", tuple(float(a) for a in legs))
@@ -185,7 +185,7 @@ def leg_frames(geom: StriderGeometry, leg: int, angles, dh: tuple[DHRow, ...] | 
         InputError: bad ``leg`` or ``angles``.
     """
     dh = dh or dh_corrected(_check_geom(geom))
-    angles = as_float_array(angles, "angles", (3,), batch=True)
+    angles = as_angles(angles, "angles", (3,), batch=True)
     return _chain(rotator_frame(geom, leg, dh), angles, dh)
 
 
@@ -263,7 +263,7 @@ def feet_in_body(geom: StriderGeometry, angles, dh: tuple[DHRow, ...] | None = N
         InputError: ``angles`` of the wrong shape or not finite.
     """
     geom = _check_geom(geom)
-    angles = as_float_array(angles, "angles", (3, 3), batch=True)
+    angles = as_angles(angles, "angles", (3, 3), batch=True)
     return all_leg_frames(geom, angles, dh)[..., 3, :3, 3]
 
 

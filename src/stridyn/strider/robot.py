@@ -15,7 +15,7 @@ import numpy as np
 import pinocchio as pin
 
 from stridyn import descriptions
-from stridyn._validation import as_float_array
+from stridyn._validation import as_angles, as_float_array
 from stridyn.errors import ParameterError, XacroArgumentError
 from stridyn.strider.kinematics import LEGS, StriderGeometry
 from stridyn.strider.pose import BodyPose, as_pose
@@ -97,7 +97,7 @@ class Strider:
             InputError: a pose of another type or an invalid one, angles of the wrong shape.
         """
         pose = as_pose(pose)
-        angles = as_float_array(angles, "angles", (3, 3))
+        angles = as_angles(angles, "angles", (3, 3))
         q = np.zeros(self.model.nq)
         q[:7] = pin.SE3ToXYZQUAT(pose.to_se3())
         q[self.idx_q] = angles

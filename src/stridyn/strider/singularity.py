@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from stridyn._validation import as_float_array
+from stridyn._validation import as_angles, as_float_array
 from stridyn.errors import InputError
 from stridyn.strider.chains import leg_chains
 from stridyn.strider.inverse import InverseDisplacement, _geometry
@@ -64,7 +64,7 @@ def tripod_jacobian(robot, angles, unsensed) -> np.ndarray:
         InputError: bad angles or unsensed joints.
     """
     unsensed = check_unsensed(unsensed)
-    angles = as_float_array(angles, "angles", (3, 3), batch=True)
+    angles = as_angles(angles, "angles", (3, 3), batch=True)
     shape = angles.shape[:-2]
     A = angles.reshape(-1, 3, 3)
     feet, points, dirs = leg_chains(robot).kinematics(A)
@@ -172,7 +172,7 @@ def self_motion(robot, feet, pose, angles, unsensed, *, step: float = 1e-2, tol:
     from stridyn.strider.tripod import Tripod
 
     unsensed = check_unsensed(unsensed)
-    angles = as_float_array(angles, "angles", (3, 3))
+    angles = as_angles(angles, "angles", (3, 3))
     J = tripod_jacobian(robot, angles, unsensed)
     _, s, Vt = np.linalg.svd(J)
     n = Vt[-1]

@@ -20,7 +20,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from stridyn._validation import as_float_array, check_option
+from stridyn._validation import as_angles, as_float_array, check_angles, check_option
 from stridyn.errors import InputError, ParameterError
 from stridyn.wright.params import BaseMotion, LegParameters
 
@@ -518,7 +518,7 @@ def check_state(params, q, qd) -> tuple[LegParameters, np.ndarray, np.ndarray, t
     """Validate ``params``, ``q`` (..., 4) [rad] and ``qd`` (same shape) [rad/s]; flatten the batch."""
     if not isinstance(params, LegParameters):
         raise ParameterError(f"params must be a LegParameters, got {type(params).__name__}: {params!r}", params)
-    q = as_float_array(q, "q", (4,), batch=True)
+    q = as_angles(q, "q", (4,), batch=True)
     qd = as_float_array(qd, "qd", (4,), batch=True)
     if qd.shape != q.shape:
         raise InputError(f"qd must have the shape of q {q.shape}, got {qd.shape}", qd)
@@ -561,6 +561,7 @@ def eom(params: LegParameters, q, qd, base: BaseMotion | None = None, *, form: s
             and q.shape[-1:] == (4,) and (base is None or type(base) is BaseMotion)):
         # fast path for float arrays: the compiled code checks finiteness; anything it refuses is
         # re-done below by the checks that name the bad value
+        check_angles(q, "q")                                # degrees passed as radians: refused here too
         try:
             return _generated_eom(params, q.reshape(-1, 4), qd.reshape(-1, 4), base or _AT_REST, q.shape[:-1])
         except (ValueError, TypeError):

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from stridyn._validation import as_float_array, check_option
+from stridyn._validation import as_angles, as_float_array, check_option
 from stridyn.errors import (InputError, ParameterError, SingularityError, SolverError, UnknownOptionError,
                             UnreachableError)
 from stridyn.wright.params import LegParameters
@@ -52,7 +52,7 @@ def _wrap(angle: np.ndarray) -> np.ndarray:
 
 
 def _q(q) -> np.ndarray:
-    return as_float_array(q, "q", (4,), batch=True)
+    return as_angles(q, "q", (4,), batch=True)
 
 
 def _params(params) -> LegParameters:
@@ -272,7 +272,7 @@ class IKResult:
 
 def _target(foot_position, foot_angle):
     X = as_float_array(foot_position, "foot_position", (3,), batch=True)
-    phi = as_float_array(foot_angle, "foot_angle", None)
+    phi = as_angles(foot_angle, "foot_angle", None)
     try:
         X, phi = np.broadcast_arrays(X, phi[..., None])
     except ValueError:
@@ -501,7 +501,7 @@ def inverse_kinematics(params: LegParameters, foot_position, foot_angle, *, bran
         if q_ref is None:
             pick = np.argmax(flat, axis=1)
         else:
-            ref = as_float_array(q_ref, "q_ref", (4,), batch=True)
+            ref = as_angles(q_ref, "q_ref", (4,), batch=True)
             try:
                 ref = np.broadcast_to(ref, sol.q.shape[:-2] + (4,)).reshape(-1, 1, 4)
             except ValueError:

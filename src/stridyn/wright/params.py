@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from stridyn._validation import as_float_array
+from stridyn._validation import as_angles, as_float_array
 from stridyn.errors import ParameterError
 
 
@@ -154,7 +154,7 @@ class BaseMotion:
 
     def __post_init__(self):
         for name in ("euler", "omega", "alpha", "accel"):
-            val = as_float_array(getattr(self, name), name, (3,))
+            val = (as_angles if name == "euler" else as_float_array)(getattr(self, name), name, (3,))
             val.setflags(write=False)
             object.__setattr__(self, name, val)
 
