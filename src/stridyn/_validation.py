@@ -35,10 +35,9 @@ def _short(value: Any) -> str:
 
 def _is_arraylike(value: Any) -> bool:
     try:
-        np.asarray(value, dtype=float)
+        return np.asarray(value).dtype.kind in "iufcb"
     except (TypeError, ValueError, OverflowError):
         return False
-    return True
 
 
 def as_float_array(value: Any, name: str, shape: tuple[int | None, ...] | None = None,

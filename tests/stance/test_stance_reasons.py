@@ -113,3 +113,27 @@ def test_a_multistart_stopped_short_is_not_blamed_on_the_readings(solo, monkeypa
     res = stance.forward_displacement(_readings(stance, q))
     assert res.solutions == [] and res.reason.startswith("no solution from the 97 starts"), res.reason
     assert float(re.search(r"closes the contacts to ([0-9.e+-]+) m", res.reason).group(1)) <= 1e-9
+
+
+def test_the_default_verdict_is_the_full_one_and_an_upside_down_body_is_not_stable():
+    """issue 22: a body turned over (roll π) with its centre of mass above the feet passes the CoM-only
+    test but not the default (full) verdict; the tilt is the angle between the body's z axis (from
+    Pinocchio's quaternion) and the ground normal."""
+    import stridyn
+    from stridyn.stance.sampling import random_stance
+    from stridyn.stance.support import FULL
+
+    robot = stridyn.load("solo12")
+    feet_names = ("FL_FOOT", "FR_FOOT", "HL_FOOT", "HR_FOOT")
+    q, feet = random_stance(robot, feet_names, np.random.default_rng(0))
+    full, com_only = stridyn.Stance(robot, feet), stridyn.Stance(robot, feet, stability="com")
+    assert full.stability == FULL and "upright" in FULL and com_only.stability == ("com",)
+    flipped = q.copy()
+    R = pin.Quaternion(q[3:7] / np.linalg.norm(q[3:7])).toRotationMatrix() @ pin.rpy.rpyToMatrix(np.pi, 0.0, 0.0)
+    flipped[3:7] = pin.Quaternion(R).coeffs()
+    up, down = full.support(q), full.support(flipped)
+    tilt = np.arccos(np.clip(R[:, 2] @ full.ground[1], -1.0, 1.0))
+    assert down.body_tilt == pytest.approx(tilt, abs=1e-12) and tilt > np.pi / 2
+    assert not down.stable and "not upright" in down.reason
+    assert "not upright" not in com_only.support(flipped).reason            # the CoM test alone does not look
+    assert up.body_tilt < np.pi / 2 and ("not upright" not in up.reason)
