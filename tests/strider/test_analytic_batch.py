@@ -145,7 +145,9 @@ def test_batch_noisy_redundant_sensing_with_a_residual_tolerance(robot):
 def test_a_long_batch_solved_in_chunks_equals_one_piece(robot, monkeypatch, verify):
     """Chunking bounds the memory (issue 21) and changes nothing: every array, every pose's solutions
     (q, twins, n_total, reason) equal the unchunked batch's, with chunks that do not divide N."""
-    import stridyn.strider.analytic.batch as batch_mod
+    import importlib
+
+    batch_mod = importlib.import_module(forward_displacement_batch.__module__)   # wherever the layout puts it
 
     stances = _stances(robot, 7, 21)
     feet = np.array([f for _, f, _ in stances])
