@@ -87,3 +87,18 @@ def test_multi_turn_per_pose_and_batch_agree_on_a_huge_angle():
     for s in ref.solutions:
         assert min(s.pose.distance(t.pose) for t in one.solutions) < 1e-6
         assert min(s.pose.distance(t.pose) for t in many[0].solutions) < 1e-6
+
+
+def test_empty_batches_give_empty_results_of_the_right_shape_everywhere():
+    """One rule (the module docstring): N = 0 in, N = 0 out, the trailing shape kept."""
+    from stridyn import wright
+    from stridyn.strider import PAPER_FEET, Strider, feet_in_body, inverse_displacement_all, pose_map
+
+    P = wright.LegParameters.example()
+    robot = Strider()
+    assert wright.eom(P, np.zeros((0, 4)), np.zeros((0, 4))).H.shape == (0, 4, 4)
+    assert wright.foot_position(P, np.zeros((0, 4))).shape == (0, 3)
+    assert inverse_displacement_all(robot, (np.zeros((0, 3, 3)), np.zeros((0, 3))), PAPER_FEET).angles.shape == (0, 3, 3)
+    assert feet_in_body(robot.geometry, np.zeros((0, 3, 3))).shape == (0, 3, 3)
+    empty = pose_map(robot, PAPER_FEET, [])
+    assert empty.reachable.shape == (0,) and empty.angles.shape == (0, 3, 3) and empty.n_real.shape == (0,)

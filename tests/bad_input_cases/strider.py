@@ -154,7 +154,6 @@ CASES = [
     Case("strider.workspace.collinear-feet", lambda: _ws("pose_map")(_robot(), [[0, 0, 0], [1, 0, 0], [2, 0, 0]],
                                                                      [_paper_pose()]), DegenerateGeometryError,
          "collinear"),
-    Case("strider.workspace.empty-poses", lambda: _ws("pose_map")(_robot(), FAR, []), InputError, "empty"),
     Case("strider.workspace.elbow", lambda: _ws("pose_map")(_robot(), FAR, [_paper_pose()], elbow="middle"),
          UnknownOptionError, "middle"),
     Case("strider.posture.steps", lambda: _ws("posture_path")(_robot(), FAR, _paper_pose(), _paper_pose(), steps=0),

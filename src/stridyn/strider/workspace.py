@@ -99,7 +99,7 @@ def pose_arrays(poses) -> tuple[np.ndarray, np.ndarray]:
     """(R (N, 3, 3), p (N, 3) [m]) of a pose set: BodyPoses, (N, 4, 4) transforms or a :func:`grid`.
 
     Raises:
-        InputError: an empty set, a transform whose last row is not (0, 0, 0, 1) or whose rotation is
+        InputError: a transform whose last row is not (0, 0, 0, 1) or whose rotation is
             not one, a grid without the :data:`AXES`.
     """
     if isinstance(poses, BodyPose):
@@ -119,10 +119,8 @@ def pose_arrays(poses) -> tuple[np.ndarray, np.ndarray]:
             and all(isinstance(x, BodyPose) for x in poses):
         return np.stack([x.rotation for x in poses]), np.stack([x.translation for x in poses])
     if isinstance(poses, Sequence) and len(poses) == 0:
-        raise InputError("poses is empty (a map needs at least one pose)", poses)
+        return np.zeros((0, 3, 3)), np.zeros((0, 3))             # an empty batch: an empty map
     H = as_float_array(poses, "poses", (4, 4), batch=True).reshape(-1, 4, 4)
-    if len(H) == 0:
-        raise InputError("poses is empty (a map needs at least one pose)", poses)
     bottom = np.abs(H[:, 3] - [0.0, 0.0, 0.0, 1.0]).max(axis=-1)
     if np.any(bottom > 1e-12):
         k = int(np.argmax(bottom))
@@ -422,7 +420,7 @@ def pose_map(robot, feet, poses, *, unsensed=PAPER_UNSENSED, elbow: str = "down"
     if _is_points(poses) and set(poses.names) == set(AXES) and hasattr(poses, "shape") and len(poses) == np.prod(
             poses.shape):
         shape, axes = tuple(poses.shape), poses.axes
-    if scheduler is None:
+    if scheduler is None or len(R) == 0:                      # (a sweep needs points: an empty map needs none)
         raw = map_arrays(robot, feet, R, p, unsensed=unsensed, elbow=elbow)
     else:
         from stridyn import sweep
