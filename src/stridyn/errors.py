@@ -82,3 +82,15 @@ class GenerationError(StridynError):
 
 class CacheError(StridynError):
     """The cache of generated modules cannot be trusted (a folder writable by others) or written."""
+
+
+class SweepError(SchedulerError):
+    """A sweep could not finish on its cluster (every worker lost, the scheduler lost mid-run).
+
+    ``.result`` holds what completed: a :class:`stridyn.sweep.SweepResult` whose points that did not
+    run are failures (NaN rows), so the work done is never lost (``err.result.save(path)``).
+    """
+
+    def __init__(self, message: str, value: Any = None, result: Any = None):
+        super().__init__(message, value)
+        self.result = result
