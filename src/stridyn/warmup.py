@@ -12,11 +12,14 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
-#: STriDER sensing cases warmed: each kernel path of the analytic forward displacement (unsensed joints).
+#: STriDER sensing cases (and sub-cases) warmed, each a path of the analytic forward displacement:
+#: name -> unsensed (leg, joint) pairs. The costliest first: later ones reuse their kernels.
 STRIDER_CASES = {
     "2-2-2": ((1, 2), (2, 3), (3, 4)),
-    "3-2-1": ((2, 4), (3, 2), (3, 4)),
-    "3-3-1": ((3, 2), (3, 3)),
+    "3-2-1.torus": ((2, 4), (3, 2), (3, 4)),
+    "3-3-1.sphere": ((3, 2), (3, 3)),
+    "3-3-1.torus": ((3, 2), (3, 4)),
+    "3-3-1.plane": ((3, 3), (3, 4)),
     "3-2-2": ((2, 4), (3, 4)),
     "3-3-2": ((3, 4),),
     "3-3-3": (),
