@@ -172,3 +172,12 @@ def test_real_roots_of_the_degree16_polynomial_are_the_verified_solutions(run):
     complex_roots = roots[~real]
     for z in complex_roots:
         assert np.min(np.abs(complex_roots - z.conjugate()).max(axis=1)) < 1e-6
+
+
+def test_the_printout_lists_every_file_the_run_wrote_with_its_folder(run):
+    report, text, tmp = run
+    on_disk = sorted(str(p) for d in (tmp / "out", tmp / "fig") for p in d.rglob("*") if p.is_file())
+    assert report["files"] == on_disk and len(on_disk) >= 10  # figures, scenes and the demos' own files
+    listed = text.split(f"Files written ({len(on_disk)}):\n")[1].splitlines()
+    assert [line.strip() for line in listed[:len(on_disk)]] == on_disk
+    assert text.startswith("reproduce: ") and "figures -> " in text.splitlines()[0]

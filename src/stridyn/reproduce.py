@@ -234,7 +234,7 @@ def written_since(start: float, *folders: Path) -> list[Path]:
             # 1 s slack: some file systems keep modification times to the second
             if f.is_file() and f.stat().st_mtime >= start - 1.0:
                 seen.setdefault(f, None)
-    return sorted(seen)
+    return sorted(seen, key=str)
 
 
 def reproduce(out_dir: str | Path = "stridyn-out", figures_dir: str | Path = "stridyn-out/figures", *,

@@ -14,7 +14,9 @@ def register(sub) -> None:
                                    "speed ratios against baselines measured in the same run, and judge the speed "
                                    "targets. Absolute times are for context; the ratios are the result.")
     p.add_argument("--quick", action="store_true",
-                   help="short budgets and fewer cases, about a minute (default: off, the full run)")
+                   help="a smoke run of every suite: short budgets (3-7 samples), smaller sweeps, maps and stance "
+                        "sets, no cold starts; targets it measures too little for say 'not judged (quick)' "
+                        "(default: off, the full run: tens of minutes, a 10^6-pose map and 10^5-point sweep)")
     p.add_argument("--only", nargs="+", action="extend", metavar="NAME", default=[],
                    help="case names, dotted prefixes (wright, wright.eom) or globs ('*.n10000'); the baselines "
                         "of their ratios are added (default: every case)")
@@ -52,6 +54,10 @@ def run(args) -> int:
         plot = json_path.with_name(json_path.stem + "_scaling.png")
     argv = ["stridyn", "bench", *(["--quick"] if args.quick else []), *(["--only", *args.only] if args.only else []),
             *(["--json", str(json_path)] if json_path else [])]
+    suites = sorted({c.name.split(".")[0] for c in the_plan.cases})
+    print(f"bench: {len(the_plan.cases)} cases ({', '.join(suites)}), {len(the_plan.ratios)} ratios, "
+          f"{len(the_plan.targets)} targets, {'quick' if args.quick else 'full'} run"
+          + (f"; results -> {json_path}" if json_path else ""), file=sys.stderr, flush=True)
     rep = run_plan(the_plan, quick=args.quick, progress=progress_on(args), argv=argv)
     print(fmt.format_report(rep))
     if json_path is not None:
