@@ -35,7 +35,7 @@ def test_a_trailing_slash_without_a_default_name_is_refused(tmp_path):
 
 
 def test_an_existing_folder_given_as_a_file_is_refused_with_the_fix(tmp_path):
-    with pytest.raises(InputError, match="existing folder") as err:
+    with pytest.raises(InputError, match="is a folder that exists") as err:
         output_file(tmp_path, "--json", default_name="results.json")
     assert str(tmp_path) in str(err.value) and f"{tmp_path}/" in str(err.value)
 
@@ -98,7 +98,7 @@ def test_an_existing_folder_as_a_file_output_is_refused_before_any_work(name, tm
     status = main([a.format(dir=folder, table=table) for a in argv])
     err = capsys.readouterr().err
     assert status == 2, err
-    assert "existing folder" in err and str(folder) in err
+    assert "is a folder that exists" in err and str(folder) in err
     assert list(folder.iterdir()) == []
 
 

@@ -132,7 +132,7 @@ def output_file(path: str | Path, option: str, *, default_name: str | None = Non
         return p / default_name
     if p.is_dir():
         hint = f" (write {text.rstrip('/')}/ to put {default_name} inside it)" if default_name else ""
-        raise InputError(f"{option} {text!r} is an existing folder, not a file{hint}", text)
+        raise InputError(f"{option} {text!r} is a folder that exists, not a file{hint}", text)
     _make_folder(p.parent, option, text)
     return p
 
