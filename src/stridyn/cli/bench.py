@@ -15,8 +15,10 @@ def register(sub) -> None:
                                    "targets. Absolute times are for context; the ratios are the result.")
     p.add_argument("--quick", action="store_true",
                    help="a smoke run of every suite: short budgets (3-7 samples), smaller sweeps, maps and stance "
-                        "sets, no cold starts; targets it measures too little for say 'not judged (quick)' "
-                        "(default: off, the full run: tens of minutes, a 10^6-pose map and 10^5-point sweep)")
+                        "sets, no cold starts; targets it measures too little for say 'not judged (quick)'; measured "
+                        "on the 2-core machine at load 12: 2.4 min of CPU (24 min of wall time at that load), part "
+                        "of it compiling STriDER kernels that stridyn warmup caches (default: off, the full run: "
+                        "tens of minutes, a 10^6-pose map and a 10^5-point sweep)")
     p.add_argument("--only", nargs="+", action="extend", metavar="NAME", default=[],
                    help="case names, dotted prefixes (wright, wright.eom) or globs ('*.n10000'); the baselines "
                         "of their ratios are added (default: every case)")

@@ -131,7 +131,9 @@ def _judge(tag: str):
 def targets() -> list[Target]:
     """Issue 14: 2 workers >= 1.6x one worker."""
     return [Target(f"workspace.scaling{tag}", f"pose_map through stridyn.sweep: 2 workers >= {TARGET_SCALING:g}x 1 worker",
-                   (f"workspace.map.w1{tag}", f"workspace.map.w2{tag}"), _judge(tag)) for tag in ("", ".quick")]
+                   (f"workspace.map.w1{tag}", f"workspace.map.w2{tag}"), _judge(tag), quick=not tag,
+                   not_quick=f"{SCALING_POSES['quick']} poses per map: Dask's fixed overhead dominates; the full run "
+                             f"maps {SCALING_POSES['full']}") for tag in ("", ".quick")]
 
 
 def tables(results) -> list[Table]:
