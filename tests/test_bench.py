@@ -198,3 +198,32 @@ def test_the_recall_targets_are_not_judged_in_a_quick_run():
     names = {t.name: t for t in plan(quick=True).targets}
     for name in ("stance.solo12.broken2", "strider.fd.2-2-2", "strider.fd12.3-2-1.torus"):
         assert name in names and not names[name].quick and names[name].not_quick, name
+
+
+def test_the_cold_start_suite_runs_every_warmup_step_cold_then_each_alone(monkeypatch):
+    from stridyn import warmup
+    from stridyn.bench.suites import cold
+
+    labels = [label for label, _ in warmup.steps()]
+    calls = []
+
+    def fake_python(args, env):  # the subprocess, replaced: records what it was asked to run, and where
+        calls.append((tuple(args), env["NUMBA_CACHE_DIR"], env["STRIDYN_CACHE_DIR"]))
+        ran = args or labels
+        return {"import_s": 0.5, "steps": {k: (60.0 if not args else 1.0 + labels.index(k)) for k in ran}}
+
+    monkeypatch.setattr(cold, "_python", fake_python)
+    (case,) = cold.cases()
+    assert not case.quick  # compiles every kernel: a full-run case
+    r = measure(case, TINY)
+    assert r.ok, r.reason
+    assert calls[0][0] == () and [c[0] for c in calls[1:]] == [(k,) for k in labels]  # cold pass, then one each
+    assert len({c[1] for c in calls}) == 1 and len({c[2] for c in calls}) == 1  # one fresh cache for all
+    assert r.extra["first_call_compile_s"] == dict.fromkeys(labels, 60.0)
+    (target,) = cold.targets()
+    verdict = target.evaluate({case.name: r})
+    worst = labels[-1]  # 1 + index s: the last step is the slowest after warm-up
+    expected = "met" if 1.0 + len(labels) - 1 <= cold.AFTER_WARMUP_S else "not met"
+    assert verdict.status == expected and worst in verdict.detail
+    (table,) = cold.tables({case.name: r})
+    assert [row[0] for row in table.rows] == labels
