@@ -405,6 +405,10 @@ def _run_design(args) -> int:
     paths = _outputs(args, "wright-design")
     from stridyn.cli._common import connected_scheduler, progress_on, sweep_scheduler
 
+    n = int(np.prod([len(v) for v in axes.values()]))
+    print(f"wright-design: {n} designs ({' x '.join(f'{k} {len(v)}' for k, v in axes.items())}), {args.samples} "
+          f"samples per stride, vectorised in chunks on {args.scheduler}; writes {paths[0]} and {paths[1]}", flush=True)
+
     with connected_scheduler(args) as scheduler:
         res = design_study(axes, samples=args.samples, sagittal=not args.full_body,
                            scheduler=sweep_scheduler(scheduler), progress=progress_on(args),
