@@ -104,6 +104,7 @@ def test_a_json_table_of_the_wrong_shape_is_an_input_error(tmp_path):
     ("sin(q1, q2)", "takes 1 argument"), ("atan2(q1)", "takes 2 arguments"), ("sin", "is a function"),
     ("1e999 * q1", "not finite"), ("2j * q1", "complex"), ("True + q1", "bool"), ("q1 % 2", "%"),
     ("q1 // 2", "//"), ("q1 @ q1", "@"), ("-~q1", "~"), ("q1 +", "SyntaxError"),
+    ("q1/0", "undefined"), ("0**-1 + q1", "undefined"), ("log(0)*q1", "undefined"),
 ])
 def test_a_construct_outside_arithmetic_says_what_it_is(text, fragment):
     with pytest.raises(InputError, match="entry x") as info:
@@ -184,3 +185,46 @@ def test_generated_entries_printed_by_sympy_parse_as_before():
     entries = {k: sp.sstr(v) for k, v in der.entries().items()}
     new, old = parse_table(entries, der), old_parse_table(entries, der, {})
     assert all(new[k] == old[k] for k in new), [k for k in new if new[k] != old[k]]
+
+
+# --- property: on any arithmetic text the two parsers agree ---------------------------------------
+
+def _arithmetic():
+    from hypothesis import strategies as st
+
+    atom = st.one_of(st.integers(0, 12).map(str), st.sampled_from(["0.5", "2.25", "1e-3", "q1", "q2", "pi"]))
+    # powers of atoms only: a chain like 2**3**3 is refused by the exponent bound, on purpose
+    leaf = st.one_of(atom, st.tuples(atom, st.integers(-3, 3)).map(lambda t: f"{t[0]}**{t[1]}"))
+
+    def grow(inner):
+        return st.one_of(
+            st.tuples(inner, st.sampled_from(["+", "-", "*", "/"]), inner).map(lambda t: f"({t[0]} {t[1]} {t[2]})"),
+            st.tuples(inner, st.sampled_from([2, -1])).map(lambda t: f"({t[0]})**{t[1]}"),
+            st.tuples(st.sampled_from(["sin", "cos", "sqrt", "exp", "-"]), inner).map(lambda t: f"{t[0]}({t[1]})"))
+
+    return st.recursive(leaf, grow, max_leaves=12)
+
+
+def test_any_arithmetic_text_parses_as_sympys_parser_parses_it():
+    from hypothesis import given
+
+    names = {"q1": sp.Symbol("q1", real=True), "q2": sp.Symbol("q2", real=True)}
+
+    def sympy_parse(text):
+        return sp.sympify(parse_expr(text, local_dict={**names, **OLD_FUNCTIONS}, evaluate=True))
+
+    @given(_arithmetic())
+    def agree(text):
+        import ast
+
+        nodes = [n for n in ast.walk(ast.parse(text, mode="eval").body)
+                 if isinstance(n, ast.expr) and not (isinstance(n, ast.Name) and n.id in safe_parse.FUNCTIONS)]
+        parts = [ast.get_source_segment(text, n) for n in nodes]
+        undefined = any(sympy_parse(part).has(sp.zoo, sp.nan, sp.oo) for part in parts if part)
+        if undefined:  # 1/0 somewhere: refused, where sympy's parser gave zoo or nan (or hid it: nan**0 = 1)
+            with pytest.raises(InputError, match="undefined or infinite"):
+                safe_parse.parse(text, "entry", names)
+        else:
+            assert safe_parse.parse(text, "entry", names) == sympy_parse(text), text
+
+    agree()

@@ -35,6 +35,7 @@ MAX_EXPONENT = 1000
 #: Largest size [bits] of an exact rational's numerator or denominator that an operation may produce.
 MAX_BITS = 10_000
 
+_UNDEFINED = frozenset({sp.zoo, sp.nan, sp.oo, -sp.oo})
 _BINARY = {ast.Add: "+", ast.Sub: "-", ast.Mult: "*", ast.Div: "/", ast.Pow: "**"}
 _UNARY = {ast.UAdd: "+", ast.USub: "-"}
 _ALLOWED = ("numbers, the table's symbols, + - * / ** and parentheses, pi and calls of "
@@ -239,8 +240,14 @@ class _Builder:
         return out
 
     def sized(self, expr: sp.Expr) -> sp.Expr:
-        """``expr`` after checking no exact rational in it outgrew :data:`MAX_BITS` (sympy may combine
+        """``expr`` after checking it is not undefined or infinite (``1/0``, ``0**-1``, ``log(0)``: a table
+        entry is a finite real) and no exact rational in it outgrew :data:`MAX_BITS` (sympy may combine
         coefficients the pre-checks bound only roughly)."""
+        # every sub-expression passed here when it was built, so a new zoo/nan/oo is this node or, as
+        # sympy sorts numbers first, its leading coefficient
+        if expr in _UNDEFINED or (expr.args and expr.args[0] in _UNDEFINED):
+            raise InputError(f"{self.what}{' = ' + _quote(self.source) if self.source else ''} is undefined or "
+                             f"infinite ({sp.sstr(expr)[:80]}: a division by zero?)", sp.sstr(expr)[:80])
         if self.bits(expr) > MAX_BITS:
             raise InputError(f"{self.what}{' = ' + _quote(self.source) if self.source else ''}: an exact number of more than {MAX_BITS} bits", expr)
         return expr
