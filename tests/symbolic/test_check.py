@@ -1,7 +1,9 @@
 """check(): a table of the generated entries passes, a planted wrong entry is flagged with the generated
 expression as its correction, a left-out non-zero entry is missing, and a bad table names the entry."""
 
+import numpy as np
 import pytest
+import sympy as sp
 
 from stridyn.errors import InputError
 from stridyn.symbolic.check import check
@@ -22,7 +24,13 @@ def test_the_generated_entries_pass_and_a_planted_error_is_flagged():
     records = check(table, *SOLO, derivation=der, samples=8)
     by = {r.entry: r for r in records}
     assert by["H[2,3]"].status == "wrong" and by["H[2,3]"].max_abs_error > 1e-3
-    assert by["H[2,3]"].corrected == str(der.H[1, 2])
+    # the correction offered is the generated entry as a person reads it: much shorter, the same function
+    corrected, raw = by["H[2,3]"].corrected, der.H[1, 2]
+    assert len(corrected) < len(str(raw)) / 3
+    shown = sp.sympify(corrected, locals=der.symbols())
+    for qv in np.random.default_rng(3).uniform(-3, 3, (5, 3)):
+        point = dict(zip(der.q, qv))
+        assert abs(float(shown.subs(point)) - float(raw.subs(point))) <= 1e-12 * max(1.0, abs(float(raw.subs(point))))
     assert all(r.status == "ok" for n, r in by.items() if n != "H[2,3]")
     assert all(r.evidence["generated_max_rel_error"] <= 1e-9 for r in records)
 

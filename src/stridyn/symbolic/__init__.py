@@ -11,6 +11,7 @@ from stridyn.symbolic.base import BaseState
 from stridyn.symbolic.chain import Chain, ChainJoint, load_chain
 from stridyn.symbolic.compiled import CompiledEOM, Dynamics
 from stridyn.symbolic.derive import Derivation, derive, generated
+from stridyn.symbolic.grouping import BaseParameters, base_parameters
 
 __all__ = ["BaseState", "Chain", "ChainJoint", "load_chain", "Derivation", "derive", "CompiledEOM", "Dynamics",
-           "generated"]
+           "generated", "BaseParameters", "base_parameters"]

@@ -262,7 +262,7 @@ class _Errors:
 
     def __init__(self, name: str, der: Derivation, expr, gen: sp.Expr, args):
         self.name, self.head, self.idx = name, *parse_entry_name(name, der)
-        self.gen = gen
+        self.gen, self.der = gen, der
         self.code = callable(expr) and not isinstance(expr, sp.Basic)  # an entry given as code: f(Samples)
         self.f = expr if self.code or expr is None else _lambdify(tuple(args), expr)
         self.g = _lambdify(tuple(args), gen)
@@ -287,12 +287,18 @@ class _Errors:
             if self.ref_rel <= tol:
                 return None
             ev["max_rel_error"] = self.ref_rel
-            return ErrataRecord(self.name, "(not given)", "missing", sp.sstr(self.gen), self.ref_abs, ev)
+            return ErrataRecord(self.name, "(not given)", "missing", self.corrected(), self.ref_abs, ev)
         ev["max_rel_error"] = self.rel
         ok = self.rel <= tol
         if self.code:
             text = (text.__doc__ or text.__name__).strip()
-        return ErrataRecord(self.name, text, "ok" if ok else "wrong", text if ok else sp.sstr(self.gen), self.abs, ev)
+        return ErrataRecord(self.name, text, "ok" if ok else "wrong", text if ok else self.corrected(), self.abs, ev)
+
+    def corrected(self) -> str:
+        """The generated expression as a person reads it (sums of angles, rounding noise dropped)."""
+        from stridyn.symbolic import readable
+
+        return readable.text(self.gen, self.der)
 
 
 @functools.lru_cache(maxsize=4096)

@@ -139,20 +139,19 @@ class Derivation:
             out[f"d[{i + 1}]"] = self.d[i]
         return out
 
-    def entry(self, name: str, *, simplify: bool = False) -> sp.Expr:
-        """One entry by name (as :meth:`entries` names them); ``simplify=True`` applies ``sympy.trigsimp``
-        for reading (sums of angles, double angles) — seconds to a minute per entry for a 4-joint leg,
-        which is why the generator itself never simplifies.
+    def entry(self, name: str, *, simplify: bool | str = False) -> sp.Expr:
+        """One entry by name (as :meth:`entries` names them). ``simplify``: ``False`` the expression as
+        derived; ``"trig"`` the readable form in the same symbols (sums of angles, numbers below 1e-12 of
+        the matrix dropped, floats to 15 digits); ``"grouped"`` (symbolic parameters) written in the base
+        parameters (``stridyn.symbolic.readable.grouped_constants(der)``); ``True`` what :meth:`to_latex` prints: grouped when
+        symbolic, trig when numeric. See :mod:`stridyn.symbolic.readable`.
 
         Raises:
-            InputError: not an entry name of this leg.
+            InputError: not an entry name of this leg, or a ``simplify`` it does not know.
         """
-        entries = self.entries()
-        if name not in entries:
-            from stridyn.errors import InputError
+        from stridyn.symbolic import readable
 
-            raise InputError(f"no entry {name!r}; entries: {', '.join(entries)}", name)
-        return sp.trigsimp(entries[name]) if simplify else entries[name]
+        return readable.entry(self, name, simplify, rederive=derive)
 
     def symbols(self) -> dict[str, sp.Symbol]:
         """Every symbol an entry may contain, by name (joint variables, body motion, parameters)."""
@@ -161,8 +160,9 @@ class Derivation:
         return {s.name: s for s in syms}
 
     def to_latex(self) -> str:
-        """Every entry as a LaTeX equation line (``H_{1,1} = ...``); see :func:`stridyn.symbolic.emit.latex`."""
-        return emit.latex(self)
+        """Every entry as a LaTeX equation line (``H_{1,1} = ...``) in its readable form, the grouped
+        constants first for symbolic parameters; see :func:`stridyn.symbolic.emit.latex`."""
+        return emit.latex(self, derive)
 
     def compile(self, backend: str = "numba"):
         """The callable ``f(q, qd, base=None, *, parameters=None)`` (see

@@ -33,13 +33,13 @@ class _Printer(NumPyPrinter):
         return f"({int(expr.p)}/{int(expr.q)})"
 
 
-def latex(der) -> str:
-    """Every entry as a LaTeX equation line (``H_{1,1} = ...``)."""
-    lines = []
-    for name, expr in der.entries().items():
-        head, idx = name.split("[")
-        lines.append(f"{head}_{{{idx.rstrip(']')}}} = {sp.latex(expr)}")
-    return "\n".join(lines) + "\n"
+def latex(der, rederive=None) -> str:
+    """Every entry as a LaTeX line (``H_{1,1} = ...``) in its readable form, after the table of grouped
+    constants for a symbolic derivation (see :func:`stridyn.symbolic.readable.latex`; ``rederive``: the
+    derivation function, which the grouped form calls once more)."""
+    from stridyn.symbolic import readable  # printing only; keeps the emitters' import light
+
+    return readable.latex(der, rederive=rederive)
 
 
 def _outputs(der) -> list[tuple[str, tuple[int, ...], sp.Expr]]:
