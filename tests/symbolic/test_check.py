@@ -6,6 +6,7 @@ import pytest
 import sympy as sp
 
 from stridyn.errors import InputError
+from stridyn.symbolic import readable
 from stridyn.symbolic.check import check
 
 from .conftest import derivation
@@ -108,7 +109,7 @@ def test_given_states_on_two_parameter_sets_flag_an_entry_right_only_for_one():
     assert [r.status for r in alone] == ["ok", "ok"] and alone[0].evidence["samples"] == 5
     both = check(table, "wright", "foot", root="e0", derivation=sym, states=[same, changed])
     assert [r.status for r in both[:2]] == ["wrong", "wrong"] and both[0].evidence["samples"] == 10
-    assert both[0].corrected == str(sym.H[1, 1]) and "px3" in both[0].corrected
+    assert both[0].corrected == readable.text(sym.H[1, 1], sym) and "px3" in both[0].corrected
     assert all(r.evidence["generated_max_rel_error"] <= 1e-9 for r in both)
 
 
@@ -137,7 +138,7 @@ def test_an_entry_given_as_code_is_checked_like_an_expression():
     assert right[0].entry == "d[2]" and right[0].status == "ok"
     assert right[0].published == "d[2] from the compiled generated code"
     assert wrong[0].status == "wrong" and wrong[0].published == "d[2], 1% too large"
-    assert wrong[0].corrected == str(der.d[1]) and wrong[0].evidence["max_rel_error"] > 1e-4
+    assert wrong[0].corrected == readable.text(der.d[1], der) and wrong[0].evidence["max_rel_error"] > 1e-4
 
 
 def test_a_symbolic_derivation_is_checked_at_the_description_values_and_samples_must_give_them():

@@ -15,6 +15,7 @@ from stridyn.symbolic import readable
 from stridyn.symbolic.reference import reference
 from stridyn.symbolic.xacro_args import xacro_parameters
 
+from ..wright.test_generated import _is_zero
 from .conftest import derivation, states
 from .urdfs import GENERIC, PRISMATIC, write_chain
 
@@ -28,15 +29,9 @@ def small(tmp_path_factory):
 
 
 def _sympy_zero(expr, q) -> bool:
-    """expr == 0 as an identity, by sympy alone (independent of stridyn.symbolic.trigpoly): expand the
-    trigonometric sums, then reduce modulo s_i^2 + c_i^2 - 1."""
-    cs, ss = sp.symbols(f"c1:{len(q) + 1}", real=True), sp.symbols(f"s1:{len(q) + 1}", real=True)
-    trig = {**{sp.cos(qi): c for qi, c in zip(q, cs)}, **{sp.sin(qi): s for qi, s in zip(q, ss)}}
-    poly = sp.expand(sp.expand_trig(expr)).xreplace(trig)
-    if poly == 0:
-        return True
-    _, rest = sp.reduced(poly, [s**2 + c**2 - 1 for s, c in zip(ss, cs)], *ss, *cs)
-    return sp.expand(rest) == 0
+    """expr == 0 as an identity, by sympy alone (expansion and Groebner reduction; independent of
+    stridyn.symbolic.trigpoly): the reduction of Wright's generator test, for up to four angles."""
+    return _is_zero(expr, q)
 
 
 @pytest.mark.parametrize("name", ["solo12-FL", "prismatic-2", "generic-3"])
