@@ -100,7 +100,7 @@ def test_the_regressor_form_with_the_constants_is_pinocchios_regressor_times_the
     source, tip, root = sources[name]
     first = derive(source, tip, root=root, parameters="symbolic")
     first.entry("H[1,1]", simplify=True)  # the grouped form through the derivation (it passes its deriver)
-    der = readable._generic(first)[0]
+    der = readable.generic_derivation(first)[0]
     der.entry("H[1,1]", simplify=True)
     bp = readable.grouped_constants(der)
     assert len(bp.constants) == bp.P.shape[0]
@@ -120,7 +120,7 @@ def _regressor_columns(der):
     """tau = H qdd + B products + G (R^T g) - d written as sum over constants of Y_b gamma_b: Y_b as numpy
     functions of (q, qd, qdd, R, omega, alpha, accel), read off the grouped coefficients of the entries (H's
     lower triangle through the symmetric upper entry)."""
-    gen, ring, _ = readable._generic(der)
+    gen, ring, _ = readable.generic_derivation(der)
     numbers = {sp.Symbol(k, real=True): v for k, v in chain_numbers(der.chain).items()}
     n = der.n
     qdd = sp.symbols(f"qdd1:{n + 1}", real=True)

@@ -15,7 +15,6 @@ from stridyn.symbolic import readable
 from stridyn.symbolic.reference import reference
 from stridyn.symbolic.xacro_args import xacro_parameters
 
-from ..wright.test_generated import _is_zero
 from .conftest import derivation, states
 from .urdfs import GENERIC, PRISMATIC, write_chain
 
@@ -29,9 +28,13 @@ def small(tmp_path_factory):
 
 
 def _sympy_zero(expr, q) -> bool:
-    """expr == 0 as an identity, by sympy alone (expansion and Groebner reduction; independent of
-    stridyn.symbolic.trigpoly): the reduction of Wright's generator test, for up to four angles."""
-    return _is_zero(expr, q)
+    """expr == 0 as an identity, by sympy alone (independent of stridyn.symbolic.trigpoly): expand the
+    trigonometric sums, then reduce modulo s_i^2 + c_i^2 - 1 with sympy's Groebner division (the check of
+    tests/wright/test_generated.py, for any number of angles)."""
+    n = len(q)
+    cs, ss = sp.symbols(f"c1:{n + 1}", real=True), sp.symbols(f"s1:{n + 1}", real=True)
+    poly = sp.expand(sp.expand_trig(expr)).xreplace({**dict(zip(map(sp.cos, q), cs)), **dict(zip(map(sp.sin, q), ss))})
+    return poly == 0 or sp.expand(sp.reduced(poly, [s**2 + c**2 - 1 for s, c in zip(ss, cs)], *ss, *cs)[1]) == 0
 
 
 @pytest.mark.parametrize("name", ["solo12-FL", "prismatic-2", "generic-3"])

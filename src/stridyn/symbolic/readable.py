@@ -166,7 +166,7 @@ def grouped_constants(der) -> BaseParameters:
     return st["base"]
 
 
-def _generic(der):
+def generic_derivation(der):
     """A derivation of the same chain with every inertial number a symbol (generic non-zero values in
     a copy of the model), in its own ring: its entries show each standard parameter's coefficient."""
     st = _state(der)
@@ -193,8 +193,8 @@ def _generic(der):
 
 def coefficients(der, name: str) -> dict[sp.Symbol, trigpoly.Poly]:
     """Entry ``name`` as sum over base parameters gamma_b of (coefficient_b) gamma_b: constant symbol
-    -> coefficient (a normal-form polynomial in the generic derivation's ring, see :func:`_generic`)."""
-    gen, ring, entries = _generic(der)
+    -> coefficient (a normal-form polynomial in the generic derivation's ring, see :func:`generic_derivation`)."""
+    gen, ring, entries = generic_derivation(der)
     base = grouped_constants(der)
     n = der.n
     poly = ring.poly(entries[name])
@@ -259,7 +259,7 @@ def coefficients(der, name: str) -> dict[sp.Symbol, trigpoly.Poly]:
 def grouped_entry(der, name: str) -> sp.Expr:
     """Entry ``name`` written in the base parameters (their symbols; values in
     :func:`grouped_constants`), readable trigonometric form."""
-    gen, ring, entries = _generic(der)
+    gen, ring, entries = generic_derivation(der)
     coefs = coefficients(der, name)
     if not coefs:  # A, or an entry the inertia does not enter: the trigonometric form of the entry itself
         return entry(der, name, "trig")
@@ -310,6 +310,6 @@ def operation_counts(der, names=None, simplify=True, *, rederive=None) -> dict[s
             for n in names}
 
 
-__all__ = ["SIMPLIFY", "angle_groups", "coefficients", "entry", "grouped_constants", "grouped_entry", "latex",
-           "normal_form", "operation_counts", "readable_entries", "readable_expr", "revolute_angles", "text",
-           "verify", "matrix_scale"]
+__all__ = ["SIMPLIFY", "angle_groups", "coefficients", "entry", "generic_derivation", "grouped_constants",
+           "grouped_entry", "latex", "matrix_scale", "normal_form", "operation_counts", "readable_entries",
+           "readable_expr", "revolute_angles", "text", "verify"]
