@@ -1,9 +1,12 @@
 """check(): a table of the generated entries passes, a planted wrong entry is flagged with the generated
 expression as its correction, a left-out non-zero entry is missing, and a bad table names the entry."""
 
+import numpy as np
 import pytest
+import sympy as sp
 
 from stridyn.errors import InputError
+from stridyn.symbolic import readable
 from stridyn.symbolic.check import check
 
 from .conftest import derivation
@@ -22,7 +25,13 @@ def test_the_generated_entries_pass_and_a_planted_error_is_flagged():
     records = check(table, *SOLO, derivation=der, samples=8)
     by = {r.entry: r for r in records}
     assert by["H[2,3]"].status == "wrong" and by["H[2,3]"].max_abs_error > 1e-3
-    assert by["H[2,3]"].corrected == str(der.H[1, 2])
+    # the correction offered is the generated entry as a person reads it: much shorter, the same function
+    corrected, raw = by["H[2,3]"].corrected, der.H[1, 2]
+    assert len(corrected) < len(str(raw)) / 3
+    shown = sp.sympify(corrected, locals=der.symbols())
+    for qv in np.random.default_rng(3).uniform(-3, 3, (5, 3)):
+        point = dict(zip(der.q, qv))
+        assert abs(float(shown.subs(point)) - float(raw.subs(point))) <= 1e-12 * max(1.0, abs(float(raw.subs(point))))
     assert all(r.status == "ok" for n, r in by.items() if n != "H[2,3]")
     assert all(r.evidence["generated_max_rel_error"] <= 1e-9 for r in records)
 
@@ -100,7 +109,7 @@ def test_given_states_on_two_parameter_sets_flag_an_entry_right_only_for_one():
     assert [r.status for r in alone] == ["ok", "ok"] and alone[0].evidence["samples"] == 5
     both = check(table, "wright", "foot", root="e0", derivation=sym, states=[same, changed])
     assert [r.status for r in both[:2]] == ["wrong", "wrong"] and both[0].evidence["samples"] == 10
-    assert both[0].corrected == str(sym.H[1, 1]) and "px3" in both[0].corrected
+    assert both[0].corrected == readable.text(sym.H[1, 1], sym) and "px3" in both[0].corrected
     assert all(r.evidence["generated_max_rel_error"] <= 1e-9 for r in both)
 
 
@@ -129,7 +138,7 @@ def test_an_entry_given_as_code_is_checked_like_an_expression():
     assert right[0].entry == "d[2]" and right[0].status == "ok"
     assert right[0].published == "d[2] from the compiled generated code"
     assert wrong[0].status == "wrong" and wrong[0].published == "d[2], 1% too large"
-    assert wrong[0].corrected == str(der.d[1]) and wrong[0].evidence["max_rel_error"] > 1e-4
+    assert wrong[0].corrected == readable.text(der.d[1], der) and wrong[0].evidence["max_rel_error"] > 1e-4
 
 
 def test_a_symbolic_derivation_is_checked_at_the_description_values_and_samples_must_give_them():
