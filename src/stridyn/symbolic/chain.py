@@ -172,6 +172,28 @@ def _axis(model: pin.Model, jid: int, kind: str) -> np.ndarray:
     return S[3:].copy() if kind == "revolute" else S[:3].copy()
 
 
+#: A rotation entry this close to 0 or ±1 is a multiple of π/2 (URDF angles written to 11 digits).
+_QUARTER = 1e-9
+#: ... and this close to ±1/2, ±√2/2 or ±√3/2 a multiple of π/6 or π/4.
+_SNAP = 1e-12
+
+
+def exact(x: float):
+    """A rotation or axis entry of a chain as the exact number the generator and the grouping both use
+    (one definition, so grouped entries are the derivation's): within 1e-9 of 0 or ±1 (a multiple of
+    π/2: hyq's URDF writes its angles to 11 digits), within 1e-12 of ±1/2, ±√2/2 or ±√3/2, it is
+    snapped; else a sympy Float."""
+    import sympy as sp
+
+    for v, e, tol in ((0.0, sp.S.Zero, _QUARTER), (1.0, sp.S.One, _QUARTER), (0.5, sp.Rational(1, 2), _SNAP),
+                      (np.sqrt(0.5), sp.sqrt(2) / 2, _SNAP), (np.sqrt(0.75), sp.sqrt(3) / 2, _SNAP)):
+        if abs(x - v) < tol:
+            return e
+        if abs(x + v) < tol:
+            return -e
+    return sp.Float(float(x))
+
+
 def default_root(model: pin.Model) -> str:
     """The free-flyer body (the first body frame on ``root_joint``), else the world body."""
     if model.njoints > 1 and model.joints[1].shortname() == "JointModelFreeFlyer":

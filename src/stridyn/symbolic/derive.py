@@ -22,25 +22,9 @@ import sympy as sp
 from stridyn import descriptions
 from stridyn._validation import check_option
 from stridyn.symbolic import compiled, emit, recursion
-from stridyn.symbolic.chain import Chain, load_chain
+from stridyn.symbolic.chain import Chain, exact as _exact, load_chain
 
 PARAMETER_MODES = ("numeric", "symbolic")
-_QUARTER = 1e-9  # a rotation entry this close to 0 or ±1 is a multiple of π/2 (URDF angles to 11 digits)
-_SNAP = 1e-12
-
-
-def _exact(x: float) -> sp.Expr:
-    """A rotation or axis entry as an exact number: within 1e-9 of 0 or ±1 (a multiple of π/2: hyq's URDF
-    writes its angles to 11 digits), within 1e-12 of ±1/2, ±√2/2 or ±√3/2, it is snapped; else a float."""
-    for v, e, tol in ((0.0, sp.S.Zero, _QUARTER), (1.0, sp.S.One, _QUARTER), (0.5, sp.Rational(1, 2), _SNAP),
-                      (np.sqrt(0.5), sp.sqrt(2) / 2, _SNAP), (np.sqrt(0.75), sp.sqrt(3) / 2, _SNAP)):
-        if abs(x - v) < tol:
-            return e
-        if abs(x + v) < tol:
-            return -e
-    return sp.Float(x)
-
-
 def _number(x: float) -> sp.Expr:
     return sp.S.Zero if x == 0.0 else (sp.Integer(int(x)) if float(x).is_integer() else sp.Float(float(x)))
 

@@ -28,25 +28,11 @@ import pinocchio as pin
 import sympy as sp
 
 from stridyn.errors import InputError
-from stridyn.symbolic.chain import Chain
+from stridyn.symbolic.chain import Chain, exact
 
 #: the standard parameters of one body, Pinocchio's ``Inertia.toDynamicParameters`` order
 STANDARD = ("M", "MX", "MY", "MZ", "XX", "XY", "YY", "XZ", "YZ", "ZZ")
 _PAIRS = {"XX": (0, 0), "XY": (0, 1), "YY": (1, 1), "XZ": (0, 2), "YZ": (1, 2), "ZZ": (2, 2)}
-_SNAP = 1e-9
-
-
-def exact(x: float) -> sp.Expr:
-    """A rotation or axis entry as an exact number when within 1e-9 of 0, ±1/2, ±√2/2, ±√3/2 or ±1 (an
-    angle within ~1e-9 of a multiple of π/2, π/4 or π/6: URDF angles written to 11 digits), else a Float."""
-    for v, e in ((0.0, sp.S.Zero), (1.0, sp.S.One), (0.5, sp.Rational(1, 2)), (np.sqrt(0.5), sp.sqrt(2) / 2),
-                 (np.sqrt(0.75), sp.sqrt(3) / 2)):
-        if abs(x - v) < _SNAP:
-            return e
-        if abs(x + v) < _SNAP:
-            return -e
-    return sp.Float(float(x))
-
 
 @dataclass(frozen=True)
 class GroupedConstant:

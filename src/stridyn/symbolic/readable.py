@@ -16,13 +16,13 @@ e_lead are read off a derivation of the same chain with every inertial number sy
 
 from __future__ import annotations
 
-import dataclasses
 import weakref
 
 import numpy as np
 import pinocchio as pin
 import sympy as sp
 
+from stridyn.descriptions import RobotDescription
 from stridyn.errors import InputError
 from stridyn.symbolic import trigpoly
 from stridyn.symbolic.grouping import BaseParameters, base_parameters
@@ -185,8 +185,10 @@ def generic_derivation(der):
             A = rng.uniform(0.5, 1.0, (3, 3))
             model.inertias[jt.pin_id] = pin.Inertia(1.0 + rng.random(), rng.uniform(0.1, 0.2, 3),
                                                     A @ A.T + np.eye(3))
-        desc = dataclasses.replace(ch.description, model=model)
-        gen = derive(desc, ch.tip, root=ch.root, parameters="symbolic")
+        src = ch.description
+        desc = RobotDescription(src.name, src.urdf, model, package_dirs=src.package_dirs, overrides=src.overrides,
+                                meshes=False)
+        gen = derive(desc, ch.tip, root=ch.root, parameters="symbolic", hold=ch.hold)
         st["generic"] = (gen, trigpoly.Ring(revolute_angles(gen)), gen.entries())
     return st["generic"]
 
