@@ -22,7 +22,9 @@ def register(sub) -> None:
                        description="Compile and cache on disk the numba kernels of Wright's generated leg and of "
                                    "every STriDER forward-displacement case, so that the first public call of a new "
                                    "environment loads machine code instead of compiling it. make demo, make test "
-                                   "and CI run it first; a second run only loads the caches.")
+                                   "and CI run it first; a second run only loads the caches. Measured on the 2-core "
+                                   "machine: 155 s of CPU with empty caches (25 min of wall time at load 12), 3 s "
+                                   "once cached.")
     p.add_argument("--only", nargs="+", choices=tuple(PARTS), metavar="PART", default=None,
                    help=f"the parts to warm, of {', '.join(PARTS)} (default: all of them)")
     add_progress_argument(p)

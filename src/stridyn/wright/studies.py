@@ -424,7 +424,8 @@ def register_control(subparsers) -> None:
                               description="Computed-torque control of Wright's leg (q1-q3, foot passive) on "
                                           "Pinocchio's ABA plant with the body walking: max tracking error of the "
                                           "corrected, published and no-disturbance models against body-motion "
-                                          "amplitude and frequency.")
+                                          "amplitude and frequency. The cost grows with the simulated time (runs x "
+                                          "--t-final); it prints its own estimate first, measured by a short run.")
     p.add_argument("--models", default=",".join(MODELS), help=f"comma-separated models (default {','.join(MODELS)})")
     p.add_argument("--scales", default=",".join(map(str, CONTROL_SCALES)),
                    help=f"gait amplitude factors (default {','.join(map(str, CONTROL_SCALES))})")
