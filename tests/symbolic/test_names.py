@@ -26,7 +26,7 @@ def _payload(marker) -> str:
 def _crafted(marker) -> dict[str, str]:
     code = _payload(marker)
     return {"robot": f'r"""; {code}; """\\', "root": f'base""";{code};"""', "mid": f"up'\n{code}\n'é中",
-            "tip": f"tip\\\"\\'\n#{code}", "j1": f'\'\'\'; {code}; \'\'\'', "j2": f"j2\u2028{code}\r\x0c"}
+            "tip": f"tip\\\"\\'\n#{code}", "j1": f'\'\'\'; {code}; \'\'\'', "j2": f"j2\u2028{code}\r\t"}
 
 
 def _import_standalone(path, name):
@@ -81,6 +81,17 @@ def test_crafted_names_in_every_field_and_the_file_name_never_run(tmp_path, back
     names = _crafted(tmp_path / "MARKER")
     file_name = f"robot\"\"\"'{_payload(tmp_path / 'MARKER')}\\ é.urdf".replace("/", "∕")
     _check(tmp_path, names, file_name, backend, plain)
+
+
+def test_a_name_xml_cannot_hold_is_refused_before_anything_runs(tmp_path):
+    """XML 1.0 has no form feed: a file naming a joint with one is not a URDF, whatever urdfdom would do."""
+    from stridyn.errors import DescriptionError
+
+    names = {**_crafted(tmp_path / "MARKER"), "j2": f"j2\x0c{_payload(tmp_path / 'MARKER')}"}
+    path = write_chain(tmp_path, "formfeed.urdf", names)
+    with pytest.raises(DescriptionError, match="not well-formed XML"):
+        descriptions.load(str(path))
+    assert not (tmp_path / "MARKER").exists()
 
 
 _NAME = st.text(st.characters(blacklist_categories=("Cs", "Cc", "Co", "Cn"), whitelist_characters="\n\t\"'\\"),
