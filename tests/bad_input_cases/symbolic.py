@@ -9,7 +9,7 @@ from bad_input_cases import Case, CliCase
 from stridyn.descriptions import RobotDescription
 from stridyn.errors import InputError, UnknownOptionError
 from stridyn.symbolic import BaseState, derive, generated
-from stridyn.symbolic.check import check
+from stridyn.symbolic.table_check import check
 
 SKEW = str(Path(__file__).parents[1] / "symbolic" / "data" / "skew_leg.urdf")
 

@@ -78,7 +78,7 @@ FILE_OUTPUTS = {
     "generate -o": (["generate", "wright", "--tip", "foot", "-o", "{dir}"], "stridyn.symbolic.derive"),
     "generate --latex": (["generate", "wright", "--tip", "foot", "--latex", "{dir}"], "stridyn.symbolic.derive"),
     "check-eom --json": (["check-eom", "{table}", "--source", "wright", "--tip", "foot", "--json", "{dir}"],
-                         "stridyn.symbolic.check.read_table"),
+                         "stridyn.symbolic.table_check.read_table"),
     "stance --html": (["stance", "solo12", "--foot", "FL_FOOT", "--pose", "0,0,0.25,0,0,0", "--html", "{dir}"],
                       "stridyn.Stance"),
     "study wright-control -o": (["study", "wright-control", "-o", "{dir}"], "stridyn.sweep.run"),

@@ -12,7 +12,7 @@ from sympy.parsing.sympy_parser import parse_expr
 from stridyn.cli import main
 from stridyn.errors import InputError
 from stridyn.symbolic import safe_parse
-from stridyn.symbolic.check import parse_expression, parse_table, read_table
+from stridyn.symbolic.table_check import parse_expression, parse_table, read_table
 
 from .conftest import derivation
 

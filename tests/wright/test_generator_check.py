@@ -5,7 +5,7 @@ missing exactly where wright/equations.py records a correction; the corrected ta
 import numpy as np
 
 from stridyn import descriptions
-from stridyn.symbolic.check import check
+from stridyn.symbolic import check
 from stridyn.wright import LegParameters
 from stridyn.wright import equations as eqs
 from stridyn.wright.errata import generator_table

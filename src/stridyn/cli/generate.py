@@ -65,7 +65,7 @@ def run_generate(args) -> int:
 
     from stridyn.errors import InputError
     from stridyn.symbolic import derive
-    from stridyn.symbolic.check import random_states
+    from stridyn.symbolic.table_check import random_states
     from stridyn.symbolic.reference import reference, relative_errors
 
     if args.samples < 1:
@@ -146,7 +146,7 @@ def run_check(args) -> int:
     import json
 
     from stridyn.errata import format_table, summary
-    from stridyn.symbolic.check import check, read_table
+    from stridyn.symbolic.table_check import check, read_table
 
     json_path = (output_file(args.json, "--json", default_name=output_name(args.table, ".json"))
                  if args.json else None)

@@ -18,7 +18,7 @@ from stridyn.errata import summary
 
 def _leg_report(source, tip: str, *, root: str | None = None, samples: int = 10) -> tuple[dict, object]:
     from stridyn.symbolic import derive
-    from stridyn.symbolic.check import random_states
+    from stridyn.symbolic.table_check import random_states
     from stridyn.symbolic.reference import reference, relative_errors
 
     der = derive(source, tip, root=root)
@@ -47,7 +47,7 @@ def demo(out_dir: Path, figures_dir: Path, *, quick: bool) -> tuple[dict, str]:
         (JSON-ready report, text to print).
     """
     from stridyn import descriptions
-    from stridyn.symbolic.check import check
+    from stridyn.symbolic.table_check import check
     from stridyn.wright import LegParameters
     from stridyn.wright.errata import generator_table
 

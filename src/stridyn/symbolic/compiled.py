@@ -8,7 +8,7 @@ for the default ``backend="c"``, the C extension built from the same program
 
 The cache is content-addressed and verified: a stamp file ``<name>.json`` beside the code holds the
 sha256 of each file; code whose digest does not match its stamp (planted, truncated, edited) is never
-run: :func:`generated` and :meth:`~stridyn.symbolic.derive.Derivation.compile` build it again,
+run: :func:`generated` and :meth:`~stridyn.symbolic.derivation.Derivation.compile` build it again,
 :class:`CompiledEOM` refuses it. Folders are created 0700, and a cache folder (or the
 ``STRIDYN_CACHE_DIR`` above it) writable by group or others is refused (:class:`~stridyn.errors.CacheError`).
 A build that fails (non-finite numbers, a compiler error) leaves no file in the cache and no module
@@ -79,7 +79,7 @@ def cache_dir() -> Path:
 def _generator_version() -> str:
     here = Path(__file__).resolve().parent
     h = hashlib.sha256()
-    for name in ("chain.py", "derive.py", "emit.py", "recursion.py", "ckernel.py"):
+    for name in ("chain.py", "derivation.py", "emit.py", "recursion.py", "ckernel.py"):
         h.update((here / name).read_bytes())
     return h.hexdigest()[:12]
 
@@ -411,7 +411,7 @@ def load(chain, mode: str, backend: str = "c") -> CompiledEOM | None:
 
 
 def compile_derivation(der, backend: str = "c") -> CompiledEOM:
-    """Write ``der``'s code (a :class:`~stridyn.symbolic.derive.Derivation`) to the cache folder unless a
+    """Write ``der``'s code (a :class:`~stridyn.symbolic.derivation.Derivation`) to the cache folder unless a
     copy matching its stamp is there, and load it.
 
     Raises:

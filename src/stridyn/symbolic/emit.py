@@ -22,7 +22,7 @@ import numpy as np
 import sympy as sp
 from sympy.printing.numpy import NumPyPrinter
 
-# The emitters read a stridyn.symbolic.derive.Derivation ("der" below), which uses them: no import back.
+# The emitters read a stridyn.symbolic.derivation.Derivation ("der" below), which uses them: no import back.
 
 
 class _Printer(NumPyPrinter):

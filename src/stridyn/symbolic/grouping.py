@@ -128,7 +128,7 @@ class BaseParameters:
 
 def chain_numbers(chain: Chain) -> dict[str, float]:
     """The chain's numbers by the names a ``parameters="symbolic"`` derivation gives them
-    (``stridyn.symbolic.derive.parameter_table``, which this layer below the derivation does not import):
+    (``stridyn.symbolic.derivation.parameter_table``, which this layer below the derivation does not import):
     ``px<k>, py<k>, pz<k>`` joint origin [m], ``m<k>`` [kg], ``cx<k>..`` centre of mass [m],
     ``Ixx<k>, Iyy<k>, Izz<k>, Ixy<k>, Ixz<k>, Iyz<k>`` about it [kg m^2], joint-k frame."""
     out = {}

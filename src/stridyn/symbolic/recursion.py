@@ -166,7 +166,7 @@ def unroll(chain, P, q, qd, omega, alpha, accel, rotation, g_world, exact):
 
     Args:
         chain: the :class:`~stridyn.symbolic.chain.Chain`.
-        P: parameter lookup, name of :func:`~stridyn.symbolic.derive.parameter_table` -> number or symbol.
+        P: parameter lookup, name of :func:`~stridyn.symbolic.derivation.parameter_table` -> number or symbol.
         q, qd: joint symbols; omega, alpha, accel: the root's motion symbols (root-frame components);
         rotation: (3, 3) symbols root to world; g_world: gravity symbols (world components).
         exact: a rotation or axis entry (float) -> exact number (snapped).

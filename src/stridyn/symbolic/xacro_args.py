@@ -1,7 +1,7 @@
 """Which Xacro argument each generated parameter is, found by expanding the Xacro with probe values.
 
 A symbolic derivation names its parameters after the chain (``px2``, ``m3``, ``Izz4``, see
-:func:`stridyn.symbolic.derive.parameter_table`); a hand derivation names them after the design
+:func:`stridyn.symbolic.derivation.parameter_table`); a hand derivation names them after the design
 (``L1``, ``m3``, ``I4_33``). Expanding the Xacro once with every numeric argument set to a distinct
 probe value and reading the chain's numbers back tells, for each generated parameter, the argument
 it equals (up to sign) — no parsing of macros, the Xacro processor does the work.
@@ -38,7 +38,7 @@ def xacro_parameters(source: str | Path, tip: str, *, root: str | None = None) -
     Raises:
         DescriptionError: the source has no numeric Xacro arguments or does not expand with the probes.
     """
-    from stridyn.symbolic.derive import parameter_table
+    from stridyn.symbolic.derivation import parameter_table
 
     args = [a for a, default in descriptions.xacro_arguments(source).items() if _numeric(default)]
     if not args:

@@ -4,7 +4,7 @@ Each entry of H, B, G, A (eqs 21-24), the gravity-direction vector and the veloc
 eq 18, and each d_i (eqs 25-39) is evaluated as printed over random parameter sets, configurations and
 body motions, and compared with Pinocchio on the Xacro leg of each parameter set; the corrected
 expression is checked the same way. H, B, G, A and d are an entry table of the generic checker
-(:func:`stridyn.symbolic.check.check` on the leg from ``e0`` to ``foot`` with symbolic parameters, fed
+(:func:`stridyn.symbolic.check` on the leg from ``e0`` to ``foot`` with symbolic parameters, fed
 these states): the paper's conventions are mapped explicitly — B's columns by name into the
 generator's product order, G by the checker's ``gravity_axes`` (eq 18 takes gravity along e13, e11,
 e12 of link 1), the paper's parameters as the Xacro leg's parameter symbols, d (eqs 25-39, vector
@@ -85,9 +85,9 @@ GRAVITY_AXES = (("-cos(q1)", "-sin(q1)", "0"), ("0", "0", "1"), ("-sin(q1)", "co
 
 def _leg_states(n_samples: int, seed: int, params: LegParameters | None):
     """The errata's sampling, each parameter set with Pinocchio's reference on its Xacro leg (root e0, tip
-    foot; body motion in e0 components): (LegParameters, q, qd, BaseMotion, symbolic.check.Samples)."""
+    foot; body motion in e0 components): (LegParameters, q, qd, BaseMotion, symbolic.table_check.Samples)."""
     from stridyn.symbolic import BaseState, load_chain
-    from stridyn.symbolic.check import Samples
+    from stridyn.symbolic.table_check import Samples
     from stridyn.symbolic.reference import reference
     from stridyn.symbolic.xacro_args import xacro_parameters
     from stridyn.wright.generated import ROOT, TIP
@@ -190,7 +190,7 @@ def errata(n_samples: int = 200, seed: int = 0, *, published: Mapping[str, str |
     count = sum(st.q.shape[0] for st in states)
 
     # H, B, G, A and d: the generic checker, published and corrected tables on the same states
-    from stridyn.symbolic.check import check  # sympy and numba: imported when the errata are computed
+    from stridyn.symbolic.table_check import check  # sympy and numba: imported when the errata are computed
     from stridyn.wright.generated import ROOT, TIP
 
     checked, definitions = {}, _definitions("symbolic")
@@ -268,7 +268,7 @@ def _check_expressions(entries: Mapping[str, str | None]) -> None:
     InputError naming the entry, not a Python error from inside the evaluation."""
     import sympy as sp
 
-    from stridyn.symbolic.check import parse_expression
+    from stridyn.symbolic.table_check import parse_expression
 
     names = {**eqs.sympy_symbols(), **{k: sp.Symbol(k, real=True) for k in
                                        ("sin_theta", "cos_theta", "sin_phi", "cos_phi")}}

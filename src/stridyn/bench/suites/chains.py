@@ -87,7 +87,7 @@ def _folder() -> Path:
 def _chain(chain_id: str):
     from stridyn.symbolic import BaseState, generated
     from stridyn.symbolic.chain import load_chain
-    from stridyn.symbolic.check import random_states
+    from stridyn.symbolic.table_check import random_states
 
     source, tip = source_of(chain_id, _folder()), CHAINS[chain_id][1]
     f = generated(source, tip)

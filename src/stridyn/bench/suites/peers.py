@@ -43,7 +43,7 @@ GENERATION_S = {"numeric": 30.0, "symbolic": 120.0}
 def _leg(leg: str):
     from stridyn.symbolic import BaseState, generated
     from stridyn.symbolic.chain import load_chain
-    from stridyn.symbolic.check import random_states
+    from stridyn.symbolic.table_check import random_states
 
     source, tip = LEGS[leg]
     f = generated(source, tip)

@@ -1,7 +1,7 @@
 """Check a hand-derived entry table against Pinocchio, entry by entry, and report errata records.
 
 A table maps entry names (``"H[1,1]"``, ``"B[2,3]"``, ``"G[1,2]"``, ``"A[3,1]"``, ``"d[2]"``, 1-based,
-B's columns in the order of :attr:`~stridyn.symbolic.derive.Derivation.products`) to expressions in
+B's columns in the order of :attr:`~stridyn.symbolic.derivation.Derivation.products`) to expressions in
 the leg's symbols: ``q1..qn``, ``qd1..qdn``, the body motion ``omega_x..``, ``alpha_x..``, ``accel_x..``
 (root-frame components) and any name given in ``definitions`` (shorthand such as ``S2 = sin(q2)`` or a
 parameter's value, applied in order). Every entry is evaluated at random states and compared with
@@ -33,7 +33,7 @@ from stridyn.errata import ErrataRecord
 from stridyn.errors import InputError
 from stridyn.symbolic import safe_parse
 from stridyn.symbolic.base import BaseState
-from stridyn.symbolic.derive import Derivation, derive
+from stridyn.symbolic.derivation import Derivation, derive
 from stridyn.symbolic.compiled import Dynamics
 from stridyn.symbolic.reference import reference
 

@@ -7,7 +7,7 @@ import sympy as sp
 
 from stridyn.errors import InputError
 from stridyn.symbolic import readable
-from stridyn.symbolic.check import check
+from stridyn.symbolic import check
 
 from .conftest import derivation
 
@@ -89,7 +89,7 @@ def test_given_states_on_two_parameter_sets_flag_an_entry_right_only_for_one():
     wrong once states of a changed leg (Wright's L2, m3) join; the generated expression stays right on both."""
     from stridyn import descriptions
     from stridyn.symbolic import load_chain
-    from stridyn.symbolic.check import Samples, random_states
+    from stridyn.symbolic.table_check import Samples, random_states
     from stridyn.symbolic.reference import reference
     from stridyn.symbolic.xacro_args import xacro_parameters
 
@@ -142,7 +142,7 @@ def test_an_entry_given_as_code_is_checked_like_an_expression():
 
 
 def test_a_symbolic_derivation_is_checked_at_the_description_values_and_samples_must_give_them():
-    from stridyn.symbolic.check import Samples, random_states
+    from stridyn.symbolic.table_check import Samples, random_states
     from stridyn.symbolic.reference import reference
 
     numeric, sym = derivation("wright", "foot", "e0"), derivation("wright", "foot", "e0", "symbolic")
