@@ -1,7 +1,8 @@
 # Set-up is part of every target: a fresh clone needs only python3 (3.10+) with venv and pip.
-# `make demo` installs stridyn alone; `make test` adds the test extras (pytest, hypothesis, mujoco,
-# playwright, ...). Both compile the numba kernels first (`stridyn warmup`), so that no call inside
-# pays a first-call compilation; the caches live beside the sources and in the venv's cache folder.
+# `make demo` installs stridyn and MuJoCo (its last step runs a study on MuJoCo); `make test` adds the
+# test extras (pytest, hypothesis, mujoco, playwright, ...). Both compile the numba kernels first
+# (`stridyn warmup`), so that no call inside pays a first-call compilation; the caches live beside the
+# sources and in the venv's cache folder.
 VENV   ?= .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.stridyn-installed
@@ -31,8 +32,15 @@ $(TEST_STAMP): $(STAMP)
 warmup: $(STAMP)  ## compile and cache the numba kernels (a fresh environment: minutes; then seconds)
 	$(VENV)/bin/stridyn warmup
 
-demo: warmup  ## reproduce both papers on the bundled robots (figures -> docs/figures, scenes -> stridyn-out/)
+PEERS_STAMP := $(VENV)/.stridyn-peers-installed
+
+$(PEERS_STAMP): $(STAMP)
+	$(PY) -m pip install --quiet -e '.[peers]'
+	touch $(PEERS_STAMP)
+
+demo: warmup $(PEERS_STAMP)  ## reproduce both papers (figures -> docs/figures, scenes -> stridyn-out/), then STriDER's posture change observed in MuJoCo (stridyn-out/mujoco/)
 	$(VENV)/bin/stridyn reproduce --figures docs/figures
+	$(VENV)/bin/stridyn study mujoco-strider -o stridyn-out/mujoco
 
 test: $(TEST_STAMP) warmup  ## the test suite (CI runs this)
 	$(PY) -m pytest -n $(PYTEST_WORKERS) --dist loadfile $(PYTEST_ARGS)
