@@ -164,8 +164,9 @@ class ForwardBatch(Sequence):
     def concatenate(cls, parts: Sequence[ForwardBatch]) -> ForwardBatch:
         """One batch of the poses of ``parts``, in order (a long batch solved in chunks).
 
-        The arrays are concatenated field by field, each part's own arrays replaced by views of the
-        result as soon as a field is done: the peak memory is the result plus one field, not twice it.
+        Each field is allocated once at its full size and filled part by part, each part's own array
+        replaced by a view of the result as soon as it is copied: the peak memory is the result plus
+        one part's field, not twice the result.
         """
         parts = list(parts)
         sizes = np.array([len(b) for b in parts], dtype=np.int64)
@@ -176,10 +177,14 @@ class ForwardBatch(Sequence):
         n_total = np.concatenate([b.n_total for b in parts]) if parts else np.zeros(0, dtype=np.int64)
         arrays = {}
         for name in cls._FIELDS:
-            whole = np.concatenate([b._stacked()[name] for b in parts])
-            whole.flags.writeable = False
+            first = parts[0]._stacked()[name] if parts else np.zeros(0)
+            whole = np.empty((int(rows[-1]),) + first.shape[1:], dtype=first.dtype)
             for b, lo, hi in zip(parts, rows[:-1], rows[1:]):
-                b._arrays[name] = whole[lo:hi]        # in place: the part's builder reads the same dict
+                whole[lo:hi] = b._stacked()[name]
+                view = whole[lo:hi]
+                view.flags.writeable = False
+                b._arrays[name] = view                # in place: the part's builder reads the same dict
+            whole.flags.writeable = False
             arrays[name] = whole
 
         def build(i: int) -> ForwardResult:
