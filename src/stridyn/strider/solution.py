@@ -154,6 +154,7 @@ class ForwardBatch(Sequence):
         self._offsets = offsets
         self._arrays = arrays
         self._n_total = n_total
+        self._parts: list | None = None              # a concatenation: fields are read from these
 
     @classmethod
     def from_results(cls, results: list) -> ForwardBatch:
@@ -164,34 +165,24 @@ class ForwardBatch(Sequence):
     def concatenate(cls, parts: Sequence[ForwardBatch]) -> ForwardBatch:
         """One batch of the poses of ``parts``, in order (a long batch solved in chunks).
 
-        Each field is allocated once at its full size and filled part by part, each part's own array
-        replaced by a view of the result as soon as it is copied: the peak memory is the result plus
-        one part's field, not twice the result.
+        Nothing is copied: a pose's result is its part's, and a field (``angles``, ...) is
+        concatenated from the parts when it is first read (then cached). Copying every field at once
+        would double the peak memory of a long batch (the parts' freed arrays stay in the heap).
         """
         parts = list(parts)
         sizes = np.array([len(b) for b in parts], dtype=np.int64)
         starts = np.concatenate([[0], np.cumsum(sizes)])
         counts = [b.counts for b in parts]
-        rows = np.concatenate([[0], np.cumsum([int(c.sum()) for c in counts])])
         offsets = np.concatenate([[0], np.cumsum(np.concatenate(counts) if counts else [])]).astype(np.int64)
         n_total = np.concatenate([b.n_total for b in parts]) if parts else np.zeros(0, dtype=np.int64)
-        arrays = {}
-        for name in cls._FIELDS:
-            first = parts[0]._stacked()[name] if parts else np.zeros(0)
-            whole = np.empty((int(rows[-1]),) + first.shape[1:], dtype=first.dtype)
-            for b, lo, hi in zip(parts, rows[:-1], rows[1:]):
-                whole[lo:hi] = b._stacked()[name]
-                view = whole[lo:hi]
-                view.flags.writeable = False
-                b._arrays[name] = view                # in place: the part's builder reads the same dict
-            whole.flags.writeable = False
-            arrays[name] = whole
 
         def build(i: int) -> ForwardResult:
             k = int(np.searchsorted(starts, i, side="right")) - 1
             return parts[k][i - int(starts[k])]
 
-        return cls(int(starts[-1]), build, offsets=offsets, arrays=arrays, n_total=n_total)
+        out = cls(int(starts[-1]), build, offsets=offsets, arrays={}, n_total=n_total)
+        out._parts = parts
+        return out
 
     def __len__(self) -> int:
         return self._n
@@ -246,7 +237,13 @@ class ForwardBatch(Sequence):
 
     def __getattr__(self, name):
         if name in ForwardBatch._FIELDS:
-            return self._stacked()[name]
+            arrays = self._stacked()
+            if name not in arrays and self.__dict__.get("_parts") is not None:
+                parts = [b._stacked()[name] for b in self._parts]
+                whole = np.concatenate(parts) if parts else np.zeros(0)
+                whole.flags.writeable = False
+                arrays[name] = whole
+            return arrays[name]
         raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
 
     def __repr__(self) -> str:

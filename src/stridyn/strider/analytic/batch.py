@@ -159,7 +159,7 @@ def forward_displacement_batch(robot, sensed, feet, *, verify: str = "kinematic"
             ``Solution.covariance`` works (1 kB per solution; off by default for maps of many poses).
             Pinocchio verification always keeps it.
 
-    Poses are solved :data:`CHUNK` at a time, so the memory is that of the result (~1.3 kB a pose
+    Poses are solved :data:`CHUNK` at a time, so the memory is that of the result (~1.1 kB a pose
     with kinematic verification) whatever N; an empty batch (N = 0) gives an empty
     :class:`~stridyn.strider.solution.ForwardBatch` (arrays with 0 rows).
 
@@ -181,7 +181,7 @@ def forward_displacement_batch(robot, sensed, feet, *, verify: str = "kinematic"
     arrays, n = _sensed_arrays(sensed)
     if n > CHUNK:
         # in chunks of CHUNK poses: the candidates' intermediates (Jacobians, polynomials: ~20 kB a pose)
-        # exist for one chunk at a time, so the memory is the result's (~1.3 kB a pose) whatever N
+        # exist for one chunk at a time, so the memory is the result's (~1.1 kB a pose, 2-2-2) whatever N
         feet_arr = as_float_array(feet, "feet", (3, 3), batch=True)
         if feet_arr.ndim == 3 and feet_arr.shape[0] != n:
             raise InputError(f"feet must be (3, 3) or (N, 3, 3) with N = {n}, got shape {feet_arr.shape}",
