@@ -78,3 +78,25 @@ def test_stability_criteria_option(capsys):
     assert below and all(not s.stable for s in below)     # these poses have the body under the ground
     assert out.count(" unstable (") == sum(not s.stable for s in sols)
     assert all(s.support.reason in out for s in sols if not s.stable)
+
+
+def test_a_nearly_upside_down_body_is_unstable_by_default(capsys):
+    """The full verdict is the default: solo12 rolled by 3 rad is not "stable" because its CoM happens to
+    project inside the feet; ``--stability com`` is the CoM-only test, and it agrees with the API's."""
+    feet = ["--foot", "FL_FOOT", "--foot", "FR_FOOT", "--foot", "HL_FOOT", "--foot", "HR_FOOT"]
+    argv = ["stance", "solo12", "--pose", "0.05,0,0.25,3,-0.1,0.3", *feet, "--broken", "FL_KFE"]
+    assert main(argv) == 0
+    out = capsys.readouterr().out
+    assert "<- the given pose" in out
+    assert " unstable (" in out and "upright" in out, out
+    assert main([*argv, "--stability", "com"]) == 0
+    com_only = capsys.readouterr().out
+    pose = pin.SE3(pin.rpy.rpyToMatrix(3.0, -0.1, 0.3), np.array([0.05, 0.0, 0.25]))
+    probe = stridyn.Stance("solo12", {f: np.zeros(3) for f in ("FL_FOOT", "FR_FOOT", "HL_FOOT", "HR_FOOT")})
+    model, data = probe.model, probe.model.createData()
+    q = probe.configuration(pose, {})
+    pin.framesForwardKinematics(model, data, q)
+    footholds = {leg.foot: data.oMf[leg.frame_id].translation.copy() for leg in probe.legs}
+    full, com = (stridyn.Stance("solo12", footholds, stability=s).support(q) for s in ("full", "com"))
+    assert not full.stable and "upright" in full.reason
+    assert (" stable (" in com_only) == com.stable

@@ -49,10 +49,11 @@ def register(sub) -> None:
     p.add_argument("--starts", type=int, default=None, metavar="N",
                    help="multi-start points (default: by the number of unsensed joints, 24 for one, 96 for "
                         "two, 384 for three, 768 for four, 1536 beyond)")
-    p.add_argument("--stability", default="com", metavar="CRITERIA",
+    p.add_argument("--stability", default="full", metavar="CRITERIA",
                    help="comma-separated criteria of the stability verdict: com (centre of mass over the "
                         "support polygon), body (body origin over it), height (body origin above the plane "
-                        "through the footholds); the STriDER paper uses height,body,com (default: com)")
+                        "through the footholds), upright (body z axis within 90 deg of the ground normal), or "
+                        "full for all four; com alone is the CoM-only test (default: full)")
     p.add_argument("--html", metavar="FILE",
                    help="also write a meshcat page of every solution side by side, its folder created if missing; "
                         "a path ending in / is a folder to write SOURCE_stance.html into (default: none)")
@@ -146,8 +147,10 @@ def _rpy_pose(text: str):
     return _pose(np.concatenate([xyz, rpy]))
 
 
-def _criteria(text: str) -> tuple[str, ...]:
-    """``"height,body,com"`` -> the criteria tuple (checked by :class:`stridyn.Stance`)."""
+def _criteria(text: str) -> tuple[str, ...] | str:
+    """``"height,body,com"`` -> the criteria tuple, ``"full"`` as it is (checked by :class:`stridyn.Stance`)."""
+    if text.strip() == "full":
+        return "full"
     return tuple(c.strip() for c in text.split(",") if c.strip()) or (text,)
 
 
