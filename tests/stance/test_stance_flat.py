@@ -17,6 +17,9 @@ from stance_robots import TELE_FEET, description, tele_urdf
 
 TALOS = ("left_sole_link", "right_sole_link")
 BOLT = ("FL_FOOT", "FR_FOOT")
+#: centauro, the one example-robot-data quadruped whose legs have ankles (hip yaw, hip pitch, knee,
+#: ankle pitch, ankle yaw, wheel): each braked wheel's frame held as a 6-D contact
+CENTAURO = tuple(f"wheel_{i}" for i in range(1, 5))
 
 
 def rigid_6d_error(model, q, foot, foothold: pin.SE3) -> float:
@@ -53,14 +56,17 @@ def independent_rank(stance, q, unknown_names) -> int:
     return int((s > 1e-8 * s.max()).sum())
 
 
-@pytest.mark.parametrize("robot, feet, n_broken, seed", [("talos", TALOS, 2, 3), ("talos", TALOS, 4, 4),
-                                                         ("bolt", BOLT, 1, 5), ("bolt", BOLT, 3, 6)])
+@pytest.mark.parametrize("robot, feet, n_broken, seed", [("talos", TALOS, 1, 12), ("talos", TALOS, 2, 3),
+                                                         ("talos", TALOS, 3, 13), ("talos", TALOS, 4, 4),
+                                                         ("bolt", BOLT, 1, 5), ("bolt", BOLT, 3, 6),
+                                                         ("bolt", BOLT, 4, 14), ("centauro", CENTAURO, 2, 17),
+                                                         ("centauro", CENTAURO, 4, 18)])
 def test_true_pose_recovered_and_every_solution_closes_the_6d_contacts(robot, feet, n_broken, seed):
     d = description(robot)
     rng = np.random.default_rng(seed)
     for _ in range(2):
         q, footholds = random_stance(d, feet, rng, poses=True, clip=True)
-        stance = stridyn.Stance(d, footholds, contact="flat")
+        stance = stridyn.Stance(d, footholds, contact="flat", sole=(0.05, 0.05) if robot == "centauro" else None)
         broken = list(rng.choice(stance.joints, n_broken, replace=False))
         res = stance.forward_displacement({n: v for n, v in values_of(d.model, q, stance.joints).items()
                                            if n not in broken})
@@ -70,6 +76,34 @@ def test_true_pose_recovered_and_every_solution_closes_the_6d_contacts(robot, fe
         for s in res.solutions:
             assert max(rigid_6d_error(d.model, s.q, f, footholds[f]) for f in feet) <= 1e-10
             assert np.allclose(s.q[:3], s.pose.translation)
+
+
+def test_bolt_on_two_flat_soles_is_a_rigid_structure():
+    """bolt's legs have 3 joints (no ankle): two 6-D contacts (12 rows) against 6 + 6 velocity columns.
+    The independent SVD rank is 12, full column rank: with both soles held nothing can move (zero
+    mobility, so any sensing, even none, determines the pose), and a body pose 1 cm off the stance's is
+    out of reach of a 3-joint leg (6 constraints on its foot). talos (6-joint legs) keeps 18 - 12 = 6:
+    its body moves on its soles."""
+    from stridyn.errors import UnreachableError
+
+    d = description("bolt")
+    q, footholds = random_stance(d, BOLT, np.random.default_rng(15), poses=True, clip=True)
+    stance = stridyn.Stance(d, footholds, contact="flat")
+    every = list(stance.joints)
+    assert len(every) == 6 and independent_rank(stance, q, every) == 6 + len(every)
+    mob = stance.mobility([])
+    assert (mob.n_unknowns, mob.rank, mob.missing) == (12, 12, 0) and mob.determined
+    pose = pin.SE3(pin.Quaternion(q[3:7]).toRotationMatrix(), q[:3])
+    stance.inverse_displacement(pose)                        # the stance's own pose: reachable
+    with pytest.raises(UnreachableError, match="FL_FOOT|FR_FOOT"):
+        stance.inverse_displacement(pose * pin.SE3(np.eye(3), np.array([0.01, 0.0, 0.0])))
+    # on two points the same legs leave the body 6 free coordinates with every encoder broken
+    point = stridyn.Stance(d, {f: p.translation for f, p in footholds.items()})
+    assert independent_rank(point, q, every) == 6 == 12 - point.mobility([]).missing
+    dt = description("talos")
+    qt, ft = random_stance(dt, TALOS, np.random.default_rng(16), poses=True, clip=True)
+    talos = stridyn.Stance(dt, ft, contact="flat")
+    assert 6 + len(talos.joints) - independent_rank(talos, qt, list(talos.joints)) == 6
 
 
 def test_inverse_displacement_puts_both_soles_on_their_footholds():
@@ -99,6 +133,21 @@ def test_mobility_counts_match_an_independent_rank(contact, broken):
     rank = independent_rank(stance, q, broken)
     assert (mob.n_unknowns, mob.rank, mob.missing) == (6 + len(broken), rank, 6 + len(broken) - rank)
     assert stance.contacts.dim == 6 * int(stance.flat.sum()) + 3 * int((~stance.flat).sum())
+
+
+def test_centauro_on_four_braked_wheels_counts_like_an_independent_rank():
+    """Four 6-D contacts (24 rows) over 6 + 24 columns: the body keeps 6 coordinates with every encoder
+    broken, and any 6 broken encoders whose columns keep full rank are still determined."""
+    d = description("centauro")
+    q, poses = random_stance(d, CENTAURO, np.random.default_rng(19), poses=True, clip=True)
+    stance = stridyn.Stance(d, poses, contact="flat", sole=(0.05, 0.05))
+    every = list(stance.joints)
+    assert len(every) == 24
+    for broken in (every, every[:6], ["hip_pitch_1", "knee_pitch_2", "ankle_yaw_3", "j_wheel_4"]):
+        mob = stance.mobility([j for j in every if j not in broken])
+        rank = independent_rank(stance, q, broken)
+        assert (mob.n_unknowns, mob.rank, mob.missing) == (6 + len(broken), rank, 6 + len(broken) - rank)
+    assert stance.mobility([]).missing == 6 and stance.mobility(every[6:]).determined
 
 
 def test_point_feet_talos_is_undetermined_and_flat_feet_determine_it():
