@@ -15,6 +15,7 @@ frame; quaternions are (w, x, y, z) in MuJoCo, (x, y, z, w) in Pinocchio.
 
 from __future__ import annotations
 
+import functools
 import math
 import re
 from collections.abc import Mapping, Sequence
@@ -299,3 +300,56 @@ def figure(path, t, series, *, title: str) -> str:
     fig.savefig(path, dpi=110, metadata={"Software": None})
     plt.close(fig)
     return str(path)
+
+
+# --- the studies' command line: a MuJoCo run is one long simulation, the sweep runs several -----------
+def add_sweep_arguments(parser) -> None:
+    """``--scheduler``/``--connect-timeout`` and ``--progress/--no-progress``, as every study takes them
+    (:mod:`stridyn.cli._common`): here they say where the runs of a study's sweep (seeds, models) go."""
+    from stridyn.cli._common import add_progress_argument, add_scheduler_argument
+
+    add_scheduler_argument(parser)
+    add_progress_argument(parser)
+
+
+def add_seed_arguments(parser) -> None:
+    """``--seed S`` (the figure's run) and ``--seeds N``: N noise seeds S, S+1, ... each a full run."""
+    parser.add_argument("--seed", type=int, default=0, help="noise seed of the run drawn in the figure (default 0)")
+    parser.add_argument("--seeds", type=int, default=1, metavar="N",
+                        help="number of runs, noise seeds SEED, SEED+1, ... (default 1); the runs after the "
+                             "first (the figure's, in this process) are swept on --scheduler, one point each")
+
+
+def run_sweep(fn, points, args, desc: str):
+    """:func:`stridyn.sweep.run` of ``fn`` over ``points`` on the command line's ``--scheduler``, with its
+    ``--progress`` and ``--connect-timeout``; a failed run is an error naming the point and the cause."""
+    from stridyn import sweep
+    from stridyn.cli._common import connected_scheduler, progress_on, sweep_scheduler
+    from stridyn.errors import SolverError
+
+    with connected_scheduler(args) as scheduler:
+        res = sweep.run(fn, points, scheduler=sweep_scheduler(scheduler), progress=progress_on(args), desc=desc,
+                        connect_timeout=args.connect_timeout)
+    if res.failures:
+        f = res.failures[0]
+        raise SolverError(f"{desc}: {len(res.failures)} run(s) failed, first {f.point}: {f.error}", f.point)
+    return res
+
+
+def _seed_point(run_summary, point: dict) -> dict:
+    """A sweep point ``{"seed": s}`` as ``run_summary(s)``."""
+    return run_summary(int(point["seed"]))
+
+
+def seed_summaries(run_summary, args, desc: str) -> list[dict]:
+    """Summaries (``run_summary(seed) -> dict of numbers``) of seeds ``args.seed + 1 ..`` up to
+    ``args.seeds`` runs in all, swept on ``--scheduler``; ``[]`` for a single run."""
+    if args.seeds < 1:
+        raise InputError(f"--seeds must be at least 1, got {args.seeds!r}", args.seeds)
+    if args.seeds == 1:
+        return []
+    from stridyn import sweep
+
+    res = run_sweep(functools.partial(_seed_point, run_summary), sweep.grid(seed=list(range(args.seed + 1, args.seed + args.seeds))), args, desc)
+    return [{"seed": int(s), **{k: v[i].item() for k, v in res.values.items()}}
+            for i, s in enumerate(res.points.columns()["seed"])]

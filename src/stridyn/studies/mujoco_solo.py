@@ -30,7 +30,8 @@ import numpy as np
 import pinocchio as pin
 
 from stridyn import Stance, load
-from stridyn.studies.mujoco_plant import Contact, Encoders, Plant, figure, pose_error, sigma_bounds, static_torques
+from stridyn.studies.mujoco_plant import (Contact, Encoders, Plant, add_seed_arguments, add_sweep_arguments, figure,
+                                         pose_error, seed_summaries, sigma_bounds, static_torques)
 
 FEET = ("FL_FOOT", "FR_FOOT", "HL_FOOT", "HR_FOOT")
 #: Broken encoders.
@@ -275,17 +276,30 @@ def register(subparsers) -> None:
                    help=f"duration of the sway [s] (default {DURATION})")
     p.add_argument("--push-at", type=float, default=PUSH_AT, metavar="S",
                    help=f"time of the push on {SLIP_FOOT} [s] (default {PUSH_AT})")
-    p.add_argument("--seed", type=int, default=0, help="noise seed (default 0)")
+    add_seed_arguments(p)
+    add_sweep_arguments(p)
     p.add_argument("-o", "--output", default="figures", metavar="DIR",
                    help=f"folder for the figure {FIGURE} (default: figures)")
     p.set_defaults(func=_cli)
 
 
+def _summary(seed: int, **kwargs) -> dict:
+    """One run's :meth:`SoloRun.summary`, numbers only (a sweep point): the refusals and re-anchorings
+    as counts."""
+    res = run(seed=int(seed), **kwargs)
+    numbers = {k: v for k, v in res.summary().items() if isinstance(v, (int, float))}
+    return {**numbers, "refused": len(res.reasons), "reanchored": len(res.reanchored)}
+
+
 def _cli(args) -> int:
+    import functools
     import json
 
     res = run(duration=args.duration, push_at=args.push_at, seed=args.seed)
     fig = write_figure(res, Path(args.output) / FIGURE)
     print(json.dumps(res.summary(), indent=1))
+    others = seed_summaries(functools.partial(_summary, duration=args.duration, push_at=args.push_at), args, "mujoco-solo")
+    for row in others:
+        print(json.dumps(row))
     print(f"wrote {fig}")
     return 0

@@ -31,7 +31,8 @@ import pinocchio as pin
 
 from stridyn.errors import SolverError
 from stridyn.strider import PAPER_FEET, PAPER_POSE, BodyPose, PoseTracker, Strider, Tripod, posture_path
-from stridyn.studies.mujoco_plant import Contact, Encoders, Plant, figure, pose_error, sigma_bounds, static_torques
+from stridyn.studies.mujoco_plant import (Contact, Encoders, Plant, add_seed_arguments, add_sweep_arguments, figure,
+                                         pose_error, seed_summaries, sigma_bounds, static_torques)
 
 #: The 2-2-2 sensing: the unsensed (leg, joint) pairs. The knee-to-foot joint J4 of every leg: of the 27
 #: 2-2-2 patterns the best conditioned along this path (smallest σ_min 0.45, :func:`posture_path`'s
@@ -239,17 +240,27 @@ def register(subparsers) -> None:
                    help=f"duration of the posture change [s] (default {MOVE})")
     p.add_argument("--noise-deg", type=float, default=NOISE_DEG, metavar="DEG",
                    help=f"encoder noise σ [deg] (default {NOISE_DEG})")
-    p.add_argument("--seed", type=int, default=0, help="noise seed (default 0)")
+    add_seed_arguments(p)
+    add_sweep_arguments(p)
     p.add_argument("-o", "--output", default="figures", metavar="DIR",
                    help=f"folder for the figure {FIGURE} (default: figures)")
     p.set_defaults(func=_cli)
 
 
+def _summary(seed: int, **kwargs) -> dict:
+    """One run's :meth:`StriderRun.summary` (numbers only: a sweep point)."""
+    return run(seed=int(seed), **kwargs).summary()
+
+
 def _cli(args) -> int:
+    import functools
     import json
 
     res = run(move=args.move, noise_deg=args.noise_deg, seed=args.seed)
     fig = write_figure(res, Path(args.output) / FIGURE)
     print(json.dumps(res.summary(), indent=1))
+    others = seed_summaries(functools.partial(_summary, move=args.move, noise_deg=args.noise_deg), args, "mujoco-strider")
+    for row in others:
+        print(json.dumps(row))
     print(f"wrote {fig}")
     return 0

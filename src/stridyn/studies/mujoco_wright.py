@@ -29,7 +29,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
-from stridyn.studies.mujoco_plant import Plant
+from stridyn.studies.mujoco_plant import Plant, add_sweep_arguments
 from stridyn.wright.control import KD_DEFAULT, KP_DEFAULT, MODELS, control_law, track
 from stridyn.wright.model import base_state, wright_model
 from stridyn.wright.params import LegParameters
@@ -114,20 +114,17 @@ def _mujoco_track(params: LegParameters, motion, body: BodyTrajectory, model: st
     return np.array(out)
 
 
-def run(*, models=MODELS, scale: float = SCALE, frequency: float = FREQUENCY, t_final: float | None = None,
-        timestep: float = TIMESTEP, samples: int = 101) -> list[WrightRun]:
-    """Each controller model on the MuJoCo leg and on stridyn's ABA plant, same reference and body motion.
+def run_model(model: str, *, scale: float = SCALE, frequency: float = FREQUENCY, t_final: float | None = None,
+              timestep: float = TIMESTEP, samples: int = 101) -> WrightRun:
+    """One controller model on the MuJoCo leg and on stridyn's ABA plant, same reference and body motion.
 
     Args:
-        models: controller models (:data:`stridyn.wright.control.MODELS`).
+        model: a controller model (:data:`stridyn.wright.control.MODELS`).
         scale, frequency: body-motion scale and stride frequency [Hz] (:meth:`BodyTrajectory.gait`,
             :meth:`Stride.nominal`).
         t_final: run length [s] (default one stride).
         timestep: MuJoCo step and control period [s].
         samples: samples of the error.
-
-    Returns:
-        One :class:`WrightRun` per model.
     """
     params = LegParameters.example()
     stride = Stride.nominal(params, period=1.0 / frequency)
@@ -135,16 +132,37 @@ def run(*, models=MODELS, scale: float = SCALE, frequency: float = FREQUENCY, t_
     body = BodyTrajectory.gait(scale, frequency)
     t_final = 1.0 / frequency if t_final is None else float(t_final)
     ts = np.linspace(0.0, t_final, samples)
-    out = []
-    for model in models:
-        t0 = time.perf_counter()
-        e_mj = _mujoco_track(params, motion, body, model, t_final, timestep, ts)
-        seconds = time.perf_counter() - t0
-        aba = track(params, motion, body, model=model, t_final=t_final, samples=samples)
-        e_aba = aba.error[:, :3]
-        out.append(WrightRun(model, ts, e_mj, e_aba, float(np.abs(e_mj).max()), float(np.abs(e_aba).max()),
-                             seconds))
-    return out
+    t0 = time.perf_counter()
+    e_mj = _mujoco_track(params, motion, body, model, t_final, timestep, ts)
+    seconds = time.perf_counter() - t0
+    e_aba = track(params, motion, body, model=model, t_final=t_final, samples=samples).error[:, :3]
+    return WrightRun(model, ts, e_mj, e_aba, float(np.abs(e_mj).max()), float(np.abs(e_aba).max()), seconds)
+
+
+def run(*, models=MODELS, **kwargs) -> list[WrightRun]:
+    """:func:`run_model` for each of ``models`` in turn (``kwargs``: its options); one :class:`WrightRun`
+    per model."""
+    return [run_model(model, **kwargs) for model in models]
+
+
+def _values(point: dict, **kwargs) -> dict:
+    """:func:`run_model` of a sweep point ``{"model": ...}`` as its values (arrays and numbers)."""
+    r = run_model(str(point["model"]), **kwargs)
+    return {"t": r.t, "error_mujoco": r.error_mujoco, "error_aba": r.error_aba, "seconds": r.seconds}
+
+
+def sweep_models(args, models=MODELS, **kwargs) -> list[WrightRun]:
+    """The models as a :mod:`stridyn.sweep` on the command line's ``--scheduler`` (one run per point)."""
+    import functools
+
+    from stridyn import sweep
+    from stridyn.studies.mujoco_plant import run_sweep
+
+    res = run_sweep(functools.partial(_values, **kwargs), sweep.grid(model=list(models)), args, "mujoco-wright")
+    v = res.values
+    return [WrightRun(str(m), v["t"][i], v["error_mujoco"][i], v["error_aba"][i], float(np.abs(v["error_mujoco"][i]).max()),
+                      float(np.abs(v["error_aba"][i]).max()), float(v["seconds"][i]))
+            for i, m in enumerate(res.points.columns()["model"])]
 
 
 def write_figure(runs: list[WrightRun], path) -> str:
@@ -182,11 +200,12 @@ def register(subparsers) -> None:
                    help=f"MuJoCo step and control period [s] (default {TIMESTEP})")
     p.add_argument("-o", "--output", default="figures", metavar="DIR",
                    help=f"folder for the figure {FIGURE} (default: figures)")
+    add_sweep_arguments(p)
     p.set_defaults(func=_cli)
 
 
 def _cli(args) -> int:
-    runs = run(scale=args.scale, frequency=args.frequency, timestep=args.timestep)
+    runs = sweep_models(args, scale=args.scale, frequency=args.frequency, timestep=args.timestep)
     print(f"{'model':16s} {'max error MuJoCo [rad]':>24s} {'max error ABA [rad]':>22s} {'MuJoCo run [s]':>15s}")
     for r in runs:
         print(f"{r.model:16s} {r.max_mujoco:24.3e} {r.max_aba:22.3e} {r.seconds:15.2f}")
