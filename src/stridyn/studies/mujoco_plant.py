@@ -341,15 +341,24 @@ def _seed_point(run_summary, point: dict) -> dict:
     return run_summary(int(point["seed"]))
 
 
-def seed_summaries(run_summary, args, desc: str) -> list[dict]:
-    """Summaries (``run_summary(seed) -> dict of numbers``) of seeds ``args.seed + 1 ..`` up to
-    ``args.seeds`` runs in all, swept on ``--scheduler``; ``[]`` for a single run."""
+def further_seeds(args) -> list[int]:
+    """The seeds after ``--seed`` up to ``--seeds`` runs in all (``[]`` for one run); checked before any run.
+
+    Raises:
+        InputError: ``--seeds`` below 1, with its value.
+    """
     if args.seeds < 1:
         raise InputError(f"--seeds must be at least 1, got {args.seeds!r}", args.seeds)
-    if args.seeds == 1:
+    return list(range(args.seed + 1, args.seed + args.seeds))
+
+
+def seed_summaries(run_summary, seeds: Sequence[int], args, desc: str) -> list[dict]:
+    """Summaries (``run_summary(seed) -> dict of numbers``) of ``seeds`` (:func:`further_seeds`), swept
+    on ``--scheduler``, one row ``{"seed": s, ...}`` per seed in order; ``[]`` for no seed."""
+    if not seeds:
         return []
     from stridyn import sweep
 
-    res = run_sweep(functools.partial(_seed_point, run_summary), sweep.grid(seed=list(range(args.seed + 1, args.seed + args.seeds))), args, desc)
+    res = run_sweep(functools.partial(_seed_point, run_summary), sweep.grid(seed=list(seeds)), args, desc)
     return [{"seed": int(s), **{k: v[i].item() for k, v in res.values.items()}}
             for i, s in enumerate(res.points.columns()["seed"])]

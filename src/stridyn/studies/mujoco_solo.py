@@ -31,7 +31,7 @@ import pinocchio as pin
 
 from stridyn import Stance, load
 from stridyn.studies.mujoco_plant import (Contact, Encoders, Plant, add_seed_arguments, add_sweep_arguments, figure,
-                                         pose_error, seed_summaries, sigma_bounds, static_torques)
+                                         further_seeds, pose_error, seed_summaries, sigma_bounds, static_torques)
 
 FEET = ("FL_FOOT", "FR_FOOT", "HL_FOOT", "HR_FOOT")
 #: Broken encoders.
@@ -295,10 +295,11 @@ def _cli(args) -> int:
     import functools
     import json
 
+    seeds = further_seeds(args)
     res = run(duration=args.duration, push_at=args.push_at, seed=args.seed)
     fig = write_figure(res, Path(args.output) / FIGURE)
     print(json.dumps(res.summary(), indent=1))
-    others = seed_summaries(functools.partial(_summary, duration=args.duration, push_at=args.push_at), args, "mujoco-solo")
+    others = seed_summaries(functools.partial(_summary, duration=args.duration, push_at=args.push_at), seeds, args, "mujoco-solo")
     for row in others:
         print(json.dumps(row))
     print(f"wrote {fig}")

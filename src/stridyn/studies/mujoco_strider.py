@@ -32,7 +32,7 @@ import pinocchio as pin
 from stridyn.errors import SolverError
 from stridyn.strider import PAPER_FEET, PAPER_POSE, BodyPose, PoseTracker, Strider, Tripod, posture_path
 from stridyn.studies.mujoco_plant import (Contact, Encoders, Plant, add_seed_arguments, add_sweep_arguments, figure,
-                                         pose_error, seed_summaries, sigma_bounds, static_torques)
+                                         further_seeds, pose_error, seed_summaries, sigma_bounds, static_torques)
 
 #: The 2-2-2 sensing: the unsensed (leg, joint) pairs. The knee-to-foot joint J4 of every leg: of the 27
 #: 2-2-2 patterns the best conditioned along this path (smallest σ_min 0.45, :func:`posture_path`'s
@@ -256,10 +256,11 @@ def _cli(args) -> int:
     import functools
     import json
 
+    seeds = further_seeds(args)
     res = run(move=args.move, noise_deg=args.noise_deg, seed=args.seed)
     fig = write_figure(res, Path(args.output) / FIGURE)
     print(json.dumps(res.summary(), indent=1))
-    others = seed_summaries(functools.partial(_summary, move=args.move, noise_deg=args.noise_deg), args, "mujoco-strider")
+    others = seed_summaries(functools.partial(_summary, move=args.move, noise_deg=args.noise_deg), seeds, args, "mujoco-strider")
     for row in others:
         print(json.dumps(row))
     print(f"wrote {fig}")
