@@ -299,8 +299,8 @@ def _cli(args) -> int:
     res = run(duration=args.duration, push_at=args.push_at, seed=args.seed)
     fig = write_figure(res, Path(args.output) / FIGURE)
     print(json.dumps(res.summary(), indent=1))
-    others = seed_summaries(functools.partial(_summary, duration=args.duration, push_at=args.push_at), seeds, args, "mujoco-solo")
-    for row in others:
+    one_run = functools.partial(_summary, duration=args.duration, push_at=args.push_at)
+    for row in seed_summaries(one_run, seeds, args, "mujoco-solo"):
         print(json.dumps(row))
     print(f"wrote {fig}")
     return 0

@@ -260,8 +260,8 @@ def _cli(args) -> int:
     res = run(move=args.move, noise_deg=args.noise_deg, seed=args.seed)
     fig = write_figure(res, Path(args.output) / FIGURE)
     print(json.dumps(res.summary(), indent=1))
-    others = seed_summaries(functools.partial(_summary, move=args.move, noise_deg=args.noise_deg), seeds, args, "mujoco-strider")
-    for row in others:
+    one_run = functools.partial(_summary, move=args.move, noise_deg=args.noise_deg)
+    for row in seed_summaries(one_run, seeds, args, "mujoco-strider"):
         print(json.dumps(row))
     print(f"wrote {fig}")
     return 0

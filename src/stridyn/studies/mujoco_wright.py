@@ -160,8 +160,9 @@ def sweep_models(args, models=MODELS, **kwargs) -> list[WrightRun]:
 
     res = run_sweep(functools.partial(_values, **kwargs), sweep.grid(model=list(models)), args, "mujoco-wright")
     v = res.values
-    return [WrightRun(str(m), v["t"][i], v["error_mujoco"][i], v["error_aba"][i], float(np.abs(v["error_mujoco"][i]).max()),
-                      float(np.abs(v["error_aba"][i]).max()), float(v["seconds"][i]))
+    return [WrightRun(str(m), v["t"][i], v["error_mujoco"][i], v["error_aba"][i],
+                      float(np.abs(v["error_mujoco"][i]).max()), float(np.abs(v["error_aba"][i]).max()),
+                      float(v["seconds"][i]))
             for i, m in enumerate(res.points.columns()["model"])]
 
 
