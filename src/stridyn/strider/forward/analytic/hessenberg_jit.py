@@ -718,6 +718,8 @@ def root_backward_error(c, w):
     for v in c:
         big = max(big, abs(v))
     s = math.ldexp(1.0, math.frexp(big)[1]) if big > 0.0 and np.isfinite(big) else 1.0
+    cs = c / s                                      # exact: nothing over- or underflows below
+    ac = np.abs(cs)
     unit = n * _ULP
     worst = 0.0
     total, size = 0j, 0.0
@@ -728,13 +730,13 @@ def root_backward_error(c, w):
         p, d = 0j, 0.0
         if ax <= 1.0:
             for j in range(n, -1, -1):
-                p = p * x + c[j] / s
-                d = d * ax + abs(c[j]) / s
+                p = p * x + cs[j]
+                d = d * ax + ac[j]
         else:
             z, az = 1.0 / x, 1.0 / ax
             for j in range(n + 1):
-                p = p * z + c[j] / s
-                d = d * az + abs(c[j]) / s
+                p = p * z + cs[j]
+                d = d * az + ac[j]
         if d > 0.0:
             worst = max(worst, abs(p) / d / unit)
         elif p != 0:
