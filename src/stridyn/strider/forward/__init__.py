@@ -4,7 +4,8 @@
 (:mod:`.analytic`) or by multi-start Newton (:mod:`.numeric`) → :mod:`.verify` (each candidate on the
 Pinocchio tripod, or kinematically in a batch) → :mod:`.twins` and :mod:`.solution` (selection, the
 result types) → :mod:`.sensitivity` (pose covariance); :mod:`.tracker` follows a pose across control
-cycles. :func:`forward_displacement` (:mod:`.displacement`) is the entry point.
+cycles. The loop-closure equations the stages share are in :mod:`.closure`, below them all;
+:func:`forward_displacement` (:mod:`.displacement`) is the entry point.
 """
 
 from stridyn.strider.forward.displacement import forward_displacement

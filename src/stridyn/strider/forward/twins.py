@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from stridyn.strider.forward.numeric import CLUSTER_TOL, LEGS, _cluster, _feet_and_jacobian, kinematics_of
+from stridyn.strider.forward.closure import CLUSTER_TOL, LEGS, _cluster, _feet_and_jacobian, kinematics_of
 from stridyn.strider.forward.sensing import SensingPattern
 
 #: Starts per axis when looking for the joint-space twins of a leg with two unsensed joints.

@@ -21,7 +21,7 @@ import pinocchio as pin
 from stridyn._validation import as_float_array, as_positive
 from stridyn.errors import InputError
 from stridyn.strider.model import kinematics as kin
-from stridyn.strider.forward import numeric
+from stridyn.strider.forward import closure
 from stridyn.strider.model.chains import leg_chains
 from stridyn.strider.inverse import wrap_angle
 from stridyn.strider.model.geometry_jit import (accepted_solutions, candidate_poses, min_singular_values, prepare_candidates,
@@ -64,7 +64,7 @@ class Rejected:
 
 def unknown_v(robot, pattern: SensingPattern) -> np.ndarray:
     """Velocity columns that move while polishing: the free flyer and the unsensed joints."""
-    return np.array(list(range(6)) + [int(robot.idx_v[leg - 1, j - 2]) for leg, j in numeric.unknowns(pattern)],
+    return np.array(list(range(6)) + [int(robot.idx_v[leg - 1, j - 2]) for leg, j in closure.unknowns(pattern)],
                     dtype=int)
 
 
@@ -95,7 +95,7 @@ def pattern_constants(robot, pattern: SensingPattern) -> tuple:
     if key not in cache:
         mask = sensed_mask(pattern)
         mask.flags.writeable = False
-        cache[key] = (numeric.unknowns(pattern), unknown_v(robot, pattern), jacobian_columns(robot), mask,
+        cache[key] = (closure.unknowns(pattern), unknown_v(robot, pattern), jacobian_columns(robot), mask,
                       np.concatenate([np.arange(6), 6 + np.flatnonzero(~mask.reshape(-1))]))
     return cache[key]
 
@@ -181,7 +181,7 @@ def finalize(robot, pattern: SensingPattern, feet, candidate_angles, *, tripod: 
     """Verified, polished, de-duplicated solutions from candidate joint angles.
 
     Pipeline: the sensed angles are re-imposed, the unsensed ones polished by a few Gauss-Newton steps
-    on the loop-closure (side-length) equations (:func:`stridyn.strider.forward.numeric.newton`), the pose is
+    on the loop-closure (side-length) equations (:func:`stridyn.strider.forward.closure.newton`), the pose is
     recovered from the body-frame feet (eqs 9-10, :func:`~stridyn.strider.model.pose.rigid_fit`), and every
     candidate is then evaluated on the Pinocchio tripod constraints; one whose Pinocchio residual is
     still above 1e-12 m gets Gauss-Newton steps on those constraints (sensed joints locked) before the
@@ -280,13 +280,13 @@ def verify_batch(robot, pattern: SensingPattern, feet, candidate_angles, owner, 
     changed = False
     if unknown:
         # loop-closure polish of the candidates whose foot triangle misses the foothold sides by more
-        # than numeric.ROOT_TOL (Gauss-Newton would leave the others unchanged: it stops there)
-        todo = np.flatnonzero(mismatch >= numeric.ROOT_TOL)
+        # than closure.ROOT_TOL (Gauss-Newton would leave the others unchanged: it stops there)
+        todo = np.flatnonzero(mismatch >= closure.ROOT_TOL)
         if todo.size:
-            sides = numeric.side_lengths(feet)[owner[todo]]
+            sides = closure.side_lengths(feet)[owner[todo]]
             ucols = [(leg - 1, j - 2) for leg, j in unknown]
             u = np.stack([cands[todo, i, j] for i, j in ucols], axis=1)
-            u, _ = numeric.newton(robot, pattern, sides, u, max_iter=polish_iter, stall=False,
+            u, _ = closure.newton(robot, pattern, sides, u, max_iter=polish_iter, stall=False,
                                   sensed=cands[todo])
             for k, (i, j) in enumerate(ucols):
                 cands[todo, i, j] = u[:, k]
