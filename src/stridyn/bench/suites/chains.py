@@ -24,14 +24,12 @@ import numpy as np
 
 from stridyn.bench.harness import Case, Ratio, Target, Verdict
 from stridyn.bench.suite import Suite, Table
-from stridyn.bench.suites.peers import _call
+from stridyn.bench.suites.peers import _POOL, TARGET_N, _call, generated_states
 
 #: chain id -> (source, tip, joints); "generic<n>" sources are built by generic_chain_urdf
 CHAINS = {"solo12_fl": ("solo12", "FL_FOOT", 3), "generic3": ("generic3", "tip", 3), "ur5": ("ur5", "tool0", 6),
           "generic6": ("generic6", "tip", 6), "xarm7": ("xarm7", "link7", 7), "generic7": ("generic7", "tip", 7),
           "generic10": ("generic10", "tip", 10)}
-TARGET_N = 10_000
-_POOL = 64
 SCALAR_TARGET, BATCH_TARGET, GROWTH_TARGET, ARM_S = 0.5, 0.2, 8.0, 60.0
 
 
@@ -85,21 +83,7 @@ def _folder() -> Path:
 
 @functools.lru_cache(maxsize=None)
 def _chain(chain_id: str):
-    from stridyn.symbolic import BaseState, generated
-    from stridyn.symbolic.chain import load_chain
-    from stridyn.symbolic.table_check import random_states
-
-    source, tip = source_of(chain_id, _folder()), CHAINS[chain_id][1]
-    f = generated(source, tip)
-    chain = load_chain(source, tip)
-
-    class _D:  # what random_states needs of a derivation
-        n = len(chain.joints)
-
-    _D.chain = chain
-    q, qd, base = random_states(_D, TARGET_N, 1)
-    one = [BaseState(base.rotation[i], base.omega[i], base.alpha[i], base.accel[i]) for i in range(_POOL)]
-    return f, chain, q, qd, base, one
+    return generated_states(source_of(chain_id, _folder()), CHAINS[chain_id][1])
 
 
 def _generated_setup(chain_id: str, mode: str):

@@ -39,13 +39,13 @@ SCALAR_TARGET, BATCH_TARGET, WRIGHT_EOM_US = 0.5, 0.2, 20.0
 GENERATION_S = {"numeric": 30.0, "symbolic": 120.0}
 
 
-@functools.lru_cache(maxsize=None)
-def _leg(leg: str):
+def generated_states(source, tip: str):
+    """The compiled equations of ``source``'s chain to ``tip``, its :class:`~stridyn.symbolic.chain.Chain`,
+    :data:`TARGET_N` random states (q, qd, batched base) and :data:`_POOL` single base states."""
     from stridyn.symbolic import BaseState, generated
     from stridyn.symbolic.chain import load_chain
     from stridyn.symbolic.table_check import random_states
 
-    source, tip = LEGS[leg]
     f = generated(source, tip)
     chain = load_chain(source, tip)
 
@@ -56,6 +56,11 @@ def _leg(leg: str):
     q, qd, base = random_states(_D, TARGET_N, 1)
     one = [BaseState(base.rotation[i], base.omega[i], base.alpha[i], base.accel[i]) for i in range(_POOL)]
     return f, chain, q, qd, base, one
+
+
+@functools.lru_cache(maxsize=None)
+def _leg(leg: str):
+    return generated_states(*LEGS[leg])
 
 
 def _agreement(leg: str, n: int = 16, at_rest: bool = False) -> dict:
