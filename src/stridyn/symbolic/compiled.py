@@ -33,7 +33,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from stridyn._validation import check_option
+from stridyn._validation import as_float_array, check_option
 from stridyn.errors import CacheError, GenerationError, InputError
 from stridyn.symbolic.base import BaseState
 from stridyn.symbolic.emit import module_source
@@ -331,7 +331,10 @@ class CompiledEOM:
                 is not a :class:`BaseState` or has a batch size other than 1 or N, an ``out`` of the
                 wrong shapes.
         """
-        if parameters is None and gravity is None:  # fast path: the compiled code checks shapes and values
+        # fast path for float64 arrays (anything else, a list or strings or bools, takes the checks that
+        # name it: the C entry points would cast them); the compiled code checks shapes and values
+        if (parameters is None and gravity is None and type(q) is np.ndarray and q.dtype == np.float64
+                and type(qd) is np.ndarray and qd.dtype == np.float64):
             try:
                 if type(out) is _Scratch and self._one_flat is not None:  # one state into reused scratch
                     self._one_flat(q, qd, self._rest.packed if base is None else base.packed, self._gp, out._buf)
@@ -388,14 +391,11 @@ class CompiledEOM:
 
 
 def _array(x, name: str) -> np.ndarray:
-    if isinstance(x, (str, bytes)) or x is None:
-        raise InputError(f"{name} must be a numeric array, got {x!r}", x)
-    try:
-        # writable too: the kernels' explicit numba signatures take no read-only (e.g. broadcast) arrays
-        a = np.require(x, dtype=float, requirements=("C", "W"))
-    except (TypeError, ValueError):
-        raise InputError(f"{name} must be a numeric array, got {x!r}", x) from None
-    return a
+    """``x`` as a C-contiguous, writable float64 array after the project's one check of real numbers
+    (:func:`stridyn._validation.as_float_array`: no str, bool, complex or object values)."""
+    a = as_float_array(x, name)
+    # writable too: the kernels' explicit numba signatures take no read-only (e.g. broadcast) arrays
+    return np.require(a, dtype=float, requirements=("C", "W"))
 
 
 def load(chain, mode: str, backend: str = "c") -> CompiledEOM | None:
