@@ -193,8 +193,10 @@ def test_a_chunk_whose_worker_always_dies_is_resubmitted_then_its_points_fail(tm
     target = GRID[7]
     fn = functools.partial(_kill_on_point, target=target, folder=str(tmp_path))
     # allowed-failures 0: the scheduler gives up (KilledWorker) on the first death, so every later death
-    # is sweep.run's own resubmission of the chunk
-    with dask.config.set({"distributed.scheduler.allowed-failures": 0}):
+    # is sweep.run's own resubmission of the chunk; worker-saturation 1: the worker holds only the chunk it
+    # runs, so no other chunk dies with it (with the default 1.1 a second, queued chunk can, under load)
+    with dask.config.set({"distributed.scheduler.allowed-failures": 0,
+                          "distributed.scheduler.worker-saturation": 1.0}):
         cluster = distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=True, host="127.0.0.1",
                                            dashboard_address=None)
     with cluster:

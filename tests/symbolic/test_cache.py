@@ -24,7 +24,7 @@ def test_a_cached_leg_is_loaded_without_deriving(monkeypatch, tmp_path):
         raise _Derived
 
     # the module (the package's attribute of that name is the function)
-    monkeypatch.setattr(importlib.import_module("stridyn.symbolic.derive"), "derive", refuse)
+    monkeypatch.setattr(importlib.import_module("stridyn.symbolic.derivation"), "derive", refuse)
     again = generated("solo12", "FL_FOOT", backend="numpy")
     assert again.path == first.path and again.joints == der.joints
     monkeypatch.setenv("STRIDYN_CACHE_DIR", str(tmp_path))
@@ -138,7 +138,7 @@ def test_a_build_with_non_finite_numbers_fails_cleanly(monkeypatch, tmp_path):
     chain = load_chain(desc, tip)
     broken = replace(chain, joints=(replace(chain.joints[0], mass=float("inf")),) + chain.joints[1:])
     # what a description with an infinite mass would give, were it let through the loader
-    monkeypatch.setattr(importlib.import_module("stridyn.symbolic.derive"), "load_chain", lambda *a, **k: broken)
+    monkeypatch.setattr(importlib.import_module("stridyn.symbolic.derivation"), "load_chain", lambda *a, **k: broken)
     der = derive(desc, tip)
     for backend in ("c", "numba", "numpy"):
         with pytest.raises(GenerationError, match="non-finite"):

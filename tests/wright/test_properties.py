@@ -7,7 +7,7 @@ from hypothesis import strategies as st
 from stridyn.wright import BaseMotion, LegParameters, eom, reference_eom
 
 finite = dict(allow_nan=False, allow_infinity=False)
-angle = st.floats(-2 * np.pi, 2 * np.pi, **finite)
+angle = st.floats(-np.pi, np.pi, **finite)  # within the ±2π radian bound after the tests' own steps
 rate = st.floats(-6.0, 6.0, **finite)
 vec = st.lists(st.floats(-5.0, 5.0, **finite), min_size=3, max_size=3)
 

@@ -32,6 +32,8 @@ from stridyn.symbolic.chain import Chain, exact
 
 #: the standard parameters of one body, Pinocchio's ``Inertia.toDynamicParameters`` order
 STANDARD = ("M", "MX", "MY", "MZ", "XX", "XY", "YY", "XZ", "YZ", "ZZ")
+#: A joint axis this close to a coordinate axis is that axis (the rule :func:`~stridyn.symbolic.chain.exact` snaps by).
+_AXIS_TOL = 1e-9
 _PAIRS = {"XX": (0, 0), "XY": (0, 1), "YY": (1, 1), "XZ": (0, 2), "YZ": (1, 2), "ZZ": (2, 2)}
 
 @dataclass(frozen=True)
@@ -163,7 +165,7 @@ def joint_basis(axis: np.ndarray) -> tuple[sp.Matrix, tuple[str, str, str]]:
     so the constants are the frame's own components; a skew axis gets u ⟂ a, v = a × u."""
     a = np.asarray(axis, dtype=float)
     k = int(np.argmax(np.abs(a)))
-    if abs(abs(a[k]) - 1.0) < _SNAP:
+    if abs(abs(a[k]) - 1.0) < _AXIS_TOL:
         order = [(k + 1) % 3, (k + 2) % 3, k]
         Q = sp.zeros(3, 3)
         for col, row in enumerate(order):

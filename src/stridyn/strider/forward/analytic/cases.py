@@ -240,7 +240,8 @@ def polish(geom, angles: np.ndarray, unsensed: list, d: np.ndarray, iterations: 
     A = np.array(angles, dtype=float)
     best, best_miss = A.copy(), np.full(A.shape[0], np.inf)
     for it in range(iterations + 1):
-        frames = [kin.leg_frames(geom, leg, A[:, leg - 1]) for leg in (1, 2, 3)]
+        W = wrap(A)  # Newton may step past ±2π; the kinematics are 2π-periodic (and bound user input there)
+        frames = [kin.leg_frames(geom, leg, W[:, leg - 1]) for leg in (1, 2, 3)]
         P = np.stack([f[:, 3, :3, 3] for f in frames], axis=1)                   # (M, 3 legs, 3)
         diff = np.stack([P[:, j] - P[:, i] for i, j in pairs], axis=1)           # (M, 3 pairs, 3)
         dist = np.linalg.norm(diff, axis=-1)
