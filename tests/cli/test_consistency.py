@@ -13,21 +13,13 @@ import argparse
 import numpy as np
 import pytest
 
-from stridyn.cli import build_parser, main
+from cli_parsers import every_parser
+from stridyn.cli import main
 from stridyn.cli._common import parse_angle
 from stridyn.errors import InputError
 
 
-def _parsers(prog="stridyn", parser=None):
-    parser = build_parser() if parser is None else parser
-    yield prog, parser
-    for action in parser._actions:
-        if isinstance(action, argparse._SubParsersAction):
-            for name, sub in action.choices.items():
-                yield from _parsers(f"{prog} {name}", sub)
-
-
-PARSERS = dict(_parsers())
+PARSERS = dict(every_parser())
 STUDIES = {name: p for name, p in PARSERS.items() if name.startswith("stridyn study ")}
 
 

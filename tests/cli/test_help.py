@@ -10,23 +10,13 @@ import re
 
 import pytest
 
-from stridyn.cli import build_parser
+from cli_parsers import every_parser
 
 #: reStructuredText / Sphinx markup that must not reach a terminal
 RST = re.compile(r"``|:(?:func|class|mod|meth|data|attr|exc):`|\\\\")
 
 
-def _parsers(prog: str = "stridyn", parser: argparse.ArgumentParser | None = None):
-    """Every parser, nested ones too (``stridyn study wright-control``)."""
-    parser = build_parser() if parser is None else parser
-    yield prog, parser
-    for action in parser._actions:
-        if isinstance(action, argparse._SubParsersAction):
-            for name, sub in action.choices.items():
-                yield from _parsers(f"{prog} {name}", sub)
-
-
-PARSERS = list(_parsers())
+PARSERS = list(every_parser())
 
 
 def _expanded(action: argparse.Action) -> str:
