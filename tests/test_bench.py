@@ -195,9 +195,14 @@ def test_a_target_a_quick_run_cannot_judge_says_so_instead_of_a_verdict(quick):
 
 
 def test_the_recall_targets_are_not_judged_in_a_quick_run():
+    import re
+
     names = {t.name: t for t in plan(quick=True).targets}
-    for name in ("stance.solo12.broken2", "strider.fd.2-2-2", "strider.fd12.3-2-1.torus"):
+    for name in ("stance.solo12.broken2", "stance.talos.flat.broken2", "strider.fd.2-2-2", "strider.fd12.3-2-1.torus"):
         assert name in names and not names[name].quick and names[name].not_quick, name
+    # every target that asks for a sample size (">= 200 stances") is one a quick run cannot judge
+    sized = [t for t in names.values() if re.search(r">= \d+ (stances|poses)", t.description)]
+    assert sized and all(not t.quick and t.not_quick for t in sized), [t.name for t in sized if t.quick]
 
 
 def test_the_cold_start_suite_runs_every_warmup_step_cold_then_each_alone(monkeypatch):

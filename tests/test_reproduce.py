@@ -1,6 +1,12 @@
-"""``stridyn reproduce --quick --json``: every number in the report is checked against an independent
-computation (yourdfpy's parse of the same URDF, Pinocchio forward kinematics and centre of mass
-recomputed here, the paper's transcribed tables, the HTML's own scene commands)."""
+"""``stridyn reproduce --json`` (the full run ``make demo`` makes) and ``make errata``, once each.
+
+Every number in the report is checked against an independent computation (yourdfpy's parse of the same
+URDF, Pinocchio forward kinematics and centre of mass recomputed here, the paper's transcribed tables,
+the HTML's own scene commands), and the generated documents are reproducible byte for byte: the run's
+figures and errata equal the tracked ``docs/figures`` and ``docs/errata``, so a diff there means a changed
+result (regenerate with ``make demo`` / ``make errata``). The same run serves both, so the suite pays for
+one regeneration; that a run does not depend on the process or hash seed is ``test_determinism``'s.
+"""
 
 from __future__ import annotations
 
@@ -9,6 +15,7 @@ import json
 import re
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
@@ -19,16 +26,29 @@ from stridyn.strider import BodyPose, Strider
 from stridyn.strider.model.paper_data import PAPER_FEET, PAPER_POSE, TABLE5, TABLE5_DECIMALS, TABLE6_PRINTED
 from stridyn.viz.scenes import wright_description
 
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _start(argv, cwd, **kw):
+    return subprocess.Popen([sys.executable, "-m", "stridyn", *argv], cwd=cwd, text=True, **kw)
+
 
 @pytest.fixture(scope="module")
 def run(tmp_path_factory):
+    """The report, its text and the run's folder: ``make errata``'s two commands and ``make demo``'s
+    reproduce, side by side, with the output folders moved into a temporary folder."""
     tmp = tmp_path_factory.mktemp("reproduce")
+    errata = [_start(["errata", paper, "--out", str(tmp / "errata")], tmp, stdout=subprocess.DEVNULL,
+                     stderr=subprocess.PIPE) for paper in ("wright", "strider")]
     # --json -: the report on stdout, the text on stderr (as a pipeline into jq would use it)
-    proc = subprocess.run([sys.executable, "-m", "stridyn", "reproduce", "--quick", "--out", str(tmp / "out"),
-                           "--figures", str(tmp / "fig"), "--json", "-"],
-                          capture_output=True, text=True, timeout=300)
-    assert proc.returncode == 0, proc.stderr
-    return json.loads(proc.stdout), proc.stderr, tmp
+    rep = _start(["reproduce", "--out", str(tmp / "out"), "--figures", str(tmp / "fig"), "--json", "-"], tmp,
+                 stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    out, text = rep.communicate(timeout=600)
+    assert rep.returncode == 0, text
+    for p in errata:
+        _, err = p.communicate(timeout=600)
+        assert p.returncode == 0, err
+    return json.loads(out), text, tmp
 
 
 @pytest.fixture(scope="module")
@@ -181,3 +201,24 @@ def test_the_printout_lists_every_file_the_run_wrote_with_its_folder(run):
     listed = text.split(f"Files written ({len(on_disk)}):\n")[1].splitlines()
     assert [line.strip() for line in listed[:len(on_disk)]] == on_disk
     assert text.startswith("reproduce: ") and "figures -> " in text.splitlines()[0]
+
+
+@pytest.mark.parametrize("tracked, generated", [("errata", "errata"), ("figures", "fig")])
+def test_regenerated_documents_are_the_tracked_bytes(run, tracked, generated):
+    names = sorted(p.name for p in (ROOT / "docs" / tracked).iterdir() if p.is_file())
+    made = {p.name for p in (run[2] / generated).iterdir()}
+    assert names and set(names) <= made, f"docs/{tracked} files the generator no longer writes: " \
+                                         f"{sorted(set(names) - made)}"
+    for name in names:
+        assert (run[2] / generated / name).read_bytes() == (ROOT / "docs" / tracked / name).read_bytes(), \
+            f"docs/{tracked}/{name} differs from what the code generates (run make errata / make demo)"
+
+
+def test_errata_numbers_are_rounded_for_the_report(run):
+    from stridyn.errata import REPORT_DIGITS, ROUNDING_FLOOR
+
+    doc = json.loads((run[2] / "errata" / "wright.json").read_text())
+    for rec in doc["records"]:
+        x = rec["max_abs_error"]
+        if isinstance(x, float) and x != 0.0:
+            assert abs(x) >= ROUNDING_FLOOR and float(f"{x:.{REPORT_DIGITS}g}") == x, rec["entry"]

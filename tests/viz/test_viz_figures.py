@@ -101,3 +101,16 @@ def test_ik_branches_come_in_mirror_pairs():
     same = [[np.allclose(a, b, atol=1e-9) for b in pts] for a in pts]
     assert sum(map(sum, same)) == 8  # each posture equals itself and exactly one other
     assert not same[0][1]  # knee+ and knee- differ
+
+
+def test_roots_figure_does_not_depend_on_the_last_bits_of_the_roots(tmp_path):
+    """The tracked docs/figures/table6_degree16_roots.png must come out byte for byte on any CPU: roots
+    that differ in their last bits (another vector unit's sin/cos) draw the same PNG; a real change does not."""
+    rng = np.random.default_rng(7)
+    roots = (rng.uniform(-170, 170, (16, 3)) + 1j * rng.uniform(-80, 80, (16, 3))).round(3) + (1 + 1j) * 0.1234567
+    paths = [tmp_path / f"{k}.png" for k in range(3)]
+    figures.degree16_roots_figure(roots, paths[0])
+    figures.degree16_roots_figure(roots * (1 + 4e-16) + 1e-13, paths[1])
+    figures.degree16_roots_figure(roots + 0.7, paths[2])  # a shift of more than a pixel
+    assert paths[0].read_bytes() == paths[1].read_bytes()
+    assert paths[0].read_bytes() != paths[2].read_bytes()

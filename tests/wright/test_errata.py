@@ -66,19 +66,13 @@ def test_unknown_planted_entry_is_rejected():
         errata(n_samples=1, published={"H[9,9]": "0"})
 
 
-def test_committed_report_is_what_the_code_generates():
-    """docs/errata/wright.json was written by `stridyn errata wright` (200 samples, seed 0). The eq 43
-    records ("ik:...") belong to stridyn.wright.ik_errata and are checked by its own tests."""
+def test_committed_report_counts_its_own_records():
+    """docs/errata/wright.json's summary and wright.md's count line agree with its records (that the
+    records are what `stridyn errata wright` generates, byte for byte, is tests/test_reproduce.py's)."""
     doc = json.loads((DOCS / "wright.json").read_text())
-    records = {r.entry: r for r in errata(n_samples=200, seed=0, include_ik=False)}
-    committed = [r for r in doc["records"] if not r["entry"].startswith("ik:")]
-    assert [r["entry"] for r in committed] == list(records)
-    for r in committed:
-        assert r["status"] == records[r["entry"]].status, r["entry"]
-        assert r["published"] == records[r["entry"]].published and r["corrected"] == records[r["entry"]].corrected
-        # the report gives the numbers as ErrataRecord.reported() rounds them (byte-reproducible)
-        assert r["max_abs_error"] == records[r["entry"]].reported().max_abs_error, r["entry"]
     s = doc["summary"]
-    assert s["entries"] == len(doc["records"]) and s["wrong"] == sum(r["status"] == "wrong" for r in doc["records"])
+    assert s["entries"] == len(doc["records"])
+    for status in ("ok", "wrong", "missing"):
+        assert s[status] == sum(r["status"] == status for r in doc["records"]), status
     md = (DOCS / "wright.md").read_text()
     assert f"{s['entries']} entries: {s['ok']} ok, {s['wrong']} wrong, {s['missing']} missing" in md

@@ -203,8 +203,11 @@ def run(args) -> int:
         with warnings.catch_warnings(record=True) as said:
             warnings.simplefilter("always", NetworkExposureWarning)
             scene = Scene(serve=True, host=args.host, port=args.port)
-        for w in said:  # one plain line, not Python's file:line warning format
-            print(f"warning: {w.message}", file=sys.stderr, flush=True)
+        for w in said:  # ours: one plain line, not Python's file:line warning format; others as they were
+            if issubclass(w.category, NetworkExposureWarning):
+                print(f"warning: {w.message}", file=sys.stderr, flush=True)
+            else:
+                warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
         with scene:
             what = build_scene(args, scene)
             print(f"{what}\nserving at {scene.url}  (Ctrl-C or SIGTERM to stop)", flush=True)

@@ -132,7 +132,13 @@ def control_table(res: sweep.SweepResult) -> str:
 
 def control_figure(res: sweep.SweepResult, path: str | Path) -> Path:
     """Max tracking error [rad] (log scale) against body-motion scale, one panel per frequency, one line per
-    model."""
+    model.
+
+    Errors are drawn as reports give them (:func:`stridyn.errata.reported_number`: 6 significant digits)
+    and those below :data:`stridyn.errata.ROUNDING_FLOOR` (1e-12 rad: integration round-off, whose
+    digits differ from CPU to CPU) at that floor, a dashed line, so the PNG is the same on every machine.
+    """
+    from stridyn.errata import ROUNDING_FLOOR, reported_number
     from stridyn.viz.figures import _pyplot, _save
 
     plt = _pyplot()
@@ -146,7 +152,9 @@ def control_figure(res: sweep.SweepResult, path: str | Path) -> Path:
         for m in models:
             sel = (cols["model"] == m) & (cols["frequency"] == f)
             order = np.argsort(cols["scale"][sel])
-            ax.plot(cols["scale"][sel][order], np.maximum(err[sel][order], 1e-16), "o-", label=m)
+            shown = np.maximum([reported_number(e) for e in err[sel][order]], ROUNDING_FLOOR)
+            ax.plot(cols["scale"][sel][order], shown, "o-", label=m)
+        ax.axhline(ROUNDING_FLOOR, color="0.5", ls="--", lw=0.8, label=f"round-off (< {ROUNDING_FLOOR:g} rad)")
         ax.set_yscale("log")
         ax.set_xlabel("gait scale")
         ax.set_title(f"stride and body at {f:g} Hz", fontsize=9)

@@ -290,12 +290,19 @@ def _poly3d(polys, color: str):
     return Poly3DCollection(polys, facecolor=color, alpha=0.35, edgecolor="none")
 
 
+#: Decimals [deg] the roots figure rounds its roots to before drawing (a pixel there is ~0.5 deg).
+ROOTS_DECIMALS_DEG = 6
+
+
 def degree16_roots_figure(roots_deg, path: str | Path, *, printed_deg=None,
                           names: Sequence[str] = ("Θ21", "Θ32", "Θ43"), real_tol: float = 1e-6) -> Path:
     """All roots of the 2-2-2 degree-16 polynomial in the complex plane, one panel per unsensed angle.
 
     Real roots (imaginary part below ``real_tol`` [deg] in every angle) are filled, complex ones hollow
     (they come in conjugate pairs); the printed Table 6 values, if given, are crosses on the real axis.
+    The roots are drawn rounded to :data:`ROOTS_DECIMALS_DEG` decimals (far below a pixel), so that the PNG does
+    not depend on their last bits, which differ between CPUs (numpy's vectorised sin/cos and the
+    eigenvalue kernels take other paths on other vector units).
 
     Args:
         roots_deg: (n, 3) complex unsensed angles of every root [deg].
@@ -311,6 +318,7 @@ def degree16_roots_figure(roots_deg, path: str | Path, *, printed_deg=None,
     roots = np.asarray(roots_deg, dtype=complex)
     if roots.ndim != 2 or roots.shape[1] != 3:
         raise InputError(f"roots_deg must have shape (n, 3), got {roots.shape}", roots_deg)
+    roots = np.round(roots, ROOTS_DECIMALS_DEG)
     real = np.all(np.abs(roots.imag) < real_tol, axis=1)
     fig, axes = plt.subplots(1, 3, figsize=(13, 4.4), layout="constrained")
     for c, ax in enumerate(axes):

@@ -290,7 +290,7 @@ def targets() -> list[Target]:
     talos on 2 flat feet, 2 broken: the true pose in >= 99 % of >= 200 stances, no wrong solution."""
     return [Target("stance.talos.flat.broken2", "talos on 2 flat feet, 2 broken: true pose in >= 99 % of >= 200 "
                    "stances, no solution failing Pinocchio's CONTACT_6D check", ("stance.talos.flat.broken2",),
-                   _judge_flat),
+                   _judge_flat, quick=False, not_quick=f"needs >= 200 stances; a quick run solves {FLAT_STANCES[1]}"),
             Target("stance.solo12.broken2", "solo12 4 feet 2 broken: true pose always found, recall >= 0.99 vs a "
                    f"{DENSE}x denser multistart over >= 200 stances",
                    ("stance.solo12.broken2", "stance.solo12.broken2.dense"), _judge, quick=False,
