@@ -16,8 +16,8 @@ def register(sub) -> None:
     p.add_argument("--quick", action="store_true",
                    help="a smoke run of every suite: short budgets (3-7 samples), smaller sweeps, maps and stance "
                         "sets, no cold starts; targets it measures too little for say 'not judged (quick)'; measured "
-                        "on the 2-core machine at load 12: 2.4 min of CPU (24 min of wall time at that load), part "
-                        "of it compiling STriDER kernels that stridyn warmup caches (default: off, the full run: "
+                        "on the 2-core machine after stridyn warmup, at load 1-3: 103 s of wall time (105 s of "
+                        "CPU; at load 12 the same CPU took 24 min of wall time) (default: off, the full run: "
                         "tens of minutes, a 10^6-pose map and a 10^5-point sweep)")
     p.add_argument("--only", nargs="+", action="extend", metavar="NAME", default=[],
                    help="case names, dotted prefixes (wright, wright.eom) or globs ('*.n10000'); the baselines "
