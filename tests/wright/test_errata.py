@@ -76,3 +76,17 @@ def test_committed_report_counts_its_own_records():
         assert s[status] == sum(r["status"] == status for r in doc["records"]), status
     md = (DOCS / "wright.md").read_text()
     assert f"{s['entries']} entries: {s['ok']} ok, {s['wrong']} wrong, {s['missing']} missing" in md
+
+
+def test_a_replaced_entry_is_judged_without_its_text_being_executed(monkeypatch):
+    """A caller's replacement of an eq 18 entry is read by the whitelist parser and evaluated from the
+    parsed tree: the text never reaches Python's evaluator, and the error is what the change implies."""
+    name = "gravity_direction[2]"
+    planted = f"({eqs.ENTRY[name].published}) + 0.5"
+    seen = []
+    real = eqs.evaluate
+    monkeypatch.setattr(eqs, "evaluate", lambda expr, ns, n: (seen.append(expr), real(expr, ns, n))[1])
+    recs = {r.entry: r for r in errata(n_samples=4, seed=1, include_ik=False, published={name: planted})}
+    assert seen and planted not in seen  # the paper's own texts still go through evaluate; the caller's does not
+    assert recs[name].status == "wrong" and recs[name].max_abs_error == pytest.approx(0.5, abs=1e-12)
+    assert recs[name].published == planted
