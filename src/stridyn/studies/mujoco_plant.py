@@ -341,6 +341,36 @@ def _seed_point(run_summary, point: dict) -> dict:
     return run_summary(int(point["seed"]))
 
 
+def seeded_study(args, study: str, run, summary, write_figure, figure_name: str, **options) -> int:
+    """The command body of a seeded MuJoCo study (``stridyn study mujoco-strider``, ``mujoco-solo``): one run
+    at ``--seed`` (its summary as JSON, its figure written into ``--output``), then one JSON line per further
+    seed (:func:`further_seeds`, swept on ``--scheduler``).
+
+    Args:
+        args: the parsed command line.
+        study: the study's name (progress and errors).
+        run: ``run(seed=..., **options)`` -> a run with ``summary() -> dict``.
+        summary: ``summary(seed, **options) -> dict`` of numbers (a sweep point: picklable).
+        write_figure: ``write_figure(result, path) -> path``.
+        figure_name: the figure's file name inside ``--output``.
+        options: the study's own options, the same for every seed.
+
+    Returns:
+        The exit status, 0.
+    """
+    import json
+    from pathlib import Path
+
+    seeds = further_seeds(args)  # checked before the first run
+    res = run(seed=args.seed, **options)
+    fig = write_figure(res, Path(args.output) / figure_name)
+    print(json.dumps(res.summary(), indent=1))
+    for row in seed_summaries(functools.partial(summary, **options), seeds, args, study):
+        print(json.dumps(row))
+    print(f"wrote {fig}")
+    return 0
+
+
 def further_seeds(args) -> list[int]:
     """The seeds after ``--seed`` up to ``--seeds`` runs in all (``[]`` for one run); checked before any run.
 

@@ -31,7 +31,7 @@ import pinocchio as pin
 
 from stridyn import Stance, load
 from stridyn.studies.mujoco_plant import (Contact, Encoders, Plant, add_seed_arguments, add_sweep_arguments, figure,
-                                         further_seeds, pose_error, seed_summaries, sigma_bounds, static_torques)
+                                         pose_error, seeded_study, sigma_bounds, static_torques)
 
 FEET = ("FL_FOOT", "FR_FOOT", "HL_FOOT", "HR_FOOT")
 #: Broken encoders.
@@ -292,15 +292,5 @@ def _summary(seed: int, **kwargs) -> dict:
 
 
 def _cli(args) -> int:
-    import functools
-    import json
-
-    seeds = further_seeds(args)
-    res = run(duration=args.duration, push_at=args.push_at, seed=args.seed)
-    fig = write_figure(res, Path(args.output) / FIGURE)
-    print(json.dumps(res.summary(), indent=1))
-    one_run = functools.partial(_summary, duration=args.duration, push_at=args.push_at)
-    for row in seed_summaries(one_run, seeds, args, "mujoco-solo"):
-        print(json.dumps(row))
-    print(f"wrote {fig}")
-    return 0
+    return seeded_study(args, "mujoco-solo", run, _summary, write_figure, FIGURE,
+                        duration=args.duration, push_at=args.push_at)

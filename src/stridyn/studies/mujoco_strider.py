@@ -32,7 +32,7 @@ import pinocchio as pin
 from stridyn.errors import SolverError
 from stridyn.strider import PAPER_FEET, PAPER_POSE, BodyPose, PoseTracker, Strider, Tripod, posture_path
 from stridyn.studies.mujoco_plant import (Contact, Encoders, Plant, add_seed_arguments, add_sweep_arguments, figure,
-                                         further_seeds, pose_error, seed_summaries, sigma_bounds, static_torques)
+                                         pose_error, seeded_study, sigma_bounds, static_torques)
 
 #: The 2-2-2 sensing: the unsensed (leg, joint) pairs. The knee-to-foot joint J4 of every leg: of the 27
 #: 2-2-2 patterns the best conditioned along this path (smallest σ_min 0.45, :func:`posture_path`'s
@@ -253,15 +253,5 @@ def _summary(seed: int, **kwargs) -> dict:
 
 
 def _cli(args) -> int:
-    import functools
-    import json
-
-    seeds = further_seeds(args)
-    res = run(move=args.move, noise_deg=args.noise_deg, seed=args.seed)
-    fig = write_figure(res, Path(args.output) / FIGURE)
-    print(json.dumps(res.summary(), indent=1))
-    one_run = functools.partial(_summary, move=args.move, noise_deg=args.noise_deg)
-    for row in seed_summaries(one_run, seeds, args, "mujoco-strider"):
-        print(json.dumps(row))
-    print(f"wrote {fig}")
-    return 0
+    return seeded_study(args, "mujoco-strider", run, _summary, write_figure, FIGURE,
+                        move=args.move, noise_deg=args.noise_deg)
