@@ -9,7 +9,7 @@ import pytest
 
 from stridyn.strider import Strider, forward_displacement, forward_displacement_batch, sensed_from_angles
 from stridyn.strider.model.chains import leg_chains
-from stridyn.strider.model.geometry_jit import (foot_jacobians, leg_kinematics, min_singular_values, quaternions,
+from stridyn.strider.model.pose_jit import (foot_jacobians, leg_kinematics, min_singular_values, quaternions,
                                          rotation_angles, support_margins, triangle_frames)
 from stridyn.strider.model.pose import rigid_fit, triangle_frame
 from stridyn.strider.forward.solution import ForwardBatch, select

@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from stridyn.strider.model.geometry_jit import select_candidates
+from stridyn.strider.model.pose_jit import select_candidates
 from stridyn.strider.model.pose import BodyPose
 from stridyn.strider.forward.sensing import SensingPattern
 from stridyn.strider.forward.sensitivity import pose_covariance

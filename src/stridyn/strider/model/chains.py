@@ -13,7 +13,7 @@ import numpy as np
 import pinocchio as pin
 
 from stridyn.errors import DescriptionError
-from stridyn.strider.model.geometry_jit import body_coms, foot_jacobians, leg_kinematics
+from stridyn.strider.model.pose_jit import body_coms, foot_jacobians, leg_kinematics
 
 _AXES = {"JointModelRX": (1.0, 0.0, 0.0), "JointModelRY": (0.0, 1.0, 0.0), "JointModelRZ": (0.0, 0.0, 1.0)}
 

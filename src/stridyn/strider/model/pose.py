@@ -17,7 +17,7 @@ import pinocchio as pin
 
 from stridyn._validation import as_float_array
 from stridyn.errors import DegenerateGeometryError, InputError
-from stridyn.strider.model.geometry_jit import fit_frames, rotation_angles, triangle_frames
+from stridyn.strider.model.pose_jit import fit_frames, rotation_angles, triangle_frames
 
 #: Triangles whose side lengths differ by more than this [m] are fitted by least squares (Kabsch).
 CONGRUENCE_TOL = 1e-9

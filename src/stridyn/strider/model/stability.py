@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from stridyn.strider.model.geometry_jit import support_margins
+from stridyn.strider.model.pose_jit import support_margins
 
 
 @dataclass(frozen=True)

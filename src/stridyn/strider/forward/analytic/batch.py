@@ -22,7 +22,7 @@ from stridyn._validation import as_angles, as_float_array, as_positive, check_an
 from stridyn.errors import InputError, SensingError
 from stridyn.strider.forward.analytic.cases import solve, two_two_two, wrap
 from stridyn.strider.model.chains import leg_chains
-from stridyn.strider.model.geometry_jit import accepted_solutions, candidate_poses, foot_jacobians, quaternions
+from stridyn.strider.model.pose_jit import accepted_solutions, candidate_poses, foot_jacobians, quaternions
 from stridyn.strider.model.pose import CONGRUENCE_TOL, BodyPose, rigid_fit
 from stridyn.strider.model.robot import as_strider
 from stridyn.strider.forward.sensing import SensingPattern, classify
