@@ -9,8 +9,10 @@ import pytest
 
 from stridyn.strider import Strider, forward_displacement, forward_displacement_batch, sensed_from_angles
 from stridyn.strider.model.chains import leg_chains
-from stridyn.strider.model.pose_jit import (foot_jacobians, leg_kinematics, min_singular_values, quaternions,
-                                         rotation_angles, support_margins, triangle_frames)
+from stridyn.strider.forward.min_singular_value_jit import min_singular_values
+from stridyn.strider.model.chains_jit import foot_jacobians, leg_kinematics
+from stridyn.strider.model.pose_jit import quaternions, rotation_angles, triangle_frames
+from stridyn.strider.model.stability_jit import support_margins
 from stridyn.strider.model.pose import rigid_fit, triangle_frame
 from stridyn.strider.forward.solution import ForwardBatch, select
 from stridyn.strider.model.stability import support_plane_height, triangle_margin

@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from stridyn.strider.model.pose_jit import select_candidates
+from stridyn.strider.forward.select_jit import select_candidates
 from stridyn.strider.model.pose import BodyPose
 from stridyn.strider.forward.sensing import SensingPattern
 from stridyn.strider.forward.sensitivity import pose_covariance
@@ -303,7 +303,7 @@ def select(angles: np.ndarray, R: np.ndarray, p: np.ndarray, owner: np.ndarray, 
 
 def twins_of(angles: np.ndarray, idx: np.ndarray, reps: np.ndarray, rep_of: np.ndarray) -> dict:
     """``{representative: [twin angles (3, 3) [rad], ...]}`` of the pose groups with several angle sets,
-    from :func:`~stridyn.strider.model.geometry_jit.select_candidates`' ``rep_of`` (the representative of
+    from :func:`~stridyn.strider.forward.select_jit.select_candidates`' ``rep_of`` (the representative of
     each candidate of ``idx``)."""
     twins: dict = {}
     if reps.size < idx.size:                          # some poses have several angle sets: their twins

@@ -24,8 +24,9 @@ from stridyn.strider.model import kinematics as kin
 from stridyn.strider.forward import closure
 from stridyn.strider.model.chains import leg_chains
 from stridyn.strider.inverse import wrap_angle
-from stridyn.strider.model.pose_jit import (accepted_solutions, candidate_poses, min_singular_values, prepare_candidates,
-                                         quaternions)
+from stridyn.strider.forward.min_singular_value_jit import min_singular_values
+from stridyn.strider.forward.verify_jit import accepted_solutions, prepare_candidates
+from stridyn.strider.model.pose_jit import candidate_poses, quaternions
 from stridyn.strider.model.pose import CONGRUENCE_TOL, BodyPose, rigid_fit, triangle_frame
 from stridyn.strider.forward.sensing import SensingPattern
 from stridyn.strider.forward.solution import DUPLICATE_TOL, RESIDUAL_TOL, Solution, twins_of

@@ -13,7 +13,7 @@ import numpy as np
 import pinocchio as pin
 
 from stridyn.errors import DescriptionError
-from stridyn.strider.model.pose_jit import body_coms, foot_jacobians, leg_kinematics
+from stridyn.strider.model.chains_jit import body_coms, foot_jacobians, leg_kinematics
 
 _AXES = {"JointModelRX": (1.0, 0.0, 0.0), "JointModelRY": (0.0, 1.0, 0.0), "JointModelRZ": (0.0, 0.0, 1.0)}
 
@@ -84,7 +84,7 @@ class LegChains:
 
     def kinematics(self, angles: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Feet and joint axes for a batch of angle sets, compiled
-        (:func:`stridyn.strider.model.geometry_jit.leg_kinematics`); :meth:`kinematics_reference` is the
+        (:func:`stridyn.strider.model.chains_jit.leg_kinematics`); :meth:`kinematics_reference` is the
         same composition in numpy.
 
         Args:
@@ -126,7 +126,7 @@ class LegChains:
 
     def centers_of_mass(self, angles: np.ndarray) -> np.ndarray:
         """(S, 3) whole-robot centres of mass in the body frame [m] for (S, 3, 3) angles [rad]
-        (:func:`stridyn.strider.model.geometry_jit.body_coms` on the model's inertias; in the ground frame:
+        (:func:`stridyn.strider.model.chains_jit.body_coms` on the model's inertias; in the ground frame:
         ``R @ c + p`` for the body pose (R, p)); equals Pinocchio's ``centerOfMass``.
 
         Raises:
@@ -144,7 +144,7 @@ class LegChains:
 
     def foot_jacobian(self, angles: np.ndarray) -> np.ndarray:
         """The tripod Jacobian: d(feet)/d(body twist, Θ2..Θ4 of legs 1-3), compiled
-        (:func:`stridyn.strider.model.geometry_jit.foot_jacobians`).
+        (:func:`stridyn.strider.model.chains_jit.foot_jacobians`).
 
         The one tripod Jacobian of the package: the workspace's singularity measure
         (:func:`stridyn.strider.workspace.singularity.tripod_jacobian`, a column subset) and the batch

@@ -44,7 +44,7 @@ def check_rotation(rotation, name: str = "rotation", tol: float = 1e-9) -> np.nd
 def rotation_angle(Ra, Rb) -> np.ndarray:
     """Angle [rad] of the rotation between Ra and Rb, (..., 3, 3) each (broadcast), in [0, pi]:
     ``|log3(Ra^T Rb)|``, through the quaternion, 2 atan2(|v|, |w|) (accurate near 0, where the arccos
-    of the trace loses half the digits; compiled, :func:`stridyn.strider.model.geometry_jit.rotation_angles`)."""
+    of the trace loses half the digits; compiled, :func:`stridyn.strider.model.pose_jit.rotation_angles`)."""
     Ra, Rb = np.asarray(Ra, dtype=float), np.asarray(Rb, dtype=float)
     shape = np.broadcast_shapes(Ra.shape, Rb.shape)
     a = np.ascontiguousarray(np.broadcast_to(Ra, shape).reshape(-1, 3, 3))

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from stridyn.strider.model.pose_jit import support_margins
+from stridyn.strider.model.stability_jit import support_margins
 
 
 @dataclass(frozen=True)
@@ -91,7 +91,7 @@ def evaluate(robot, q: np.ndarray, feet: np.ndarray, *, data: pin.Data | None = 
 
 
 def margins(body: np.ndarray, com: np.ndarray, feet: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The three margins [m] of many postures, compiled (:func:`stridyn.strider.model.geometry_jit.support_margins`;
+    """The three margins [m] of many postures, compiled (:func:`stridyn.strider.model.stability_jit.support_margins`;
     :func:`support_plane_height` and :func:`triangle_margin` are the numpy reference).
 
     Args:

@@ -6,7 +6,7 @@ back-substitution and Newton polish per pose). The other cases are closed form a
 Verification is either Pinocchio's (:func:`stridyn.strider.forward.verify.finalize_batch`, the pipeline of
 ``forward_displacement``, which is this function with N = 1) or ``"kinematic"``: the Pinocchio model's
 leg chains, poses from eqs 9-10, foot residuals, constraint Jacobians and their smallest singular
-values, the selection and the stability margins, all compiled (:mod:`stridyn.strider.model.geometry_jit`)
+values, the selection and the stability margins, all compiled (:mod:`stridyn.strider.forward.verify_jit`)
 and batched over every candidate of every pose; both keep the per-pose path's solutions, order and
 joint-space twins. The result is a :class:`~stridyn.strider.forward.solution.ForwardBatch` (arrays, with
 ``Solution`` objects built when a pose is read). Empty results say why (:attr:`ForwardResult.reason`).
@@ -22,7 +22,9 @@ from stridyn._validation import as_angles, as_float_array, as_positive, check_an
 from stridyn.errors import InputError, SensingError
 from stridyn.strider.forward.analytic.cases import solve, two_two_two, wrap
 from stridyn.strider.model.chains import leg_chains
-from stridyn.strider.model.pose_jit import accepted_solutions, candidate_poses, foot_jacobians, quaternions
+from stridyn.strider.forward.verify_jit import accepted_solutions
+from stridyn.strider.model.chains_jit import foot_jacobians
+from stridyn.strider.model.pose_jit import candidate_poses, quaternions
 from stridyn.strider.model.pose import CONGRUENCE_TOL, BodyPose, rigid_fit
 from stridyn.strider.model.robot import as_strider
 from stridyn.strider.forward.sensing import SensingPattern, classify
