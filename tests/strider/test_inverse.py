@@ -7,7 +7,7 @@ from stridyn.errors import UnknownOptionError, UnreachableError
 from stridyn.strider import PAPER_FEET, PAPER_POSE, BodyPose, Strider, inverse_displacement
 from stridyn.strider.model.paper_data import TABLE5, TABLE5_DECIMALS
 from stridyn.strider.model.tripod import Tripod
-from strider_poses import random_stance
+from strider.strider_poses import random_stance
 
 
 @pytest.fixture(scope="module")

@@ -10,7 +10,7 @@ from stridyn.strider import Strider
 from stridyn.strider.forward.analytic import solve
 from stridyn.strider.forward.sensing import classify, sensed_from_angles
 from stridyn.strider.forward.twins import find_twins
-from strider_poses import PATTERNS, random_stance
+from strider.strider_poses import PATTERNS, random_stance
 
 
 @pytest.fixture(scope="module")

@@ -11,7 +11,7 @@ from stridyn.errata import write_report
 from stridyn.strider.paper import errata as se
 from stridyn.strider.forward.analytic import loops
 
-ROOT = Path(__file__).resolve().parents[2]
+ROOT = Path(__file__).resolve().parents[3]
 
 
 @pytest.fixture(scope="module")

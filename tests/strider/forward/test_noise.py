@@ -15,7 +15,7 @@ from stridyn.errors import InputError
 from stridyn.strider import Strider, forward_displacement
 from stridyn.strider.forward.sensing import sensed_from_angles
 from stridyn.strider.model.tripod import Tripod
-from strider_poses import random_stance
+from strider.strider_poses import random_stance
 
 JOINTS = [(leg, j) for leg in (1, 2, 3) for j in (2, 3, 4)]
 #: Every redundant pattern (more than six sensed joints): 3-3-3, 3-3-2 (9), 3-3-1 (9), 3-2-2 (27).

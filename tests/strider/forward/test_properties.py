@@ -13,7 +13,7 @@ from stridyn.strider import BodyPose, Strider, forward_displacement
 from scipy.spatial.transform import Rotation
 from stridyn.strider.forward.sensing import sensed_from_angles
 from stridyn.strider.model.tripod import Tripod
-from strider_poses import BOUNDS, PATTERNS, random_stance, relabel
+from strider.strider_poses import BOUNDS, PATTERNS, random_stance, relabel
 
 ROBOT = Strider()
 seeds = st.integers(0, 2**32 - 1)

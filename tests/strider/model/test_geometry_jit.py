@@ -16,7 +16,7 @@ from stridyn.strider.model.stability_jit import support_margins
 from stridyn.strider.model.pose import rigid_fit, triangle_frame
 from stridyn.strider.forward.solution import ForwardBatch, select
 from stridyn.strider.model.stability import support_plane_height, triangle_margin
-from strider_poses import random_stance
+from strider.strider_poses import random_stance
 
 
 @pytest.fixture(scope="module")

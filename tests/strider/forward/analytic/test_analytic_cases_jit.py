@@ -16,7 +16,7 @@ from stridyn.strider.model import kinematics as kin
 from stridyn.strider.forward.analytic import cases, cases_jit, loci, trig
 from stridyn.strider.inverse import wrap_angle as wrap
 from stridyn.strider.forward.sensing import classify, sensed_from_angles
-from strider_poses import random_stance
+from strider.strider_poses import random_stance
 
 GEOM = kin.StriderGeometry()
 ODD = kin.StriderGeometry(L0=0.2, L1=0.05, L2=0.15, L3=0.9, L4=0.7, theta1=0.3, leg_angles=(0.1, 2.0, 4.4))

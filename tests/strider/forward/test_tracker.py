@@ -16,7 +16,7 @@ from stridyn.strider.forward.sensing import sensed_from_angles
 from stridyn.strider.forward.tracker import TRACK_SINGULAR_TOL
 from stridyn.studies.strider_tracker_demo import trajectory
 from stridyn.strider.model.tripod import Tripod
-from strider_poses import PATTERNS, random_stance, relabel
+from strider.strider_poses import PATTERNS, random_stance, relabel
 
 GENERIC = ((1, 3), (2, 3), (3, 4))
 #: On the seed-12 posture change this pattern's true branch runs into a singularity (sigma_min -> 0).

@@ -6,7 +6,7 @@ import pytest
 from stridyn.strider import Strider, forward_displacement, forward_displacement_batch
 from stridyn.strider.workspace.singularity import min_singular_value
 from stridyn.strider.model.tripod import Tripod
-from strider_poses import PATTERNS as ALL_PATTERNS, random_stance
+from strider.strider_poses import PATTERNS as ALL_PATTERNS, random_stance
 
 PATTERNS = {"2-2-2": ((1, 2), (2, 3), (3, 4)), "3-2-1 torus": ((2, 4), (3, 2), (3, 4)), "3-3-2": ((1, 3),)}
 

@@ -9,7 +9,7 @@ from stridyn.errors import DegenerateGeometryError
 from stridyn.strider import PAPER_FEET, PAPER_POSE, Strider, inverse_displacement, pose_from_feet
 from stridyn.strider.model.kinematics import feet_in_body, leg_frames
 from stridyn.strider.model.tripod import Tripod
-from strider_poses import random_stance
+from strider.strider_poses import random_stance
 
 
 @pytest.fixture(scope="module")

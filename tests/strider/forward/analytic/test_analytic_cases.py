@@ -18,7 +18,7 @@ from stridyn.strider.model import kinematics as kin
 from stridyn.strider.forward.analytic import cases, degree16, loci, solve
 from stridyn.strider.model.pose import pose_from_feet
 from stridyn.strider.forward.sensing import MAX_SOLUTIONS, classify, sensed_from_angles
-from strider_poses import random_stance
+from strider.strider_poses import random_stance
 
 GEOM = kin.StriderGeometry()
 JOINTS9 = [(leg, j) for leg in (1, 2, 3) for j in (2, 3, 4)]

@@ -15,7 +15,7 @@ import pytest
 
 from stridyn.strider import Strider, forward_displacement
 from stridyn.strider.forward.sensing import sensed_from_angles
-from strider_poses import random_stance
+from strider.strider_poses import random_stance
 from test_analytic_cases import CLASSES, IDS
 
 N_POSES = 100 if os.environ.get("STRIDYN_THOROUGH") or os.environ.get("CI", "").lower() == "true" else 10

@@ -10,7 +10,7 @@ from stridyn.strider import Strider
 from stridyn.strider.forward.analytic import degree16, degree16_jit, hessenberg_jit
 from stridyn.strider.forward.analytic.cases import base_angles, loop_matrices, two_two_two
 from stridyn.strider.forward.sensing import classify, sensed_from_angles
-from strider_poses import random_stance
+from strider.strider_poses import random_stance
 
 
 @pytest.fixture(scope="module")

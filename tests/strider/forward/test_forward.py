@@ -9,7 +9,7 @@ from stridyn.strider import PAPER_FEET, PAPER_POSE, Strider, forward_displacemen
 from stridyn.strider.model.paper_data import TABLE6_PRINTED, TABLE6_STABLE, TABLE6_UNSENSED
 from stridyn.strider.forward.sensing import sensed_from_angles
 from stridyn.strider.model.tripod import Tripod
-from strider_poses import BOUNDS, PATTERNS, random_stance, relabel
+from strider.strider_poses import BOUNDS, PATTERNS, random_stance, relabel
 
 
 @pytest.fixture(scope="module")
