@@ -1,6 +1,9 @@
-"""Shared helpers for the STriDER tests: random feasible stances and the sensing patterns of §3.2."""
+"""Shared helpers for the STriDER tests: random feasible stances and rotations, the sensing patterns of §3.2."""
 
 from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
 
 from stridyn.strider.workspace.sampling import random_stance  # noqa: F401  (re-exported for the tests)
 
@@ -26,3 +29,8 @@ BOUNDS = {"3-3-3": 1, "3-3-2": 2, "3-3-1 sphere": 2, "3-3-1 torus": 4, "3-3-1 pl
 def relabel(unsensed, shift: int):
     """Move each unsensed joint to leg ``(leg - 1 + shift) % 3 + 1``."""
     return tuple(((leg - 1 + shift) % 3 + 1, j) for leg, j in unsensed)
+
+
+def random_rotations(rng: np.random.Generator, n: int) -> np.ndarray:
+    """(n, 3, 3) rotation matrices: exp3 of random directions, angles uniform in [0, 3) rad."""
+    return np.array([pin.exp3(rng.normal(size=3) * rng.uniform(0, 3)) for _ in range(n)])
