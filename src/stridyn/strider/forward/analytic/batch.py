@@ -244,7 +244,7 @@ def _solve_batch(robot, sensed, feet, *, verify: str, residual_tol: float, tol: 
     if verify == "pinocchio":
         # the per-pose pipeline itself, its numpy work batched over every candidate of every pose
         # the analytic candidates are every angle set solving the distance equations, twins included
-        # (tests/strider/test_twins.py): no numerical twin search
+        # (tests/strider/forward/test_twins.py): no numerical twin search
         sols, rejected = verify_batch(robot, pattern, feet, flat, owner, residual_tol=residual_tol,
                                       least_squares=ls, noise_tol=noise_tol, search_twins=False)
         return ForwardBatch.from_results(

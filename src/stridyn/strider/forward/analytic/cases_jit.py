@@ -10,7 +10,8 @@ numerical kernels differ from the reference's LAPACK calls, not in what they com
 eigenvalues by :func:`.hessenberg_jit.polynomial_roots` and the Gauss-Newton step by a small QR
 (:func:`_least_squares`); so two roots of one polynomial may come in the other order. The numpy
 functions of :mod:`.cases`, :mod:`.trig` and :mod:`.loci` stay the readable reference
-(``solve(..., compiled=False)``; ``tests/strider/test_analytic_cases_jit.py`` compares the candidate sets).
+(``solve(..., compiled=False)``; ``tests/strider/forward/analytic/test_analytic_cases_jit.py`` compares
+the candidate sets).
 
 Degenerate loci are reported, not raised, by the kernels (numba exceptions cannot carry the value):
 :func:`solve_case` returns a status code and the offending value, and :mod:`.cases` raises the

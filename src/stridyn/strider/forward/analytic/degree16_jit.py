@@ -13,8 +13,8 @@ where |p| is largest, never near a root), and the real companion matrix goes thr
 checked by its backward error; LAPACK answers where the check fails). The roots come out in another order than zgeev's, so the
 64 starts do too; the accepted solutions are the same. Residuals of the starts are evaluated from
 z = e^{iθ} (no complex trigonometry) and only where they decide something (see the comments).
-:mod:`.degree16` stays the readable reference; ``tests/strider/test_analytic_jit.py`` compares the
-two. The kernels are cached on disk (``cache=True``); the first call in a fresh environment compiles
+:mod:`.degree16` stays the readable reference; ``tests/strider/forward/analytic/test_analytic_jit.py``
+compares the two. The kernels are cached on disk (``cache=True``); the first call in a fresh environment compiles
 them (~20-25 s on the shared 2-core machine, ~0.5 s to load; reported by ``stridyn bench``), later
 processes load them.
 """

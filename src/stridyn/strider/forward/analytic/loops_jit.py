@@ -6,7 +6,8 @@ for ~1 µs of arithmetic. This kernel does the same steps in one loop over the p
 leg at the three sample angles of its unsensed joint (DH chain applied to the foot from the distal
 end), the 3-point DFT giving (Q, U, V), the nine q coefficients of eq 15 (corrected) placed in the
 bilinear matrix G and divided by 2 d_i(i+1). The numpy path stays the readable reference
-(``tests/strider/test_analytic_jit.py`` compares them). Cached on disk (``cache=True``).
+(``tests/strider/forward/analytic/test_analytic_jit.py`` compares them). Cached on disk
+(``cache=True``).
 """
 
 from __future__ import annotations

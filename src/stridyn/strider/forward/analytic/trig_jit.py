@@ -6,7 +6,7 @@ in numba (``cache=True``): keep the iterate of smallest residual, take a step on
 within ``|Im θ| < 40`` and within ``max_move`` of the start, stop a start after a step below
 :data:`NEWTON_STEP_TOL` (converged: further steps only move it by rounding; most starts from the
 eliminations are roots already). :func:`.trig._newton_pair` stays the reference
-(``tests/strider/test_analytic_jit.py`` compares them).
+(``tests/strider/forward/analytic/test_analytic_jit.py`` compares them).
 """
 
 from __future__ import annotations
