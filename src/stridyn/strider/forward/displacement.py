@@ -109,12 +109,12 @@ def forward_displacement(robot, sensed, feet, *, method: str = "auto", residual_
     passes = [False, True] if ls and least_squares is None else [ls]
     for refine in passes:
         accept = max(residual_tol, LS_CANDIDATE_TOL) if refine else residual_tol
-        cands = numeric.find_roots(robot, pattern, feet, grid=grid, accept=accept)
+        cands, nearest = numeric.find_roots(robot, pattern, feet, grid=grid, accept=accept, with_nearest=True)
         sols, rejected = verify_batch(robot, pattern, feet[None], cands, np.zeros(len(cands), dtype=int),
                                       tripod=tripod_for(robot, feet), residual_tol=residual_tol, least_squares=refine,
                                       noise_tol=noise_tol)
         if sols[0]:
             break
-    reason = None if sols[0] else explain(robot, pattern, feet, rejected[0], None, least_squares=ls,
+    reason = None if sols[0] else explain(robot, pattern, feet, rejected[0], None, nearest, least_squares=ls,
                                           residual_tol=residual_tol, noise_tol=noise_tol)
     return ForwardResult(pattern.case, pattern.subcase, sols[0], None, method, pattern, reason)

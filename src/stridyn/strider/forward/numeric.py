@@ -43,7 +43,7 @@ def starts(n_unknown: int, grid: int | None = None) -> np.ndarray:
 
 
 def find_roots(robot, pattern: SensingPattern, feet: np.ndarray, *, grid: int | None = None,
-               max_iter: int = 80, accept: float = 1e-9) -> np.ndarray:
+               max_iter: int = 80, accept: float = 1e-9, with_nearest: bool = False):
     """All roots of the side-length equations, (n_roots, 3, 3) full joint angles [rad] in (-pi, pi].
 
     Args:
@@ -56,16 +56,23 @@ def find_roots(robot, pattern: SensingPattern, feet: np.ndarray, *, grid: int | 
             where no exact root exists) least-squares minima within ``accept`` are returned too,
             clustered at 1e-3 rad.
 
+        with_nearest: also return the smallest side-length error [m] of a start that did not converge
+            within ``accept`` (``None`` if every start did), for the reason of an empty result.
+
     Returns:
-        The distinct roots found (one row per root), sorted by their unsensed angles.
+        The distinct roots found (one row per root), sorted by their unsensed angles; with
+        ``with_nearest`` the pair ``(roots, nearest)``.
     """
     unk = unknowns(pattern)
     u, cost = newton(robot, pattern, side_lengths(feet), starts(len(unk), grid), max_iter=max_iter,
                      stall=accept <= 1e-9)
     ok = cost < max(accept, 1e-9)
     roots = np.mod(u[ok] + np.pi, 2 * np.pi) - np.pi
-    if not unk:
-        return _angles(pattern, roots, unk)
-    return _angles(pattern, _cluster(roots, CLUSTER_TOL if accept <= 1e-9 else 1e-3), unk)
+    out = (_angles(pattern, roots, unk) if not unk else
+           _angles(pattern, _cluster(roots, CLUSTER_TOL if accept <= 1e-9 else 1e-3), unk))
+    if with_nearest:
+        miss = cost[~ok & np.isfinite(cost)]          # (stalled starts are dropped with an infinite cost)
+        return out, (float(miss.min()) if miss.size else None)
+    return out
 
 

@@ -58,6 +58,9 @@ class Solution:
             candidate); 0 for exact data and outside least-squares mode.
         correction: (3, 3) ``angles`` minus the measured angles [rad] (0 where unsensed; non-zero
             only for a least-squares pose of noisy redundant sensing), or ``None``.
+        multiplicity: how many solutions this one counts for: 2 where two solutions merge (a double
+            root at a mode boundary, kept once; ``near_singular`` there), else 1. Solution counts
+            (:attr:`ForwardBatch.n_real`, workspace maps) add it up, so that they stay even.
     """
 
     angles: np.ndarray
@@ -73,6 +76,7 @@ class Solution:
     sensed_mask: np.ndarray | None = None
     misfit: float = 0.0
     correction: np.ndarray | None = None
+    multiplicity: int = 1
 
     @property
     def near_singular(self) -> bool:
@@ -132,7 +136,10 @@ class ForwardBatch(Sequence):
 
     Attributes:
         offsets: (N + 1,) pose i's solutions are rows ``offsets[i]:offsets[i + 1]`` of the arrays.
-        counts: (N,) number of solutions of each pose.
+        counts: (N,) number of solutions of each pose (``Solution`` objects).
+        n_real: (N,) number of real solutions of each pose counted with multiplicity (a double root at
+            a mode boundary twice).
+        multiplicity: (K,) as :attr:`Solution.multiplicity`.
         stance: (K,) pose index of each solution row.
         angles: (K, 3, 3) joint angles [rad] (rows legs, columns Θ2, Θ3, Θ4).
         rotations: (K, 3, 3) body orientations in the ground frame; translations: (K, 3) body centres
@@ -144,7 +151,7 @@ class ForwardBatch(Sequence):
     """
 
     _FIELDS = ("angles", "rotations", "translations", "residual", "min_singular_value", "stable", "body_height",
-               "body_margin", "com_margin")
+               "body_margin", "com_margin", "multiplicity")
 
     def __init__(self, n: int, build, *, offsets: np.ndarray | None = None, arrays: dict | None = None,
                  n_total=None, results: list | None = None):
@@ -212,6 +219,7 @@ class ForwardBatch(Sequence):
                 "residual": np.array([s.residual for s in sols], dtype=float),
                 "min_singular_value": np.array([s.min_singular_value for s in sols], dtype=float),
                 "stable": np.array([s.stable for s in sols], dtype=bool),
+                "multiplicity": np.array([s.multiplicity for s in sols], dtype=np.int64),
                 **{m: np.array([s.margins[m] for s in sols], dtype=float)
                    for m in ("body_height", "body_margin", "com_margin")}}
         return self._arrays
@@ -228,6 +236,10 @@ class ForwardBatch(Sequence):
     @property
     def stance(self) -> np.ndarray:
         return np.repeat(np.arange(self._n), self.counts)
+
+    @property
+    def n_real(self) -> np.ndarray:
+        return np.bincount(self.stance, weights=self.multiplicity, minlength=self._n).astype(np.int64)
 
     @property
     def n_total(self) -> np.ndarray:

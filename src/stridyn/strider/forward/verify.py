@@ -244,14 +244,15 @@ def finalize_batch(robot, pattern: SensingPattern, feet, candidate_angles, owner
 
 def verify_batch(robot, pattern: SensingPattern, feet, candidate_angles, owner, *, tripod: Tripod | None = None,
                  residual_tol: float = RESIDUAL_TOL, polish_iter: int = 4, least_squares: bool = False,
-                 noise_tol: float = NOISE_TOL,
-                 search_twins: bool = True) -> tuple[list[list[Solution]], list[Rejected | None]]:
+                 noise_tol: float = NOISE_TOL, search_twins: bool = True,
+                 multiplicity=None) -> tuple[list[list[Solution]], list[Rejected | None]]:
     """:func:`finalize_batch`, and per stance the best rejected candidate (``None`` if there was none or
     some candidate was accepted), from which the entry points say why a result is empty.
 
     ``search_twins=False`` skips the numerical twin search (:func:`~stridyn.strider.forward.twins.find_twins`):
     for candidates that already contain every angle set solving the distance equations (the analytic
-    solvers'), whose twins are then grouped from the candidates themselves."""
+    solvers'), whose twins are then grouped from the candidates themselves. ``multiplicity`` (M,): how
+    many roots each candidate stands for (:attr:`Solution.multiplicity`; default 1 each)."""
     feet = as_float_array(feet, "feet", (3, 3), batch=True).reshape(-1, 3, 3)
     residual_tol = as_positive(residual_tol, "residual_tol")
     noise_tol = as_positive(noise_tol, "noise_tol")
@@ -260,6 +261,8 @@ def verify_batch(robot, pattern: SensingPattern, feet, candidate_angles, owner, 
     if cands.size == 0:
         triangle_frame(feet)
         return [[] for _ in range(n_st)], [None] * n_st
+    n_given = int(np.prod(cands.shape[:-2]))
+    mult = np.ones(n_given, np.int64) if multiplicity is None else np.asarray(multiplicity, np.int64).reshape(-1)
     cands = as_float_array(cands.reshape(-1, 3, 3), "candidate_angles", (3, 3), batch=True).copy()
     owner = np.asarray(owner, dtype=int).reshape(-1)
     if owner.shape != (len(cands),) or owner.min() < 0 or owner.max() >= n_st:
@@ -298,6 +301,7 @@ def verify_batch(robot, pattern: SensingPattern, feet, candidate_angles, owner, 
             extra = wrap_angle(extra)
             cands = np.concatenate([cands, extra])
             owner = np.concatenate([owner, owner[src]])
+            mult = np.concatenate([mult, mult[src]])
             body = np.concatenate([body, chains.feet(extra)])
         changed = bool(todo.size or len(extra))
         if changed:
@@ -382,7 +386,7 @@ def verify_batch(robot, pattern: SensingPattern, feet, candidate_angles, owner, 
                      bool(stable[i]), [] if stable[i] else list(stability_reasons(height[i], body_margin[i], com_margin[i])),
                      q[k].copy(), {"body_height": float(height[i]), "body_margin": float(body_margin[i]),
                                    "com_margin": float(com_margin[i])}, twins.get(int(k), []), jacs[k], mask,
-                     float(misfit[k]), correction[k] if least_squares else _ZERO33)
+                     float(misfit[k]), correction[k] if least_squares else _ZERO33, int(mult[k]))
             for i, k in enumerate(reps)]
     for st in range(n_st):
         out[st] = sols[offsets[st]:offsets[st + 1]]

@@ -229,8 +229,9 @@ def map_arrays(robot, feet, R: np.ndarray, p: np.ndarray, *, unsensed=PAPER_UNSE
             return
         # read from the batch's arrays (no Solution objects): counts, stable ones, the true pose among them
         stance = results.stance
-        out["n_real"][part] = results.counts
-        out["n_stable"][part] = np.bincount(stance, weights=results.stable, minlength=part.size).astype(int)
+        out["n_real"][part] = results.n_real                 # with multiplicity: a double root counts twice
+        out["n_stable"][part] = np.bincount(stance, weights=results.stable * results.multiplicity,
+                                            minlength=part.size).astype(int)
         dist = (np.linalg.norm(results.translations - p[part][stance], axis=-1)
                 + rotation_angle(R[part][stance], results.rotations))
         out["truth_found"][part] = np.bincount(stance[dist < SAME_POSE_TOL], minlength=part.size) > 0

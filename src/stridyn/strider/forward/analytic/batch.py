@@ -29,7 +29,7 @@ from stridyn.strider.forward.sensing import SensingPattern, classify
 from stridyn.strider.forward.solution import DUPLICATE_TOL, RESIDUAL_TOL, ForwardBatch, ForwardResult, Solution, twins_of
 from stridyn.strider.model.stability import reasons as stability_reasons
 from stridyn.strider.forward.verify import (LS_CANDIDATE_TOL, NOISE_TOL, Rejected, empty_reason, is_redundant,
-                                    out_of_reach, sensed_mask, verify_batch)
+                                    sensed_mask, verify_batch)
 
 VERIFY = ("pinocchio", "kinematic")
 #: Poses solved at once by :func:`forward_displacement_batch`; a longer batch runs in chunks of this size.
@@ -69,24 +69,14 @@ def _unknown_columns(unsensed: list) -> np.ndarray:
     return np.array(list(range(6)) + [6 + 3 * (leg - 1) + joint - 2 for leg, joint in unsensed], dtype=int)
 
 
-def explain(robot, pattern: SensingPattern, feet: np.ndarray, rejected: Rejected | None, n_total: int | None, *,
-            least_squares: bool, residual_tol: float, noise_tol: float, thorough: bool = True) -> str:
-    """:attr:`ForwardResult.reason` of an empty result: out-of-reach footholds, inconsistent readings, or
-    the best rejected candidate. When the solver kept no candidate at all and ``thorough`` (one pose),
-    the analytic solve is rerun with no tolerance (only for this empty result) to find the best real
-    candidate's residual; a batch (workspace maps: many empty poses) says only that none is real."""
-    if thorough and rejected is None and out_of_reach(robot, feet) is None:
-        loose = solve(robot.geometry, pattern, feet, tol=1e3)
-        if loose.angles:
-            _, rej = verify_batch(robot, pattern, feet[None], np.array(loose.angles), np.zeros(len(loose.angles), int),
-                                  residual_tol=1e6, noise_tol=1e6)
-            if rej[0] is None:     # accepted at 1e6: take the best residual ourselves
-                _, rej = verify_batch(robot, pattern, feet[None], np.array(loose.angles),
-                                      np.zeros(len(loose.angles), int), residual_tol=1e-300, noise_tol=1e6)
-            rejected = rej[0]
-            if rejected is not None:       # not refined: no correction to report
-                rejected = Rejected(rejected.residual, rejected.residual, float("nan"))
-        n_total = loose.n_total if n_total is None else n_total
+def explain(robot, pattern: SensingPattern, feet: np.ndarray, rejected: Rejected | None, n_total: int | None,
+            nearest_miss: float | None, *, least_squares: bool, residual_tol: float, noise_tol: float) -> str:
+    """:attr:`ForwardResult.reason` of an empty result, from what the stages already computed:
+    out-of-reach footholds, inconsistent readings, the best candidate the verification rejected
+    (``rejected``) or, when the candidate stage passed none on, the smallest miss [m] of the real roots
+    it did not accept (``nearest_miss``, :attr:`Candidates.nearest_miss`; ``None``: no real root)."""
+    if rejected is None and nearest_miss is not None:
+        rejected = Rejected(nearest_miss, nearest_miss, float("nan"))        # not refined: no correction
     return empty_reason(robot, pattern, feet, rejected, least_squares=least_squares, residual_tol=residual_tol,
                         noise_tol=noise_tol, n_total=n_total)
 
@@ -229,36 +219,46 @@ def _solve_batch(robot, sensed, feet, *, verify: str, residual_tol: float, tol: 
         for leg in (1, 2, 3):
             flat[:, leg - 1, joints[leg - 1] - 2] = out["real_theta"][owner, root, leg - 1]
         flat = wrap(flat)
+        mult = out["multiplicity"][owner, root]
         n_total = [int(x) for x in out["n_roots"]]
+        # each pose's nearest miss: the real roots the candidate test turned down (for an empty reason)
+        nearest = np.where(out["real"] & ~out["accept"], out["miss"], np.inf).min(axis=-1, initial=np.inf)
     else:
         cands: list[list[np.ndarray]] = []
+        nearest = np.full(n, np.inf)
         for i in range(n):
             c = solve(geom, patterns_of(i), feet[i], tol=tol)
             cands.append(c.angles)
             n_total.append(c.n_total)
+            if c.nearest_miss is not None:
+                nearest[i] = c.nearest_miss
         flat = np.array([a for c in cands for a in c]).reshape(-1, 3, 3)
         owner = np.repeat(np.arange(n), [len(c) for c in cands])
+        mult = np.ones(len(flat), np.int64)
     settings = dict(least_squares=ls, residual_tol=residual_tol, noise_tol=noise_tol)
+
+    def near(i: int) -> float | None:
+        return float(nearest[i]) if np.isfinite(nearest[i]) else None
     if verify == "pinocchio":
         # the per-pose pipeline itself, its numpy work batched over every candidate of every pose
         # the analytic candidates are every angle set solving the distance equations, twins included
         # (tests/strider/test_twins.py): no numerical twin search
         sols, rejected = verify_batch(robot, pattern, feet, flat, owner, residual_tol=residual_tol,
-                                      least_squares=ls, noise_tol=noise_tol, search_twins=False)
+                                      least_squares=ls, noise_tol=noise_tol, search_twins=False, multiplicity=mult)
         return ForwardBatch.from_results(
             [ForwardResult(pattern.case, pattern.subcase, sols[i], n_total[i], "analytic", patterns_of(i),
                            None if sols[i] or not explain_empty else
-                           explain(robot, patterns_of(i), np.asarray(feet[i]), rejected[i], n_total[i],
-                                   thorough=n == 1, **settings))
+                           explain(robot, patterns_of(i), np.asarray(feet[i]), rejected[i], n_total[i], near(i),
+                                   **settings))
              for i in range(n)])
 
-    return _kinematic_results(robot, pattern, patterns_of, flat, owner, feet, n, n_total, residual_tol, jacobians,
+    return _kinematic_results(robot, pattern, patterns_of, flat, owner, mult, feet, n, n_total, residual_tol, jacobians,
                               (lambda i, rejected: explain(robot, patterns_of(i), np.asarray(feet[i]), rejected, n_total[i],
-                                                           thorough=n == 1, **settings)) if explain_empty else None)
+                                                           near(i), **settings)) if explain_empty else None)
 
 
 def _kinematic_results(robot, pattern: SensingPattern, patterns_of, flat: np.ndarray, owner: np.ndarray,
-                       feet: np.ndarray, n: int, n_total: list, residual_tol: float, jacobians: bool,
+                       mult: np.ndarray, feet: np.ndarray, n: int, n_total: list, residual_tol: float, jacobians: bool,
                        explain_empty) -> ForwardBatch:
     """Kinematic verification of the candidates ``flat`` (M, 3, 3) of N poses (``owner`` (M,)): poses
     from eqs 9-10, foot residuals and constraint Jacobians from the Pinocchio model's leg chains, all
@@ -289,7 +289,8 @@ def _kinematic_results(robot, pattern: SensingPattern, patterns_of, flat: np.nda
     nq, idx_q = model.nq, robot.idx_q          # q is built per solution when read (16 floats less per row)
     arrays = {"angles": flat[reps], "rotations": R[reps], "translations": p[reps], "residual": res[reps],
               "min_singular_value": smin[reps], "stable": (height > 0) & (body_margin > 0) & (com_margin > 0),
-              "body_height": height, "body_margin": body_margin, "com_margin": com_margin}
+              "body_height": height, "body_margin": body_margin, "com_margin": com_margin,
+              "multiplicity": mult[reps]}
     for a in arrays.values():
         a.flags.writeable = False
     J = jac[reps] if jacobians else None
@@ -316,7 +317,8 @@ def _kinematic_results(robot, pattern: SensingPattern, patterns_of, flat: np.nda
                                  float(arrays["residual"][r]), float(arrays["min_singular_value"][r]), st,
                                  [] if st else list(stability_reasons(h, b, c)), q,
                                  {"body_height": h, "body_margin": b, "com_margin": c}, twins_by_row.get(r, []),
-                                 None if J is None else J[r].copy(), mask))
+                                 None if J is None else J[r].copy(), mask,
+                                 multiplicity=int(arrays["multiplicity"][r])))
         reason = None
         if not sols and explain_empty is not None:
             best = float(best_res[i]) if np.isfinite(best_res[i]) else None

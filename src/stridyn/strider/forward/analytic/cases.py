@@ -36,6 +36,13 @@ ROOT_TOL = 1e-6
 #: 3-3-1: the two distance equations of the one-sensed leg's foot count as one (a continuum of poses)
 #: when their normalised coefficient vectors differ by less than this.
 CONTINUUM_TOL = 1e-9
+#: 2-2-2: a candidate that stands for two merged roots (a fold, :func:`.degree16.fold_multiplicity`) is
+#: kept only if it closes the loops to this [m] (or ``tol`` if smaller). A conjugate pair ~sqrt(ε) off
+#: the real axis, ε from the fold, has a real part that misses by ~ε: with the loose ``tol`` it was kept
+#: once (an odd real count), and the Pinocchio path, whose Gauss-Newton runs above 1e-12 m
+#: (:func:`~stridyn.strider.forward.verify.verify_batch`) and diverges at a near-singular point, dropped
+#: it again. Below 1e-12 m both paths take it as it is: one solution, multiplicity 2.
+FOLD_TOL = 1e-12
 
 
 @dataclass
@@ -48,11 +55,17 @@ class Candidates:
         n_total: number of all complex solutions, real ones included, where the method counts them
             (2-2-2: the roots of the degree-16 polynomial; 3-3-3: 1); else ``None``.
         info: case-specific diagnostics (e.g. ``"coeffs"``, ``"roots"`` for 2-2-2).
+        multiplicity: how many roots each angle set stands for (2-2-2: 2 for a pair merged at a fold),
+            one per entry of ``angles``; ``None``: 1 each.
+        nearest_miss: the smallest foot-distance miss [m] of a real root that was not accepted (the
+            best rejected candidate, for the reason of an empty result), ``None`` if there was none.
     """
 
     angles: list
     n_total: int | None = None
     info: dict = field(default_factory=dict)
+    multiplicity: list | None = None
+    nearest_miss: float | None = None
 
 
 def _distances(feet: np.ndarray) -> np.ndarray:
@@ -85,8 +98,9 @@ def _with_angle(A: np.ndarray, leg: int, joint: int, value: float) -> np.ndarray
     return B
 
 
-def _three_three_two(geom, A, legs_known, leg, joint, d, tol) -> list:
-    """Foot of ``leg`` on its circle about ``joint``; the other two feet known (paper §3.2.2)."""
+def _three_three_two(geom, A, legs_known, leg, joint, d, tol, near: list) -> list:
+    """Foot of ``leg`` on its circle about ``joint``; the other two feet known (paper §3.2.2). The
+    misses [m] of the roots above ``tol`` are appended to ``near``."""
     Pi, Pj = (kin.foot_in_body(geom, k, A[k - 1]) for k in legs_known)
     Q, U, V = loci.circle(geom, leg, A[leg - 1], joint)
     _check_circle(U, V, leg, joint, geom.L3 + geom.L4)
@@ -98,12 +112,15 @@ def _three_three_two(geom, A, legs_known, leg, joint, d, tol) -> list:
         miss = np.abs(g @ np.array([1.0, np.cos(th), np.sin(th)])).max()
         if miss <= tol:
             out.append(_with_angle(A, leg, joint, th))
+        else:
+            near.append(miss)
     return out
 
 
-def _three_three_one(geom, A, legs_known, leg, joints, d, tol) -> list:
+def _three_three_one(geom, A, legs_known, leg, joints, d, tol, near: list) -> list:
     """Foot of ``leg`` on its sphere / torus / annulus (two unsensed ``joints``), the other two feet
-    known (paper §3.2.3): two bilinear distance equations in the two unsensed angles."""
+    known (paper §3.2.3): two bilinear distance equations in the two unsensed angles (misses above
+    ``tol`` appended to ``near``)."""
     i, j = legs_known
     Pi, Pj = (kin.foot_in_body(geom, k, A[k - 1]) for k in legs_known)
     samples = loci.surface_samples(geom, leg, A[leg - 1], joints)
@@ -116,7 +133,19 @@ def _three_three_one(geom, A, legs_known, leg, joints, d, tol) -> list:
         if miss <= tol:
             B = _with_angle(A, leg, joints[0], ta)
             out.append(_with_angle(B, leg, joints[1], tb))
+        else:
+            near.append(miss)
     return out
+
+
+def _coincidence_gap(geom, A, known: tuple, k: int, joints: tuple, d: np.ndarray) -> float:
+    """How far the distance equations of foot ``k`` (two unsensed ``joints``) to the two ``known`` feet
+    are from being one equation: the smaller distance between their normalised coefficient vectors
+    (0: the same equation, a curve of common solutions)."""
+    samples = loci.surface_samples(geom, k, A[k - 1], joints)
+    g = [loci.point_surface(kin.foot_in_body(geom, m, A[m - 1]), samples, d[m - 1, k - 1]).ravel() for m in known]
+    g1, g2 = (x / np.linalg.norm(x) for x in g)
+    return float(min(np.linalg.norm(g1 - g2), np.linalg.norm(g1 + g2)))
 
 
 def check_331_continuum(geom, A, pattern, feet) -> None:
@@ -127,7 +156,8 @@ def check_331_continuum(geom, A, pattern, feet) -> None:
     equation and every point of a curve solves both: the body turns freely about the line through
     feet i, j. Floating point then scatters the bilinear solver's roots (or loses them all), so the
     case is named instead. The test is algebraic (the two coefficient vectors, normalised, agree to
-    :data:`CONTINUUM_TOL`), so it catches any subcase whose equations coincide.
+    :data:`CONTINUUM_TOL`), so it catches any subcase whose equations coincide (the annulus: feet i, j
+    on one line parallel to k's J3, J4 axes).
 
     Raises:
         SingularityError: the equations coincide; the value is their normalised difference.
@@ -135,11 +165,7 @@ def check_331_continuum(geom, A, pattern, feet) -> None:
     counts = pattern.counts
     i, j = (leg for leg in (1, 2, 3) if counts[leg - 1] == 3)
     k = next(leg for leg in (1, 2, 3) if counts[leg - 1] == 1)
-    d = _distances(feet)
-    samples = loci.surface_samples(geom, k, A[k - 1], tuple(pattern.unsensed[k]))
-    g = [loci.point_surface(kin.foot_in_body(geom, m, A[m - 1]), samples, d[m - 1, k - 1]).ravel() for m in (i, j)]
-    g1, g2 = (x / np.linalg.norm(x) for x in g)
-    gap = float(min(np.linalg.norm(g1 - g2), np.linalg.norm(g1 + g2)))
+    gap = _coincidence_gap(geom, A, (i, j), k, tuple(pattern.unsensed[k]), _distances(feet))
     if gap <= CONTINUUM_TOL:
         raise SingularityError(f"3-3-1 continuum: the distances of foot {k} to feet {i} and {j} are one equation "
                                f"(feet {i}, {j} collinear with the centre of leg {k}'s {pattern.subcase}): the body "
@@ -187,8 +213,9 @@ def two_two_two(geom, A: np.ndarray, joints, feet: np.ndarray, tol: float = ROOT
     ``False`` runs the readable numpy references :func:`loop_matrices` and :func:`.degree16.solve_loops`.
 
     Returns:
-        the dict of :func:`degree16.solve_loops` plus ``accept`` (..., 64) (real and loops closed to
-        ``tol`` [m]) and ``circles``.
+        the dict of :func:`degree16.solve_loops` plus ``miss`` (..., 64) (the largest loop error [m] of
+        each real start), ``accept`` (..., 64) (real and loops closed to ``tol`` [m], to
+        :data:`FOLD_TOL` for a start of multiplicity 2) and ``circles``.
     """
     scale = geom.L3 + geom.L4
     if compiled:
@@ -208,11 +235,11 @@ def two_two_two(geom, A: np.ndarray, joints, feet: np.ndarray, tol: float = ROOT
                               scale)
     if compiled:
         out = degree16_jit.solve_stacked(G)
-        miss = out.pop("miss")
+        miss = out["miss"]
     else:
         out = degree16.solve_loops(G12, G23, G31)
-        miss = np.abs(degree16.loop_residuals(G12, G23, G31, out["real_theta"])).max(-1)
-    out["accept"] = out["real"] & (miss <= tol)
+        miss = out["miss"] = np.abs(degree16.loop_residuals(G12, G23, G31, out["real_theta"])).max(-1)
+    out["accept"] = out["real"] & (miss <= np.where(out["multiplicity"] > 1, min(tol, FOLD_TOL), tol))
     out["circles"] = circles
     out["G"] = (G12, G23, G31)
     return out
@@ -293,13 +320,13 @@ def _solve_compiled(geom, pattern, A, feet, root_tol, tol) -> list:
     H, dh = kin.chain_constants(geom)
     # contiguous float64 arrays and float tolerances only: any other layout or type would compile a
     # new specialisation of the kernel in the caller's process
-    out, status, leg, col, value = cases_jit.solve_case(spec, H, dh, A, np.ascontiguousarray(feet), geom.L3 + geom.L4,
+    out, status, leg, col, value, nearest = cases_jit.solve_case(spec, H, dh, A, np.ascontiguousarray(feet), geom.L3 + geom.L4,
                                                         float(root_tol), float(tol))
     if status == cases_jit.DEGENERATE_CIRCLE:
         raise _degenerate_circle(leg + 1, col + 2, value)
     if status == cases_jit.SINGULAR_PAIR:
         raise SingularityError(SINGULAR_PAIR_MESSAGE, value)
-    return list(out)
+    return Candidates(list(out), nearest_miss=float(nearest) if np.isfinite(nearest) else None)
 
 
 def solve(geometry: kin.StriderGeometry, pattern, feet, *, tol: float = CANDIDATE_TOL,
@@ -332,7 +359,7 @@ def solve(geometry: kin.StriderGeometry, pattern, feet, *, tol: float = CANDIDAT
     if pattern.case == "3-3-1":
         check_331_continuum(geometry, A, pattern, feet)
     if compiled and pattern.case in _CASE_CODES:
-        return Candidates(_solve_compiled(geometry, pattern, A, feet, root_tol, tol))
+        return _solve_compiled(geometry, pattern, A, feet, root_tol, tol)
     d = _distances(feet)
     uns = pattern.unsensed
     counts = pattern.counts
@@ -340,27 +367,30 @@ def solve(geometry: kin.StriderGeometry, pattern, feet, *, tol: float = CANDIDAT
     full = [leg for leg in legs if counts[leg - 1] == 3]
     info: dict = {}
     n_total = None
+    near: list = []                        # misses [m] of the real roots not accepted
     if pattern.case == "3-3-3":
         cands, n_total = [A], 1
     elif pattern.case == "3-3-2":
         k = next(leg for leg in legs if counts[leg - 1] == 2)
-        cands = _three_three_two(geometry, A, tuple(full), k, uns[k][0], d, root_tol)
+        cands = _three_three_two(geometry, A, tuple(full), k, uns[k][0], d, root_tol, near)
     elif pattern.case == "3-3-1":
         k = next(leg for leg in legs if counts[leg - 1] == 1)
-        cands = _three_three_one(geometry, A, tuple(full), k, uns[k], d, root_tol)
+        cands = _three_three_one(geometry, A, tuple(full), k, uns[k], d, root_tol, near)
     elif pattern.case == "3-2-2":
         i = full[0]
         j, k = (leg for leg in legs if counts[leg - 1] == 2)
         cands = []
         for th in _first_loop(geometry, A, i, j, uns[j][0], d):
-            cands += _three_three_two(geometry, _with_angle(A, j, uns[j][0], th), (i, j), k, uns[k][0], d, root_tol)
+            cands += _three_three_two(geometry, _with_angle(A, j, uns[j][0], th), (i, j), k, uns[k][0], d, root_tol,
+                                      near)
     elif pattern.case == "3-2-1":
         i = full[0]
         j = next(leg for leg in legs if counts[leg - 1] == 2)
         k = next(leg for leg in legs if counts[leg - 1] == 1)
         cands = []
         for th in _first_loop(geometry, A, i, j, uns[j][0], d):
-            cands += _three_three_one(geometry, _with_angle(A, j, uns[j][0], th), (i, j), k, uns[k], d, root_tol)
+            cands += _three_three_one(geometry, _with_angle(A, j, uns[j][0], th), (i, j), k, uns[k], d, root_tol,
+                                      near)
     elif pattern.case == "2-2-2":
         joints = tuple(uns[leg][0] for leg in legs)
         out = two_two_two(geometry, A, joints, feet, tol, compiled=compiled)
@@ -370,13 +400,18 @@ def solve(geometry: kin.StriderGeometry, pattern, feet, *, tol: float = CANDIDAT
             for leg in legs:
                 B[leg - 1, joints[leg - 1] - 2] = th[leg - 1]
             cands.append(B)
+        mult = [int(m) for m in out["multiplicity"][out["accept"]]]
+        near = list(out["miss"][out["real"] & ~out["accept"]])
         n_total = int(out["n_roots"])
         info = {"coeffs": out["coeffs"], "roots": out["theta"], "alias": float(out["alias"]),
                 "real": out["real"], "G": out["G"]}
     else:  # classify() only produces the cases above
         raise AssertionError(pattern.case)
+    if pattern.case == "2-2-2":
+        return Candidates([wrap(c) for c in cands], n_total, info, mult, float(min(near)) if near else None)
     if cands and pattern.case not in ("3-3-3", "2-2-2"):      # 2-2-2: Newton-polished on the loops already
         unknown = [(leg, j) for leg in legs for j in uns[leg]]
         polished, miss = polish(geometry, np.array(cands), unknown, d)
         cands = [polished[m] for m in range(len(cands)) if miss[m] <= tol]
-    return Candidates([wrap(c) for c in cands], n_total, info)
+        near += [x for x in miss if x > tol]
+    return Candidates([wrap(c) for c in cands], n_total, info, nearest_miss=float(min(near)) if near else None)

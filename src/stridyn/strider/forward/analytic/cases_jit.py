@@ -349,9 +349,9 @@ def solve_bilinear_pair(G1, G2, real_tol):
 # ---------------------------------------------------------------- the cases (cases._three_three_two, ...)
 
 @njit(**_JIT)
-def _three_three_two(H, dh, scale, A, i, j, leg, col, d, tol, out):
+def _three_three_two(H, dh, scale, A, i, j, leg, col, d, tol, out, near):
     """Candidates of :func:`.cases._three_three_two` (0-based legs) written to the first rows of ``out``
-    -> (their number, status, value)."""
+    -> (their number, status, value); ``near[0]`` lowered to the miss [m] of any root above ``tol``."""
     n = 0
     Pi, Pj = foot(H[i], dh, A[i]), foot(H[j], dh, A[j])
     c = circle(H[leg], dh, A[leg], col)
@@ -366,13 +366,15 @@ def _three_three_two(H, dh, scale, A, i, j, leg, col, d, tol, out):
             out[n] = A
             out[n, leg, col] = th
             n += 1
+        else:
+            near[0] = min(near[0], miss)
     return n, OK, 0.0
 
 
 @njit(**_JIT)
-def _three_three_one(H, dh, A, i, j, leg, ca, cb, d, tol, out):
+def _three_three_one(H, dh, A, i, j, leg, ca, cb, d, tol, out, near):
     """Candidates of :func:`.cases._three_three_one` written to the first rows of ``out`` -> (their
-    number, status, value)."""
+    number, status, value); ``near[0]`` lowered to the miss [m] of any root above ``tol``."""
     n = 0
     Pi, Pj = foot(H[i], dh, A[i]), foot(H[j], dh, A[j])
     samples = surface_samples(H[leg], dh, A[leg], ca, cb)
@@ -382,10 +384,13 @@ def _three_three_one(H, dh, A, i, j, leg, ca, cb, d, tol, out):
         return 0, status, value
     for s in range(real.shape[0]):
         ta, tb = real[s, 0], real[s, 1]
-        if max(abs(_bilinear(G1, ta, tb)), abs(_bilinear(G2, ta, tb))) <= tol:
+        miss = max(abs(_bilinear(G1, ta, tb)), abs(_bilinear(G2, ta, tb)))
+        if miss <= tol:
             out[n] = A
             out[n, leg, ca], out[n, leg, cb] = ta, tb
             n += 1
+        else:
+            near[0] = min(near[0], miss)
     return n, OK, 0.0
 
 
@@ -505,8 +510,11 @@ def solve_case(spec, H, dh, A, feet, scale, root_tol, tol):
         scale: L3 + L4 [m]; root_tol, tol: the acceptance tolerances [m] before and after the polish.
 
     Returns:
-        ``(angles (n, 3, 3) in (-π, π], status, leg, column, value)``: status OK, DEGENERATE_CIRCLE (of
-        that 0-based leg and column, value its radius [m]) or SINGULAR_PAIR (value the resultant's size).
+        ``(angles (n, 3, 3) in (-π, π], status, leg, column, value, nearest)``: status OK,
+        DEGENERATE_CIRCLE (of that 0-based leg and column, value its radius [m]) or SINGULAR_PAIR (value
+        the resultant's size); nearest: the smallest foot-distance miss [m] of a real root that was not
+        accepted (before the polish against ``root_tol``, after it against ``tol``), inf if none (for
+        the reason of an empty result, without solving again).
     """
     case, i, j, k = spec[0], spec[1], spec[2], spec[3]
     cols = spec[4:7]
@@ -519,11 +527,12 @@ def solve_case(spec, H, dh, A, feet, scale, root_tol, tol):
     out = np.empty((2 * MAX_CANDIDATES, 3, 3))
     n = 0
     status, value, bad_leg, bad_col = OK, 0.0, -1, -1
+    near = np.full(1, np.inf)
     if case == CASE_332:
-        n, status, value = _three_three_two(H, dh, scale, A, i, j, k, cols[0], d, root_tol, out[0:])
+        n, status, value = _three_three_two(H, dh, scale, A, i, j, k, cols[0], d, root_tol, out[0:], near)
         bad_leg, bad_col = k, cols[0]
     elif case == CASE_331:
-        n, status, value = _three_three_one(H, dh, A, i, j, k, cols[0], cols[1], d, root_tol, out[0:])
+        n, status, value = _three_three_one(H, dh, A, i, j, k, cols[0], cols[1], d, root_tol, out[0:], near)
     else:
         roots1, status, value = _first_loop(H, dh, scale, A, i, j, cols[0], d)
         bad_leg, bad_col = j, cols[0]
@@ -533,21 +542,24 @@ def solve_case(spec, H, dh, A, feet, scale, root_tol, tol):
                 break
             B[j, cols[0]] = th
             if case == CASE_322:
-                m, status, value = _three_three_two(H, dh, scale, B, i, j, k, cols[1], d, root_tol, out[n:])
+                m, status, value = _three_three_two(H, dh, scale, B, i, j, k, cols[1], d, root_tol, out[n:], near)
                 n += m
                 bad_leg, bad_col = k, cols[1]
             else:
-                m, status, value = _three_three_one(H, dh, B, i, j, k, cols[1], cols[2], d, root_tol, out[n:])
+                m, status, value = _three_three_one(H, dh, B, i, j, k, cols[1], cols[2], d, root_tol, out[n:], near)
                 n += m
     if status != OK or n == 0:
-        return out[:0].copy(), status, bad_leg, bad_col, value
+        return out[:0].copy(), status, bad_leg, bad_col, value, near[0]
     best, miss = polish(H, dh, out[:n], unk, d, 4)
+    for m in range(n):
+        if miss[m] > tol:
+            near[0] = min(near[0], miss[m])
     best = best[miss <= tol]
     for m in range(best.shape[0]):
         for a in range(3):
             for b in range(3):
                 best[m, a, b] = _wrap(best[m, a, b])
-    return best, OK, bad_leg, bad_col, 0.0
+    return best, OK, bad_leg, bad_col, 0.0, near[0]
 
 
 __all__ = ["solve_case", "polish", "solve_bilinear_pair", "leg_frames", "foot", "CASE_332", "CASE_331",

@@ -222,6 +222,56 @@ def _distinct_dense(theta, valid, tol, score):
     return valid & ~(close & better).any(axis=-1)
 
 
+def fold_multiplicity(cand: np.ndarray, kept: np.ndarray, best: np.ndarray, real_theta: np.ndarray,
+                      score: np.ndarray, tol: float = 1e-6) -> np.ndarray:
+    """How many roots of the polynomial each kept real candidate of one pose stands for (0 if not kept).
+
+    Near a fold two roots merge: a real pair closer than ``tol`` [rad], or a conjugate pair a hair off
+    the real axis whose real parts coincide, is de-duplicated to one candidate that counts twice, so
+    that the real count stays even as for any real polynomial. Each root is counted where its best
+    back-substitution start (``best``: the combination that closes the loops best before Newton; the
+    other three may converge to a neighbour's solution) ends: at the best (lowest ``score``, then
+    earliest) ``kept`` row within ``tol`` in every angle. A kept row that no best start reaches (two
+    solutions sharing θ1: both roots' best starts pick the same one) takes one from a row that got
+    several. Plain Python on arrays: also compiled by :mod:`.degree16_jit`.
+
+    Args:
+        cand: (64,) bool, the real candidates before de-duplication. kept: (64,) bool, those kept.
+        best: (64,) bool, each root's best start (rows 4 i .. 4 i + 3 are root i's).
+        real_theta: (64, 3) the candidates' real angles [rad]. score: (64,) their residuals.
+        tol: the de-duplication distance [rad].
+
+    Returns:
+        (64,) int64: the multiplicity of each kept row (>= 1), 0 elsewhere.
+    """
+    n = cand.shape[0]
+    out = np.zeros(n, np.int64)
+    for r in range(n):
+        if not (cand[r] and best[r]):
+            continue
+        owner = -1
+        for j in range(n):
+            if not kept[j]:
+                continue
+            close = True
+            for e in range(3):
+                d = real_theta[r, e] - real_theta[j, e]
+                if abs((d + np.pi) % (2 * np.pi) - np.pi) > tol:
+                    close = False
+                    break
+            if close and (owner < 0 or score[j] < score[owner]):
+                owner = j
+        if owner >= 0:
+            out[owner] += 1
+    for j in range(n):
+        if kept[j] and out[j] == 0:
+            out[j] = 1
+            donor = np.argmax(out)
+            if out[donor] >= 2:
+                out[donor] -= 1
+    return out
+
+
 def _stack_G(G12, G23, G31) -> np.ndarray:
     return np.stack([G12, G23, G31], axis=-3)[..., None, :, :, :]          # (..., 1, 3 eqs, 3, 3)
 
@@ -321,7 +371,9 @@ def solve_loops(G12, G23, G31, *, real_tol: float = 1e-3, polish_complex: bool =
         roots far from the real axis are not polished), ``real``
         (..., 64) the real ones, ``real_theta`` (..., 64, 3) their real polished angles, ``coeffs``
         (..., 17) the degree-16 polynomial in z1, ``n_roots`` (...,) its number of finite roots
-        (with multiplicity: 16 unless its leading coefficient vanishes), ``alias`` (...,).
+        (with multiplicity: 16 unless its leading coefficient vanishes), ``alias`` (...,),
+        ``multiplicity`` (..., 64) int: how many roots each ``real`` start stands for
+        (:func:`fold_multiplicity`: 2 for a pair merged at a fold), 0 elsewhere.
     """
     c, alias = univariate(G12, G23, G31)
     z1, finite = companion_roots(c)
@@ -339,6 +391,7 @@ def solve_loops(G12, G23, G31, *, real_tol: float = 1e-3, polish_complex: bool =
         rel0 = np.where(ok, relative_loop_residuals(G12, G23, G31, theta), np.inf)
     r4 = rel0.reshape(rel0.shape[:-1] + (-1, 4))
     best = (r4 == r4.min(axis=-1, keepdims=True)).reshape(rel0.shape)
+    first = ok & best                                  # each root's own start (fold_multiplicity)
     active = ok & (best | (rel0 <= 1e-3))
     # without reporting, only starts near the real axis matter (|Im θ| < 0.5 rad in every angle)
     polish = active if polish_complex else active & (np.abs(theta.imag).max(axis=-1) < 0.5)
@@ -359,8 +412,11 @@ def solve_loops(G12, G23, G31, *, real_tol: float = 1e-3, polish_complex: bool =
                                 max_move=move, tol=1e-15 * scale)
     res_real = relative_loop_residuals(G12, G23, G31, real_theta)
     real = _distinct(real_theta, cand, tol=1e-6, score=res_real)   # closer than 1e-6 rad: one (double) solution
+    mult = np.zeros(real.shape, np.int64)
+    for i in np.ndindex(real.shape[:-1]):
+        mult[i] = fold_multiplicity(cand[i], real[i], first[i], real_theta[i], res_real[i])
     return {"theta": theta, "finite": finite, "real": real, "real_theta": real_theta, "coeffs": c, "n_roots": n_roots,
-            "alias": alias}
+            "alias": alias, "multiplicity": mult}
 
 
 def coeffs_in_tan(c: np.ndarray) -> np.ndarray:
@@ -381,4 +437,4 @@ def coeffs_in_tan(c: np.ndarray) -> np.ndarray:
 
 
 __all__ = ["univariate", "solve_loops", "coeffs_in_tan", "loop_residuals", "relative_loop_residuals", "newton",
-           "resultant_z3", "sylvester", "companion_roots", "back_substitute"]
+           "resultant_z3", "sylvester", "companion_roots", "back_substitute", "fold_multiplicity"]

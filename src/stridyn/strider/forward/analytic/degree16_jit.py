@@ -24,6 +24,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from stridyn.strider.forward.analytic.degree16 import fold_multiplicity
 from stridyn.strider.forward.analytic.hessenberg_jit import real_polynomial_roots
 from stridyn.strider.forward.analytic.trig import T_EXP
 from stridyn.strider.forward.analytic.trig_jit import bilinear as _loop_terms   # loop e's value and its two derivatives
@@ -33,6 +34,8 @@ _W = np.exp(2j * np.pi * np.arange(N_EVAL) / N_EVAL)
 _DFT = np.exp(-2j * np.pi * np.outer(np.arange(N_EVAL), np.arange(N_EVAL)) / N_EVAL) / N_EVAL
 _T = np.ascontiguousarray(T_EXP.astype(np.complex128))
 _JIT = dict(cache=True, nogil=True, error_model="numpy")
+#: the reference's plain-Python fold multiplicity, compiled (one statement of the rule)
+_fold_multiplicity = njit(**_JIT)(fold_multiplicity)
 
 
 @njit(**_JIT)
@@ -333,17 +336,17 @@ def loop_miss(G, real_theta):
 @njit(**_JIT)
 def solve_loops_one(G, T, W, DFT, P, real_tol):
     """degree16.solve_loops for one pose: G (3 loops, 3, 3) -> (theta (64, 3) complex, real (64,),
-    real_theta (64, 3), coeffs (17,), n_roots, alias, ok, miss (64,) [m]) with ok False when the
-    polynomial's leading coefficient vanishes (the caller then uses the reference path)."""
+    real_theta (64, 3), coeffs (17,), n_roots, alias, ok, miss (64,) [m], multiplicity (64,)) with ok
+    False when the polynomial's leading coefficient vanishes (the caller then uses the reference path)."""
     coeffs, alias, pole = _univariate(G[0], G[1], G[2], T, W, DFT)
     theta = np.zeros((64, 3), np.complex128)
     real = np.zeros(64, np.bool_)
     real_theta = np.zeros((64, 3))
     if abs(coeffs[16]) <= 1e-12:
-        return theta, real, real_theta, coeffs, 0, alias, False, np.zeros(64)
+        return theta, real, real_theta, coeffs, 0, alias, False, np.zeros(64), np.zeros(64, np.int64)
     q = _real_polynomial_in_tan(coeffs, pole, P)
     if q[16] == 0.0:
-        return theta, real, real_theta, coeffs, 0, alias, False, np.zeros(64)
+        return theta, real, real_theta, coeffs, 0, alias, False, np.zeros(64), np.zeros(64, np.int64)
     t, _ = real_polynomial_roots(q)          # balanced, checked, LAPACK's roots if ours fail the check
     z1 = np.zeros(16, np.complex128)
     for i in range(16):
@@ -385,10 +388,12 @@ def solve_loops_one(G, T, W, DFT, P, real_tol):
                     c1, s1 = _cos_sin_of_log(za[k // 2])
                     c2, s2 = _cos_sin_of_log(zb[k % 2])
                     rel0[row] = _rel_residual_cs(G, aG, c0, s0, c1, s1, c2, s2)
+    first = np.zeros(64, np.bool_)                          # each root's own start (fold_multiplicity)
     for i in range(16):
         lo = rel0[4 * i:4 * i + 4].min()
         for k in range(4):
             r = 4 * i + k
+            first[r] = ok[r] and rel0[r] == lo
             active = ok[r] and (rel0[r] == lo or rel0[r] <= 1e-3)
             if not active:
                 rel0[r] = -1.0                               # marks inactive below
@@ -434,15 +439,16 @@ def solve_loops_one(G, T, W, DFT, P, real_tol):
     miss = np.full(64, _miss(G, np.zeros(3)))
     for r in idx:
         miss[r] = _miss(G, real_theta[r])
-    return theta, real, real_theta, coeffs, 16, alias, True, miss
+    mult = _fold_multiplicity(cand, real, first, real_theta, res_real, 1e-6)
+    return theta, real, real_theta, coeffs, 16, alias, True, miss, mult
 
 
 @njit(**_JIT)
-def _solve_loops_many(flat, T, W, DFT, P, real_tol, theta, real, real_theta, coeffs, n_roots, alias, ok, miss):
+def _solve_loops_many(flat, T, W, DFT, P, real_tol, theta, real, real_theta, coeffs, n_roots, alias, ok, miss, mult):
     """:func:`solve_loops_one` for each pose of flat (n, 3 loops, 3, 3), into the output arrays."""
     for i in range(flat.shape[0]):
         (theta[i], real[i], real_theta[i], coeffs[i], n_roots[i], alias[i], ok[i],
-         miss[i]) = solve_loops_one(flat[i], T, W, DFT, P, real_tol)
+         miss[i], mult[i]) = solve_loops_one(flat[i], T, W, DFT, P, real_tol)
 
 
 def solve_stacked(G: np.ndarray, *, real_tol: float = 1e-3) -> dict:
@@ -458,19 +464,20 @@ def solve_stacked(G: np.ndarray, *, real_tol: float = 1e-3) -> dict:
     alias = np.zeros(n)
     ok = np.zeros(n, bool)
     miss = np.zeros((n, 64))
+    mult = np.zeros((n, 64), np.int64)
     # one compiled loop over the poses (one entry point: numba optimises every callee into each)
     _solve_loops_many(flat, _T, _W, _DFT, _TAN, float(real_tol), theta, real, real_theta, coeffs, n_roots,
-                      alias, ok, miss)
+                      alias, ok, miss, mult)
     finite = np.repeat(ok, 64).reshape(-1, 64)
     for i in np.flatnonzero(~ok):
         from stridyn.strider.forward.analytic import degree16
 
         ref = degree16.solve_loops(flat[i, 0], flat[i, 1], flat[i, 2], real_tol=real_tol)
         theta[i], real[i], real_theta[i], coeffs[i] = ref["theta"], ref["real"], ref["real_theta"], ref["coeffs"]
-        n_roots[i], alias[i], finite[i] = ref["n_roots"], ref["alias"], ref["finite"]
+        n_roots[i], alias[i], finite[i], mult[i] = ref["n_roots"], ref["alias"], ref["finite"], ref["multiplicity"]
         miss[i] = np.abs(degree16.loop_residuals(flat[i, 0], flat[i, 1], flat[i, 2], ref["real_theta"])).max(-1)
     out = {"theta": theta, "finite": finite, "real": real, "real_theta": real_theta, "coeffs": coeffs,
-           "n_roots": n_roots, "alias": alias, "miss": miss}
+           "n_roots": n_roots, "alias": alias, "miss": miss, "multiplicity": mult}
     return {k: v.reshape(lead + v.shape[1:]) for k, v in out.items()}
 
 
@@ -483,7 +490,7 @@ def solve_loops(G12: np.ndarray, G23: np.ndarray, G31: np.ndarray, *, real_tol: 
 
     Returns:
         the reference's dict (``theta``, ``real``, ``real_theta``, ``coeffs``, ``n_roots``, ``alias``;
-        ``finite`` marks the starts of finite roots) plus ``miss`` (..., 64): the largest |loop
+        ``finite`` marks the starts of finite roots; ``multiplicity``) plus ``miss`` (..., 64): the largest |loop
         equation| [m] of each real start. Poses whose polynomial's leading coefficient vanishes (a root
         at z = ∞), or whose QR iteration does not converge, are solved by the reference, which trims
         the root at infinity.
