@@ -33,9 +33,9 @@ from stridyn.strider.forward.analytic.trig import (
 CANDIDATE_TOL = 1e-10
 #: Looser mismatch [m] that a root must meet before the final polish.
 ROOT_TOL = 1e-6
-#: 3-3-1: the two distance equations of the one-sensed leg's foot count as one (a continuum of poses)
-#: when their normalised coefficient vectors differ by less than this.
-CONTINUUM_TOL = 1e-9
+#: 3-3-1 / 3-2-1: the two distance equations of the one-sensed leg's foot count as one (a continuum of
+#: poses) when their normalised coefficient vectors differ by less than this (the kernel's constant).
+CONTINUUM_TOL = cases_jit.CONTINUUM_TOL
 #: 2-2-2: a candidate that stands for two merged roots (a fold, :func:`.degree16.fold_multiplicity`) is
 #: kept only if it closes the loops to this [m] (or ``tol`` if smaller). A conjugate pair ~sqrt(ε) off
 #: the real axis, ε from the fold, has a real part that misses by ~ε: with the loose ``tol`` it was kept
@@ -171,6 +171,47 @@ def check_331_continuum(geom, A, pattern, feet) -> None:
                                f"(feet {i}, {j} collinear with the centre of leg {k}'s {pattern.subcase}): the body "
                                f"turns about the line through feet {i}, {j}, infinitely many poses; normalised "
                                f"difference of the two equations {gap:.2g}", gap)
+
+
+def continuum_321_error(pattern, joint_leg: int, joint: int, theta: float, gap: float) -> SingularityError:
+    """The :class:`SingularityError` of the 3-2-1 continuum (see :func:`check_321_continuum`)."""
+    counts = pattern.counts
+    i = next(leg for leg in (1, 2, 3) if counts[leg - 1] == 3)
+    k = next(leg for leg in (1, 2, 3) if counts[leg - 1] == 1)
+    j = joint_leg
+    return SingularityError(
+        f"3-2-1 continuum: at Θ{joint}{j} = {np.degrees(theta):.6g} deg (a root of leg {j}'s loop with foot {i}) "
+        f"the distances of foot {k} to feet {i} and {j} are one equation (feet {i}, {j} collinear with the centre "
+        f"of leg {k}'s {pattern.subcase}): the body turns about the line through feet {i}, {j}, infinitely many "
+        f"poses; normalised difference of the two equations {gap:.2g}", gap)
+
+
+def check_321_continuum(geom, A, pattern, feet) -> None:
+    """3-2-1: the 3-3-1 continuum at a root of the first loop (the numpy reference; the compiled
+    kernel makes the same test on the coefficients it builds anyway, ``cases_jit.CONTINUUM``).
+
+    Leg i is fully sensed (a point P_i), leg j has one unsensed joint (a circle C_j), leg k two (a
+    sphere / torus / annulus S_k). The first loop |P_j(θ) - P_i| = d_ij has finitely many roots θ_j
+    (unless C_j lies on the sphere about P_i: a singular pair); at each the problem is 3-3-1 for leg k
+    with the two points P_i, P_j(θ_j). The distance equations of the circle C_j and of P_i to S_k then
+    hold together along a curve exactly when, at some root, they are one equation: P_i and P_j(θ_j)
+    collinear with k's sphere centre (or on one line parallel to k's annulus axes). The body turns
+    about the line through feet i, j with Θ_j fixed, a continuum (tested by self-motion continuation).
+
+    Raises:
+        SingularityError: naming the locus, at the first root where the equations coincide.
+    """
+    counts = pattern.counts
+    legs = (1, 2, 3)
+    i = next(leg for leg in legs if counts[leg - 1] == 3)
+    j = next(leg for leg in legs if counts[leg - 1] == 2)
+    k = next(leg for leg in legs if counts[leg - 1] == 1)
+    d = _distances(feet)
+    joint = pattern.unsensed[j][0]
+    for th in _first_loop(geom, A, i, j, joint, d):
+        gap = _coincidence_gap(geom, _with_angle(A, j, joint, th), (i, j), k, tuple(pattern.unsensed[k]), d)
+        if gap <= CONTINUUM_TOL:
+            raise continuum_321_error(pattern, j, joint, th, gap)
 
 
 def _first_loop(geom, A, full_leg, leg, joint, d) -> list:
@@ -326,6 +367,15 @@ def _solve_compiled(geom, pattern, A, feet, root_tol, tol) -> list:
         raise _degenerate_circle(leg + 1, col + 2, value)
     if status == cases_jit.SINGULAR_PAIR:
         raise SingularityError(SINGULAR_PAIR_MESSAGE, value)
+    if status == cases_jit.CONTINUUM:
+        if pattern.case == "3-3-1":              # (checked before the kernel ran; rounding may differ)
+            raise SingularityError("3-3-1 continuum: the distances of the one-sensed leg's foot to the two known "
+                                   "feet are one equation: infinitely many poses", value)
+        k = next(m for m in (1, 2, 3) if pattern.counts[m - 1] == 1)
+        i = next(m for m in (1, 2, 3) if pattern.counts[m - 1] == 3)
+        gap = _coincidence_gap(geom, _with_angle(A, leg + 1, col + 2, value), (i, leg + 1), k,
+                               tuple(pattern.unsensed[k]), _distances(feet))
+        raise continuum_321_error(pattern, leg + 1, col + 2, value, gap)
     return Candidates(list(out), nearest_miss=float(nearest) if np.isfinite(nearest) else None)
 
 
@@ -347,7 +397,7 @@ def solve(geometry: kin.StriderGeometry, pattern, feet, *, tol: float = CANDIDAT
 
     Raises:
         SingularityError: a degenerate locus (foot on an unsensed axis, circle on a surface, the 3-3-1
-            continuum of :func:`check_331_continuum`).
+            and 3-2-1 continua of :func:`check_331_continuum`, :func:`check_321_continuum`).
         SensingError: ``pattern`` is not a :class:`~stridyn.strider.forward.sensing.SensingPattern`.
         InputError: bad ``feet``.
     """
@@ -358,6 +408,8 @@ def solve(geometry: kin.StriderGeometry, pattern, feet, *, tol: float = CANDIDAT
     root_tol = max(ROOT_TOL, tol)       # noisy redundant data: keep the least-squares roots too
     if pattern.case == "3-3-1":
         check_331_continuum(geometry, A, pattern, feet)
+    elif pattern.case == "3-2-1" and not compiled:
+        check_321_continuum(geometry, A, pattern, feet)
     if compiled and pattern.case in _CASE_CODES:
         return _solve_compiled(geometry, pattern, A, feet, root_tol, tol)
     d = _distances(feet)

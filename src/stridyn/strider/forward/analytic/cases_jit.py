@@ -36,7 +36,10 @@ _S = np.ascontiguousarray(SAMPLE_ANGLES)
 MAX_CANDIDATES = 64
 
 #: Status codes of :func:`solve_case`.
-OK, DEGENERATE_CIRCLE, SINGULAR_PAIR = 0, 1, 2
+OK, DEGENERATE_CIRCLE, SINGULAR_PAIR, CONTINUUM = 0, 1, 2, 3
+#: The two distance equations of a two-unsensed leg's foot are one (a curve of solutions, the 3-3-1 /
+#: 3-2-1 continuum) when their normalised coefficient vectors differ by less than this.
+CONTINUUM_TOL = 1e-9
 #: Case codes of :func:`solve_case`.
 CASE_332, CASE_331, CASE_322, CASE_321 = 0, 1, 2, 3
 
@@ -379,6 +382,9 @@ def _three_three_one(H, dh, A, i, j, leg, ca, cb, d, tol, out, near):
     Pi, Pj = foot(H[i], dh, A[i]), foot(H[j], dh, A[j])
     samples = surface_samples(H[leg], dh, A[leg], ca, cb)
     G1, G2 = point_surface(Pi, samples, d[i, leg]), point_surface(Pj, samples, d[j, leg])
+    gap = coincidence_gap(G1, G2)
+    if gap <= CONTINUUM_TOL:                     # one equation: a curve of solutions, not points
+        return 0, CONTINUUM, gap
     real, status, value = solve_bilinear_pair(G1, G2, 1e-4)
     if status != OK:
         return 0, status, value
@@ -392,6 +398,19 @@ def _three_three_one(H, dh, A, i, j, leg, ca, cb, d, tol, out, near):
         else:
             near[0] = min(near[0], miss)
     return n, OK, 0.0
+
+
+@njit(**_JIT)
+def coincidence_gap(G1, G2):
+    """The smaller distance between the normalised coefficient vectors of two bilinear equations
+    (3, 3), ± (0: one equation)."""
+    n1, n2 = np.sqrt(np.sum(G1 * G1)), np.sqrt(np.sum(G2 * G2))
+    minus, plus = 0.0, 0.0
+    for a in range(3):
+        for b in range(3):
+            minus += (G1[a, b] / n1 - G2[a, b] / n2) ** 2
+            plus += (G1[a, b] / n1 + G2[a, b] / n2) ** 2
+    return np.sqrt(min(minus, plus))
 
 
 @njit(**_JIT)
@@ -511,8 +530,9 @@ def solve_case(spec, H, dh, A, feet, scale, root_tol, tol):
 
     Returns:
         ``(angles (n, 3, 3) in (-π, π], status, leg, column, value, nearest)``: status OK,
-        DEGENERATE_CIRCLE (of that 0-based leg and column, value its radius [m]) or SINGULAR_PAIR (value
-        the resultant's size); nearest: the smallest foot-distance miss [m] of a real root that was not
+        DEGENERATE_CIRCLE (of that 0-based leg and column, value its radius [m]), SINGULAR_PAIR (value
+        the resultant's size) or CONTINUUM (3-2-1: at the root ``value`` [rad] of the first loop in that
+        leg and column, the distance equations of the one-sensed leg's foot coincide); nearest: the smallest foot-distance miss [m] of a real root that was not
         accepted (before the polish against ``root_tol``, after it against ``tol``), inf if none (for
         the reason of an empty result, without solving again).
     """
@@ -548,6 +568,8 @@ def solve_case(spec, H, dh, A, feet, scale, root_tol, tol):
             else:
                 m, status, value = _three_three_one(H, dh, B, i, j, k, cols[1], cols[2], d, root_tol, out[n:], near)
                 n += m
+                if status == CONTINUUM:
+                    bad_leg, bad_col, value = j, cols[0], th
     if status != OK or n == 0:
         return out[:0].copy(), status, bad_leg, bad_col, value, near[0]
     best, miss = polish(H, dh, out[:n], unk, d, 4)
@@ -563,4 +585,5 @@ def solve_case(spec, H, dh, A, feet, scale, root_tol, tol):
 
 
 __all__ = ["solve_case", "polish", "solve_bilinear_pair", "leg_frames", "foot", "CASE_332", "CASE_331",
-           "CASE_322", "CASE_321", "OK", "DEGENERATE_CIRCLE", "SINGULAR_PAIR"]
+           "CASE_322", "CASE_321", "OK", "DEGENERATE_CIRCLE", "SINGULAR_PAIR", "CONTINUUM", "CONTINUUM_TOL",
+           "coincidence_gap"]
