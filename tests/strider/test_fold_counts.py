@@ -7,6 +7,7 @@ from __future__ import annotations
 import functools
 
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -34,12 +35,17 @@ def _count(stance, z):
     return sum(s.multiplicity for s in forward_displacement(ROBOT, sensed, stance[1]).solutions)
 
 
+#: Stances (random_stance seeds) and the body-height walk [m] over which their count changes once:
+#: seed 3 from 6 to 4 real solutions, seed 6 from 6 to 8.
+WALKS = {3: (0.0, 0.1), 6: (-0.1, 0.0)}
+
+
 @functools.lru_cache(maxsize=None)
 def fold(seed: int):
     """A stance and the body height z* [m] (to ~1e-14 m) where the real count changes (bisection of
     the first change on a walk of the body height)."""
     stance = random_stance(ROBOT, np.random.default_rng(seed))
-    zs = np.linspace(0.0, 0.1, 11)
+    zs = np.linspace(*WALKS[seed], 11)
     counts = [_count(stance, z) for z in zs]
     k = next(i for i in range(10) if counts[i] != counts[i + 1])
     lo, hi = zs[k], zs[k + 1]
@@ -49,8 +55,8 @@ def fold(seed: int):
     return stance, 0.5 * (lo + hi)
 
 
-@settings(max_examples=12, deadline=None)
-@given(st.sampled_from([3]), st.integers(3, 16), st.sampled_from([-1.0, 1.0]))
+@settings(max_examples=16, deadline=None)
+@given(st.sampled_from(sorted(WALKS)), st.integers(3, 16), st.sampled_from([-1.0, 1.0]))
 def test_counts_near_a_fold_are_even_and_agree_on_every_path(seed, decade, side):
     stance, z_fold = fold(seed)
     feet = stance[1]
@@ -70,12 +76,13 @@ def test_counts_near_a_fold_are_even_and_agree_on_every_path(seed, decade, side)
     assert any(np.abs(s.angles - th).max() < 1e-6 for s in one.solutions)
 
 
-def test_a_pair_at_the_fold_counts_twice_and_a_resolved_complex_pair_not_at_all():
+@pytest.mark.parametrize("seed", sorted(WALKS))
+def test_a_pair_at_the_fold_counts_twice_and_a_resolved_complex_pair_not_at_all(seed):
     """On the complex side the pair's real part misses the loops by ~ε (the distance to the fold): not
     a solution at 1e-6 and 1e-10 (it was kept once before: an odd count). Within ~1e-13 of the fold,
     where it closes the loops to 1e-12 m and no floating-point test tells it from the double root, it is
     one near-singular solution of multiplicity 2."""
-    stance, z_fold = fold(3)
+    stance, z_fold = fold(seed)
     far = {}
     for side in (-1.0, 1.0):
         _, sensed = _sensed(stance, z_fold + side * 1e-3)
