@@ -486,8 +486,8 @@ def empty_reason(robot, pattern: SensingPattern, feet: np.ndarray, rejected: Rej
                 f"these sensed angles")
     if is_redundant(pattern):
         if math.isnan(rejected.correction):
-            return (f"the sensed angles are inconsistent by {rejected.misfit:.3g} m: the best candidate pose "
-                    f"misses the footholds by that much")
+            return (f"the sensed angles are inconsistent by {rejected.misfit:.3g} m: the best candidate misses "
+                    f"the footholds (or, if no pose was fitted, the distances between them) by that much")
         if least_squares:
             return (f"the sensed angles are inconsistent by {rejected.misfit:.3g} m: the nearest pose needs "
                     f"sensed-angle corrections up to {math.degrees(rejected.correction):.3g} deg, more than "

@@ -57,8 +57,9 @@ class Candidates:
         info: case-specific diagnostics (e.g. ``"coeffs"``, ``"roots"`` for 2-2-2).
         multiplicity: how many roots each angle set stands for (2-2-2: 2 for a pair merged at a fold),
             one per entry of ``angles``; ``None``: 1 each.
-        nearest_miss: the smallest foot-distance miss [m] of a real root that was not accepted (the
-            best rejected candidate, for the reason of an empty result), ``None`` if there was none.
+        nearest_miss: when no root was accepted, the smallest foot-distance miss [m] of a real root
+            after the polish (the best rejected candidate, for the reason of an empty result);
+            ``None`` if there was no real root or some root was accepted.
     """
 
     angles: list
@@ -100,7 +101,7 @@ def _with_angle(A: np.ndarray, leg: int, joint: int, value: float) -> np.ndarray
 
 def _three_three_two(geom, A, legs_known, leg, joint, d, tol, near: list) -> list:
     """Foot of ``leg`` on its circle about ``joint``; the other two feet known (paper §3.2.2). The
-    misses [m] of the roots above ``tol`` are appended to ``near``."""
+    roots above ``tol`` are appended to ``near``."""
     Pi, Pj = (kin.foot_in_body(geom, k, A[k - 1]) for k in legs_known)
     Q, U, V = loci.circle(geom, leg, A[leg - 1], joint)
     _check_circle(U, V, leg, joint, geom.L3 + geom.L4)
@@ -110,16 +111,13 @@ def _three_three_two(geom, A, legs_known, leg, joint, d, tol, near: list) -> lis
     out = []
     for th in stationary_angles(g):
         miss = np.abs(g @ np.array([1.0, np.cos(th), np.sin(th)])).max()
-        if miss <= tol:
-            out.append(_with_angle(A, leg, joint, th))
-        else:
-            near.append(miss)
+        (out if miss <= tol else near).append(_with_angle(A, leg, joint, th))
     return out
 
 
 def _three_three_one(geom, A, legs_known, leg, joints, d, tol, near: list) -> list:
     """Foot of ``leg`` on its sphere / torus / annulus (two unsensed ``joints``), the other two feet
-    known (paper §3.2.3): two bilinear distance equations in the two unsensed angles (misses above
+    known (paper §3.2.3): two bilinear distance equations in the two unsensed angles (roots above
     ``tol`` appended to ``near``)."""
     i, j = legs_known
     Pi, Pj = (kin.foot_in_body(geom, k, A[k - 1]) for k in legs_known)
@@ -130,11 +128,7 @@ def _three_three_one(geom, A, legs_known, leg, joints, d, tol, near: list) -> li
     out = []
     for ta, tb in real:
         miss = max(abs(bilinear_eval(G1, ta, tb)), abs(bilinear_eval(G2, ta, tb)))
-        if miss <= tol:
-            B = _with_angle(A, leg, joints[0], ta)
-            out.append(_with_angle(B, leg, joints[1], tb))
-        else:
-            near.append(miss)
+        (out if miss <= tol else near).append(_with_angle(_with_angle(A, leg, joints[0], ta), leg, joints[1], tb))
     return out
 
 
@@ -419,7 +413,7 @@ def solve(geometry: kin.StriderGeometry, pattern, feet, *, tol: float = CANDIDAT
     full = [leg for leg in legs if counts[leg - 1] == 3]
     info: dict = {}
     n_total = None
-    near: list = []                        # misses [m] of the real roots not accepted
+    near: list = []                        # the real roots not accepted (2-2-2: their misses [m])
     if pattern.case == "3-3-3":
         cands, n_total = [A], 1
     elif pattern.case == "3-3-2":
@@ -461,9 +455,13 @@ def solve(geometry: kin.StriderGeometry, pattern, feet, *, tol: float = CANDIDAT
         raise AssertionError(pattern.case)
     if pattern.case == "2-2-2":
         return Candidates([wrap(c) for c in cands], n_total, info, mult, float(min(near)) if near else None)
-    if cands and pattern.case not in ("3-3-3", "2-2-2"):      # 2-2-2: Newton-polished on the loops already
+    nearest = None
+    if pattern.case not in ("3-3-3", "2-2-2"):      # 2-2-2: Newton-polished on the loops already
         unknown = [(leg, j) for leg in legs for j in uns[leg]]
-        polished, miss = polish(geometry, np.array(cands), unknown, d)
-        cands = [polished[m] for m in range(len(cands)) if miss[m] <= tol]
-        near += [x for x in miss if x > tol]
-    return Candidates([wrap(c) for c in cands], n_total, info, nearest_miss=float(min(near)) if near else None)
+        misses = []
+        if cands:
+            polished, misses = polish(geometry, np.array(cands), unknown, d)
+            cands = [polished[m] for m in range(len(cands)) if misses[m] <= tol]
+        if not cands and (near or len(misses)):   # none accepted: the nearest miss of every real root, polished
+            nearest = float(min([*misses, *(polish(geometry, np.array(near), unknown, d)[1] if near else [])]))
+    return Candidates([wrap(c) for c in cands], n_total, info, nearest_miss=nearest)

@@ -352,9 +352,9 @@ def solve_bilinear_pair(G1, G2, real_tol):
 # ---------------------------------------------------------------- the cases (cases._three_three_two, ...)
 
 @njit(**_JIT)
-def _three_three_two(H, dh, scale, A, i, j, leg, col, d, tol, out, near):
+def _three_three_two(H, dh, scale, A, i, j, leg, col, d, tol, out, rej, nrej):
     """Candidates of :func:`.cases._three_three_two` (0-based legs) written to the first rows of ``out``
-    -> (their number, status, value); ``near[0]`` lowered to the miss [m] of any root above ``tol``."""
+    -> (their number, status, value); the roots above ``tol`` go to ``rej[nrej[0]:]`` (counted)."""
     n = 0
     Pi, Pj = foot(H[i], dh, A[i]), foot(H[j], dh, A[j])
     c = circle(H[leg], dh, A[leg], col)
@@ -369,15 +369,17 @@ def _three_three_two(H, dh, scale, A, i, j, leg, col, d, tol, out, near):
             out[n] = A
             out[n, leg, col] = th
             n += 1
-        else:
-            near[0] = min(near[0], miss)
+        elif nrej[0] < rej.shape[0]:
+            rej[nrej[0]] = A
+            rej[nrej[0], leg, col] = th
+            nrej[0] += 1
     return n, OK, 0.0
 
 
 @njit(**_JIT)
-def _three_three_one(H, dh, A, i, j, leg, ca, cb, d, tol, out, near):
+def _three_three_one(H, dh, A, i, j, leg, ca, cb, d, tol, out, rej, nrej):
     """Candidates of :func:`.cases._three_three_one` written to the first rows of ``out`` -> (their
-    number, status, value); ``near[0]`` lowered to the miss [m] of any root above ``tol``."""
+    number, status, value); the roots above ``tol`` go to ``rej[nrej[0]:]`` (counted)."""
     n = 0
     Pi, Pj = foot(H[i], dh, A[i]), foot(H[j], dh, A[j])
     samples = surface_samples(H[leg], dh, A[leg], ca, cb)
@@ -395,8 +397,10 @@ def _three_three_one(H, dh, A, i, j, leg, ca, cb, d, tol, out, near):
             out[n] = A
             out[n, leg, ca], out[n, leg, cb] = ta, tb
             n += 1
-        else:
-            near[0] = min(near[0], miss)
+        elif nrej[0] < rej.shape[0]:
+            rej[nrej[0]] = A
+            rej[nrej[0], leg, ca], rej[nrej[0], leg, cb] = ta, tb
+            nrej[0] += 1
     return n, OK, 0.0
 
 
@@ -533,8 +537,8 @@ def solve_case(spec, H, dh, A, feet, scale, root_tol, tol):
         DEGENERATE_CIRCLE (of that 0-based leg and column, value its radius [m]), SINGULAR_PAIR (value
         the resultant's size) or CONTINUUM (3-2-1: at the root ``value`` [rad] of the first loop in that
         leg and column, the distance equations of the one-sensed leg's foot coincide); nearest: the smallest foot-distance miss [m] of a real root that was not
-        accepted (before the polish against ``root_tol``, after it against ``tol``), inf if none (for
-        the reason of an empty result, without solving again).
+        accepted, after the polish, when none was (inf if none or some was accepted): the reason of an
+        empty result, without solving again.
     """
     case, i, j, k = spec[0], spec[1], spec[2], spec[3]
     cols = spec[4:7]
@@ -547,12 +551,13 @@ def solve_case(spec, H, dh, A, feet, scale, root_tol, tol):
     out = np.empty((2 * MAX_CANDIDATES, 3, 3))
     n = 0
     status, value, bad_leg, bad_col = OK, 0.0, -1, -1
-    near = np.full(1, np.inf)
+    rej = np.empty((2 * MAX_CANDIDATES, 3, 3))            # the roots above root_tol (the nearest miss)
+    nrej = np.zeros(1, np.int64)
     if case == CASE_332:
-        n, status, value = _three_three_two(H, dh, scale, A, i, j, k, cols[0], d, root_tol, out[0:], near)
+        n, status, value = _three_three_two(H, dh, scale, A, i, j, k, cols[0], d, root_tol, out[0:], rej, nrej)
         bad_leg, bad_col = k, cols[0]
     elif case == CASE_331:
-        n, status, value = _three_three_one(H, dh, A, i, j, k, cols[0], cols[1], d, root_tol, out[0:], near)
+        n, status, value = _three_three_one(H, dh, A, i, j, k, cols[0], cols[1], d, root_tol, out[0:], rej, nrej)
     else:
         roots1, status, value = _first_loop(H, dh, scale, A, i, j, cols[0], d)
         bad_leg, bad_col = j, cols[0]
@@ -562,26 +567,35 @@ def solve_case(spec, H, dh, A, feet, scale, root_tol, tol):
                 break
             B[j, cols[0]] = th
             if case == CASE_322:
-                m, status, value = _three_three_two(H, dh, scale, B, i, j, k, cols[1], d, root_tol, out[n:], near)
+                m, status, value = _three_three_two(H, dh, scale, B, i, j, k, cols[1], d, root_tol, out[n:], rej, nrej)
                 n += m
                 bad_leg, bad_col = k, cols[1]
             else:
-                m, status, value = _three_three_one(H, dh, B, i, j, k, cols[1], cols[2], d, root_tol, out[n:], near)
+                m, status, value = _three_three_one(H, dh, B, i, j, k, cols[1], cols[2], d, root_tol, out[n:], rej, nrej)
                 n += m
                 if status == CONTINUUM:
                     bad_leg, bad_col, value = j, cols[0], th
-    if status != OK or n == 0:
-        return out[:0].copy(), status, bad_leg, bad_col, value, near[0]
-    best, miss = polish(H, dh, out[:n], unk, d, 4)
-    for m in range(n):
-        if miss[m] > tol:
-            near[0] = min(near[0], miss[m])
-    best = best[miss <= tol]
+    if status != OK:
+        return out[:0].copy(), status, bad_leg, bad_col, value, np.inf
+    if n:
+        best, miss = polish(H, dh, out[:n], unk, d, 4)
+        best = best[miss <= tol]
+    else:
+        best, miss = out[:0].copy(), np.zeros(0)
+    near = np.inf
+    if best.shape[0] == 0:
+        # none accepted: the nearest miss of every real root, polished as the candidates are
+        for m in range(n):
+            near = min(near, miss[m])
+        if nrej[0]:
+            _, rmiss = polish(H, dh, rej[:nrej[0]], unk, d, 4)
+            for m in range(nrej[0]):
+                near = min(near, rmiss[m])
     for m in range(best.shape[0]):
         for a in range(3):
             for b in range(3):
                 best[m, a, b] = _wrap(best[m, a, b])
-    return best, OK, bad_leg, bad_col, 0.0, near[0]
+    return best, OK, bad_leg, bad_col, 0.0, near
 
 
 __all__ = ["solve_case", "polish", "solve_bilinear_pair", "leg_frames", "foot", "CASE_332", "CASE_331",
