@@ -37,7 +37,10 @@ _S = np.ascontiguousarray(SAMPLE_ANGLES)
 MAX_CANDIDATES = 64
 
 #: Status codes of :func:`solve_case`.
-OK, DEGENERATE_CIRCLE, SINGULAR_PAIR = 0, 1, 2
+OK, DEGENERATE_CIRCLE, SINGULAR_PAIR, CONTINUUM = 0, 1, 2, 3
+#: The two distance equations of a two-unsensed leg's foot are one (a curve of solutions, the 3-3-1 /
+#: 3-2-1 continuum) when their normalised coefficient vectors differ by less than this.
+CONTINUUM_TOL = 1e-9
 #: Case codes of :func:`solve_case`.
 CASE_332, CASE_331, CASE_322, CASE_321 = 0, 1, 2, 3
 
@@ -350,9 +353,9 @@ def solve_bilinear_pair(G1, G2, real_tol):
 # ---------------------------------------------------------------- the cases (cases._three_three_two, ...)
 
 @njit(**_JIT)
-def _three_three_two(H, dh, scale, A, i, j, leg, col, d, tol, out):
+def _three_three_two(H, dh, scale, A, i, j, leg, col, d, tol, out, rej, nrej):
     """Candidates of :func:`.cases._three_three_two` (0-based legs) written to the first rows of ``out``
-    -> (their number, status, value)."""
+    -> (their number, status, value); the roots above ``tol`` go to ``rej[nrej[0]:]`` (counted)."""
     n = 0
     Pi, Pj = foot(H[i], dh, A[i]), foot(H[j], dh, A[j])
     c = circle(H[leg], dh, A[leg], col)
@@ -367,27 +370,52 @@ def _three_three_two(H, dh, scale, A, i, j, leg, col, d, tol, out):
             out[n] = A
             out[n, leg, col] = th
             n += 1
+        elif nrej[0] < rej.shape[0]:
+            rej[nrej[0]] = A
+            rej[nrej[0], leg, col] = th
+            nrej[0] += 1
     return n, OK, 0.0
 
 
 @njit(**_JIT)
-def _three_three_one(H, dh, A, i, j, leg, ca, cb, d, tol, out):
+def _three_three_one(H, dh, A, i, j, leg, ca, cb, d, tol, out, rej, nrej):
     """Candidates of :func:`.cases._three_three_one` written to the first rows of ``out`` -> (their
-    number, status, value)."""
+    number, status, value); the roots above ``tol`` go to ``rej[nrej[0]:]`` (counted)."""
     n = 0
     Pi, Pj = foot(H[i], dh, A[i]), foot(H[j], dh, A[j])
     samples = surface_samples(H[leg], dh, A[leg], ca, cb)
     G1, G2 = point_surface(Pi, samples, d[i, leg]), point_surface(Pj, samples, d[j, leg])
+    gap = coincidence_gap(G1, G2)
+    if gap <= CONTINUUM_TOL:                     # one equation: a curve of solutions, not points
+        return 0, CONTINUUM, gap
     real, status, value = solve_bilinear_pair(G1, G2, 1e-4)
     if status != OK:
         return 0, status, value
     for s in range(real.shape[0]):
         ta, tb = real[s, 0], real[s, 1]
-        if max(abs(_bilinear(G1, ta, tb)), abs(_bilinear(G2, ta, tb))) <= tol:
+        miss = max(abs(_bilinear(G1, ta, tb)), abs(_bilinear(G2, ta, tb)))
+        if miss <= tol:
             out[n] = A
             out[n, leg, ca], out[n, leg, cb] = ta, tb
             n += 1
+        elif nrej[0] < rej.shape[0]:
+            rej[nrej[0]] = A
+            rej[nrej[0], leg, ca], rej[nrej[0], leg, cb] = ta, tb
+            nrej[0] += 1
     return n, OK, 0.0
+
+
+@njit(**_JIT)
+def coincidence_gap(G1, G2):
+    """The smaller distance between the normalised coefficient vectors of two bilinear equations
+    (3, 3), ± (0: one equation)."""
+    n1, n2 = np.sqrt(np.sum(G1 * G1)), np.sqrt(np.sum(G2 * G2))
+    minus, plus = 0.0, 0.0
+    for a in range(3):
+        for b in range(3):
+            minus += (G1[a, b] / n1 - G2[a, b] / n2) ** 2
+            plus += (G1[a, b] / n1 + G2[a, b] / n2) ** 2
+    return np.sqrt(min(minus, plus))
 
 
 @njit(**_JIT)
@@ -506,8 +534,12 @@ def solve_case(spec, H, dh, A, feet, scale, root_tol, tol):
         scale: L3 + L4 [m]; root_tol, tol: the acceptance tolerances [m] before and after the polish.
 
     Returns:
-        ``(angles (n, 3, 3) in (-π, π], status, leg, column, value)``: status OK, DEGENERATE_CIRCLE (of
-        that 0-based leg and column, value its radius [m]) or SINGULAR_PAIR (value the resultant's size).
+        ``(angles (n, 3, 3) in (-π, π], status, leg, column, value, nearest)``: status OK,
+        DEGENERATE_CIRCLE (of that 0-based leg and column, value its radius [m]), SINGULAR_PAIR (value
+        the resultant's size) or CONTINUUM (3-2-1: at the root ``value`` [rad] of the first loop in that
+        leg and column, the distance equations of the one-sensed leg's foot coincide); nearest: the smallest foot-distance miss [m] of a real root that was not
+        accepted, after the polish, when none was (inf if none or some was accepted): the reason of an
+        empty result, without solving again.
     """
     case, i, j, k = spec[0], spec[1], spec[2], spec[3]
     cols = spec[4:7]
@@ -520,11 +552,13 @@ def solve_case(spec, H, dh, A, feet, scale, root_tol, tol):
     out = np.empty((2 * MAX_CANDIDATES, 3, 3))
     n = 0
     status, value, bad_leg, bad_col = OK, 0.0, -1, -1
+    rej = np.empty((2 * MAX_CANDIDATES, 3, 3))            # the roots above root_tol (the nearest miss)
+    nrej = np.zeros(1, np.int64)
     if case == CASE_332:
-        n, status, value = _three_three_two(H, dh, scale, A, i, j, k, cols[0], d, root_tol, out[0:])
+        n, status, value = _three_three_two(H, dh, scale, A, i, j, k, cols[0], d, root_tol, out[0:], rej, nrej)
         bad_leg, bad_col = k, cols[0]
     elif case == CASE_331:
-        n, status, value = _three_three_one(H, dh, A, i, j, k, cols[0], cols[1], d, root_tol, out[0:])
+        n, status, value = _three_three_one(H, dh, A, i, j, k, cols[0], cols[1], d, root_tol, out[0:], rej, nrej)
     else:
         roots1, status, value = _first_loop(H, dh, scale, A, i, j, cols[0], d)
         bad_leg, bad_col = j, cols[0]
@@ -534,22 +568,37 @@ def solve_case(spec, H, dh, A, feet, scale, root_tol, tol):
                 break
             B[j, cols[0]] = th
             if case == CASE_322:
-                m, status, value = _three_three_two(H, dh, scale, B, i, j, k, cols[1], d, root_tol, out[n:])
+                m, status, value = _three_three_two(H, dh, scale, B, i, j, k, cols[1], d, root_tol, out[n:], rej, nrej)
                 n += m
                 bad_leg, bad_col = k, cols[1]
             else:
-                m, status, value = _three_three_one(H, dh, B, i, j, k, cols[1], cols[2], d, root_tol, out[n:])
+                m, status, value = _three_three_one(H, dh, B, i, j, k, cols[1], cols[2], d, root_tol, out[n:], rej, nrej)
                 n += m
-    if status != OK or n == 0:
-        return out[:0].copy(), status, bad_leg, bad_col, value
-    best, miss = polish(H, dh, out[:n], unk, d, 4)
-    best = best[miss <= tol]
+                if status == CONTINUUM:
+                    bad_leg, bad_col, value = j, cols[0], th
+    if status != OK:
+        return out[:0].copy(), status, bad_leg, bad_col, value, np.inf
+    if n:
+        best, miss = polish(H, dh, out[:n], unk, d, 4)
+        best = best[miss <= tol]
+    else:
+        best, miss = out[:0].copy(), np.zeros(0)
+    near = np.inf
+    if best.shape[0] == 0:
+        # none accepted: the nearest miss of every real root, polished as the candidates are
+        for m in range(n):
+            near = min(near, miss[m])
+        if nrej[0]:
+            _, rmiss = polish(H, dh, rej[:nrej[0]], unk, d, 4)
+            for m in range(nrej[0]):
+                near = min(near, rmiss[m])
     for m in range(best.shape[0]):
         for a in range(3):
             for b in range(3):
                 best[m, a, b] = _wrap(best[m, a, b])
-    return best, OK, bad_leg, bad_col, 0.0
+    return best, OK, bad_leg, bad_col, 0.0, near
 
 
 __all__ = ["solve_case", "polish", "solve_bilinear_pair", "leg_frames", "foot", "CASE_332", "CASE_331",
-           "CASE_322", "CASE_321", "OK", "DEGENERATE_CIRCLE", "SINGULAR_PAIR"]
+           "CASE_322", "CASE_321", "OK", "DEGENERATE_CIRCLE", "SINGULAR_PAIR", "CONTINUUM", "CONTINUUM_TOL",
+           "coincidence_gap"]
