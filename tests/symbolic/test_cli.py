@@ -39,3 +39,18 @@ def test_check_eom_exits_1_on_a_wrong_entry_and_0_on_a_right_table(tmp_path, cap
     bad.write_text(good.read_text().replace("H[1,1] = ", "c = 0.001\nH[1,1] = c + "))
     assert main(["check-eom", str(bad), "--source", "solo12", "--tip", "FL_FOOT", "--samples", "3"]) == 1
     assert "H[1,1]  wrong" in capsys.readouterr().out
+
+
+def test_check_eom_holds_a_branch_as_generate_does(tmp_path, capsys):
+    """so100's jaw held at 0.4 rad beyond the gripper link: the held chain's own H (Pinocchio on the full
+    model, the jaw at 0.4) passes with --hold gripper=0.4 and is wrong with the jaw at its neutral 0."""
+    from stridyn.symbolic import derive
+
+    der = derive("so100", "gripper", root="lower_arm", hold={"gripper": 0.4})
+    table = tmp_path / "so100.txt"
+    table.write_text("".join(f"H[{i + 1},{j + 1}] = {der.H[i, j]}\n" for i in range(der.n) for j in range(i, der.n)))
+    args = ["check-eom", str(table), "--source", "so100", "--tip", "gripper", "--root", "lower_arm", "--samples", "3"]
+    assert main([*args, "--hold", "gripper=0.4"]) == 0
+    assert "3 ok, 0 wrong, 0 missing" in capsys.readouterr().out
+    assert main(args) == 1
+    assert "0 ok, 3 wrong" in capsys.readouterr().out

@@ -22,10 +22,7 @@ def register(sub) -> None:
     p.add_argument("--tip", required=True, metavar="FRAME", help="frame at the end of the leg (required)")
     p.add_argument("--root", metavar="FRAME", help="frame whose motion is prescribed, any frame above the tip "
                                                    "(default: the free-flyer body)")
-    p.add_argument("--hold", action="append", default=[], metavar="JOINT=VALUE",
-                   help="hold a joint on a branch off the chain (fingers, a wrist beyond the tip) at VALUE, in rad "
-                        "(revolute, continuous) or m (prismatic); repeatable; their bodies are lumped into the "
-                        "chain's (default: every held joint at the model's neutral, 0)")
+    add_hold_argument(p)
     p.add_argument("--parameters", choices=("numeric", "symbolic"), default="numeric",
                    help="substitute the description's numbers, or keep them as symbols (default: numeric)")
     p.add_argument("-o", "--output", metavar="FILE",
@@ -50,12 +47,21 @@ def register(sub) -> None:
     c.add_argument("--source", required=True, help=f"robot, as for 'stridyn generate'; {XACRO_NOTE} (required)")
     c.add_argument("--tip", required=True, metavar="FRAME", help="frame at the end of the leg (required)")
     c.add_argument("--root", metavar="FRAME", help="root frame (default: the free-flyer body)")
+    add_hold_argument(c)
     c.add_argument("--samples", type=int, default=20, metavar="N", help="random states (default: 20)")
     c.add_argument("--seed", type=int, default=0, help="random seed (default: 0)")
     c.add_argument("--json", metavar="FILE",
                    help="also write the records as JSON here, its folder created if missing; a path ending in / "
                         "is a folder to write TABLE.json into (default: none)")
     c.set_defaults(func=run_check)
+
+
+def add_hold_argument(parser) -> None:
+    """``--hold JOINT=VALUE`` (repeatable), read by :func:`parse_hold`: the same option on every chain command."""
+    parser.add_argument("--hold", action="append", default=[], metavar="JOINT=VALUE",
+                        help="hold a joint on a branch off the chain (fingers, a wrist beyond the tip) at VALUE, in "
+                             "rad (revolute, continuous) or m (prismatic); repeatable; their bodies are lumped into "
+                             "the chain's (default: every held joint at the model's neutral, 0)")
 
 
 def run_generate(args) -> int:
@@ -151,8 +157,8 @@ def run_check(args) -> int:
     json_path = (output_file(args.json, "--json", default_name=output_name(args.table, ".json"))
                  if args.json else None)
     entries, definitions = read_table(args.table)
-    records = check(entries, args.source, args.tip, root=args.root, definitions=definitions, samples=args.samples,
-                    seed=args.seed)
+    records = check(entries, args.source, args.tip, root=args.root, hold=parse_hold(args.hold),
+                    definitions=definitions, samples=args.samples, seed=args.seed)
     print(format_table(records))
     if json_path is not None:
         json_path.write_text(json.dumps({"summary": summary(records), "records": [r.to_dict() for r in records]},

@@ -151,7 +151,8 @@ class Samples:
 
 
 def check(entries: Mapping[str, str | Callable], source: str | Path | descriptions.RobotDescription, tip: str, *,
-          root: str | None = None, definitions: Mapping[str, str] | None = None, samples: int = 20,
+          root: str | None = None, hold: Mapping[str, float] | None = None,
+          definitions: Mapping[str, str] | None = None, samples: int = 20,
           seed: int = 0, tol: float = TOL, derivation: Derivation | None = None,
           gravity_axes=None, states: Iterable[Samples] | None = None) -> list[ErrataRecord]:
     """Compare a hand-derived entry table with Pinocchio; one errata record per entry.
@@ -160,7 +161,8 @@ def check(entries: Mapping[str, str | Callable], source: str | Path | descriptio
         entries: entry name -> expression (see the module docstring), or code: a callable of a
             :class:`Samples` returning the entry's (N,) values there (a derivation written as vector
             algebra, such as Wright's d; its record shows the callable's docstring).
-        source, tip, root: the leg, as :func:`stridyn.symbolic.derive`.
+        source, tip, root, hold: the leg, as :func:`stridyn.symbolic.derive` (``hold``: joints off the
+            chain held at {joint: value [rad or m]}).
         definitions: name -> expression or number, applied in order (shorthand, parameter values).
         samples: random states (joint positions and rates, attitude and body motion).
         seed: random seed.
@@ -187,7 +189,7 @@ def check(entries: Mapping[str, str | Callable], source: str | Path | descriptio
     """
     if states is None and (not isinstance(samples, int) or samples < 1):
         raise InputError(f"samples must be a positive integer, got {samples!r}", samples)
-    der = derivation if derivation is not None else derive(source, tip, root=root)
+    der = derivation if derivation is not None else derive(source, tip, root=root, hold=hold)
     table = parse_table({k: v for k, v in entries.items() if not callable(v)}, der, definitions)
     table.update({k: v for k, v in entries.items() if callable(v)})
     if states is None:  # the description's leg, so a symbolic derivation takes its values
