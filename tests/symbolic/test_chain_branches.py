@@ -21,13 +21,16 @@ from stridyn.symbolic.reference import reference, relative_errors
 from .conftest import states
 
 QUANTITIES = ("H", "coriolis", "gravity", "A", "d", "B", "G")
+BACKEND = {"panda-hand": "c"}  # the others: "numpy"
 
 #: (id, source, tip, root, hold): held branches (fingers, a gripper, a wrist beyond the tip, both arms
-#: and the head on a torso) and sub-chains (a root part way along the arm). The arms start part way
-#: along (4 joints) to keep the derivation and compile short; the whole 7-joint panda arm to panda_hand
-#: and talos's torso_2_link -> arm_left_7_link agree with both references too (run by hand).
+#: and the head on a torso) and sub-chains (a root part way along the arm). panda_hand is the whole
+#: 7-joint arm, compiled with the default C backend (derive + compile, empty cache: 6.3 s of CPU with
+#: gcc's, 10 s wall at load 5 on 2 cores; the 4-joint numpy case it replaced: 1.4 s); the others use
+#: the numpy path, and talos's arm starts part way
+#: along (4 joints) to keep the suite short (torso_2_link -> arm_left_7_link agrees too, run by hand).
 CASES = (
-    ("panda-hand", "panda", "panda_hand", "panda_link3", {"panda_finger_joint1": 0.03, "panda_finger_joint2": 0.01}),
+    ("panda-hand", "panda", "panda_hand", None, {"panda_finger_joint1": 0.03, "panda_finger_joint2": 0.01}),
     ("talos-left-arm", "talos", "arm_left_7_link", "arm_left_3_link", {"gripper_left_joint": -0.6}),
     ("ur5-wrist2", "ur5", "wrist_2_link", None, {"wrist_3_joint": 1.2}),
     ("talos-torso", "talos", "imu_link", None, {"arm_left_4_joint": -1.2, "arm_right_2_joint": -0.5,
@@ -80,7 +83,7 @@ def test_held_chain_equals_pinocchio_on_the_reduced_and_on_the_full_model(case, 
     chain = der.chain
     np.testing.assert_array_equal(chain.q_hold, _expected_q_hold(chain.description.model, hold))
     q, qd, base = states(der, 6, seed=11)
-    got = der.compile("numpy")(q, qd, base)
+    got = der.compile(BACKEND.get(case[0], "numpy"))(q, qd, base)
     full = reference(chain, q, qd, base, with_B=True)
     red = _reduced_chain(chain.description, tip, root, hold)
     reduced = reference(red, q, qd, base, with_B=True)
