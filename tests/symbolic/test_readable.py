@@ -13,7 +13,7 @@ from stridyn.errors import InputError
 from stridyn.symbolic import derive, load_chain
 from stridyn.symbolic import readable
 from stridyn.symbolic.reference import reference
-from stridyn.symbolic.xacro_args import xacro_parameters
+from stridyn.wright.printed import paper_operations
 
 from .conftest import derivation, states
 from .urdfs import GENERIC, PRISMATIC, write_chain
@@ -76,29 +76,10 @@ def wright():
 def wright_entries():
     """(derivation, printed H/B/G/A in the paper's layout, the same in the paper's symbols, namespace, eqs)."""
     from stridyn.wright import equations as eqs
-    from stridyn.wright.generated import ROOT, TIP
+    from stridyn.wright import printed
 
-    der = derive("wright", TIP, root=ROOT, parameters="symbolic")
-    ns = eqs.sympy_symbols()
-    paper = {"xc1": "xC1", "xc2": "xC2", "xc3": "xC3", "xc4": "xC4"}
-    to_paper = {sp.Symbol(n, real=True): s * ns.get(paper.get(a, a), sp.Symbol(a, real=True))
-                for n, (a, s) in xacro_parameters("wright", TIP, root=ROOT).items()}
-    q = der.q
-    c1, s1 = sp.cos(q[0]), sp.sin(q[0])
-    M = sp.Matrix([[-c1, 0, -s1], [-s1, 0, c1], [0, 1, 0]])  # e13, e11, e12 in e0 components (eq 13)
-    perm = [der.products.index(p) for p in eqs.PRODUCTS_CORRECTED]
-    shown = {}
-    for i in range(4):
-        for j in range(i, 4):
-            shown[f"H[{i + 1},{j + 1}]"] = der.entry(f"H[{i + 1},{j + 1}]", simplify=True)
-        for c in range(10):
-            shown[f"B[{i + 1},{c + 1}]"] = der.entry(f"B[{i + 1},{perm[c] + 1}]", simplify=True)
-        G = [der.entry(f"G[{i + 1},{a + 1}]", simplify=True) for a in range(3)]
-        for a in range(3):
-            shown[f"G[{i + 1},{a + 1}]"] = readable.readable_expr(sum(G[b] * M[b, a] for b in range(3)), der)
-            shown[f"A[{i + 1},{a + 1}]"] = der.entry(f"A[{i + 1},{a + 1}]", simplify=True)
-    sub = readable.grouped_constants(der).substitution()
-    return der, shown, {k: v.xreplace(sub).xreplace(to_paper) for k, v in shown.items()}, ns, eqs
+    shown = printed.generated_entries()
+    return printed.derivation(), shown, {k: printed.to_paper(v) for k, v in shown.items()}, eqs.sympy_symbols(), eqs
 
 
 def test_wright_corrected_entries_equal_the_grouped_generated_ones(wright):
@@ -117,16 +98,6 @@ def test_wright_published_wrong_entries_stay_wrong(wright):
         assert not _sympy_zero(in_paper[name] - sp.sympify(eqs.ENTRY[name].published, locals=ns), der.q), name
 
 
-def _paper_ops(eqs, ns, name: str) -> tuple[int, int]:
-    """Operations of the corrected entry as the paper prints it (the shorthand alpha, beta, gamma, J, K of
-    eqs 19-20 and S*, C* as symbols), and with the shorthand written out (sin, cos of the sums of angles)."""
-    names = {n: sp.Symbol(n) for n in ("I1_11", "I2_11", "I2_22", "I3_11", "I3_22", "I4_11", "I4_22", "I4_33",
-                                       "L2", "L3", "L4", "m2", "m3", "m4", "xC2", "xC3", "xC4", "C2", "S2", "C23",
-                                       "S23", "C234", "S234", *eqs.SHORTHAND)}
-    text = eqs.ENTRY[name].correct
-    return int(sp.count_ops(sp.sympify(text, locals=names))), int(sp.count_ops(sp.sympify(text, locals=ns)))
-
-
 def test_wright_grouped_entries_are_as_short_as_the_papers(wright):
     """H, B and G printed with the grouped constants, matrix by matrix: no longer than the corrected eqs 21,
     22, 24 with the shorthand written out, within 3x of them as printed (the shorthand hides a product and
@@ -135,9 +106,41 @@ def test_wright_grouped_entries_are_as_short_as_the_papers(wright):
     for head in ("H", "B", "G"):
         names = [n for n in shown if n.startswith(head)]
         ours = sum(int(sp.count_ops(shown[n])) for n in names)
-        printed, written = (sum(x) for x in zip(*(_paper_ops(eqs, ns, n) for n in names)))
+        printed, written = (sum(x) for x in zip(*(paper_operations(n) for n in names)))
         raw = sum(int(sp.count_ops(e)) for n, e in der.entries().items() if n.startswith(head))
         assert ours <= written and ours <= 3 * printed and 10 * ours < raw, (head, ours, printed, written, raw)
+
+
+def test_wright_printed_entries_are_the_corrected_ones(wright):
+    """The printed form (shorthand s234, c4, ..., common parts u1.., grouped constants) substituted back is
+    the corrected eqs 21-24, entry by entry, by sympy alone."""
+    from stridyn.wright import printed
+
+    der, shown, _, ns, eqs = wright
+    p = printed.printed_entries()
+    assert set(p.entries) == set(shown) and p.common and p.trig
+    assert not {s.name for e in p.entries.values() for s in e.free_symbols} & {"q2", "q3", "q4"}, "all in shorthand"
+    for name, e in p.entries.items():
+        assert _sympy_zero(printed.to_paper(p.expand(e)) - sp.sympify(eqs.ENTRY[name].correct, locals=ns), der.q), name
+
+
+def test_wright_printed_entries_are_shorter_than_the_papers_and_the_docs_say_so(wright):
+    """Printed H, B, G (and A) have no more operations than the paper's as printed, matrix by matrix, and
+    entries plus definitions no more than the paper's entries plus its eq 19-20 shorthand; docs/symbolic.md
+    shows exactly these counts (printed.count_table)."""
+    from pathlib import Path
+
+    from stridyn.wright import printed
+
+    counts = printed.operation_counts()
+    for head in "HBGA":
+        assert counts[head]["printed"] <= counts[head]["paper"], (head, counts[head])
+    ours, theirs = printed.printed_entries().definition_counts(), printed.paper_definition_operations()
+    assert (sum(c["printed"] for c in counts.values()) + ours["trig"] + ours["common"]
+            <= sum(c["paper"] for c in counts.values()) + theirs["trig"] + theirs["shorthand"])
+    assert set(printed.longer_than_the_paper()) <= {"A[3,1]", "A[3,2]"}  # L3*S4 is the paper's gamma11
+    doc = (Path(__file__).parents[2] / "docs" / "symbolic.md").read_text()
+    assert printed.count_table() in doc
 
 
 # --- numbers ----------------------------------------------------------------------------------------------

@@ -160,10 +160,23 @@ class Derivation:
                 *self.parameters]
         return {s.name: s for s in syms}
 
-    def to_latex(self) -> str:
+    def to_latex(self, *, shorthand: bool = False) -> str:
         """Every entry as a LaTeX equation line (``H_{1,1} = ...``) in its readable form, the grouped
-        constants first for symbolic parameters; see :func:`stridyn.symbolic.emit.latex`."""
+        constants first for symbolic parameters; see :func:`stridyn.symbolic.emit.latex`.
+        ``shorthand=True``: the printed form of :meth:`printed` instead, its definitions first."""
+        if shorthand:
+            return self.printed().to_latex()
         return emit.latex(self, derive)
+
+    def printed(self, names=None, *, common: str | None = "matrix"):
+        """The entries as a paper prints them (:func:`stridyn.symbolic.shorthand.printed`): trigonometric
+        shorthand ``s234 = sin(q2 + q3 + q4)`` [angles in rad], factored, the grouped constants (symbolic
+        parameters) and common parts named once (``u1, u2, ...``; ``common``: within each matrix,
+        ``"all"`` across them, ``None`` none); a
+        :class:`~stridyn.symbolic.shorthand.Printed` whose ``expand`` gives each entry back."""
+        from stridyn.symbolic import shorthand
+
+        return shorthand.printed(self, names, common=common, rederive=derive)
 
     def compile(self, backend: str = "c"):
         """The callable ``f(q, qd, base=None, *, parameters=None)`` (see

@@ -294,15 +294,20 @@ def latex(der, *, rederive=None) -> str:
     expression and value (``rederive``: as :func:`entry`)."""
     if rederive is not None:
         _state(der)["rederive"] = rederive
-    lines = []
-    if der.mode == "symbolic":
-        for c in grouped_constants(der).constants:
-            lines.append(f"{sp.latex(c.symbol)} = {sp.latex(c.expression)} "
-                         f"% = {c.value:.12g} {c.unit}")
-    for name in _entries(der):
-        head, idx = name.split("[")
-        lines.append(f"{head}_{{{idx.rstrip(']')}}} = {sp.latex(entry(der, name, True), full_prec=False)}")
+    lines = constants_latex(grouped_constants(der)) if der.mode == "symbolic" else []
+    lines += [entry_latex(name, entry(der, name, True)) for name in _entries(der)]
     return "\n".join(lines) + "\n"
+
+
+def constants_latex(base: BaseParameters) -> list[str]:
+    """One LaTeX line per grouped constant: ``symbol = expression % = value unit``."""
+    return [f"{sp.latex(c.symbol)} = {sp.latex(c.expression)} % = {c.value:.12g} {c.unit}" for c in base.constants]
+
+
+def entry_latex(name: str, expr: sp.Expr) -> str:
+    """``H[1,2]`` = expr as the LaTeX line ``H_{1,2} = ...`` (floats without trailing zeros)."""
+    head, idx = name.split("[")
+    return f"{head}_{{{idx.rstrip(']')}}} = {sp.latex(expr, full_prec=False)}"
 
 
 def operation_counts(der, names=None, simplify=True, *, rederive=None) -> dict[str, tuple[int, int]]:
@@ -312,6 +317,6 @@ def operation_counts(der, names=None, simplify=True, *, rederive=None) -> dict[s
             for n in names}
 
 
-__all__ = ["SIMPLIFY", "angle_groups", "coefficients", "entry", "generic_derivation", "grouped_constants",
+__all__ = ["SIMPLIFY", "angle_groups", "coefficients", "constants_latex", "entry", "entry_latex", "generic_derivation", "grouped_constants",
            "grouped_entry", "latex", "matrix_scale", "normal_form", "operation_counts", "readable_entries",
            "readable_expr", "revolute_angles", "text", "verify"]
