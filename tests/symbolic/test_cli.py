@@ -4,6 +4,7 @@ stridyn check-eom exits 1 on a wrong entry and 0 on a correct table."""
 import importlib.util
 
 import numpy as np
+import sympy as sp
 
 from stridyn.cli import main
 
@@ -54,3 +55,17 @@ def test_check_eom_holds_a_branch_as_generate_does(tmp_path, capsys):
     assert "3 ok, 0 wrong, 0 missing" in capsys.readouterr().out
     assert main(args) == 1
     assert "0 ok, 3 wrong" in capsys.readouterr().out
+
+
+def test_generate_latex_in_the_printed_form_defines_each_shorthand_once(tmp_path, capsys):
+    tex = tmp_path / "solo_fl.tex"
+    assert main(["generate", "solo12", "--tip", "FL_FOOT", "--latex", str(tex), "--shorthand", "--samples", "2"]) == 0
+    capsys.readouterr()
+    lines = tex.read_text().splitlines()
+    p = derivation("solo12", "FL_FOOT").printed()
+    assert lines == p.to_latex().splitlines()
+    assert p.trig
+    for sym in p.trig:
+        head = f"{sp.latex(sym)} = "
+        assert sum(line.startswith(head) for line in lines) == 1
+        assert any(sp.latex(sym) in line for line in lines if line.startswith(("H_", "B_", "G_", "A_", "d_", "u_")))

@@ -30,6 +30,9 @@ def register(sub) -> None:
                         "/ is a folder to write SOURCE_TIP.py into (default: none)")
     p.add_argument("--latex", metavar="FILE",
                    help="write every entry as a LaTeX line here, as for -o (SOURCE_TIP.tex) (default: none)")
+    p.add_argument("--shorthand", action="store_true",
+                   help="write --latex in the printed form: s234 = sin(q2 + q3 + q4) shorthand, factored, common "
+                        "parts u1, u2, ... defined once (default: off, the readable entries)")
     p.add_argument("--samples", type=int, default=20, metavar="N",
                    help="random states compared with Pinocchio (default: 20)")
     add_progress_argument(p)
@@ -116,7 +119,7 @@ def run_generate(args) -> int:
     if python_path is not None:
         print(f"wrote {der.to_python(python_path)}")
     if latex_path is not None:
-        latex_path.write_text(der.to_latex())
+        latex_path.write_text(der.to_latex(shorthand=args.shorthand))
         print(f"wrote {latex_path}")
     return 0
 
