@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 import sympy as sp
 
+from stridyn.errors import InputError
 from stridyn.symbolic import derive, readable, shorthand, trigpoly
 
 from stridyn.symbolic.reference import reference
@@ -98,3 +99,11 @@ def test_shorthand_of_sums_and_double_angles():
     assert p.entries["a"] == 2 * X * s2 * s23
     assert p.entries["b"] == X * c2**2
     assert _sympy_zero(p.expand(p.entries["c"]) - sp.sin(2 * q2 + q3), der.q)
+
+
+def test_an_unknown_common_mode_or_entry_is_an_input_error_naming_it(solo):
+    der, _ = solo
+    with pytest.raises(InputError, match="sideways"):
+        der.printed(common="sideways")
+    with pytest.raises(InputError, match=r"H\[9,9\]"):
+        der.printed(["H[9,9]"])
