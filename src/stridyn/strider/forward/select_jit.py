@@ -14,7 +14,7 @@ from numba import njit
 
 from stridyn.strider.model.pose_jit import _quaternion
 
-_JIT = dict(cache=True, nogil=True, error_model="numpy")
+from stridyn._jit import JIT as _JIT
 
 
 @njit(**_JIT)

@@ -24,7 +24,7 @@ from stridyn.strider.model.chains_jit import _leg_chain
 from stridyn.strider.model.pose_jit import candidate_poses
 from stridyn.strider.model.stability_jit import _margins
 
-_JIT = dict(cache=True, nogil=True, error_model="numpy")
+from stridyn._jit import JIT as _JIT
 
 
 @njit(**_JIT)

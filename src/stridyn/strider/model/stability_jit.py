@@ -13,7 +13,7 @@ import math
 import numpy as np
 from numba import njit
 
-_JIT = dict(cache=True, nogil=True, error_model="numpy")
+from stridyn._jit import JIT as _JIT
 
 
 @njit(**_JIT)

@@ -28,7 +28,7 @@ from stridyn.strider.forward.analytic.degree16_jit import _quadratic_roots, _to_
 from stridyn.strider.forward.analytic.hessenberg_jit import polynomial_roots
 from stridyn.strider.forward.analytic.trig_jit import newton_pair
 
-_JIT = dict(cache=True, nogil=True, error_model="numpy")
+from stridyn._jit import JIT as _JIT
 _T = np.ascontiguousarray(T_EXP.astype(np.complex128))
 _D = np.ascontiguousarray(D_FIT)
 _S = np.ascontiguousarray(SAMPLE_ANGLES)

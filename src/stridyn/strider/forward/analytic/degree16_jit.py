@@ -33,7 +33,7 @@ N_EVAL = 32
 _W = np.exp(2j * np.pi * np.arange(N_EVAL) / N_EVAL)
 _DFT = np.exp(-2j * np.pi * np.outer(np.arange(N_EVAL), np.arange(N_EVAL)) / N_EVAL) / N_EVAL
 _T = np.ascontiguousarray(T_EXP.astype(np.complex128))
-_JIT = dict(cache=True, nogil=True, error_model="numpy")
+from stridyn._jit import JIT as _JIT
 #: the reference's plain-Python fold multiplicity, compiled (one statement of the rule)
 _fold_multiplicity = njit(**_JIT)(fold_multiplicity)
 

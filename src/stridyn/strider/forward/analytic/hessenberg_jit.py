@@ -33,7 +33,7 @@ import math
 import numpy as np
 from numba import njit
 
-_JIT = dict(cache=True, nogil=True, error_model="numpy")
+from stridyn._jit import JIT as _JIT
 _ULP = np.finfo(np.float64).eps                  # dlamch('P')
 _SAFMIN = np.finfo(np.float64).tiny              # dlamch('S')
 _RFG_MIN = _SAFMIN / (_ULP / 2)                  # xlarfg's rescaling threshold, dlamch('S') / dlamch('E')

@@ -20,7 +20,7 @@ from numba import njit
 from stridyn.strider.model import kinematics as kin
 from stridyn.strider.forward.analytic.trig import D_FIT, SAMPLE_ANGLES
 
-_JIT = dict(cache=True, nogil=True, error_model="numpy")
+from stridyn._jit import JIT as _JIT
 
 
 @njit(**_JIT)
