@@ -80,7 +80,7 @@ def test_held_chain_equals_pinocchio_on_the_reduced_and_on_the_full_model(case, 
     chain = der.chain
     np.testing.assert_array_equal(chain.q_hold, _expected_q_hold(chain.description.model, hold))
     q, qd, base = states(der, 6, seed=11)
-    got = der.compile("numpy")(q, qd, base)
+    got = der.compile("numpy")(q, qd, base, with_B=True)
     full = reference(chain, q, qd, base, with_B=True)
     red = _reduced_chain(chain.description, tip, root, hold)
     reduced = reference(red, q, qd, base, with_B=True)
@@ -107,7 +107,7 @@ def test_so100_gripper_is_the_link_frame_and_its_jaw_is_held():
     assert frame.name == "gripper" and frame.type == pin.FrameType.BODY
     assert chain.names == ("wrist_flex", "wrist_roll") and chain.held == ("gripper",)
     q, qd, base = states(der, 6, seed=12)
-    errors = relative_errors(der.compile("numpy")(q, qd, base), reference(chain, q, qd, base, with_B=True),
+    errors = relative_errors(der.compile("numpy")(q, qd, base, with_B=True), reference(chain, q, qd, base, with_B=True),
                              QUANTITIES)
     assert max(errors.values()) <= 1e-9, errors
 

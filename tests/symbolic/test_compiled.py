@@ -8,7 +8,7 @@ import pytest
 from stridyn.symbolic import BaseState, load_chain
 from stridyn.symbolic.reference import reference, relative_errors
 
-from .conftest import derivation, states
+from .conftest import SKEW_LEG, derivation, states
 
 QUANTITIES = ("H", "coriolis", "gravity", "A", "d", "B", "G")
 
@@ -16,7 +16,7 @@ QUANTITIES = ("H", "coriolis", "gravity", "A", "d", "B", "G")
 @pytest.mark.parametrize("backend", ["c", "numba", "numpy"])
 def test_compiled_equals_pinocchio_body_moving_and_tilted(leg, backend):
     q, qd, base = states(leg, 12, seed=1)
-    got = leg.compile(backend)(q, qd, base)
+    got = leg.compile(backend)(q, qd, base, with_B=True)
     ref = reference(leg.chain, q, qd, base, with_B=True)
     errors = relative_errors(got, ref, QUANTITIES)
     assert max(errors.values()) <= 1e-9, errors
@@ -27,18 +27,19 @@ def test_compiled_equals_pinocchio_body_moving_and_tilted(leg, backend):
 def test_wright_leg_from_the_paper_frame_e0_equals_pinocchio():
     der = derivation("wright", "foot", "e0")
     q, qd, base = states(der, 8, seed=2)
-    errors = relative_errors(der.compile()(q, qd, base), reference(der.chain, q, qd, base, with_B=True), QUANTITIES)
+    errors = relative_errors(der.compile()(q, qd, base, with_B=True), reference(der.chain, q, qd, base, with_B=True),
+                             QUANTITIES)
     assert max(errors.values()) <= 1e-9, errors
 
 
 def test_scalar_batch_numpy_and_reused_outputs_agree(leg):
     q, qd, base = states(leg, 5, seed=3)
     f, g = leg.compile("numba"), leg.compile("numpy")
-    batch, ref = f(q, qd, base), g(q, qd, base)
-    out = f.allocate()
+    batch, ref = f(q, qd, base, with_B=True), g(q, qd, base, with_B=True)
+    out = f.allocate(with_B=True)
     for i in range(q.shape[0]):
         one = BaseState(base.rotation[i], base.omega[i], base.alpha[i], base.accel[i])
-        single = f(q[i], qd[i], one)
+        single = f(q[i], qd[i], one, with_B=True)
         again = f(q[i], qd[i], one, out=out)
         assert again is out
         for k in QUANTITIES:
@@ -52,9 +53,9 @@ def test_one_base_state_applies_to_the_whole_batch(leg):
     q, qd, base = states(leg, 4, seed=4)
     one = BaseState(base.rotation[0], base.omega[0], base.alpha[0], base.accel[0])
     f = leg.compile()
-    shared = f(q, qd, one)
+    shared = f(q, qd, one, with_B=True)
     repeated = f(q, qd, BaseState(np.repeat(base.rotation[:1], 4, 0), np.repeat(base.omega[:1], 4, 0),
-                                  np.repeat(base.alpha[:1], 4, 0), np.repeat(base.accel[:1], 4, 0)))
+                                  np.repeat(base.alpha[:1], 4, 0), np.repeat(base.accel[:1], 4, 0)), with_B=True)
     for k in QUANTITIES:
         assert np.array_equal(getattr(shared, k), getattr(repeated, k))
 
@@ -63,7 +64,7 @@ def test_symbolic_parameters_at_the_description_values_equal_the_numeric_derivat
     num, sym = derivation("solo12", "FL_FOOT"), derivation("solo12", "FL_FOOT", None, "symbolic")
     assert sym.parameters and not num.parameters
     q, qd, base = states(num, 6, seed=5)
-    a, b = num.compile()(q, qd, base), sym.compile()(q, qd, base)
+    a, b = num.compile()(q, qd, base, with_B=True), sym.compile()(q, qd, base, with_B=True)
     for k in QUANTITIES:
         assert np.allclose(getattr(a, k), getattr(b, k), rtol=1e-12, atol=1e-12)
 
@@ -102,7 +103,7 @@ def test_the_equation_of_motion_balances_pinocchio_rnea_with_a_tip_force(leg):
     q, qd, base = states(leg, 4, seed=8)
     rng = np.random.default_rng(9)
     qdd, F = rng.normal(size=q.shape), rng.normal(0, 20, (q.shape[0], 3))
-    out = leg.compile()(q, qd, base)
+    out = leg.compile()(q, qd, base, with_B=True)
     model = leg.chain.description.model
     data = model.createData()
     fid = model.getFrameId(leg.chain.tip)
@@ -147,3 +148,51 @@ def test_the_single_state_kernel_refuses_any_non_finite_input_entry(bad):
         with pytest.raises(InputError, match=name) as info:
             f(a["q"], a["qd"], BaseState(base.rotation[0], base.omega[0], base.alpha[0], base.accel[0]), out=out)
         assert str(bad) in str(info.value)
+
+
+@pytest.mark.parametrize("backend", ["c", "numba", "numpy"])
+def test_B_is_computed_on_request_and_changes_no_other_output(leg, backend):
+    """Without ``with_B`` B is None and the kernels skip what only B needs: every other output is the same
+    number as in the call with B (batch, one state, fresh and reused outputs)."""
+    from stridyn.errors import InputError
+
+    q, qd, base = states(leg, 5, seed=13)
+    f = leg.compile(backend)
+    full, lean = f(q, qd, base, with_B=True), f(q, qd, base)
+    assert lean.B is None and full.B.shape == (5, leg.n, len(leg.products))
+    one = BaseState(base.rotation[2], base.omega[2], base.alpha[2], base.accel[2])
+    reused, reused_b = f.allocate(), f.allocate(with_B=True)
+    assert reused.B is None and reused_b.B.shape == (leg.n, len(leg.products))
+    for got in (f(q[2], qd[2], one), f(q[2], qd[2], one, out=reused), f(q[2], qd[2], one, with_B=True),
+                f(q[2], qd[2], one, out=reused_b)):
+        for k in ("H", "coriolis", "gravity", "A", "d", "G"):
+            np.testing.assert_array_equal(getattr(got, k), getattr(full, k)[2])
+            np.testing.assert_array_equal(getattr(lean, k), getattr(full, k))
+        if got.B is not None:
+            np.testing.assert_array_equal(got.B, full.B[2])
+    assert f(q[2], qd[2], one).B is None and f(q[2], qd[2], one, with_B=True).B is not None
+    with pytest.raises(InputError, match="with_B"):
+        f(q[2], qd[2], one, out=reused, with_B=True)
+
+
+@pytest.mark.parametrize("N", [1, 4, 7, 9])
+@pytest.mark.parametrize("shared_base", [False, True])
+def test_the_four_state_batch_kernel_equals_the_single_state_kernel(N, shared_base):
+    """The C batch runs four states at a time (one temporary per four lanes) and the remainder one by one:
+    every state equals the one-state call, bit for bit (the same operations in the same order), and
+    Pinocchio; with one base state for the whole batch too."""
+    der = derivation(SKEW_LEG, "foot")
+    q, qd, each = states(der, N, seed=14)
+    if shared_base:
+        base = BaseState(each.rotation[0], each.omega[0], each.alpha[0], each.accel[0])
+        each = BaseState(*(np.repeat(x[:1], N, 0) for x in (each.rotation, each.omega, each.alpha, each.accel)))
+    else:
+        base = each
+    f = der.compile()
+    batch = f(q, qd, base, with_B=True)
+    assert max(relative_errors(batch, reference(der.chain, q, qd, each, with_B=True), QUANTITIES).values()) <= 1e-9
+    for i in range(N):
+        b = base if shared_base else BaseState(base.rotation[i], base.omega[i], base.alpha[i], base.accel[i])
+        single = f(q[i], qd[i], b, with_B=True)
+        for k in QUANTITIES:
+            np.testing.assert_array_equal(getattr(batch, k)[i], getattr(single, k))

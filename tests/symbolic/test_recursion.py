@@ -35,7 +35,8 @@ def test_generic_frame_chains_equal_pinocchio(tmp_path, n):
     der = derive(descriptions.load(str(path)), "tip")
     assert der.n == n and {j.kind for j in der.chain.joints} >= ({"revolute", "prismatic"} if n >= 4 else {"revolute"})
     q, qd, base = states(der, 6, seed=n)
-    errors = relative_errors(der.compile()(q, qd, base), reference(der.chain, q, qd, base, with_B=True), QUANTITIES)
+    errors = relative_errors(der.compile()(q, qd, base, with_B=True), reference(der.chain, q, qd, base, with_B=True),
+                             QUANTITIES)
     assert max(errors.values()) <= 1e-9, errors
 
 

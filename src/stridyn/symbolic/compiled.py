@@ -38,6 +38,9 @@ from stridyn.errors import CacheError, GenerationError, InputError
 from stridyn.symbolic.base import BaseState
 from stridyn.symbolic.emit import module_source
 
+#: native float64 (a singleton: ``dtype is _F64`` is the fast path's check, half the cost of ``==``)
+_F64 = np.dtype(np.float64)
+
 #: "c": the C extension (default); "numba": the Python module compiled by numba; "numpy": vectorised numpy
 BACKENDS = ("c", "numba", "numpy")
 
@@ -51,7 +54,9 @@ class Dynamics(NamedTuple):
         gravity: gravity torque, left-hand side (..., n) [N m].
         A: tip-force transmission (..., n, 3) [m], force in tip-frame components.
         d: body-motion torque, right-hand side (..., n) [N m].
-        B: velocity-product matrix (..., n, n(n+1)/2).
+        B: velocity-product matrix (..., n, n(n+1)/2) [kg m^2]; None unless asked for (``with_B=True``):
+            it is most of the arithmetic (at 10 joints 14 380 of 20 148 operations) and ``coriolis`` does
+            not need it.
         G: gravity torque per unit gravity component (root-frame components) (..., n, 3) [kg m].
     """
 
@@ -231,6 +236,15 @@ class _Scratch(Dynamics):
     """Outputs of one state that are views of one flat buffer (``_buf``), from :meth:`CompiledEOM.allocate`."""
 
 
+def _b_scratch(fn, n: int, npairs: int):
+    """``fn`` (a numba or numpy entry point that always writes B) taking ``B=None``: B then goes to scratch."""
+    def call(q, qd, base, gp, H, coriolis, gravity, A, d, B, G):
+        if B is None:
+            B = np.zeros(H.shape[:-2] + (n, npairs))
+        fn(q, qd, base, gp, H, coriolis, gravity, A, d, B, G)
+    return call
+
+
 class CompiledEOM:
     """Callable generated equations of one leg.
 
@@ -264,28 +278,46 @@ class CompiledEOM:
         self.gravity = np.array(m.GRAVITY, dtype=float)
         self._gp = np.concatenate([self.gravity, self.parameters])
         self._one_flat = self._one_new = None
+        npairs = len(self.products)
         if self.backend == "numpy":
-            self._into = m.evaluate_numpy_into
-            self._one_into = lambda q, qd, base, gp, *o: m.evaluate_numpy_into(q[None], qd[None], base, gp,
-                                                                              *(x[None] for x in o))
+            self._into = _b_scratch(m.evaluate_numpy_into, self.n, npairs)
+            self._one_into = _b_scratch(lambda q, qd, base, gp, *o: m.evaluate_numpy_into(
+                q[None], qd[None], base, gp, *(x[None] for x in o)), self.n, npairs)
         elif self.backend == "numba":
-            self._into, self._one_into, self._one_flat = m.evaluate_into, m.evaluate_one_into, m.evaluate_one_flat
-        else:
+            self._into, self._one_into = _b_scratch(m.evaluate_into, self.n, npairs), \
+                _b_scratch(m.evaluate_one_into, self.n, npairs)
+            self._one_flat = m.evaluate_one_flat
+        else:  # the extension takes B=None (then skips what only B needs) and writes every entry
             ext = _import_extension(self.path)
             self._into, self._one_into, self._one_flat, self._one_new = ext.rows, ext.one_into, ext.one_flat, ext.one_new
         self._rest = BaseState()
-        self._shapes = ((self.n, self.n), (self.n,), (self.n,), (self.n, 3), (self.n,), (self.n, len(self.products)),
-                        (self.n, 3))
+        self._shapes = ((self.n, self.n), (self.n,), (self.n,), (self.n, 3), (self.n,), (self.n, npairs), (self.n, 3))
 
-    def allocate(self, N: int | None = None) -> Dynamics:
+    def allocate(self, N: int | None = None, *, with_B: bool = False) -> Dynamics:
         """Zeroed outputs for ``out=``: one state (``N=None``) or a batch of N (scratch space reused
-        across calls, as Pinocchio's ``data``)."""
+        across calls, as Pinocchio's ``data``); B is None unless ``with_B`` (then calls into these
+        outputs compute B)."""
         if N is None:
-            buf, views = self.module.allocate_flat()
+            if self.backend == "c":  # the extension's flat layout: H, coriolis, gravity, A, d, G, then B
+                sizes = [int(np.prod(s)) for s in self._shapes]
+                order = (0, 1, 2, 3, 4, 6, 5) if with_B else (0, 1, 2, 3, 4, 6)
+                buf = np.zeros(sum(sizes[k] for k in order))
+                views, at = [None] * 7, 0
+                for k in order:
+                    views[k] = buf[at:at + sizes[k]].reshape(self._shapes[k])
+                    at += sizes[k]
+            else:
+                buf, views = self.module.allocate_flat()
+                views = list(views)
+                if not with_B:
+                    views[5] = None
             out = _Scratch(*views)
             out._buf = buf
             return out
-        return Dynamics(*self.module.allocate(int(N)))
+        out = [np.zeros((int(N),) + s) for s in self._shapes]
+        if not with_B:
+            out[5] = None
+        return Dynamics(*out)
 
     def parameter_vector(self, values) -> np.ndarray:
         """A parameter vector from a mapping name -> value (missing names keep their default) or an
@@ -310,7 +342,7 @@ class CompiledEOM:
         return p
 
     def __call__(self, q, qd, base: BaseState | None = None, *, parameters=None, gravity=None,
-                 out: Dynamics | None = None) -> Dynamics:
+                 out: Dynamics | None = None, with_B: bool = False) -> Dynamics:
         """Evaluate at one state (``q`` of shape (n,)) or a batch (``q`` of shape (N, n)).
 
         Args:
@@ -322,6 +354,9 @@ class CompiledEOM:
                 description's.
             gravity: gravity vector, world components [m/s^2]; default: the description's.
             out: outputs from :meth:`allocate` to write into (no allocation); default: fresh arrays.
+                B is computed into them when ``out.B`` is an array (``allocate(..., with_B=True)``).
+            with_B: also compute the velocity-product matrix B (default: ``B`` is None; ``coriolis``
+                is there either way). With ``out``, ``out.B`` decides.
 
         Returns:
             :class:`Dynamics` (``out`` itself when given), without a leading axis for a single state.
@@ -329,32 +364,36 @@ class CompiledEOM:
         Raises:
             InputError: wrong shapes, non-finite values (the message names the input), a ``base`` that
                 is not a :class:`BaseState` or has a batch size other than 1 or N, an ``out`` of the
-                wrong shapes.
+                wrong shapes, ``with_B=True`` with an ``out`` that has no B.
         """
+        if (out is None and type(q) is np.ndarray and q.ndim == 1 and q.dtype is _F64 and type(qd) is np.ndarray
+                and qd.dtype is _F64 and parameters is None and gravity is None and self._one_new is not None):
+            try:  # the default call, first: one state into fresh arrays filled by the extension
+                return self._one_new(q, qd, (base or self._rest).packed, self._gp, Dynamics, with_B)
+            except Exception:  # noqa: BLE001 - anything unusual is re-done below with the checks that name it
+                return self._checked(q, qd, base, parameters, gravity, out, with_B)
         # fast path for float64 arrays (anything else, a list or strings or bools, takes the checks that
         # name it: the C entry points would cast them); the compiled code checks shapes and values
-        if (parameters is None and gravity is None and type(q) is np.ndarray and q.dtype == np.float64
-                and type(qd) is np.ndarray and qd.dtype == np.float64):
+        if (parameters is None and gravity is None and type(q) is np.ndarray and q.dtype is _F64
+                and type(qd) is np.ndarray and qd.dtype is _F64 and not (with_B and out is not None and out.B is None)):
             try:
                 if type(out) is _Scratch and self._one_flat is not None:  # one state into reused scratch
                     self._one_flat(q, qd, self._rest.packed if base is None else base.packed, self._gp, out._buf)
                     return out
                 if q.ndim == 1:
                     if out is None:
-                        if self._one_new is not None:
-                            return Dynamics._make(self._one_new(q, qd, (base or self._rest).packed, self._gp))
-                        out = Dynamics(*[np.zeros(s) for s in self._shapes])
+                        out = Dynamics(*[np.zeros(s) if k != 5 or with_B else None for k, s in enumerate(self._shapes)])
                     self._one_into(q, qd, (base or self._rest).packed, self._gp, *out)
                     return out
                 if out is None:
-                    out = self.allocate(q.shape[0])
+                    out = self.allocate(q.shape[0], with_B=with_B)
                 self._into(q, qd, (base or self._rest).packed, self._gp, *out)
                 return out
             except Exception:  # noqa: BLE001 - anything unusual is re-done below with the checks that name it
                 pass
-        return self._checked(q, qd, base, parameters, gravity, out)
+        return self._checked(q, qd, base, parameters, gravity, out, with_B)
 
-    def _checked(self, q, qd, base, parameters, gravity, out) -> Dynamics:
+    def _checked(self, q, qd, base, parameters, gravity, out, with_B=False) -> Dynamics:
         q, qd = _array(q, "q"), _array(qd, "qd")
         if q.shape[-1:] != (self.n,) or q.ndim > 2 or qd.shape != q.shape:
             raise InputError(f"q and qd must both have shape ({self.n},) or (N, {self.n}) for joints "
@@ -376,13 +415,17 @@ class CompiledEOM:
             if not np.isfinite(a).all():
                 raise InputError(f"{name} must be finite, got {a.tolist()}", a)
         if out is None:
-            out = self.allocate(None if scalar else N)
+            out = self.allocate(None if scalar else N, with_B=with_B)
         else:
-            want = self.allocate(None if scalar else N)
+            lead = () if scalar else (N,)
             if not isinstance(out, Dynamics) or any(
-                    type(o) is not np.ndarray or o.shape != w.shape or o.dtype != np.float64 or not o.flags.c_contiguous
-                    for o, w in zip(out, want)):
+                    not (k == 5 and o is None) and (type(o) is not np.ndarray or o.shape != lead + s
+                                                    or o.dtype != np.float64 or not o.flags.c_contiguous)
+                    for k, (o, s) in enumerate(zip(out, self._shapes))):
                 raise InputError(f"out must come from allocate({None if scalar else N})", out)
+            if with_B and out.B is None:
+                raise InputError(f"with_B=True needs an out with B: allocate({None if scalar else N}, with_B=True)",
+                                 with_B)
         (self._one_into if scalar else self._into)(q, qd, base.packed, gp, *out)
         return out
 

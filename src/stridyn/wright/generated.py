@@ -86,7 +86,7 @@ def corrected(params: LegParameters, q: np.ndarray, qd: np.ndarray, base: BaseMo
     # the kernels' explicit signatures take no read-only arrays (a caller's broadcast q, say): copy those
     q, qd = np.require(q, float, ("C", "W")), np.require(qd, float, ("C", "W"))
     R, packed = lg.base(base, world_e0)
-    out = f.allocate(q.shape[0])
+    out = f.allocate(q.shape[0], with_B=True)
     f._into(q, qd, packed, lg.gp(params), *out)
     n, m = q.shape[0], len(pairs)
     G, B, gdir, products, spring = np.empty((n, 4, 3)), np.empty((n, 4, m)), np.empty((n, 3)), np.empty((n, m)), \
