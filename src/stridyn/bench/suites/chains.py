@@ -2,11 +2,12 @@
 
 For real chains of example-robot-data (solo12's FL leg, 3 joints; ur5, 6; xarm7, 7) and chains with
 generic (not axis-aligned) joint frames built here (3, 6, 7 and 10 joints, random origins, axes and
-inertias), each chain is timed four ways: Pinocchio's bare calls (``crba``, three ``rnea``, one frame
+inertias), each chain is timed six ways: Pinocchio's bare calls (``crba``, three ``rnea``, one frame
 Jacobian) on a model holding **only the chain's joints** (``pin.buildReducedModel``, every other joint
-locked at neutral), the generated code as one scalar call into reused outputs, one scalar call with
-fresh arrays, and one batched call over N = 10⁴; and once cold, in a fresh process with an empty cache:
-the derivation, the compile (C extension), the first call, and the code size. :func:`plot` draws these
+locked at neutral), the generated code's default call (no B, which Pinocchio's calls do not compute
+either) as one scalar call into reused outputs, one scalar call with fresh arrays, and one batched call
+over N = 10⁴, and the scalar and batched calls with B (``with_B=True``); and once cold, in a fresh
+process with an empty cache: the derivation, the compile (C extension), the first call, and the code size. :func:`plot` draws these
 against n (``benchmarks/bench_chains.py`` writes the figure beside the JSON).
 """
 
@@ -86,11 +87,12 @@ def _chain(chain_id: str):
     return generated_states(source_of(chain_id, _folder()), CHAINS[chain_id][1])
 
 
-def _generated_setup(chain_id: str, mode: str):
-    """mode "reuse": one state into reused outputs; "fresh": one state, new arrays; "batch": N states."""
+def _generated_setup(chain_id: str, mode: str, with_B: bool = False):
+    """mode "reuse": one state into reused outputs; "fresh": one state, new arrays; "batch": N states;
+    ``with_B``: B too (the default call leaves it out)."""
     def setup():
         f, chain, q, qd, base, one = _chain(chain_id)
-        out = None if mode == "fresh" else f.allocate(TARGET_N if mode == "batch" else None)
+        out = None if mode == "fresh" else f.allocate(TARGET_N if mode == "batch" else None, with_B=with_B)
         call = (lambda i: f(q, qd, base, out=out)) if mode == "batch" else (lambda i: f(q[i], qd[i], one[i], out=out))
         return {"f": call, "i": 0, "id": chain_id}
     return setup
@@ -102,7 +104,7 @@ def _agreement(state) -> dict:
 
     f, chain, q, qd, base, _ = _chain(state["id"])
     b = BaseState(base.rotation[:8], base.omega[:8], base.alpha[:8], base.accel[:8])
-    err = relative_errors(f(q[:8], qd[:8], b), reference(chain, q[:8], qd[:8], b, with_B=True),
+    err = relative_errors(f(q[:8], qd[:8], b, with_B=True), reference(chain, q[:8], qd[:8], b, with_B=True),
                           ("H", "coriolis", "gravity", "A", "d", "B", "G"))
     return {"max_rel_error_vs_pinocchio": max(err.values()), "n": f.n}
 
@@ -208,6 +210,11 @@ def cases() -> list[Case]:
             Case(f"chains.{cid}.generated.n{TARGET_N}", f"generated, batched N={TARGET_N}, {cid}",
                  _generated_setup(cid, "batch"), _call, units=TARGET_N, unit="config", params={**p, "N": TARGET_N},
                  repeats=5, repeats_quick=3),
+            Case(f"chains.{cid}.generated.single_with_B", f"generated with B, one state into reused outputs, {cid}",
+                 _generated_setup(cid, "reuse", True), _call, unit="config", params=p),
+            Case(f"chains.{cid}.generated.n{TARGET_N}_with_B", f"generated with B, batched N={TARGET_N}, {cid}",
+                 _generated_setup(cid, "batch", True), _call, units=TARGET_N, unit="config",
+                 params={**p, "N": TARGET_N}, repeats=5, repeats_quick=3),
             Case(f"chains.{cid}.cold", f"fresh process, empty cache: derive + compile + first call, {cid}",
                  _cold_setup(cid), _cold_run, unit="run", params=p, calls_per_sample=1, repeats=1,
                  collect=_collect_cold),
@@ -221,7 +228,9 @@ def ratios() -> list[Ratio]:
     for cid in CHAINS:
         base = f"chains.{cid}.pinocchio.single"
         for case, what in (("generated.single", "scalar, reused outputs"), ("generated.single_fresh", "scalar, fresh"),
-                           (f"generated.n{TARGET_N}", f"batched N={TARGET_N} per config")):
+                           (f"generated.n{TARGET_N}", f"batched N={TARGET_N} per config"),
+                           ("generated.single_with_B", "scalar with B, reused outputs"),
+                           (f"generated.n{TARGET_N}_with_B", f"batched N={TARGET_N} with B per config")):
             out.append(Ratio(f"chains.{cid}.{case.replace('generated.', 'generated_vs_pinocchio.')}",
                              f"chains.{cid}.{case}", base, f"generated {what} vs Pinocchio bare calls, {cid}"))
     return out
@@ -288,7 +297,8 @@ def rows(results) -> list[dict]:
                                                      "so_bytes", "python_bytes")})
         base = results.get(f"chains.{cid}.pinocchio.single")
         for key, case in (("scalar", "generated.single"), ("fresh", "generated.single_fresh"),
-                          ("batched", f"generated.n{TARGET_N}")):
+                          ("batched", f"generated.n{TARGET_N}"), ("scalar_B", "generated.single_with_B"),
+                          ("batched_B", f"generated.n{TARGET_N}_with_B")):
             r = results.get(f"chains.{cid}.{case}")
             if r is not None and r.ok and base is not None and base.ok:
                 rec[key] = r.per_unit.median / base.per_unit.median
@@ -305,10 +315,13 @@ def tables(results) -> list[Table]:
 
     body = tuple((r["chain"], r["n"], fmt(r.get("derive_s"), 2), fmt(r.get("compile_s"), 2),
                   fmt(r.get("first_call_s"), 4), r.get("temporaries", ""), r.get("python_bytes", ""),
-                  fmt(r.get("scalar")), fmt(r.get("fresh")), fmt(r.get("batched"))) for r in rs)
-    return [Table("chains: cost against chain length", ("chain", "n", "derive s", "compile s", "first call s",
-                                                        "temporaries", "module bytes", "scalar x", "fresh x", "batched x"),
-                  body, "ratios: generated per config / Pinocchio bare calls on the chain-only model, same run")]
+                  fmt(r.get("scalar")), fmt(r.get("fresh")), fmt(r.get("batched")), fmt(r.get("scalar_B")),
+                  fmt(r.get("batched_B"))) for r in rs)
+    cols = ("chain", "n", "derive s", "compile s", "first call s", "temporaries", "module bytes", "scalar x", "fresh x",
+            "batched x", "scalar B x", "batched B x")
+    return [Table("chains: cost against chain length", cols, body,
+                  "ratios: generated per config / Pinocchio bare calls on the chain-only model, same run; "
+                  "B x: the call with B (with_B=True)")]
 
 
 def plot(report_json: str | Path, path: str | Path) -> Path | None:
@@ -332,8 +345,9 @@ def plot(report_json: str | Path, path: str | Path) -> Path | None:
         for key, label in (("derive s", "derive"), ("compile s", "compile (C)")):
             if all(r[key] != "" for r in sel) and sel:
                 axes[0].plot(ns, [r[key] for r in sel], marker, label=f"{label}, {kind}")
-        for key, label in (("scalar x", "scalar"), ("fresh x", "scalar, fresh"), ("batched x", "batched")):
-            if all(r[key] != "" for r in sel) and sel:
+        for key, label in (("scalar x", "scalar"), ("fresh x", "scalar, fresh"), ("batched x", "batched"),
+                           ("scalar B x", "scalar with B"), ("batched B x", "batched with B")):
+            if all(r.get(key, "") != "" for r in sel) and sel:  # the B columns: absent in older reports
                 axes[1].plot(ns, [r[key] for r in sel], marker, label=f"{label}, {kind}")
     axes[0].set(xlabel="joints n", ylabel="seconds (fresh process)", title="Derivation and compile")
     axes[1].axhline(0.5, color="grey", lw=0.8)
