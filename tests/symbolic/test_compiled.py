@@ -196,3 +196,26 @@ def test_the_four_state_batch_kernel_equals_the_single_state_kernel(N, shared_ba
         single = f(q[i], qd[i], b, with_B=True)
         for k in QUANTITIES:
             np.testing.assert_array_equal(getattr(batch, k)[i], getattr(single, k))
+
+
+def test_arrays_the_extension_refuses_take_the_checked_path_to_the_same_numbers():
+    """The one-state fast path leaves the array checks to the C extension (exact float64 ndarrays,
+    C-contiguous): a strided view, an ndarray subclass or a list is refused there and evaluated by the
+    checked path, to the same numbers, fresh or into reused outputs."""
+    der = derivation("solo12", "FL_FOOT")
+    f = der.compile()
+    q, qd, base = states(der, 1, seed=15)
+    one = BaseState(base.rotation[0], base.omega[0], base.alpha[0], base.accel[0])
+    ref = f(q[0], qd[0], one)
+
+    class Sub(np.ndarray):
+        pass
+
+    wide = np.zeros((der.n, 2))
+    wide[:, 0] = q[0]
+    out = f.allocate()
+    for q_in in (wide[:, 0], q[0].view(Sub), q[0].tolist()):
+        for got in (f(q_in, qd[0], one), f(q_in, qd[0], one, out=out)):
+            assert got.B is None
+            for k in ("H", "coriolis", "gravity", "A", "d", "G"):
+                np.testing.assert_array_equal(getattr(got, k), getattr(ref, k))

@@ -266,13 +266,14 @@ static int all_finite(const double *x, Py_ssize_t m)
     return 1;
 }}
 
-/* an aligned, native, C-contiguous float64 ndarray of `ndim` dimensions (numpy's macros: no copy, no buffer) */
+/* an aligned, native, C-contiguous float64 ndarray (exactly: no subclass, e.g. no masked array) of `ndim`
+   dimensions (numpy's macros: no copy, no buffer) */
 typedef struct {{ double *buf; Py_ssize_t len; npy_intp *shape; }} arr_t;
 
 static int take(PyObject *o, arr_t *v, int writable, int ndim)
 {{
     PyArrayObject *a = (PyArrayObject *)o;
-    if (!PyArray_Check(o) || PyArray_TYPE(a) != NPY_DOUBLE || !PyArray_ISNOTSWAPPED(a) || !PyArray_ISALIGNED(a)
+    if (!PyArray_CheckExact(o) || PyArray_TYPE(a) != NPY_DOUBLE || !PyArray_ISNOTSWAPPED(a) || !PyArray_ISALIGNED(a)
             || !PyArray_IS_C_CONTIGUOUS(a) || (writable && !PyArray_ISWRITEABLE(a)) || PyArray_NDIM(a) != ndim) {{
         PyErr_SetString(PyExc_ValueError, "arrays must be C-contiguous float64 of the right dimensions");
         return -1;

@@ -366,14 +366,19 @@ class CompiledEOM:
                 is not a :class:`BaseState` or has a batch size other than 1 or N, an ``out`` of the
                 wrong shapes, ``with_B=True`` with an ``out`` that has no B.
         """
-        if (out is None and type(q) is np.ndarray and q.ndim == 1 and q.dtype is _F64 and type(qd) is np.ndarray
-                and qd.dtype is _F64 and parameters is None and gravity is None and self._one_new is not None):
-            try:  # the default call, first: one state into fresh arrays filled by the extension
-                return self._one_new(q, qd, (base or self._rest).packed, self._gp, Dynamics, with_B)
-            except Exception:  # noqa: BLE001 - anything unusual is re-done below with the checks that name it
-                return self._checked(q, qd, base, parameters, gravity, out, with_B)
+        if parameters is None and gravity is None and self._one_new is not None:
+            # the C extension's one-state entry points check the arrays themselves (exact float64 ndarrays,
+            # shapes, finiteness) and raise on anything else, which the paths below then take
+            try:
+                if out is None:  # the default call: fresh arrays filled by the extension
+                    return self._one_new(q, qd, (base or self._rest).packed, self._gp, Dynamics, with_B)
+                if type(out) is _Scratch and not (with_B and out.B is None):  # into reused scratch
+                    self._one_flat(q, qd, self._rest.packed if base is None else base.packed, self._gp, out._buf)
+                    return out
+            except Exception:  # noqa: BLE001 - a batch, or anything unusual: below
+                pass
         # fast path for float64 arrays (anything else, a list or strings or bools, takes the checks that
-        # name it: the C entry points would cast them); the compiled code checks shapes and values
+        # name it: numba would cast them); the compiled code checks shapes and values
         if (parameters is None and gravity is None and type(q) is np.ndarray and q.dtype is _F64
                 and type(qd) is np.ndarray and qd.dtype is _F64 and not (with_B and out is not None and out.B is None)):
             try:
