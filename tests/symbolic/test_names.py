@@ -54,7 +54,7 @@ def _check(tmp_path, names, file_name, backend, plain_values=None):
     der = derive(desc, tip)
     f = der.compile(backend)
     q, qd, base = _states(der.n)
-    got = f(q, qd, base)
+    got = f(q, qd, base, with_B=True)
     mod = _import_standalone(der.to_python(tmp_path / "standalone.py"), f"standalone_{abs(hash(tip))}")
     assert not marker.exists(), "a name ran as code"
     assert (mod.ROBOT, mod.ROOT, mod.TIP, mod.JOINTS) == (desc.name, der.chain.root, tip, der.joints)
@@ -73,7 +73,7 @@ def plain(tmp_path_factory):
     folder = tmp_path_factory.mktemp("plain")
     desc = descriptions.load(str(write_chain(folder, "plain.urdf")))
     f = derive(desc, PLAIN["tip"]).compile("numpy")
-    return f(*_states(f.n))
+    return f(*_states(f.n), with_B=True)
 
 
 @pytest.mark.parametrize("backend", ["c", "numpy"])

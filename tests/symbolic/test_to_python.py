@@ -38,7 +38,7 @@ def test_the_standalone_module_agrees_without_stridyn(tmp_path):
     der = derivation("solo12", "FL_FOOT", None, "symbolic")
     path = der.to_python(tmp_path / "solo_fl.py")
     q, qd, base = states(der, 3, seed=11)
-    expected = der.compile()(q, qd, base)
+    expected = der.compile()(q, qd, base, with_B=True)
     arg = json.dumps({"q": q.tolist(), "qd": qd.tolist(), "base": base.packed.tolist()})
     proc = subprocess.run([sys.executable, "-c", SCRIPT, str(path), arg], capture_output=True, text=True,
                           timeout=600, cwd=tmp_path)

@@ -312,9 +312,10 @@ static PyObject *rows(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
     for (int k = 0; k < 4; k++)
         if (take(args[k], &v[k], 0, dims[k]) < 0) return NULL;
     Py_ssize_t N = v[0].shape[0];
-    int ok = N > 0 && v[0].shape[1] == N_J && v[1].shape[0] == N && v[1].shape[1] == N_J && v[2].shape[1] == 18
+    int ok = v[0].shape[1] == N_J && v[1].shape[0] == N && v[1].shape[1] == N_J && v[2].shape[1] == 18
              && (v[2].shape[0] == 1 || v[2].shape[0] == N) && v[3].len == N_GP;
     if (!ok) {{ PyErr_SetString(PyExc_ValueError, "input shapes"); return NULL; }}
+    if (N == 0) Py_RETURN_NONE;  /* an empty batch: nothing to write (outputs() reads N = 0 as one state) */
     if (outputs(args + 4, N, o) < 0) return NULL;
     const double *q = v[0].buf, *qd = v[1].buf, *base = v[2].buf, *gp = v[3].buf;
     if (!all_finite(q, N * N_J) || !all_finite(qd, N * N_J) || !all_finite(base, v[2].len) || !all_finite(gp, N_GP)) {{
