@@ -4,13 +4,21 @@ stridyn's hot paths are numba kernels compiled on first call and cached on disk 
 numba's machine code beside the sources, in ``__pycache__``, or under ``$NUMBA_CACHE_DIR``; the
 generated equations under ``$STRIDYN_CACHE_DIR``, else ``~/.cache/stridyn``). :func:`steps` lists one
 public call per kernel path (Wright's generated leg, every STriDER forward-displacement case, the
-batched 2-2-2): ``stridyn warmup`` runs them all once so that no later call compiles, and
-``stridyn bench --only cold`` times each in a fresh process, with empty caches and with warm ones.
+batched 2-2-2, the pose tracker, the numeric method, a posture path): ``stridyn warmup`` runs each
+once, in a new process (:func:`run_in_new_process`), so that no later call compiles, and ``stridyn bench
+--only cold`` times each in a fresh process, with empty caches and with warm ones.
 """
 
 from __future__ import annotations
 
+import subprocess
+import sys
 from collections.abc import Callable
+
+from stridyn.errors import GenerationError
+
+#: Longest a warm-up step may take in its own process [s] (the slowest takes ~30 s idle, minutes under load).
+STEP_TIMEOUT = 1800.0
 
 #: STriDER sensing cases (and sub-cases) warmed, each a path of the analytic forward displacement:
 #: name -> unsensed (leg, joint) pairs. The costliest first: later ones reuse their kernels.
@@ -48,8 +56,34 @@ def _strider_steps() -> list[tuple[str, Callable[[], None]]]:
         keep = {k: np.array([v]) for k, v in sensed_from_angles(th, STRIDER_CASES["2-2-2"]).items()}
         forward_displacement_batch(robot, keep, PAPER_FEET)
 
+    def tracker():  # its per-pose solve (degree16_jit.solve_loops_one) is its own kernel path
+        from stridyn.strider import PAPER_FEET, PAPER_POSE, PoseTracker, Strider
+        from stridyn.strider import inverse_displacement, sensed_from_angles
+
+        robot = Strider()
+        th = inverse_displacement(robot, PAPER_POSE, PAPER_FEET)
+        PoseTracker(robot, PAPER_FEET, STRIDER_CASES["2-2-2"], initial=PAPER_POSE).update(
+            sensed_from_angles(th, STRIDER_CASES["2-2-2"]))
+
+    def numeric():
+        from stridyn.strider import PAPER_FEET, PAPER_POSE, Strider, forward_displacement
+        from stridyn.strider import inverse_displacement, sensed_from_angles
+
+        robot = Strider()
+        th = inverse_displacement(robot, PAPER_POSE, PAPER_FEET)
+        forward_displacement(robot, sensed_from_angles(th, STRIDER_CASES["2-2-2"]), PAPER_FEET, method="numeric")
+
+    def posture():
+        import numpy as np
+
+        from stridyn.strider import PAPER_FEET, PAPER_POSE, BodyPose, Strider, posture_path
+
+        goal = BodyPose(PAPER_POSE.rotation, PAPER_POSE.translation + np.array([0.01, 0.0, 0.02]))
+        posture_path(Strider(), PAPER_FEET, PAPER_POSE, goal, steps=3)
+
     return [*((f"strider forward {name}", case(u)) for name, u in STRIDER_CASES.items()),
-            ("strider forward batch 2-2-2", batch)]
+            ("strider forward batch 2-2-2", batch), ("strider tracker 2-2-2", tracker),
+            ("strider forward numeric 2-2-2", numeric), ("strider posture path", posture)]
 
 
 def _wright_steps() -> list[tuple[str, Callable[[], None]]]:
@@ -84,3 +118,25 @@ def run_step(label: str) -> None:
         KeyError: no such step.
     """
     dict(steps())[label]()
+
+
+def run_in_new_process(label: str, timeout: float = STEP_TIMEOUT) -> None:
+    """Run the step ``label`` in a new Python process (the same interpreter and environment).
+
+    Why not in this process: numba looks its disk cache up by the exact argument types of a call. A
+    process that already holds a compatible compiled version in memory (a C-contiguous array passed
+    where an any-layout version exists) compiles nothing and so caches nothing for those types, and a
+    fresh process making that call would then compile; measured here, the pose tracker's first call took
+    28 s after an in-process warm-up. Each step alone in its own process caches what a fresh process needs.
+
+    Raises:
+        GenerationError: the step failed or took longer than ``timeout`` [s] (its stderr included).
+    """
+    code = "import sys; from stridyn.warmup import run_step; run_step(sys.argv[1])"
+    try:
+        proc = subprocess.run([sys.executable, "-c", code, label], capture_output=True, text=True, timeout=timeout)
+    except subprocess.TimeoutExpired as exc:
+        raise GenerationError(f"warm-up step {label!r} took longer than {timeout:g} s", label) from exc
+    if proc.returncode != 0:
+        raise GenerationError(f"warm-up step {label!r} failed (exit {proc.returncode}): {proc.stderr.strip()[-2000:]}",
+                              label)
