@@ -43,6 +43,13 @@ def test_a_changed_callee_in_another_file_recompiles_its_caller(tmp_path, where)
     (src / "a_jit.py").write_text(CALLER)
     (src / "b_jit.py").write_text(CALLEE.format(value="1.0"))
     assert _call(src, True, env) == 1.5
+
+    def compiled():  # every cache file with its modification time
+        return {f: f.stat().st_mtime_ns for f in tmp_path.rglob("*.nb[ic]")}
+
+    first = compiled()
+    assert first and _call(src, True, env) == 1.5
+    assert compiled() == first  # a second process loads what the first compiled into a new cache folder
     (src / "b_jit.py").write_text(CALLEE.format(value="20.0  # changed"))
     assert _call(src, False, env) == 1.5  # numba alone: the caller's stale machine code, the old callee in it
     assert _call(src, True, env) == 20.5  # with the guard: recompiled from the current sources

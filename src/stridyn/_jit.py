@@ -41,13 +41,14 @@ def digest(sources: Iterable[Path]) -> str:
 
 
 def cache_folders(source: Path) -> list[Path]:
-    """Every folder numba may keep ``source``'s cache files in (its locators, in the order it tries them)."""
+    """Every folder numba may keep ``source``'s cache files in, the one it writes first: ``$NUMBA_CACHE_DIR``
+    when set, else ``__pycache__`` beside the source, else the user-wide numba cache (numba's locators,
+    in the order it tries them)."""
     from numba.core import caching, config
 
-    folders = [source.parent / "__pycache__"]
     sub = caching.UserWideCacheLocator.get_suitable_cache_subpath(str(source))
-    if config.CACHE_DIR:
-        folders.append(Path(config.CACHE_DIR) / sub)
+    folders = [Path(config.CACHE_DIR) / sub] if config.CACHE_DIR else []
+    folders.append(source.parent / "__pycache__")
     try:
         from numba.misc.appdirs import AppDirs
 
@@ -57,15 +58,33 @@ def cache_folders(source: Path) -> list[Path]:
     return folders
 
 
+def _stamp(folder: Path, current: str) -> None:
+    tmp = folder / f"{STAMP}.{os.getpid()}"
+    tmp.write_text(current + "\n")
+    os.replace(tmp, folder / STAMP)
+
+
 def clear_stale(sources: list[Path], folders_of=cache_folders) -> list[Path]:
     """Remove the cache files of ``sources`` from every cache folder whose stamp is not their current
-    digest, then stamp the folder; returns the removed files. Folders that do not exist are skipped;
-    one that cannot be written is left as it is (numba cannot have written there either)."""
+    digest (a folder with files and no stamp included: nothing says what they were compiled from), then
+    stamp it; returns the removed files. The folder numba will write first (the first of
+    ``folders_of(source)`` that can be created) is created and stamped now, before numba writes into it,
+    so that what this version compiles is never taken for stale; folders numba will not use are only
+    cleared if they exist (nothing is created in the user-wide cache when numba writes elsewhere)."""
     if not sources:
         return []
     current = digest(sources)
     stems = {s.stem for s in sources}
-    removed = []
+    removed, primary = [], set()
+    for s in sources:
+        for folder in folders_of(s):
+            try:
+                folder.mkdir(parents=True, exist_ok=True)
+            except OSError:
+                continue
+            if os.access(folder, os.W_OK):
+                primary.add(folder)
+                break
     for folder in dict.fromkeys(f for s in sources for f in folders_of(s)):
         stamp = folder / STAMP
         try:
@@ -75,9 +94,8 @@ def clear_stale(sources: list[Path], folders_of=cache_folders) -> list[Path]:
                 if f.suffix in (".nbi", ".nbc") and f.name.split(".", 1)[0] in stems:
                     f.unlink(missing_ok=True)
                     removed.append(f)
-            tmp = folder / f"{STAMP}.{os.getpid()}"
-            tmp.write_text(current + "\n")
-            os.replace(tmp, stamp)
+            if folder in primary or stamp.is_file():
+                _stamp(folder, current)
         except OSError:
             continue
     return removed

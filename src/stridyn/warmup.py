@@ -4,21 +4,14 @@ stridyn's hot paths are numba kernels compiled on first call and cached on disk 
 numba's machine code beside the sources, in ``__pycache__``, or under ``$NUMBA_CACHE_DIR``; the
 generated equations under ``$STRIDYN_CACHE_DIR``, else ``~/.cache/stridyn``). :func:`steps` lists one
 public call per kernel path (Wright's generated leg, every STriDER forward-displacement case, the
-batched 2-2-2, the pose tracker, the numeric method, a posture path): ``stridyn warmup`` runs each
-once, in a new process (:func:`run_in_new_process`), so that no later call compiles, and ``stridyn bench
---only cold`` times each in a fresh process, with empty caches and with warm ones.
+batched 2-2-2, the pose tracker, the numeric method, a posture path): ``stridyn warmup`` runs them all
+once so that no later call compiles, and ``stridyn bench --only cold`` times each in a fresh process,
+with empty caches and with warm ones.
 """
 
 from __future__ import annotations
 
-import subprocess
-import sys
 from collections.abc import Callable
-
-from stridyn.errors import GenerationError
-
-#: Longest a warm-up step may take in its own process [s] (the slowest takes ~30 s idle, minutes under load).
-STEP_TIMEOUT = 1800.0
 
 #: STriDER sensing cases (and sub-cases) warmed, each a path of the analytic forward displacement:
 #: name -> unsensed (leg, joint) pairs. The costliest first: later ones reuse their kernels.
@@ -56,7 +49,7 @@ def _strider_steps() -> list[tuple[str, Callable[[], None]]]:
         keep = {k: np.array([v]) for k, v in sensed_from_angles(th, STRIDER_CASES["2-2-2"]).items()}
         forward_displacement_batch(robot, keep, PAPER_FEET)
 
-    def tracker():  # its per-pose solve (degree16_jit.solve_loops_one) is its own kernel path
+    def tracker():
         from stridyn.strider import PAPER_FEET, PAPER_POSE, PoseTracker, Strider
         from stridyn.strider import inverse_displacement, sensed_from_angles
 
@@ -73,7 +66,7 @@ def _strider_steps() -> list[tuple[str, Callable[[], None]]]:
         th = inverse_displacement(robot, PAPER_POSE, PAPER_FEET)
         forward_displacement(robot, sensed_from_angles(th, STRIDER_CASES["2-2-2"]), PAPER_FEET, method="numeric")
 
-    def posture():
+    def posture():  # its own kernels: 6 s of compilation on first use without this step
         import numpy as np
 
         from stridyn.strider import PAPER_FEET, PAPER_POSE, BodyPose, Strider, posture_path
@@ -119,24 +112,3 @@ def run_step(label: str) -> None:
     """
     dict(steps())[label]()
 
-
-def run_in_new_process(label: str, timeout: float = STEP_TIMEOUT) -> None:
-    """Run the step ``label`` in a new Python process (the same interpreter and environment).
-
-    Why not in this process: numba looks its disk cache up by the exact argument types of a call. A
-    process that already holds a compatible compiled version in memory (a C-contiguous array passed
-    where an any-layout version exists) compiles nothing and so caches nothing for those types, and a
-    fresh process making that call would then compile; measured here, the pose tracker's first call took
-    28 s after an in-process warm-up. Each step alone in its own process caches what a fresh process needs.
-
-    Raises:
-        GenerationError: the step failed or took longer than ``timeout`` [s] (its stderr included).
-    """
-    code = "import sys; from stridyn.warmup import run_step; run_step(sys.argv[1])"
-    try:
-        proc = subprocess.run([sys.executable, "-c", code, label], capture_output=True, text=True, timeout=timeout)
-    except subprocess.TimeoutExpired as exc:
-        raise GenerationError(f"warm-up step {label!r} took longer than {timeout:g} s", label) from exc
-    if proc.returncode != 0:
-        raise GenerationError(f"warm-up step {label!r} failed (exit {proc.returncode}): {proc.stderr.strip()[-2000:]}",
-                              label)

@@ -29,7 +29,6 @@ def test_the_command_runs_each_step_of_the_chosen_parts_once(only, parts, monkey
     fake = {part: (lambda part=part: [(f"{part} {k}", lambda label=f"{part} {k}": ran.append(label)) for k in "ab"])
             for part in warmup.PARTS}
     monkeypatch.setattr(warmup, "PARTS", fake)
-    monkeypatch.setattr(warmup, "run_in_new_process", warmup.run_step)  # a child would not see the fakes
     assert main(["warmup", "--no-progress", *only]) == 0
     expected = [f"{p} {k}" for p in parts for k in "ab"]
     assert ran == expected
@@ -44,13 +43,3 @@ def test_run_step_runs_the_named_step_and_rejects_others(monkeypatch):
     assert ran == [1]
     with pytest.raises(KeyError):
         warmup.run_step("x two")
-
-
-def test_a_step_runs_in_a_new_process_and_its_failure_is_a_generation_error():
-    """A real step (cached by make test's warm-up: seconds) in its own interpreter; an unknown one fails
-    there with its message, as a GenerationError naming it."""
-    from stridyn.errors import GenerationError
-
-    warmup.run_in_new_process("strider forward 3-3-3")
-    with pytest.raises(GenerationError, match="(?s)'no such step'.*KeyError"):
-        warmup.run_in_new_process("no such step")
