@@ -75,9 +75,10 @@ def clear_stale(sources: list[Path], folders_of=cache_folders) -> list[Path]:
         return []
     current = digest(sources)
     stems = {s.stem for s in sources}
+    folders = {s: folders_of(s) for s in sources}
     removed, primary = [], set()
-    for s in sources:
-        for folder in folders_of(s):
+    for candidates in folders.values():
+        for folder in candidates:
             try:
                 folder.mkdir(parents=True, exist_ok=True)
             except OSError:
@@ -85,7 +86,7 @@ def clear_stale(sources: list[Path], folders_of=cache_folders) -> list[Path]:
             if os.access(folder, os.W_OK):
                 primary.add(folder)
                 break
-    for folder in dict.fromkeys(f for s in sources for f in folders_of(s)):
+    for folder in dict.fromkeys(f for candidates in folders.values() for f in candidates):
         stamp = folder / STAMP
         try:
             if not folder.is_dir() or (stamp.is_file() and stamp.read_text().strip() == current):

@@ -27,44 +27,36 @@ STRIDER_CASES = {
 }
 
 
-def _strider_steps() -> list[tuple[str, Callable[[], None]]]:
-    def case(unsensed):
-        def run():
-            from stridyn.strider import PAPER_FEET, PAPER_POSE, Strider, forward_displacement
-            from stridyn.strider import inverse_displacement, sensed_from_angles
+def _paper_reading(unsensed):
+    """``(robot, sensed, feet)``: STriDER, the joint readings of Table 3's pose with ``unsensed`` left out,
+    and Table 4's footholds [m]."""
+    from stridyn.strider import PAPER_FEET, PAPER_POSE, Strider, inverse_displacement, sensed_from_angles
 
-            robot = Strider()
-            th = inverse_displacement(robot, PAPER_POSE, PAPER_FEET)
-            forward_displacement(robot, sensed_from_angles(th, unsensed), PAPER_FEET)
+    robot = Strider()
+    return robot, sensed_from_angles(inverse_displacement(robot, PAPER_POSE, PAPER_FEET), unsensed), PAPER_FEET
+
+
+def _strider_steps() -> list[tuple[str, Callable[[], None]]]:
+    def case(unsensed, **options):
+        def run():
+            from stridyn.strider import forward_displacement
+
+            forward_displacement(*_paper_reading(unsensed), **options)
         return run
 
     def batch():
         import numpy as np
 
-        from stridyn.strider import PAPER_FEET, PAPER_POSE, Strider, forward_displacement_batch
-        from stridyn.strider import inverse_displacement, sensed_from_angles
+        from stridyn.strider import forward_displacement_batch
 
-        robot = Strider()
-        th = inverse_displacement(robot, PAPER_POSE, PAPER_FEET)
-        keep = {k: np.array([v]) for k, v in sensed_from_angles(th, STRIDER_CASES["2-2-2"]).items()}
-        forward_displacement_batch(robot, keep, PAPER_FEET)
+        robot, sensed, feet = _paper_reading(STRIDER_CASES["2-2-2"])
+        forward_displacement_batch(robot, {k: np.array([v]) for k, v in sensed.items()}, feet)
 
     def tracker():
-        from stridyn.strider import PAPER_FEET, PAPER_POSE, PoseTracker, Strider
-        from stridyn.strider import inverse_displacement, sensed_from_angles
+        from stridyn.strider import PAPER_POSE, PoseTracker
 
-        robot = Strider()
-        th = inverse_displacement(robot, PAPER_POSE, PAPER_FEET)
-        PoseTracker(robot, PAPER_FEET, STRIDER_CASES["2-2-2"], initial=PAPER_POSE).update(
-            sensed_from_angles(th, STRIDER_CASES["2-2-2"]))
-
-    def numeric():
-        from stridyn.strider import PAPER_FEET, PAPER_POSE, Strider, forward_displacement
-        from stridyn.strider import inverse_displacement, sensed_from_angles
-
-        robot = Strider()
-        th = inverse_displacement(robot, PAPER_POSE, PAPER_FEET)
-        forward_displacement(robot, sensed_from_angles(th, STRIDER_CASES["2-2-2"]), PAPER_FEET, method="numeric")
+        robot, sensed, feet = _paper_reading(STRIDER_CASES["2-2-2"])
+        PoseTracker(robot, feet, STRIDER_CASES["2-2-2"], initial=PAPER_POSE).update(sensed)
 
     def posture():  # its own kernels: 6 s of compilation on first use without this step
         import numpy as np
@@ -76,7 +68,8 @@ def _strider_steps() -> list[tuple[str, Callable[[], None]]]:
 
     return [*((f"strider forward {name}", case(u)) for name, u in STRIDER_CASES.items()),
             ("strider forward batch 2-2-2", batch), ("strider tracker 2-2-2", tracker),
-            ("strider forward numeric 2-2-2", numeric), ("strider posture path", posture)]
+            ("strider forward numeric 2-2-2", case(STRIDER_CASES["2-2-2"], method="numeric")),
+            ("strider posture path", posture)]
 
 
 def _wright_steps() -> list[tuple[str, Callable[[], None]]]:
@@ -111,4 +104,3 @@ def run_step(label: str) -> None:
         KeyError: no such step.
     """
     dict(steps())[label]()
-

@@ -158,10 +158,10 @@ def errata(n_samples: int = 200, seed: int = 0, *, published: Mapping[str, str |
 
             raise InputError(f"unknown entries {sorted(unknown)}; known: {', '.join(pub)}", sorted(unknown))
         _check_expressions(published)
-        replaced = _parsed_entries({k: v for k, v in published.items() if k.startswith("gravity_direction")})
         pub.update(published)
-    else:
-        replaced = {}
+    # what eq 18's vector is evaluated from: the paper's texts, a caller's replacements as parsed trees
+    evaluated = {**pub, **_parsed_entries({k: v for k, v in (published or {}).items()
+                                           if k.startswith("gravity_direction")})}
     cor = eqs.corrected_entries()
     names = [e.name for e in eqs.ENTRIES]
     vector = [n for n in names if n.startswith("gravity_direction")]  # eq 18's vector: not a matrix entry
@@ -181,7 +181,7 @@ def errata(n_samples: int = 200, seed: int = 0, *, published: Mapping[str, str |
         for name in vector:
             r = gdir[:, eqs._parse(name)[1][0]]
             ref_max[name] = max(ref_max[name], float(np.abs(r).max()))
-            for expr, errs in ((replaced.get(name, pub[name]), err_pub), (cor[name], err_cor)):
+            for expr, errs in ((evaluated[name], err_pub), (cor[name], err_cor)):
                 e = np.abs(_value(expr, ns, len(q)) - r)
                 errs[name] = max(errs[name], float(e.max()))
                 if errs is err_pub:
@@ -189,7 +189,7 @@ def errata(n_samples: int = 200, seed: int = 0, *, published: Mapping[str, str |
         d_rest = np.maximum(d_rest, np.abs(eqs.disturbance_published(leg, q, qd, BaseMotion())).max(axis=0))
         products = np.stack([qd[:, der.products[c][0] - 1] * qd[:, der.products[c][1] - 1] for c in extra], 1)
         unrepresented = max(unrepresented, float(np.abs(np.einsum("nij,nj->ni", ref.B[:, :, extra], products)).max()))
-        vertical_err = max(vertical_err, float(np.abs(text_dir - ns_vector(ns, {**pub, **replaced})).max()))
+        vertical_err = max(vertical_err, float(np.abs(text_dir - ns_vector(ns, evaluated)).max()))
     count = sum(st.q.shape[0] for st in states)
 
     # H, B, G, A and d: the generic checker, published and corrected tables on the same states

@@ -132,6 +132,11 @@ def _three_three_one(geom, A, legs_known, leg, joints, d, tol, near: list) -> li
     return out
 
 
+def _leg_sensing(pattern, count: int) -> int:
+    """The (first) leg of ``pattern`` with ``count`` sensed joints, 1-3."""
+    return next(leg for leg in (1, 2, 3) if pattern.counts[leg - 1] == count)
+
+
 def _coincidence_gap(geom, A, known: tuple, k: int, joints: tuple, d: np.ndarray) -> float:
     """How far the distance equations of foot ``k`` (two unsensed ``joints``) to the two ``known`` feet
     are from being one equation: the smaller distance between their normalised coefficient vectors
@@ -156,9 +161,8 @@ def check_331_continuum(geom, A, pattern, feet) -> None:
     Raises:
         SingularityError: the equations coincide; the value is their normalised difference.
     """
-    counts = pattern.counts
-    i, j = (leg for leg in (1, 2, 3) if counts[leg - 1] == 3)
-    k = next(leg for leg in (1, 2, 3) if counts[leg - 1] == 1)
+    i, j = (leg for leg in (1, 2, 3) if pattern.counts[leg - 1] == 3)
+    k = _leg_sensing(pattern, 1)
     gap = _coincidence_gap(geom, A, (i, j), k, tuple(pattern.unsensed[k]), _distances(feet))
     if gap <= CONTINUUM_TOL:
         raise SingularityError(f"3-3-1 continuum: the distances of foot {k} to feet {i} and {j} are one equation "
@@ -169,10 +173,7 @@ def check_331_continuum(geom, A, pattern, feet) -> None:
 
 def continuum_321_error(pattern, joint_leg: int, joint: int, theta: float, gap: float) -> SingularityError:
     """The :class:`SingularityError` of the 3-2-1 continuum (see :func:`check_321_continuum`)."""
-    counts = pattern.counts
-    i = next(leg for leg in (1, 2, 3) if counts[leg - 1] == 3)
-    k = next(leg for leg in (1, 2, 3) if counts[leg - 1] == 1)
-    j = joint_leg
+    i, k, j = _leg_sensing(pattern, 3), _leg_sensing(pattern, 1), joint_leg
     return SingularityError(
         f"3-2-1 continuum: at Θ{joint}{j} = {np.degrees(theta):.6g} deg (a root of leg {j}'s loop with foot {i}) "
         f"the distances of foot {k} to feet {i} and {j} are one equation (feet {i}, {j} collinear with the centre "
@@ -195,11 +196,7 @@ def check_321_continuum(geom, A, pattern, feet) -> None:
     Raises:
         SingularityError: naming the locus, at the first root where the equations coincide.
     """
-    counts = pattern.counts
-    legs = (1, 2, 3)
-    i = next(leg for leg in legs if counts[leg - 1] == 3)
-    j = next(leg for leg in legs if counts[leg - 1] == 2)
-    k = next(leg for leg in legs if counts[leg - 1] == 1)
+    i, j, k = (_leg_sensing(pattern, c) for c in (3, 2, 1))
     d = _distances(feet)
     joint = pattern.unsensed[j][0]
     for th in _first_loop(geom, A, i, j, joint, d):
@@ -365,8 +362,7 @@ def _solve_compiled(geom, pattern, A, feet, root_tol, tol) -> list:
         if pattern.case == "3-3-1":              # (checked before the kernel ran; rounding may differ)
             raise SingularityError("3-3-1 continuum: the distances of the one-sensed leg's foot to the two known "
                                    "feet are one equation: infinitely many poses", value)
-        k = next(m for m in (1, 2, 3) if pattern.counts[m - 1] == 1)
-        i = next(m for m in (1, 2, 3) if pattern.counts[m - 1] == 3)
+        i, k = _leg_sensing(pattern, 3), _leg_sensing(pattern, 1)
         gap = _coincidence_gap(geom, _with_angle(A, leg + 1, col + 2, value), (i, leg + 1), k,
                                tuple(pattern.unsensed[k]), _distances(feet))
         raise continuum_321_error(pattern, leg + 1, col + 2, value, gap)
