@@ -118,3 +118,17 @@ def test_entries_override_evaluates_a_variant():
     pub, cor = eom(params, q, qd, form="published"), eom(params, q, qd)
     assert np.array_equal(variant.H[:, 1, 1], pub.H[:, 1, 1]) and not np.allclose(variant.H[:, 1, 1], cor.H[:, 1, 1])
     assert np.array_equal(variant.H[:, 2:, 2:], cor.H[:, 2:, 2:])
+
+
+@pytest.mark.parametrize("text", ["().__class__.__base__.__subclasses__()", "__import__('os').getcwd()",
+                                  "C2.real", "L2 + nosuchname"])
+def test_entries_override_is_read_as_arithmetic_never_run(text):
+    """A caller's entry is parsed by the whitelist parser: Python beyond arithmetic over the paper's
+    names is an InputError naming the entry, before anything is evaluated."""
+    from stridyn.errors import InputError
+
+    rng = np.random.default_rng(14)
+    q, qd = rng.uniform(-3, 3, (2, 4)), rng.uniform(-3, 3, (2, 4))
+    for form in ("corrected", "published"):
+        with pytest.raises(InputError, match=r"H\[2,2\]"):
+            eom(LegParameters.example(), q, qd, form=form, entries={"H[2,2]": text})

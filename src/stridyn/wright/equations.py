@@ -257,10 +257,57 @@ def _compiled(expr: str):
     return compile(expr, f"<wright entry {expr[:40]}>", "eval")
 
 
-def evaluate(expr: str, ns: Mapping[str, np.ndarray | float], n: int) -> np.ndarray:
-    """Evaluate one entry expression over a batch of ``n`` configurations -> shape (n,)."""
+def evaluate(expr: str | ParsedEntry, ns: Mapping[str, np.ndarray | float], n: int) -> np.ndarray:
+    """Evaluate one entry over a batch of ``n`` configurations -> shape (n,): one of this module's texts,
+    or a caller's entry read by :func:`parsed_entries` (never evaluated as text)."""
+    if isinstance(expr, ParsedEntry):
+        return expr(ns, n)
     value = eval(_compiled(expr), {"__builtins__": {}}, ns)  # noqa: S307 - our own expressions
     return np.broadcast_to(np.asarray(value, dtype=float), (n,))
+
+
+class ParsedEntry:
+    """A caller's entry expression read by the whitelist parser (:mod:`stridyn.symbolic.safe_parse`: numbers,
+    the names of :func:`symbols`, arithmetic, sin/cos/sqrt/...) and evaluated from the parsed tree through
+    ``sympy.lambdify``, as the generic checker evaluates tables: the text itself is never executed.
+
+    Raises:
+        InputError: a syntax error, a construct that is not arithmetic or an unknown name (the message
+            names the entry and quotes the text).
+    """
+
+    def __init__(self, name: str, text: str):
+        import sympy as sp
+
+        from stridyn.symbolic.table_check import parse_expression
+
+        known = {k: sp.Symbol(k, real=True) for k in _numeric_names()}
+        self.name, self.text = name, text
+        expr = parse_expression(text, f"entry {name}", known)
+        self.names = sorted(str(x) for x in expr.free_symbols)
+        self.fn = sp.lambdify([known[k] for k in self.names], expr, "numpy")
+
+    def __call__(self, ns: Mapping[str, np.ndarray | float], n: int) -> np.ndarray:
+        return np.broadcast_to(np.asarray(self.fn(*(ns[k] for k in self.names)), dtype=float), (n,))
+
+
+@lru_cache(maxsize=1)
+def _numeric_names() -> tuple[str, ...]:
+    """The names an entry may use: those of :func:`symbols` (parameters, S*/C*, eqs 19-20, gravity angles)."""
+    return tuple(symbols(LegParameters.example(), np.zeros((1, 4)), np.zeros(3)))
+
+
+def parsed_entries(entries: Mapping[str, str | None]) -> dict[str, ParsedEntry | None]:
+    """A caller's entry replacements (name -> expression text, or None for 0), each read as a
+    :class:`ParsedEntry`.
+
+    Raises:
+        InputError: an entry name not in :data:`ENTRY`, or a text :class:`ParsedEntry` refuses.
+    """
+    unknown = set(entries) - set(ENTRY)
+    if unknown:
+        raise InputError(f"unknown entries {sorted(unknown)}; known: {', '.join(ENTRY)}", sorted(unknown))
+    return {name: None if text is None else ParsedEntry(name, text) for name, text in entries.items()}
 
 
 @lru_cache(maxsize=64)
@@ -283,13 +330,20 @@ def _parse(name: str) -> tuple[str, tuple[int, ...]]:
     return head, tuple(int(i) - 1 for i in idx.rstrip("]").split(","))
 
 
-def assemble(entries: Mapping[str, str | None], ns: Mapping, n: int, n_products: int) -> dict[str, np.ndarray]:
+def assemble(entries: Mapping[str, str | ParsedEntry | None], ns: Mapping, n: int, n_products: int
+             ) -> dict[str, np.ndarray]:
     """Build H (n,4,4), B (n,4,n_products), G (n,4,3), A (n,4,3), gravity_direction (n,3) from entry
-    expressions (entries missing from the mapping, or ``None``, count as 0)."""
+    expressions: this module's texts or a caller's :class:`ParsedEntry` (entries missing from the
+    mapping, or ``None``, count as 0)."""
     out = {"H": np.zeros((n, 4, 4)), "B": np.zeros((n, 4, n_products)), "G": np.zeros((n, 4, 3)),
            "A": np.zeros((n, 4, 3)), "gravity_direction": np.zeros((n, 3))}
-    targets, code = _plan(tuple(entries.items()), n_products)
+    parsed = {k: v for k, v in entries.items() if isinstance(v, ParsedEntry)}  # a caller's (parsed_entries)
+    targets, code = _plan(tuple((k, None if k in parsed else v) for k, v in entries.items()), n_products)
     values = eval(code, {"__builtins__": {}}, ns)  # noqa: S307 - our own expressions
+    for name, entry in parsed.items():
+        head, idx = _parse(name)
+        if not (head == "B" and idx[1] >= n_products):
+            targets, values = (*targets, (head, idx)), (*values, entry(ns, n))
     for (head, idx), val in zip(targets, values):
         out[head][(slice(None), *idx)] = val
         if head == "H":
@@ -567,6 +621,7 @@ def eom(params: LegParameters, q, qd, base: BaseMotion | None = None, *, form: s
         except (ValueError, TypeError):
             pass
     form = check_option(form, "form", FORMS)
+    entries = parsed_entries(entries) if entries else None  # a caller's texts: parsed, never run
     params, q2, qd2, batch = check_state(params, q, qd)
     base = BaseMotion.resolve(base)
     n = q2.shape[0]
@@ -595,15 +650,12 @@ def _generated_eom(params: LegParameters, q: np.ndarray, qd: np.ndarray, base: B
                    batch: tuple[int, ...], entries: Mapping[str, str | None] | None = None) -> LegEquations:
     """The corrected form from the equation generator's compiled code for the Xacro leg
     (:mod:`stridyn.wright.generated`), symbolically equal to the corrected entries above
-    (tests/wright/test_generated.py); ``entries`` replace single entries by their expression."""
+    (tests/wright/test_generated.py); ``entries`` (from :func:`parsed_entries`) replace single entries."""
     from stridyn.wright import generated
 
     lg = generated.leg(PRODUCTS_CORRECTED)
     mats = generated.corrected(params, q, qd, base, PRODUCTS_CORRECTED, _world_e0)
-    if entries:
-        unknown = set(entries) - set(ENTRY)
-        if unknown:
-            raise InputError(f"unknown entries {sorted(unknown)}; known: {', '.join(ENTRY)}", sorted(unknown))
+    if entries:  # parsed by eom (parsed_entries)
         n = q.shape[0]
         ns = symbols(params, q, base.euler)
         for name, expr in entries.items():

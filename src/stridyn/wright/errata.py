@@ -160,8 +160,8 @@ def errata(n_samples: int = 200, seed: int = 0, *, published: Mapping[str, str |
         _check_expressions(published)
         pub.update(published)
     # what eq 18's vector is evaluated from: the paper's texts, a caller's replacements as parsed trees
-    evaluated = {**pub, **_parsed_entries({k: v for k, v in (published or {}).items()
-                                           if k.startswith("gravity_direction")})}
+    evaluated = {**pub, **eqs.parsed_entries({k: v for k, v in (published or {}).items()
+                                              if k.startswith("gravity_direction")})}
     cor = eqs.corrected_entries()
     names = [e.name for e in eqs.ENTRIES]
     vector = [n for n in names if n.startswith("gravity_direction")]  # eq 18's vector: not a matrix entry
@@ -182,7 +182,7 @@ def errata(n_samples: int = 200, seed: int = 0, *, published: Mapping[str, str |
             r = gdir[:, eqs._parse(name)[1][0]]
             ref_max[name] = max(ref_max[name], float(np.abs(r).max()))
             for expr, errs in ((evaluated[name], err_pub), (cor[name], err_cor)):
-                e = np.abs(_value(expr, ns, len(q)) - r)
+                e = np.abs((np.zeros(len(q)) if expr is None else eqs.evaluate(expr, ns, len(q))) - r)
                 errs[name] = max(errs[name], float(e.max()))
                 if errs is err_pub:
                     rel_pub[name] = max(rel_pub[name], float((e / scale).max()))
@@ -266,29 +266,6 @@ def errata(n_samples: int = 200, seed: int = 0, *, published: Mapping[str, str |
     return records
 
 
-class _Parsed:
-    """A replaced entry read by the whitelist parser and evaluated through ``sympy.lambdify`` of the parsed
-    tree (as the generic checker does): the caller's text itself is never executed."""
-
-    def __init__(self, name: str, text: str):
-        import sympy as sp
-
-        from stridyn.symbolic.table_check import parse_expression
-
-        # the numeric namespace's names (eqs 19-20 shorthand, S*/C*, parameters) as plain symbols
-        known = {k: sp.Symbol(k, real=True) for k in _NUMERIC_NAMES}
-        expr = parse_expression(text, f"entry {name}", known)
-        self.names = sorted(str(x) for x in expr.free_symbols)
-        self.fn = sp.lambdify([known[k] for k in self.names], expr, "numpy")
-
-    def __call__(self, ns, n: int) -> np.ndarray:
-        return np.broadcast_to(np.asarray(self.fn(*(ns[k] for k in self.names)), dtype=float), (n,))
-
-
-#: Names an entry of the published or corrected tables may use (those of :func:`stridyn.wright.equations.symbols`).
-_NUMERIC_NAMES = tuple(eqs.symbols(LegParameters.example(), np.zeros((1, 4)), np.zeros(3)))
-
-
 def _check_expressions(entries: Mapping[str, str | None]) -> None:
     """Parse replaced entries with the generic checker's parser: a syntax error or an unknown symbol is an
     InputError naming the entry, not a Python error from inside the evaluation."""
@@ -303,23 +280,10 @@ def _check_expressions(entries: Mapping[str, str | None]) -> None:
             parse_expression(expr, f"entry {name}", names)
 
 
-def _parsed_entries(entries: Mapping[str, str | None]) -> dict[str, _Parsed | None]:
-    """Replaced entries of eq 18's vector (the ones evaluated here; the matrix entries go to the generic
-    checker, which parses them itself), ready to evaluate without running their text."""
-    return {name: None if text is None else _Parsed(name, text) for name, text in entries.items()}
-
-
-def _value(expr, ns, n: int) -> np.ndarray:
-    """An entry over ``n`` states: 0 for ``None``, a replaced (parsed) entry, or one of the paper's texts."""
-    if expr is None:
-        return np.zeros(n)
-    return expr(ns, n) if isinstance(expr, _Parsed) else eqs.evaluate(expr, ns, n)
-
-
 def ns_vector(ns, pub) -> np.ndarray:
     """The gravity-direction vector of eq 18 from the (possibly replaced) published entries, (N, 3)."""
     n = len(ns["C2"])
-    return np.stack([_value(pub[f"gravity_direction[{i}]"], ns, n) for i in (1, 2, 3)], axis=1)
+    return np.stack([eqs.evaluate(pub[f"gravity_direction[{i}]"], ns, n) for i in (1, 2, 3)], axis=1)
 
 
 def _nonzero(scale: np.ndarray) -> np.ndarray:
